@@ -1,0 +1,20 @@
+//! # cvasoccer-core
+//!
+//! System identification and learning for vision-based state space construction
+//! (Uchibe, Asada and Hosoda, ICCV 1998):
+//!
+//! - [`cva`]: canonical variate analysis (Larimore) of input/output data,
+//! - [`order`]: information criteria (AIC, AICc, BIC) and the lag search,
+//! - [`model`]: the identified state-space model, prediction and the online [`model::StateEstimator`],
+//! - [`rl`]: state quantizers and tabular Q-learning,
+//! - [`error`]: the crate's error type.
+//!
+//! Nothing here knows about soccer, physics or Python.
+
+pub mod cva;
+pub mod error;
+pub mod model;
+pub mod order;
+pub mod rl;
+
+pub use error::{Error, Result};

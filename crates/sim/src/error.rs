@@ -1,0 +1,19 @@
+//! Errors of the soccer world.
+
+/// Everything that can go wrong in `cvasoccer-sim`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A configuration value is out of range.
+    #[error("invalid config `{field}`: {reason}")]
+    InvalidConfig { field: &'static str, reason: String },
+    /// An error from the identification or learning core.
+    #[error(transparent)]
+    Core(#[from] cvasoccer_core::Error),
+    /// A file could not be written or read.
+    #[error("i/o error on {path}: {message}")]
+    Io { path: String, message: String },
+}
+
+/// `Result` with this crate's [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;

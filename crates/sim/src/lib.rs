@@ -1,0 +1,24 @@
+//! # cvasoccer-sim
+//!
+//! The soccer world of Uchibe, Asada and Hosoda (ICCV 1998), section 4:
+//!
+//! - [`config`]: sizes and physical constants with documented defaults,
+//! - [`scene`]: the geometry a camera sees at one instant,
+//! - [`world`] and [`robot`]: rapier2d physics and the four-wheel-steering car with its 7 actions,
+//! - [`agents`]: scripted behaviours (stationary, random walk, move-to-ball, passer),
+//! - [`camera`]: a pinhole camera and software rasterizer,
+//! - [`vision`]: HSV colour segmentation and image features,
+//! - [`task`] and [`experiment`]: the shooting and passing tasks and the paper's experiments.
+
+pub mod agents;
+pub mod camera;
+pub mod config;
+pub mod error;
+pub mod experiment;
+pub mod robot;
+pub mod scene;
+pub mod task;
+pub mod vision;
+pub mod world;
+
+pub use error::{Error, Result};
