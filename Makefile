@@ -1,0 +1,56 @@
+# Developer entry points. `make test` is what CI runs; `make reproduce` is the main job.
+SHELL := /bin/bash
+VENV ?= .venv
+PY := $(VENV)/bin/python
+# Single-threaded linear algebra: threads were measured slower for tall products on 2-core machines.
+export OPENBLAS_NUM_THREADS := 1
+export RAYON_NUM_THREADS ?= 2
+export PYO3_PYTHON := $(abspath $(PY))
+
+.PHONY: test lint fmt test-rust test-python build-dev venv reproduce quick bench bench-python clean
+
+## Everything CI checks: formatting, clippy, Rust tests, Python build + tests + stub check.
+test: lint test-rust test-python
+
+venv: $(VENV)/.installed
+$(VENV)/.installed: requirements-dev.txt
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-dev.txt
+	touch $@
+
+lint: venv
+	cargo fmt --all -- --check
+	cargo clippy --workspace --all-targets --locked -- -D warnings
+
+fmt:
+	cargo fmt --all
+
+test-rust:
+	cargo test --locked
+
+build-dev: venv
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --quiet --locked
+
+test-python: build-dev
+	$(PY) -m pytest -q
+	$(PY) -m mypy
+	$(PY) -m mypy.stubtest cvasoccer._cvasoccer --allowlist tests/stubtest-allowlist.txt
+
+## The paper's experiments on built-in defaults; writes results/.
+reproduce:
+	cargo run --release --locked -p cvasoccer-sim --bin reproduce
+
+quick:
+	cargo run --release --locked -p cvasoccer-sim --bin reproduce -- --quick
+
+bench:
+	cargo bench --locked -p cvasoccer-benches
+
+bench-python: venv
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --locked
+	$(PY) scripts/bench_numpy_cva.py
+	$(PY) scripts/bench_python_world.py
+
+clean:
+	cargo clean
+	rm -rf $(VENV)
