@@ -8,6 +8,7 @@
 //! - [`agents`]: scripted behaviours (stationary, random walk, move-to-ball, passer),
 //! - [`camera`]: a pinhole camera and software rasterizer,
 //! - [`vision`]: HSV colour segmentation and image features,
+//! - [`perception`]: each robot's camera and vision mounted on the world ([`perception::Soccer`]),
 //! - [`task`] and [`experiment`]: the shooting and passing tasks and the paper's experiments.
 
 pub mod agents;
@@ -15,6 +16,7 @@ pub mod camera;
 pub mod config;
 pub mod error;
 pub mod experiment;
+pub mod perception;
 pub mod robot;
 pub mod scene;
 pub mod task;

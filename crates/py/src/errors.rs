@@ -1,0 +1,89 @@
+//! The one place where Rust errors become Python exceptions.
+//!
+//! The exception classes live in `cvasoccer.errors` (Python), so that shape and value errors can
+//! inherit from both `CvaSoccerError` and `ValueError`. A Rust panic is caught here too and raised
+//! as `cvasoccer.InternalError`; it never reaches Python as a `PanicException`.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use cvasoccer_core::Error as CoreError;
+use cvasoccer_sim::Error as SimError;
+use pyo3::prelude::*;
+use pyo3::types::PyType;
+
+/// Builds an exception of class `cvasoccer.errors.<name>` with `message`.
+pub fn raise(name: &str, message: String) -> PyErr {
+    Python::attach(|py| {
+        let class = py
+            .import("cvasoccer.errors")
+            .and_then(|m| m.getattr(name))
+            .and_then(|c| c.cast_into::<PyType>().map_err(PyErr::from));
+        match class {
+            Ok(class) => PyErr::from_type(class, message),
+            Err(e) => e,
+        }
+    })
+}
+
+fn core_class(e: &CoreError) -> &'static str {
+    match e {
+        CoreError::LengthMismatch { .. }
+        | CoreError::ChannelMismatch { .. }
+        | CoreError::DimensionMismatch { .. }
+        | CoreError::Empty(_) => "ShapeError",
+        CoreError::NonFinite { .. } => "NonFiniteError",
+        CoreError::TooFewSamples { .. } => "TooFewSamplesError",
+        CoreError::Numerical(_) => "NumericalError",
+        _ => "InvalidInputError",
+    }
+}
+
+/// Converts a core error.
+pub fn core_err(e: CoreError) -> PyErr {
+    raise(core_class(&e), e.to_string())
+}
+
+/// Converts a simulator error.
+pub fn sim_err(e: SimError) -> PyErr {
+    match e {
+        SimError::Core(inner) => core_err(inner),
+        SimError::InvalidConfig { .. } => raise("ConfigError", e.to_string()),
+        other => raise("CvaSoccerError", other.to_string()),
+    }
+}
+
+/// Error for an array of the wrong shape or dtype, raised before any Rust call.
+pub fn shape_err(message: String) -> PyErr {
+    raise("ShapeError", message)
+}
+
+/// Error for an invalid argument value.
+pub fn value_err(message: String) -> PyErr {
+    raise("InvalidInputError", message)
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+/// Runs `f` without the GIL and with panics caught: the wrapper for every long call.
+pub fn detached<T: Send, F: FnOnce() -> PyResult<T> + Send>(py: Python<'_>, f: F) -> PyResult<T> {
+    py.detach(|| guard(f))
+}
+
+/// Runs `f` with panics caught and converted to `cvasoccer.InternalError`.
+pub fn guard<T, F: FnOnce() -> PyResult<T>>(f: F) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(result) => result,
+        Err(payload) => Err(raise(
+            "InternalError",
+            format!("internal error (please report): {}", panic_message(payload.as_ref())),
+        )),
+    }
+}

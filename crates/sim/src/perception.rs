@@ -1,0 +1,253 @@
+//! What each robot perceives: its own camera and colour vision, mounted on the physical world.
+//!
+//! An [`Eye`] is one robot's camera plus its vision pipeline, with preallocated buffers and its own
+//! seeded generator (used only in [`NoiseMode::Real`](crate::camera::NoiseMode::Real)). [`Soccer`]
+//! bundles the [`World`] with one eye per robot: step the physics, then every robot sees the new
+//! scene. It is the unit the tasks, the experiments and the Python `World` are built on.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::camera::{Camera, CameraConfig, Frame};
+use crate::error::Result;
+use crate::robot::Action;
+use crate::scene::{Pose2, Scene};
+use crate::vision::{Features, Vision, VisionConfig};
+use crate::world::{NUM_ROBOTS, StepEvents, World, WorldConfig, WorldSnapshot};
+
+/// Seed offset of robot i's camera noise generator, so that the eyes and the world draw from
+/// independent streams of one user seed.
+const EYE_SEED_OFFSET: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// Configuration of the world and of both robots' cameras and vision.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SoccerConfig {
+    /// Physics, field and robots.
+    pub world: WorldConfig,
+    /// Both robots' cameras (the paper's robots carry the same camera).
+    pub camera: CameraConfig,
+    /// Colour thresholds.
+    pub vision: VisionConfig,
+}
+
+impl SoccerConfig {
+    /// Checks every sub-configuration; returns the first problem found.
+    pub fn validate(&self) -> Result<()> {
+        self.world.validate()?;
+        self.camera.validate()?;
+        self.vision.validate()
+    }
+}
+
+/// One robot's camera and vision.
+#[derive(Debug)]
+pub struct Eye {
+    camera: Camera,
+    vision: Vision,
+    rng: ChaCha8Rng,
+    features: Features,
+}
+
+impl Eye {
+    /// An eye for a robot of `world`, with noise stream `seed`.
+    pub fn new(config: &SoccerConfig, seed: u64) -> Result<Self> {
+        Ok(Self {
+            camera: Camera::new(&config.camera, &config.world.robot)?,
+            vision: Vision::new(&config.vision)?,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            features: Features::default(),
+        })
+    }
+
+    /// Renders `scene` from robot `viewer`'s camera and extracts the image features.
+    pub fn observe(&mut self, scene: &Scene, viewer: usize) -> Result<Features> {
+        let frame = self.camera.render(scene, viewer, &mut self.rng)?;
+        self.features = self.vision.process(frame)?;
+        Ok(self.features)
+    }
+
+    /// The last rendered frame.
+    #[must_use]
+    pub fn frame(&self) -> &Frame {
+        self.camera.frame()
+    }
+
+    /// The features of the last observation.
+    #[must_use]
+    pub fn features(&self) -> &Features {
+        &self.features
+    }
+
+    /// The camera.
+    #[must_use]
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The vision pipeline (label masks of the last frame).
+    #[must_use]
+    pub fn vision(&self) -> &Vision {
+        &self.vision
+    }
+
+    fn reseed(&mut self, seed: u64) {
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+        self.features = Features::default();
+    }
+}
+
+/// Which robots render their camera after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Viewers {
+    /// Both robots (what the Python `World` does).
+    All,
+    /// Only robot i (a learner that alone needs its eyes: half the rendering).
+    Only(usize),
+    /// No camera (physics only).
+    None,
+}
+
+/// The full state of a [`Soccer`], restorable bit for bit.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SoccerSnapshot {
+    world: WorldSnapshot,
+    eye_rngs: [ChaCha8Rng; NUM_ROBOTS],
+    features: [Features; NUM_ROBOTS],
+}
+
+/// The world with one [`Eye`] per robot.
+#[derive(Debug)]
+pub struct Soccer {
+    config: SoccerConfig,
+    world: World,
+    eyes: [Eye; NUM_ROBOTS],
+    scene: Scene,
+}
+
+fn eye_seed(seed: u64, robot: usize) -> u64 {
+    seed ^ EYE_SEED_OFFSET.wrapping_mul(robot as u64 + 1)
+}
+
+impl Soccer {
+    /// Builds the world and both eyes from a validated `config`, and renders the first frames.
+    pub fn new(config: SoccerConfig, seed: u64) -> Result<Self> {
+        config.validate()?;
+        let world = World::new(config.world.clone(), seed)?;
+        let eyes = [Eye::new(&config, eye_seed(seed, 0))?, Eye::new(&config, eye_seed(seed, 1))?];
+        let scene = world.scene();
+        let mut soccer = Self { config, world, eyes, scene };
+        soccer.observe(Viewers::All)?;
+        Ok(soccer)
+    }
+
+    /// Back to the start state with a new `seed` (start jitter and camera noise streams).
+    pub fn reset(&mut self, seed: u64) -> Result<()> {
+        self.world.reset(seed);
+        for (i, eye) in self.eyes.iter_mut().enumerate() {
+            eye.reseed(eye_seed(seed, i));
+        }
+        self.observe(Viewers::All)
+    }
+
+    /// One physics step with both robots' actions, then the chosen robots look.
+    pub fn step(&mut self, actions: [Action; NUM_ROBOTS], viewers: Viewers) -> Result<StepEvents> {
+        let events = self.world.step(actions);
+        self.observe(viewers)?;
+        Ok(events)
+    }
+
+    /// Renders the current scene for the chosen robots and updates their features.
+    pub fn observe(&mut self, viewers: Viewers) -> Result<()> {
+        self.scene = self.world.scene();
+        match viewers {
+            Viewers::All => {
+                for (i, eye) in self.eyes.iter_mut().enumerate() {
+                    eye.observe(&self.scene, i)?;
+                }
+            }
+            Viewers::Only(i) => {
+                let n = self.eyes.len();
+                let eye = self.eyes.get_mut(i).ok_or_else(|| crate::Error::InvalidConfig {
+                    field: "viewer",
+                    reason: format!("robot index {i} out of range: there are {n} robots"),
+                })?;
+                eye.observe(&self.scene, i)?;
+            }
+            Viewers::None => {}
+        }
+        Ok(())
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &SoccerConfig {
+        &self.config
+    }
+
+    /// The physical world.
+    #[must_use]
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The physical world, for placing bodies. Call [`Soccer::observe`] after moving things so
+    /// that the features follow.
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// Robot `i`'s eye (panics never: out-of-range `i` gives `None`).
+    #[must_use]
+    pub fn eye(&self, i: usize) -> Option<&Eye> {
+        self.eyes.get(i)
+    }
+
+    /// Robot `i`'s features from its last observation.
+    #[must_use]
+    pub fn features(&self, i: usize) -> Option<&Features> {
+        self.eyes.get(i).map(Eye::features)
+    }
+
+    /// The scene last rendered.
+    #[must_use]
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// True poses of both robots.
+    #[must_use]
+    pub fn poses(&self) -> [Pose2; NUM_ROBOTS] {
+        self.world.robot_poses()
+    }
+
+    /// The complete state (world, camera noise generators, last features).
+    #[must_use]
+    pub fn snapshot(&self) -> SoccerSnapshot {
+        SoccerSnapshot {
+            world: self.world.snapshot(),
+            eye_rngs: [self.eyes[0].rng.clone(), self.eyes[1].rng.clone()],
+            features: [self.eyes[0].features, self.eyes[1].features],
+        }
+    }
+
+    /// Restores a state taken by [`Soccer::snapshot`]; the continuation is bit-identical. The frame
+    /// buffers keep their contents until the next observation renders new ones.
+    pub fn restore(&mut self, snapshot: &SoccerSnapshot) {
+        self.world.restore(snapshot.world_snapshot());
+        self.scene = self.world.scene();
+        for (i, eye) in self.eyes.iter_mut().enumerate() {
+            eye.rng = snapshot.eye_rngs[i].clone();
+            eye.features = snapshot.features[i];
+        }
+    }
+}
+
+impl SoccerSnapshot {
+    /// The world part of the snapshot.
+    #[must_use]
+    pub fn world_snapshot(&self) -> &WorldSnapshot {
+        &self.world
+    }
+}
