@@ -1,1 +1,983 @@
-//! (module under construction)
+//! Canonical variate analysis (CVA) of input/output data: section 2.2 of Uchibe, Asada and Hosoda
+//! (ICCV 1998), after Larimore.
+//!
+//! # Data
+//! Input/output records come as an [`IoData`]: one or more [`IoSegment`]s (rows are time steps,
+//! `u` is N×m, `y` is N×q). A window of past and future never straddles two segments, so a gap in
+//! the observations (an object out of view) is expressed by cutting the record into segments. A
+//! segment too short for the lag l and horizon k is skipped.
+//!
+//! # Standardised scale
+//! Every channel is standardised (mean and population standard deviation over all segments) before
+//! identification, and the scaling is stored in the model so that predictions come back in original
+//! units. All covariances, the residual covariance R̂ and log|R̂| are in the standardised scale:
+//! log|R̂| < 0 then means "the one-step prediction error is smaller than the signal", which makes
+//! the paper's lag rule independent of pixel units. A channel whose standard deviation is at most
+//! [`CvaParams::drop_tolerance`] times its largest magnitude (an unused motor, a goal corner that
+//! never moves) carries no information; it is dropped from the identification and reported in
+//! [`Scaling`]. The model predicts a dropped output as its constant mean.
+//!
+//! # Past, future and horizon
+//! p(t) = [u(t−1); …; u(t−l); y(t−1); …; y(t−l)] (kept channels, this order) and
+//! f(t) = [y(t); …; y(t+k−1)]. A segment of N samples gives the N − k − l + 1 windows t = l..=N−k
+//! (0-based). The horizon defaults to k = l, raised to ⌈n/q⌉ when that is larger so that the
+//! requested order n is reachable (the canonical correlations number min(l(m+q), kq)).
+//!
+//! # Regularisation
+//! Σpp and Σff are whitened by their Cholesky factors after adding ε·trace/dim·I
+//! ([`CvaParams::regularization`], default 1e-10). This is far below the sampling noise of any
+//! covariance estimate, so it changes nothing measurable on well-posed data, and it keeps
+//! near-singular covariances (collinear channels) from producing NaN. The least-squares normal
+//! equations and R̂ receive the same relative regularisation.
+//!
+//! # Methods
+//! [`CvaMethod::PaperLiteral`] follows the paper's steps 1–5: the CCA of p(t) and f(t). With inputs,
+//! the future outputs f(t) contain the response to the future inputs u(t..t+k−1), which the state
+//! cannot know; the CCA then spends canonical directions on that part and the state estimate is
+//! biased. [`CvaMethod::FutureInputsRemoved`] (the default, Larimore's CVA for systems with inputs)
+//! projects the future inputs out of both the past and the future first, i.e. performs the CCA on the
+//! conditional covariances Σpp|uf, Σpf|uf, Σff|uf. The estimator matrix is then applied to the raw
+//! past, and Θ = [A B; C D] is fitted by least squares on [μ(t+1); y(t)] = Θ [μ(t); u(t)] in both
+//! methods.
+//!
+//! # Fast covariances
+//! Every block of every covariance (and of the least-squares normal equations, since
+//! μ(t) = K p(t) and μ(t+1) = K p(t+1)) is a sum Σ_t z(t+α) z(t+β)ᵀ of the standardised data
+//! z = [u; y]. These are all obtained from the lagged products Γ(τ) = Σ_s z(s) z(s+τ)ᵀ, computed
+//! once per segment for τ = 0..l_max+k_max−1 by one matrix product, minus a few exact boundary
+//! outer products (kept as cumulative head and tail sums). Each (l, n) then costs only small dense
+//! algebra on matrices of size l(m+q) and k(m+q). [`covariances_direct`] builds the explicit
+//! block-Hankel matrices instead and serves as the reference.
+
+use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
+use faer::{Accum, Mat, MatRef, Par, Side};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::model::StateSpaceModel;
+
+/// One contiguous record of inputs and outputs: `u` is N×m, `y` is N×q, rows are time steps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IoSegment {
+    /// Inputs (motor commands), one row per time step.
+    pub u: Mat<f64>,
+    /// Outputs (observed features), one row per time step.
+    pub y: Mat<f64>,
+}
+
+/// Validated input/output data: one or more segments with the same channel counts, all values
+/// finite, every segment non-empty.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IoData {
+    segments: Vec<IoSegment>,
+    m: usize,
+    q: usize,
+}
+
+impl IoData {
+    /// Validates and wraps the segments.
+    ///
+    /// # Errors
+    /// [`Error::Empty`] for no segments, a segment without rows or no output channels;
+    /// [`Error::LengthMismatch`] when `u` and `y` of a segment differ in rows;
+    /// [`Error::ChannelMismatch`] when a segment's channel counts differ from segment 0's;
+    /// [`Error::NonFinite`] naming segment, row and column of the first NaN or infinity.
+    pub fn new(segments: Vec<IoSegment>) -> Result<Self> {
+        let Some(first) = segments.first() else {
+            return Err(Error::Empty("no segments".into()));
+        };
+        let (m, q) = (first.u.ncols(), first.y.ncols());
+        if q == 0 {
+            return Err(Error::Empty("no output channels".into()));
+        }
+        for (s, seg) in segments.iter().enumerate() {
+            if seg.u.nrows() != seg.y.nrows() {
+                return Err(Error::LengthMismatch {
+                    segment: s,
+                    u_rows: seg.u.nrows(),
+                    y_rows: seg.y.nrows(),
+                });
+            }
+            if seg.u.ncols() != m {
+                return Err(Error::ChannelMismatch {
+                    segment: s,
+                    what: "input",
+                    expected: m,
+                    got: seg.u.ncols(),
+                });
+            }
+            if seg.y.ncols() != q {
+                return Err(Error::ChannelMismatch {
+                    segment: s,
+                    what: "output",
+                    expected: q,
+                    got: seg.y.ncols(),
+                });
+            }
+            if seg.y.nrows() == 0 {
+                return Err(Error::Empty(format!("segment {s} has no rows")));
+            }
+            for (what, mat) in [("u", &seg.u), ("y", &seg.y)] {
+                for row in 0..mat.nrows() {
+                    for col in 0..mat.ncols() {
+                        let value = mat[(row, col)];
+                        if !value.is_finite() {
+                            return Err(Error::NonFinite { what, segment: s, row, col, value });
+                        }
+                    }
+                }
+            }
+        }
+        Ok(Self { segments, m, q })
+    }
+
+    /// One segment from owned matrices (`u` N×m, `y` N×q).
+    ///
+    /// # Errors
+    /// As [`IoData::new`].
+    pub fn single(u: Mat<f64>, y: Mat<f64>) -> Result<Self> {
+        Self::new(vec![IoSegment { u, y }])
+    }
+
+    /// One segment from flat row-major buffers: `u` holds N·m values, `y` holds N·q values.
+    /// With `m = 0`, `u` must be empty and N is taken from `y`.
+    ///
+    /// # Errors
+    /// [`Error::Empty`] for `q = 0`, [`Error::DimensionMismatch`] when a buffer length is not a
+    /// multiple of its channel count or the two imply different N, then as [`IoData::new`].
+    pub fn from_row_major(u: &[f64], y: &[f64], m: usize, q: usize) -> Result<Self> {
+        Self::from_row_major_segments(&[(u, y)], m, q)
+    }
+
+    /// Several segments from flat row-major buffers, one `(u, y)` pair per segment.
+    ///
+    /// # Errors
+    /// As [`IoData::from_row_major`].
+    pub fn from_row_major_segments(parts: &[(&[f64], &[f64])], m: usize, q: usize) -> Result<Self> {
+        if q == 0 {
+            return Err(Error::Empty("no output channels".into()));
+        }
+        let mut segments = Vec::with_capacity(parts.len());
+        for (s, &(u, y)) in parts.iter().enumerate() {
+            if y.len() % q != 0 {
+                return Err(Error::DimensionMismatch {
+                    what: "y buffer (a multiple of q)",
+                    expected: (y.len() / q) * q,
+                    got: y.len(),
+                });
+            }
+            let n = y.len() / q;
+            if u.len() != n * m {
+                return Err(Error::LengthMismatch {
+                    segment: s,
+                    u_rows: if m == 0 { 0 } else { u.len() / m },
+                    y_rows: n,
+                });
+            }
+            let um = Mat::from_fn(n, m, |i, j| u[i * m + j]);
+            let ym = Mat::from_fn(n, q, |i, j| y[i * q + j]);
+            segments.push(IoSegment { u: um, y: ym });
+        }
+        Self::new(segments)
+    }
+
+    /// The segments.
+    pub fn segments(&self) -> &[IoSegment] {
+        &self.segments
+    }
+
+    /// Number of input channels m.
+    pub fn n_inputs(&self) -> usize {
+        self.m
+    }
+
+    /// Number of output channels q.
+    pub fn n_outputs(&self) -> usize {
+        self.q
+    }
+
+    /// Total number of samples over all segments.
+    pub fn n_samples(&self) -> usize {
+        self.segments.iter().map(|s| s.y.nrows()).sum()
+    }
+}
+
+/// Which canonical correlation analysis defines the state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum CvaMethod {
+    /// Larimore's CVA for systems with inputs: the future inputs are projected out of past and
+    /// future before the CCA (conditional covariances Σpp|uf, Σpf|uf, Σff|uf).
+    #[default]
+    FutureInputsRemoved,
+    /// The paper's steps 1–5 literally: CCA of p(t) and f(t).
+    PaperLiteral,
+}
+
+/// Settings of one CVA fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CvaParams {
+    /// Which CCA defines the state.
+    pub method: CvaMethod,
+    /// Future horizon k; `None` means k = max(l, ⌈n/q⌉).
+    pub horizon: Option<usize>,
+    /// Relative ridge ε added as ε·trace/dim·I to covariances before Cholesky factorisation.
+    pub regularization: f64,
+    /// A channel with std ≤ `drop_tolerance`·max|x| is treated as constant and dropped.
+    pub drop_tolerance: f64,
+}
+
+impl Default for CvaParams {
+    fn default() -> Self {
+        Self {
+            method: CvaMethod::default(),
+            horizon: None,
+            regularization: 1e-10,
+            drop_tolerance: 1e-10,
+        }
+    }
+}
+
+impl CvaParams {
+    /// Checks the parameters before any numerics.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a zero horizon or a regularisation / drop tolerance that is
+    /// negative, not finite, or not below 1.
+    pub fn validate(&self) -> Result<()> {
+        if self.horizon == Some(0) {
+            return Err(Error::InvalidParameter {
+                name: "horizon",
+                reason: "must be at least 1".into(),
+            });
+        }
+        for (name, v) in
+            [("regularization", self.regularization), ("drop_tolerance", self.drop_tolerance)]
+        {
+            if !(v.is_finite() && (0.0..1.0).contains(&v)) {
+                return Err(Error::InvalidParameter {
+                    name,
+                    reason: format!("must be in [0, 1), got {v}"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Per-channel standardisation and the channels kept for identification.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scaling {
+    /// Mean of every input channel (original units).
+    pub u_mean: Vec<f64>,
+    /// Standard deviation of every input channel (1 for dropped channels).
+    pub u_std: Vec<f64>,
+    /// Mean of every output channel (original units).
+    pub y_mean: Vec<f64>,
+    /// Standard deviation of every output channel (1 for dropped channels).
+    pub y_std: Vec<f64>,
+    /// Indices of the input channels used by the model.
+    pub kept_inputs: Vec<usize>,
+    /// Indices of the output channels used by the model.
+    pub kept_outputs: Vec<usize>,
+    /// Indices of constant input channels, ignored by the model.
+    pub dropped_inputs: Vec<usize>,
+    /// Indices of constant output channels, predicted as their mean.
+    pub dropped_outputs: Vec<usize>,
+}
+
+impl Scaling {
+    /// Means and standard deviations over all segments; flags constant channels.
+    ///
+    /// # Errors
+    /// [`Error::Empty`] when every output channel is constant (nothing to identify).
+    pub fn from_data(data: &IoData, drop_tolerance: f64) -> Result<Self> {
+        let n_total = data.n_samples() as f64;
+        let stats = |pick: &dyn Fn(&IoSegment) -> &Mat<f64>, ch: usize| {
+            let mut sum = 0.0;
+            let mut max_abs = 0.0_f64;
+            for seg in data.segments() {
+                let m = pick(seg);
+                for t in 0..m.nrows() {
+                    sum += m[(t, ch)];
+                    max_abs = max_abs.max(m[(t, ch)].abs());
+                }
+            }
+            let mean = sum / n_total;
+            let mut ss = 0.0;
+            for seg in data.segments() {
+                let m = pick(seg);
+                for t in 0..m.nrows() {
+                    let e = m[(t, ch)] - mean;
+                    ss += e * e;
+                }
+            }
+            let std = (ss / n_total).sqrt();
+            let constant = !(std > drop_tolerance * max_abs) || std == 0.0;
+            (mean, if constant { 1.0 } else { std }, constant)
+        };
+        let mut s = Scaling {
+            u_mean: vec![],
+            u_std: vec![],
+            y_mean: vec![],
+            y_std: vec![],
+            kept_inputs: vec![],
+            kept_outputs: vec![],
+            dropped_inputs: vec![],
+            dropped_outputs: vec![],
+        };
+        for ch in 0..data.n_inputs() {
+            let (mean, std, constant) = stats(&|seg| &seg.u, ch);
+            s.u_mean.push(mean);
+            s.u_std.push(std);
+            if constant { s.dropped_inputs.push(ch) } else { s.kept_inputs.push(ch) }
+        }
+        for ch in 0..data.n_outputs() {
+            let (mean, std, constant) = stats(&|seg| &seg.y, ch);
+            s.y_mean.push(mean);
+            s.y_std.push(std);
+            if constant { s.dropped_outputs.push(ch) } else { s.kept_outputs.push(ch) }
+        }
+        if s.kept_outputs.is_empty() {
+            return Err(Error::Empty("every output channel is constant".into()));
+        }
+        Ok(s)
+    }
+
+    /// Standardised kept channels z = [u; y] of one segment, row-major N×(m'+q').
+    pub(crate) fn standardise(&self, seg: &IoSegment) -> Vec<f64> {
+        let n = seg.y.nrows();
+        let d = self.kept_inputs.len() + self.kept_outputs.len();
+        let mut z = Vec::with_capacity(n * d);
+        for t in 0..n {
+            for &c in &self.kept_inputs {
+                z.push((seg.u[(t, c)] - self.u_mean[c]) / self.u_std[c]);
+            }
+            for &c in &self.kept_outputs {
+                z.push((seg.y[(t, c)] - self.y_mean[c]) / self.y_std[c]);
+            }
+        }
+        z
+    }
+}
+
+/// The default future horizon for lag `l` and largest order `n_max` with `q` kept outputs:
+/// k = max(l, ⌈n_max/q⌉).
+pub fn default_horizon(lag: usize, n_max: usize, q: usize) -> usize {
+    lag.max(n_max.div_ceil(q.max(1)))
+}
+
+/// Sample covariances of one (l, k) in the standardised scale, divided by the number of windows.
+/// The past is ordered as p(t) = [u(t−1..t−l); y(t−1..t−l)], the future inputs as
+/// [u(t); …; u(t+k−1)] (kept channels only).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Covariances {
+    /// Σpp, l(m+q) square.
+    pub pp: Mat<f64>,
+    /// Σpf, l(m+q)×kq.
+    pub pf: Mat<f64>,
+    /// Σff, kq square.
+    pub ff: Mat<f64>,
+    /// Σp,uf: past against future inputs, l(m+q)×km.
+    pub pu: Mat<f64>,
+    /// Σuf,uf, km square.
+    pub uu: Mat<f64>,
+    /// Σf,uf, kq×km.
+    pub fu: Mat<f64>,
+    /// Number of windows N_eff summed over the segments used.
+    pub n_eff: usize,
+}
+
+/// Covariances of one (l, k) by the fast lagged-product path.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for zero lag or horizon, [`Error::TooFewSamples`] when the data
+/// have fewer windows than the window dimension + 1, [`Error::Empty`] when all outputs are constant.
+pub fn covariances(data: &IoData, lag: usize, horizon: usize) -> Result<Covariances> {
+    check_lag_horizon(lag, horizon)?;
+    let scaling = Scaling::from_data(data, CvaParams::default().drop_tolerance)?;
+    let engine = Engine::new(data, scaling, lag, horizon);
+    let (g, n_eff) = engine.gram(lag, horizon, false)?;
+    let ix = Indices::new(engine.m, engine.q, lag, horizon);
+    let s = 1.0 / n_eff as f64;
+    Ok(Covariances {
+        pp: sub(g.as_ref(), &ix.p, &ix.p, s),
+        pf: sub(g.as_ref(), &ix.p, &ix.f, s),
+        ff: sub(g.as_ref(), &ix.f, &ix.f, s),
+        pu: sub(g.as_ref(), &ix.p, &ix.uf, s),
+        uu: sub(g.as_ref(), &ix.uf, &ix.uf, s),
+        fu: sub(g.as_ref(), &ix.f, &ix.uf, s),
+        n_eff,
+    })
+}
+
+/// Covariances of one (l, k) from explicit block-Hankel matrices (the reference for
+/// [`covariances`]; slower, same results to rounding).
+///
+/// # Errors
+/// As [`covariances`].
+pub fn covariances_direct(data: &IoData, lag: usize, horizon: usize) -> Result<Covariances> {
+    check_lag_horizon(lag, horizon)?;
+    let scaling = Scaling::from_data(data, CvaParams::default().drop_tolerance)?;
+    let (m, q) = (scaling.kept_inputs.len(), scaling.kept_outputs.len());
+    let d = m + q;
+    let (l, k) = (lag, horizon);
+    let n_eff: usize =
+        data.segments().iter().map(|s| (s.y.nrows() + 1).saturating_sub(k + l)).sum();
+    let needed = (l + k) * d + 1;
+    if n_eff < needed {
+        return Err(Error::TooFewSamples { needed, got: n_eff, lag, horizon });
+    }
+    let mut p = Mat::<f64>::zeros(n_eff, l * d);
+    let mut f = Mat::<f64>::zeros(n_eff, k * q);
+    let mut uf = Mat::<f64>::zeros(n_eff, k * m);
+    let mut row = 0;
+    for seg in data.segments() {
+        let n = seg.y.nrows();
+        if n + 1 < k + l + 1 {
+            continue;
+        }
+        let z = scaling.standardise(seg);
+        for t in l..=n - k {
+            for i in 1..=l {
+                for c in 0..m {
+                    p[(row, (i - 1) * m + c)] = z[(t - i) * d + c];
+                }
+                for c in 0..q {
+                    p[(row, l * m + (i - 1) * q + c)] = z[(t - i) * d + m + c];
+                }
+            }
+            for j in 0..k {
+                for c in 0..q {
+                    f[(row, j * q + c)] = z[(t + j) * d + m + c];
+                }
+                for c in 0..m {
+                    uf[(row, j * m + c)] = z[(t + j) * d + c];
+                }
+            }
+            row += 1;
+        }
+    }
+    let s = 1.0 / n_eff as f64;
+    let cov = |a: &Mat<f64>, b: &Mat<f64>| {
+        let mut out = mm(a.transpose(), b.as_ref());
+        scale_in_place(&mut out, s);
+        out
+    };
+    Ok(Covariances {
+        pp: cov(&p, &p),
+        pf: cov(&p, &f),
+        ff: cov(&f, &f),
+        pu: cov(&p, &uf),
+        uu: cov(&uf, &uf),
+        fu: cov(&f, &uf),
+        n_eff,
+    })
+}
+
+/// Fits one model with lag `lag` and order `order`, on all windows of the data.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a zero lag, zero order or invalid `params`;
+/// [`Error::OrderOutOfRange`] when `order` exceeds min(l(m+q), kq) (kept channels);
+/// [`Error::TooFewSamples`]; [`Error::Empty`] when every output is constant.
+pub fn fit(data: &IoData, lag: usize, order: usize, params: &CvaParams) -> Result<StateSpaceModel> {
+    params.validate()?;
+    if lag == 0 {
+        return Err(Error::InvalidParameter { name: "lag", reason: "must be at least 1".into() });
+    }
+    if order == 0 {
+        return Err(Error::OrderOutOfRange { order, max: 0 });
+    }
+    let scaling = Scaling::from_data(data, params.drop_tolerance)?;
+    let (m, q) = (scaling.kept_inputs.len(), scaling.kept_outputs.len());
+    let k = params.horizon.unwrap_or_else(|| default_horizon(lag, order, q));
+    let max = (lag * (m + q)).min(k * q);
+    if order > max {
+        return Err(Error::OrderOutOfRange { order, max });
+    }
+    let engine = Engine::new(data, scaling, lag, k);
+    let lf = engine.lag_fit(lag, k, false, order, params.method, params.regularization)?;
+    let of = lf.order_fit(order, params.regularization)?;
+    Ok(engine.model(&lf, &of, params.method))
+}
+
+fn check_lag_horizon(lag: usize, horizon: usize) -> Result<()> {
+    if lag == 0 {
+        return Err(Error::InvalidParameter { name: "lag", reason: "must be at least 1".into() });
+    }
+    if horizon == 0 {
+        return Err(Error::InvalidParameter {
+            name: "horizon",
+            reason: "must be at least 1".into(),
+        });
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Small dense helpers (always sequential).
+
+pub(crate) fn mm(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let mut c = Mat::zeros(a.nrows(), b.ncols());
+    matmul(c.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
+    c
+}
+
+/// Multiplies every entry by `s`.
+pub(crate) fn scale_in_place(m: &mut Mat<f64>, s: f64) {
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            m[(i, j)] *= s;
+        }
+    }
+}
+
+/// `g[rows, cols]·scale` gathered into a new matrix.
+fn sub(g: MatRef<'_, f64>, rows: &[usize], cols: &[usize], scale: f64) -> Mat<f64> {
+    Mat::from_fn(rows.len(), cols.len(), |i, j| g[(rows[i], cols[j])] * scale)
+}
+
+/// Lower Cholesky factor of the symmetrised `a` + ε·trace/dim·I. Retries with a larger ridge if
+/// rounding made the matrix indefinite.
+pub(crate) fn chol_lower(a: MatRef<'_, f64>, eps: f64, what: &str) -> Result<Mat<f64>> {
+    let n = a.nrows();
+    let mut tr = 0.0;
+    for i in 0..n {
+        tr += a[(i, i)];
+    }
+    let scale = if tr > 0.0 && tr.is_finite() { tr / n as f64 } else { 1.0 };
+    let mut ridge = eps.max(1e-15) * scale;
+    for _ in 0..8 {
+        let s = Mat::from_fn(n, n, |i, j| {
+            0.5 * (a[(i, j)] + a[(j, i)]) + if i == j { ridge } else { 0.0 }
+        });
+        if let Ok(llt) = s.llt(Side::Lower) {
+            let l = llt.L().to_owned();
+            if (0..n).all(|i| l[(i, i)].is_finite() && l[(i, i)] > 0.0) {
+                return Ok(l);
+            }
+        }
+        ridge *= 1e3;
+    }
+    Err(Error::Numerical(format!("Cholesky factorisation of {what}")))
+}
+
+/// Solves L X = B in place.
+fn solve_l(l: MatRef<'_, f64>, b: &mut Mat<f64>) {
+    solve_lower_triangular_in_place(l, b.as_mut(), Par::Seq);
+}
+
+/// Solves Lᵀ X = B in place.
+fn solve_lt(l: MatRef<'_, f64>, b: &mut Mat<f64>) {
+    solve_upper_triangular_in_place(l.transpose(), b.as_mut(), Par::Seq);
+}
+
+/// log det of a symmetric positive semi-definite matrix, floored so it is always finite.
+pub(crate) fn log_det_spd(a: MatRef<'_, f64>, eps: f64) -> f64 {
+    let n = a.nrows();
+    if n == 0 {
+        return 0.0;
+    }
+    match chol_lower(a, eps, "R") {
+        Ok(l) => (0..n).map(|i| 2.0 * l[(i, i)].max(f64::MIN_POSITIVE).ln()).sum(),
+        Err(_) => {
+            let s = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
+            let floor = f64::MIN_POSITIVE;
+            match s.self_adjoint_eigenvalues(Side::Lower) {
+                Ok(ev) => ev.iter().map(|v| v.max(floor).ln()).sum(),
+                Err(_) => n as f64 * floor.ln(),
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The identification engine shared by `fit` and `order::identify`.
+
+/// Index lists into the window Gram matrix of w(t) = [z(t−l); …; z(t+k−1)].
+struct Indices {
+    p: Vec<usize>,
+    p_next: Vec<usize>,
+    f: Vec<usize>,
+    uf: Vec<usize>,
+}
+
+impl Indices {
+    fn new(m: usize, q: usize, l: usize, k: usize) -> Self {
+        let d = m + q;
+        // Block b of the window holds z(t + b − l).
+        let past = |shift: usize| {
+            let mut v = Vec::with_capacity(l * d);
+            for i in 1..=l {
+                let b = l + shift - i;
+                v.extend((0..m).map(|c| b * d + c));
+            }
+            for i in 1..=l {
+                let b = l + shift - i;
+                v.extend((0..q).map(|c| b * d + m + c));
+            }
+            v
+        };
+        let mut f = Vec::with_capacity(k * q);
+        let mut uf = Vec::with_capacity(k * m);
+        for j in 0..k {
+            f.extend((0..q).map(|c| (l + j) * d + m + c));
+            uf.extend((0..m).map(|c| (l + j) * d + c));
+        }
+        Self { p: past(0), p_next: past(1), f, uf }
+    }
+}
+
+/// Lagged products of one segment.
+struct SegProducts {
+    n: usize,
+    /// Γ(τ) = Σ_{s=0}^{n−1−τ} z(s) z(s+τ)ᵀ, τ = 0..=τ_max.
+    gamma: Vec<Mat<f64>>,
+    /// head[τ][c] = Σ_{s<c} z(s) z(s+τ)ᵀ.
+    head: Vec<Vec<Mat<f64>>>,
+    /// tail[τ][c] = Σ over the last c terms of Γ(τ).
+    tail: Vec<Vec<Mat<f64>>>,
+}
+
+/// Standardised data and lagged products, ready for any (l ≤ l_max, k ≤ k_max).
+pub(crate) struct Engine {
+    pub(crate) scaling: Scaling,
+    pub(crate) m: usize,
+    pub(crate) q: usize,
+    l_max: usize,
+    k_max: usize,
+    segs: Vec<SegProducts>,
+}
+
+impl std::fmt::Debug for Engine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Engine").field("m", &self.m).field("q", &self.q).finish_non_exhaustive()
+    }
+}
+
+impl Engine {
+    /// Standardises the data and computes the lagged products for all l ≤ `l_max`, k ≤ `k_max`.
+    pub(crate) fn new(data: &IoData, scaling: Scaling, l_max: usize, k_max: usize) -> Self {
+        let (m, q) = (scaling.kept_inputs.len(), scaling.kept_outputs.len());
+        let d = m + q;
+        let tau_max = l_max + k_max - 1;
+        let c_max = l_max + k_max - 1;
+        let mut segs = Vec::with_capacity(data.segments().len());
+        for seg in data.segments() {
+            let n = seg.y.nrows();
+            if n < l_max + k_max {
+                // No window for the largest (l, k); smaller ones may still fit.
+                segs.push(Self::products_small(&scaling.standardise(seg), n, d, tau_max, c_max));
+                continue;
+            }
+            let z = scaling.standardise(seg);
+            segs.push(Self::products(&z, n, d, tau_max, c_max));
+        }
+        Self { scaling, m, q, l_max, k_max, segs }
+    }
+
+    fn outer_add(acc: &mut Mat<f64>, z: &[f64], d: usize, s: usize, tau: usize) {
+        let a = &z[s * d..(s + 1) * d];
+        let b = &z[(s + tau) * d..(s + tau + 1) * d];
+        for j in 0..d {
+            let bj = b[j];
+            for i in 0..d {
+                acc[(i, j)] += a[i] * bj;
+            }
+        }
+    }
+
+    fn heads_tails(
+        z: &[f64],
+        n: usize,
+        d: usize,
+        tau_max: usize,
+        c_max: usize,
+    ) -> (Vec<Vec<Mat<f64>>>, Vec<Vec<Mat<f64>>>) {
+        let mut head = Vec::with_capacity(tau_max + 1);
+        let mut tail = Vec::with_capacity(tau_max + 1);
+        for tau in 0..=tau_max {
+            let avail = n.saturating_sub(tau);
+            let cm = c_max.min(avail);
+            let mut h = Vec::with_capacity(cm + 1);
+            let mut tl = Vec::with_capacity(cm + 1);
+            let mut acc = Mat::<f64>::zeros(d, d);
+            h.push(acc.clone());
+            for s in 0..cm {
+                Self::outer_add(&mut acc, z, d, s, tau);
+                h.push(acc.clone());
+            }
+            let mut acc = Mat::<f64>::zeros(d, d);
+            tl.push(acc.clone());
+            for c in 0..cm {
+                Self::outer_add(&mut acc, z, d, avail - 1 - c, tau);
+                tl.push(acc.clone());
+            }
+            head.push(h);
+            tail.push(tl);
+        }
+        (head, tail)
+    }
+
+    fn products(z: &[f64], n: usize, d: usize, tau_max: usize, c_max: usize) -> SegProducts {
+        // Γ'(τ) over the common range s < n − τ_max in one product: Xᵀ·Y, where Y is an
+        // overlapping strided view whose row s is [z(s), z(s+1), …, z(s+τ_max)].
+        let n0 = n - tau_max;
+        let width = d * (tau_max + 1);
+        let x = MatRef::from_row_major_slice(&z[..n0 * d], n0, d);
+        let y = MatRef::from_row_major_slice_with_stride(z, n0, width, d);
+        let all = mm(x.transpose(), y);
+        let mut gamma = Vec::with_capacity(tau_max + 1);
+        for tau in 0..=tau_max {
+            let mut g = all.as_ref().submatrix(0, tau * d, d, d).to_owned();
+            for s in n0..n - tau {
+                Self::outer_add(&mut g, z, d, s, tau);
+            }
+            gamma.push(g);
+        }
+        let (head, tail) = Self::heads_tails(z, n, d, tau_max, c_max);
+        SegProducts { n, gamma, head, tail }
+    }
+
+    fn products_small(z: &[f64], n: usize, d: usize, tau_max: usize, c_max: usize) -> SegProducts {
+        let mut gamma = Vec::with_capacity(tau_max + 1);
+        for tau in 0..=tau_max {
+            let mut g = Mat::<f64>::zeros(d, d);
+            for s in 0..n.saturating_sub(tau) {
+                Self::outer_add(&mut g, z, d, s, tau);
+            }
+            gamma.push(g);
+        }
+        let (head, tail) = Self::heads_tails(z, n, d, tau_max, c_max);
+        SegProducts { n, gamma, head, tail }
+    }
+
+    /// Gram matrix Σ_t w(t) w(t)ᵀ of the window w(t) = [z(t−l); …; z(t+k−1)], over t = l..=N−k of
+    /// each segment (`common = false`) or over the range t = l_max..=N−k_max valid for the largest
+    /// lag and horizon (`common = true`). Returns the Gram matrix and the number of windows.
+    pub(crate) fn gram(&self, l: usize, k: usize, common: bool) -> Result<(Mat<f64>, usize)> {
+        let d = self.m + self.q;
+        let nb = l + k;
+        let mut g = Mat::<f64>::zeros(nb * d, nb * d);
+        let mut n_eff = 0;
+        let (start, end_k) = if common { (self.l_max, self.k_max) } else { (l, k) };
+        for seg in &self.segs {
+            let n = seg.n;
+            if n + 1 < start + end_k + 1 {
+                continue;
+            }
+            let a = start;
+            let b = n - end_k + 1;
+            n_eff += b - a;
+            for i in 0..nb {
+                for j in i..nb {
+                    // α = i − l, β = j − l; head count a + α, tail count n − b − β.
+                    let tau = j - i;
+                    let h = a + i - l;
+                    let e = n + l - b - j;
+                    let gm = &seg.gamma[tau];
+                    let hm = &seg.head[tau][h];
+                    let tm = &seg.tail[tau][e];
+                    for c in 0..d {
+                        for r in 0..d {
+                            let v = gm[(r, c)] - hm[(r, c)] - tm[(r, c)];
+                            g[(i * d + r, j * d + c)] += v;
+                        }
+                    }
+                }
+            }
+        }
+        let needed = nb * d + 1;
+        if n_eff < needed {
+            let (lag, horizon) = if common { (self.l_max, self.k_max) } else { (l, k) };
+            return Err(Error::TooFewSamples { needed, got: n_eff, lag, horizon });
+        }
+        for i in 0..nb {
+            for j in i + 1..nb {
+                for r in 0..d {
+                    for c in 0..d {
+                        g[(j * d + c, i * d + r)] = g[(i * d + r, j * d + c)];
+                    }
+                }
+            }
+        }
+        Ok((g, n_eff))
+    }
+
+    /// Canonical correlations, estimator and least-squares products for one (l, k); orders up to
+    /// `n_cap` can then be fitted cheaply with [`LagFit::order_fit`].
+    pub(crate) fn lag_fit(
+        &self,
+        l: usize,
+        k: usize,
+        common: bool,
+        n_cap: usize,
+        method: CvaMethod,
+        eps: f64,
+    ) -> Result<LagFit> {
+        let (m, q) = (self.m, self.q);
+        let (g, n_eff) = self.gram(l, k, common)?;
+        let ix = Indices::new(m, q, l, k);
+        let s = 1.0 / n_eff as f64;
+        let g = g.as_ref();
+        let spp = sub(g, &ix.p, &ix.p, s);
+        let mut spf = sub(g, &ix.p, &ix.f, s);
+        let mut sff = sub(g, &ix.f, &ix.f, s);
+        let mut spp_c = spp.clone();
+        if method == CvaMethod::FutureInputsRemoved && m > 0 {
+            let suu = sub(g, &ix.uf, &ix.uf, s);
+            let lu = chol_lower(suu.as_ref(), eps, "Σuf,uf")?;
+            let mut xp = sub(g, &ix.uf, &ix.p, s);
+            let mut xf = sub(g, &ix.uf, &ix.f, s);
+            solve_l(lu.as_ref(), &mut xp);
+            solve_l(lu.as_ref(), &mut xf);
+            matmul(spp_c.as_mut(), Accum::Add, xp.transpose(), xp.as_ref(), -1.0, Par::Seq);
+            matmul(spf.as_mut(), Accum::Add, xp.transpose(), xf.as_ref(), -1.0, Par::Seq);
+            matmul(sff.as_mut(), Accum::Add, xf.transpose(), xf.as_ref(), -1.0, Par::Seq);
+        }
+        let lpp = chol_lower(spp_c.as_ref(), eps, "Σpp")?;
+        let lff = chol_lower(sff.as_ref(), eps, "Σff")?;
+        // W = Lpp⁻¹ Σpf Lff⁻ᵀ; Wᵀ = Lff⁻¹ (Lpp⁻¹ Σpf)ᵀ.
+        solve_l(lpp.as_ref(), &mut spf);
+        let mut wt = spf.transpose().to_owned();
+        solve_l(lff.as_ref(), &mut wt);
+        let w = wt.transpose().to_owned();
+        let svd = w.thin_svd().map_err(|_| Error::Numerical("SVD of the whitened Σpf".into()))?;
+        let canon: Vec<f64> = svd.S().column_vector().iter().copied().collect();
+        let r = n_cap.min(canon.len());
+        // Kᵀ = Lpp⁻ᵀ U_aux[:, ..r]
+        let mut kt = svd.U().submatrix(0, 0, ix.p.len(), r).to_owned();
+        solve_lt(lpp.as_ref(), &mut kt);
+        let kf = kt.transpose().to_owned();
+        let u0: Vec<usize> = ix.uf[..m].to_vec();
+        let y0: Vec<usize> = ix.f[..q].to_vec();
+        let spu = sub(g, &ix.p, &u0, s);
+        let sp1p = sub(g, &ix.p_next, &ix.p, s);
+        let sp1u = sub(g, &ix.p_next, &u0, s);
+        let syp = sub(g, &y0, &ix.p, s);
+        let kpk = mm(kf.as_ref(), mm(spp.as_ref(), kt.as_ref()).as_ref());
+        let kpu = mm(kf.as_ref(), spu.as_ref());
+        let k1k = mm(kf.as_ref(), mm(sp1p.as_ref(), kt.as_ref()).as_ref());
+        let k1u = mm(kf.as_ref(), sp1u.as_ref());
+        let yk = mm(syp.as_ref(), kt.as_ref());
+        Ok(LagFit {
+            lag: l,
+            horizon: k,
+            n_eff,
+            canon,
+            kf,
+            kpk,
+            kpu,
+            k1k,
+            k1u,
+            yk,
+            yu: sub(g, &y0, &u0, s),
+            yy: sub(g, &y0, &y0, s),
+            uu: sub(g, &u0, &u0, s),
+        })
+    }
+
+    /// Builds the model of one fitted (l, n).
+    pub(crate) fn model(&self, lf: &LagFit, of: &OrderFit, method: CvaMethod) -> StateSpaceModel {
+        let n = of.order;
+        let m = self.m;
+        let th = of.theta.as_ref();
+        StateSpaceModel::from_parts(crate::model::ModelParts {
+            a: th.submatrix(0, 0, n, n).to_owned(),
+            b: th.submatrix(0, n, n, m).to_owned(),
+            c: th.submatrix(n, 0, self.q, n).to_owned(),
+            d: th.submatrix(n, n, self.q, m).to_owned(),
+            r: of.r.clone(),
+            estimator: lf.kf.as_ref().submatrix(0, 0, n, lf.kf.ncols()).to_owned(),
+            lag: lf.lag,
+            horizon: lf.horizon,
+            scaling: self.scaling.clone(),
+            canonical_correlations: lf.canon.clone(),
+            log_det_r: of.log_det_r,
+            n_eff: lf.n_eff,
+            method,
+        })
+    }
+}
+
+/// The part of a fit that depends only on (l, k): canonical correlations, the estimator rows for
+/// all orders up to the cap, and the least-squares products in the canonical basis.
+#[derive(Debug, Clone)]
+pub(crate) struct LagFit {
+    pub(crate) lag: usize,
+    pub(crate) horizon: usize,
+    pub(crate) n_eff: usize,
+    pub(crate) canon: Vec<f64>,
+    kf: Mat<f64>,
+    kpk: Mat<f64>,
+    kpu: Mat<f64>,
+    k1k: Mat<f64>,
+    k1u: Mat<f64>,
+    yk: Mat<f64>,
+    yu: Mat<f64>,
+    yy: Mat<f64>,
+    uu: Mat<f64>,
+}
+
+/// Θ and R̂ of one order.
+#[derive(Debug, Clone)]
+pub(crate) struct OrderFit {
+    pub(crate) order: usize,
+    theta: Mat<f64>,
+    r: Mat<f64>,
+    pub(crate) log_det_r: f64,
+}
+
+impl LagFit {
+    /// Largest order available from this fit.
+    pub(crate) fn max_order(&self) -> usize {
+        self.kf.nrows()
+    }
+
+    /// Least squares for Θ in [μ(t+1); y(t)] = Θ [μ(t); u(t)] with μ = K_n p, and the residual
+    /// covariance R̂ of the output equation.
+    pub(crate) fn order_fit(&self, n: usize, eps: f64) -> Result<OrderFit> {
+        if n == 0 || n > self.max_order() {
+            return Err(Error::OrderOutOfRange { order: n, max: self.max_order() });
+        }
+        let m = self.uu.nrows();
+        let q = self.yy.nrows();
+        let nm = n + m;
+        // Normal matrix S = E[φ φᵀ], φ = [μ; u]; targets T = E[[μ⁺; y] φᵀ].
+        let sphi = Mat::from_fn(nm, nm, |i, j| match (i < n, j < n) {
+            (true, true) => self.kpk[(i, j)],
+            (true, false) => self.kpu[(i, j - n)],
+            (false, true) => self.kpu[(j, i - n)],
+            (false, false) => self.uu[(i - n, j - n)],
+        });
+        let tphi = Mat::from_fn(n + q, nm, |i, j| match (i < n, j < n) {
+            (true, true) => self.k1k[(i, j)],
+            (true, false) => self.k1u[(i, j - n)],
+            (false, true) => self.yk[(i - n, j)],
+            (false, false) => self.yu[(i - n, j - n)],
+        });
+        let l = chol_lower(sphi.as_ref(), eps, "the least-squares normal matrix")?;
+        // Θᵀ = S⁻¹ Tᵀ
+        let mut tht = tphi.transpose().to_owned();
+        solve_l(l.as_ref(), &mut tht);
+        solve_lt(l.as_ref(), &mut tht);
+        let theta = tht.transpose().to_owned();
+        // R̂ = E[yyᵀ] − Θ_y T_yᵀ
+        let mut r = self.yy.clone();
+        matmul(
+            r.as_mut(),
+            Accum::Add,
+            theta.as_ref().submatrix(n, 0, q, nm),
+            tphi.as_ref().submatrix(n, 0, q, nm).transpose(),
+            -1.0,
+            Par::Seq,
+        );
+        let r = Mat::from_fn(q, q, |i, j| 0.5 * (r[(i, j)] + r[(j, i)]));
+        let log_det_r = log_det_spd(r.as_ref(), eps);
+        Ok(OrderFit { order: n, theta, r, log_det_r })
+    }
+}

@@ -1,1 +1,326 @@
-//! (module under construction)
+//! Order and lag selection (section 2.3 of the paper): information criteria over the state order
+//! n and a rule for the lag l.
+//!
+//! # Criteria
+//! With N_eff = Σ_s (N_s − k − l + 1) windows and R̂ the standardised residual covariance of the
+//! output equation, AIC(n) = N_eff·log|R̂| + 2λ(n) (the paper's eq. 6), AICc adds the small-sample
+//! correction 2λ(λ+1)/(N_eff − λ − 1), BIC uses λ·ln N_eff. λ(n) is a choice, see [`ParamCount`];
+//! channel counts m, q in λ are those kept after dropping constant channels.
+//!
+//! # Lag rules
+//! [`LagRule::Paper`] is the paper's procedure: l = 1, 2, …; at each l every n is fitted on that
+//! lag's own windows; if log|R̂(n*)| < 0 at n* = argmin AIC, stop and take (l, n*); else go on
+//! while AIC(n*) keeps decreasing (if it does not, the previous lag is taken) up to l_max. Its
+//! test depends on units (we make it unit-free by standardising, so log|R̂| < 0 means the
+//! prediction error is smaller than the signal), and its AIC comparison across lags is biased:
+//! N_eff shrinks as l grows, so AIC falls for no reason other than fewer terms.
+//!
+//! [`LagRule::CommonSample`] (the default) removes that bias: every lag l = 1..=l_max is evaluated
+//! on the same windows, t = l_max..=N_s − k_max of every segment (k_max the largest horizon used),
+//! and the pair (l, n) with the smallest criterion is chosen (ties go to the smaller l, then the
+//! smaller n). The returned model is then refitted at the chosen (l, n) on all windows valid for
+//! that l, so no data are wasted; the table keeps the common-sample values used for the choice.
+//!
+//! # Horizon
+//! k(l) = max(l, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes it, so the largest order
+//! searched is reachable; at each lag the orders searched are 1..=min(n_max, l(m+q), kq).
+
+use serde::{Deserialize, Serialize};
+
+use crate::cva::{CvaMethod, CvaParams, Engine, IoData, LagFit, Scaling, default_horizon};
+use crate::error::{Error, Result};
+use crate::model::StateSpaceModel;
+
+/// Default largest state order searched.
+pub const DEFAULT_MAX_ORDER: usize = 10;
+
+/// Information criterion minimised over the order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Criterion {
+    /// Akaike: N·log|R̂| + 2λ (the paper).
+    #[default]
+    Aic,
+    /// Corrected AIC: AIC + 2λ(λ+1)/(N − λ − 1) (infinite when N ≤ λ + 1).
+    Aicc,
+    /// Schwarz: N·log|R̂| + λ·ln N.
+    Bic,
+}
+
+/// How λ(n), the number of free parameters, is counted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ParamCount {
+    /// Larimore's count for the innovation form: n(2q+m) + qm + q(q+1)/2.
+    #[default]
+    Larimore,
+    /// Every entry of Θ = [A B; C D] and of the symmetric R̂: (n+q)(n+m) + q(q+1)/2.
+    Full,
+}
+
+impl ParamCount {
+    /// λ(n) for q outputs and m inputs.
+    pub fn count(self, n: usize, q: usize, m: usize) -> usize {
+        let r = q * (q + 1) / 2;
+        match self {
+            ParamCount::Larimore => n * (2 * q + m) + q * m + r,
+            ParamCount::Full => (n + q) * (n + m) + r,
+        }
+    }
+}
+
+impl Criterion {
+    /// The criterion value for N_eff windows, log|R̂| and λ parameters.
+    pub fn value(self, n_eff: usize, log_det_r: f64, params: usize) -> f64 {
+        let n = n_eff as f64;
+        let k = params as f64;
+        let fit = n * log_det_r;
+        match self {
+            Criterion::Aic => fit + 2.0 * k,
+            Criterion::Aicc => {
+                if n > k + 1.0 {
+                    fit + 2.0 * k + 2.0 * k * (k + 1.0) / (n - k - 1.0)
+                } else {
+                    f64::INFINITY
+                }
+            }
+            Criterion::Bic => fit + k * n.ln(),
+        }
+    }
+}
+
+/// How the lag l is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum LagRule {
+    /// All lags on a common sample, global minimum of the criterion over (l, n).
+    #[default]
+    CommonSample,
+    /// The paper's rule: increase l until log|R̂| < 0 or the criterion stops decreasing.
+    Paper,
+}
+
+/// Settings of the order and lag search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SearchParams {
+    /// Largest lag l tried (default 5).
+    pub max_lag: usize,
+    /// Largest order n tried; `None` means [`DEFAULT_MAX_ORDER`].
+    pub max_order: Option<usize>,
+    /// Fixed horizon k; `None` means k = max(l, ⌈n_max/q⌉).
+    pub horizon: Option<usize>,
+    /// The criterion minimised.
+    pub criterion: Criterion,
+    /// How λ(n) is counted.
+    pub param_count: ParamCount,
+    /// How the lag is chosen.
+    pub lag_rule: LagRule,
+    /// Which CCA defines the state.
+    pub method: CvaMethod,
+    /// Relative ridge for covariances (see [`CvaParams::regularization`]).
+    pub regularization: f64,
+    /// Relative threshold for constant channels (see [`CvaParams::drop_tolerance`]).
+    pub drop_tolerance: f64,
+}
+
+impl Default for SearchParams {
+    fn default() -> Self {
+        let c = CvaParams::default();
+        Self {
+            max_lag: 5,
+            max_order: None,
+            horizon: None,
+            criterion: Criterion::default(),
+            param_count: ParamCount::default(),
+            lag_rule: LagRule::default(),
+            method: c.method,
+            regularization: c.regularization,
+            drop_tolerance: c.drop_tolerance,
+        }
+    }
+}
+
+impl SearchParams {
+    /// Checks the parameters before any numerics.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `max_lag` = 0 or > 100, `max_order` = Some(0) or > 1000,
+    /// `horizon` = Some(0) or > 100, and invalid tolerances.
+    pub fn validate(&self) -> Result<()> {
+        if self.max_lag == 0 || self.max_lag > 100 {
+            return Err(Error::InvalidParameter {
+                name: "max_lag",
+                reason: format!("must be in 1..=100, got {}", self.max_lag),
+            });
+        }
+        if let Some(n) = self.max_order
+            && (n == 0 || n > 1000)
+        {
+            return Err(Error::InvalidParameter {
+                name: "max_order",
+                reason: format!("must be in 1..=1000, got {n}"),
+            });
+        }
+        if let Some(k) = self.horizon
+            && k > 100
+        {
+            return Err(Error::InvalidParameter {
+                name: "horizon",
+                reason: format!("must be in 1..=100, got {k}"),
+            });
+        }
+        self.cva_params().validate()
+    }
+
+    /// The per-fit settings implied by these search settings.
+    pub fn cva_params(&self) -> CvaParams {
+        CvaParams {
+            method: self.method,
+            horizon: self.horizon,
+            regularization: self.regularization,
+            drop_tolerance: self.drop_tolerance,
+        }
+    }
+}
+
+/// One evaluated (l, n).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SearchRow {
+    /// Lag l.
+    pub lag: usize,
+    /// Horizon k.
+    pub horizon: usize,
+    /// Order n.
+    pub order: usize,
+    /// log|R̂| (standardised scale).
+    pub log_det_r: f64,
+    /// Criterion value.
+    pub criterion: f64,
+    /// Number of windows used.
+    pub n_eff: usize,
+    /// λ(n).
+    pub params: usize,
+}
+
+/// Why the search stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StopReason {
+    /// [`LagRule::Paper`]: log|R̂(n*)| < 0 at the chosen lag.
+    LogDetNegative,
+    /// [`LagRule::Paper`]: the criterion at the best order did not decrease from the previous lag
+    /// (the previous lag is taken).
+    CriterionStoppedDecreasing,
+    /// [`LagRule::Paper`]: l_max was reached (or no larger lag has enough samples).
+    MaxLagReached,
+    /// [`LagRule::CommonSample`]: global minimum over all (l, n) on the common sample.
+    CommonSampleMinimum,
+}
+
+/// Result of [`identify`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Identification {
+    /// The selected model.
+    pub model: StateSpaceModel,
+    /// Every (l, n) evaluated, in evaluation order.
+    pub table: Vec<SearchRow>,
+    /// Which rule ended the search.
+    pub stop: StopReason,
+    /// Canonical correlations at every lag evaluated (index l − 1).
+    pub canonical_correlations: Vec<Vec<f64>>,
+    /// The settings used.
+    pub params: SearchParams,
+}
+
+/// Identifies a model, choosing l and n as set in `params` (see the module documentation).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for invalid parameters (before any numerics),
+/// [`Error::TooFewSamples`] when not even l = 1 has enough windows, [`Error::Empty`] when every
+/// output is constant.
+pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> {
+    params.validate()?;
+    let scaling = Scaling::from_data(data, params.drop_tolerance)?;
+    let (m, q) = (scaling.kept_inputs.len(), scaling.kept_outputs.len());
+    let n_max = params.max_order.unwrap_or(DEFAULT_MAX_ORDER);
+    let horizon = |l: usize| params.horizon.unwrap_or_else(|| default_horizon(l, n_max, q));
+    let l_max = params.max_lag;
+    let k_max = (1..=l_max).map(horizon).max().unwrap_or(1);
+    let engine = Engine::new(data, scaling, l_max, k_max);
+    let eps = params.regularization;
+    let n_cap = |l: usize| n_max.min(l * (m + q)).min(horizon(l) * q);
+
+    let mut table = Vec::new();
+    let mut canon = Vec::new();
+    // Fits every order at lag l; returns (best order, its criterion, its log|R̂|).
+    let eval_lag = |lf: &LagFit, table: &mut Vec<SearchRow>| -> Result<(usize, f64, f64)> {
+        let mut best = (0, f64::INFINITY, f64::INFINITY);
+        for n in 1..=lf.max_order() {
+            let of = lf.order_fit(n, eps)?;
+            let lambda = params.param_count.count(n, q, m);
+            let crit = params.criterion.value(lf.n_eff, of.log_det_r, lambda);
+            table.push(SearchRow {
+                lag: lf.lag,
+                horizon: lf.horizon,
+                order: n,
+                log_det_r: of.log_det_r,
+                criterion: crit,
+                n_eff: lf.n_eff,
+                params: lambda,
+            });
+            if best.0 == 0 || crit < best.1 {
+                best = (n, crit, of.log_det_r);
+            }
+        }
+        Ok(best)
+    };
+
+    let (lag, order, stop) = match params.lag_rule {
+        LagRule::CommonSample => {
+            let mut best = (0, 0, f64::INFINITY);
+            for l in 1..=l_max {
+                let lf = engine.lag_fit(l, horizon(l), true, n_cap(l), params.method, eps)?;
+                let (n, crit, _) = eval_lag(&lf, &mut table)?;
+                canon.push(lf.canon.clone());
+                if best.0 == 0 || crit < best.2 {
+                    best = (l, n, crit);
+                }
+            }
+            (best.0, best.1, StopReason::CommonSampleMinimum)
+        }
+        LagRule::Paper => {
+            let mut prev: Option<(usize, usize, f64)> = None;
+            let mut result = None;
+            for l in 1..=l_max {
+                let lf = match engine.lag_fit(l, horizon(l), false, n_cap(l), params.method, eps) {
+                    Ok(lf) => lf,
+                    Err(Error::TooFewSamples { .. }) if prev.is_some() => break,
+                    Err(e) => return Err(e),
+                };
+                let (n, crit, ld) = eval_lag(&lf, &mut table)?;
+                canon.push(lf.canon.clone());
+                if ld < 0.0 {
+                    result = Some((l, n, StopReason::LogDetNegative));
+                    break;
+                }
+                if let Some((pl, pn, pc)) = prev
+                    && crit >= pc
+                {
+                    result = Some((pl, pn, StopReason::CriterionStoppedDecreasing));
+                    break;
+                }
+                prev = Some((l, n, crit));
+            }
+            match result {
+                Some(r) => r,
+                None => {
+                    let (l, n, _) =
+                        prev.ok_or_else(|| Error::Numerical("empty lag search".into()))?;
+                    (l, n, StopReason::MaxLagReached)
+                }
+            }
+        }
+    };
+    let k = horizon(lag);
+    let lf = engine.lag_fit(lag, k, false, order, params.method, eps)?;
+    let of = lf.order_fit(order, eps)?;
+    let model = engine.model(&lf, &of, params.method);
+    Ok(Identification { model, table, stop, canonical_correlations: canon, params: params.clone() })
+}
