@@ -1,1 +1,815 @@
-//! (module under construction)
+//! The robot's colour camera: a pinhole model and a software rasterizer.
+//!
+//! # Geometry
+//!
+//! The camera sits on a robot at [`RobotConfig::camera_height`] above the floor and
+//! [`RobotConfig::camera_forward`] ahead of the robot centre, looks along the robot heading and is
+//! pitched down by `|tilt_deg|` (a negative tilt looks down, as in the paper's −26°).
+//! Camera axes: x right, y down, z forward (the optical axis). Intrinsics:
+//! `fx = (W/2) / tan(hfov/2)`, `fy = (H/2) / tan(vfov/2)`, principal point at the image centre
+//! `(W/2, H/2)`. Pixel `(i, j)` covers `[i, i+1) × [j, j+1)`; its centre is `(i + 0.5, j + 0.5)`, so
+//! a point projecting to `(u, v)` lands in pixel `(floor(u), floor(v))`.
+//!
+//! # What is drawn
+//!
+//! A grey background (sky, and whatever lies beyond the walls), the green floor of the field
+//! (optionally the white centre line), the white inner faces of the four walls with the goal gap,
+//! the blue goal panel in that gap, the other robots as yellow boxes (their visible faces, shaded per
+//! face) and the red ball as a shaded sphere (per-pixel ray–sphere intersection inside its projected
+//! bounding box, so its outline and depth are perspective-correct). The viewer's own body is not
+//! drawn. Polygons are clipped against the near plane in camera space and filled by scanline with
+//! exact perspective-correct inverse depth (`1/z` is affine in pixel coordinates on a plane).
+//!
+//! Draw order and depth: the floor and its lines are painted first without depth (nothing in the
+//! field can be behind the floor), the walls and the goal panel write depth without testing (from
+//! inside the convex field they never overlap each other), robots and the ball are depth-tested.
+//!
+//! # Noise
+//!
+//! [`NoiseMode::Sim`] renders the clean image and draws nothing from the generator.
+//! [`NoiseMode::Real`] adds, per frame and in this order of draws: camera vibration (Gaussian pan,
+//! tilt and roll jitter), a per-channel colour gain, then per-pixel triangular intensity noise; the
+//! ball is also drawn with its apparent centre displaced by a rotating eccentricity whose phase
+//! follows the ball position divided by its radius (as a ball with an off-centre centroid rolls).
+
+use rand::Rng;
+use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{RobotConfig, non_negative, positive};
+use crate::error::{Error, Result};
+use crate::scene::{Pose2, Scene};
+
+/// Background colour: above the horizon and beyond the walls.
+pub const SKY_RGB: [u8; 3] = [150, 152, 160];
+/// Floor of the field.
+pub const FLOOR_RGB: [u8; 3] = [40, 140, 60];
+/// Field lines.
+pub const LINE_RGB: [u8; 3] = [240, 240, 240];
+/// Walls.
+pub const WALL_RGB: [u8; 3] = [235, 235, 235];
+/// Goal panel.
+pub const GOAL_RGB: [u8; 3] = [30, 70, 200];
+/// Ball (fully lit; shading darkens it down to [`BALL_AMBIENT`] of this).
+pub const BALL_RGB: [u8; 3] = [215, 30, 30];
+/// Robot bodies (fully lit; side faces are shaded darker).
+pub const ROBOT_RGB: [u8; 3] = [230, 200, 40];
+/// Fraction of the ball colour kept on its unlit side.
+pub const BALL_AMBIENT: f32 = 0.6;
+
+/// Half width of the centre line on the floor (m), drawn when `FieldConfig::field_lines` is set.
+const LINE_HALF_WIDTH: f32 = 0.015;
+/// Largest image side accepted by [`CameraConfig::validate`].
+pub const MAX_IMAGE_SIDE: usize = 4096;
+
+/// Whether the camera renders a clean image or imitates a real camera's defects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum NoiseMode {
+    /// Clean, exactly reproducible image; draws nothing from the generator.
+    #[default]
+    Sim,
+    /// Pixel noise, colour jitter, camera vibration and ball eccentricity.
+    Real,
+}
+
+/// Camera settings. Defaults follow the paper (section 5.2): 67° × 60° field of view, −26° tilt.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CameraConfig {
+    /// Image width (pixels).
+    pub width: usize,
+    /// Image height (pixels).
+    pub height: usize,
+    /// Horizontal field of view (degrees), in (0, 180).
+    pub hfov_deg: f32,
+    /// Vertical field of view (degrees), in (0, 180).
+    pub vfov_deg: f32,
+    /// Pitch of the optical axis (degrees); negative looks down. In (−90, 90).
+    pub tilt_deg: f32,
+    /// Near clipping distance along the optical axis (m).
+    pub near: f32,
+    /// Clean or noisy rendering.
+    pub noise: NoiseMode,
+    /// Real mode: amplitude of the per-pixel triangular noise, in intensity levels (0–255 scale).
+    pub pixel_noise: f32,
+    /// Real mode: half-range of the per-frame, per-channel relative gain (0.04 = ±4 %).
+    pub colour_jitter: f32,
+    /// Real mode: standard deviation of the per-frame pan, tilt and roll jitter (degrees).
+    pub vibration_deg: f32,
+    /// Real mode: offset of the ball's apparent centre, as a fraction of its radius.
+    pub ball_eccentricity: f32,
+}
+
+impl Default for CameraConfig {
+    fn default() -> Self {
+        Self {
+            width: 160,
+            height: 120,
+            hfov_deg: 67.0,
+            vfov_deg: 60.0,
+            tilt_deg: -26.0,
+            near: 0.01,
+            noise: NoiseMode::Sim,
+            pixel_noise: 6.0,
+            colour_jitter: 0.04,
+            vibration_deg: 0.3,
+            ball_eccentricity: 0.1,
+        }
+    }
+}
+
+impl CameraConfig {
+    /// Checks every setting; returns the first problem found.
+    pub fn validate(&self) -> Result<()> {
+        for (field, side) in [("camera.width", self.width), ("camera.height", self.height)] {
+            if side == 0 || side > MAX_IMAGE_SIDE {
+                return Err(Error::InvalidConfig {
+                    field,
+                    reason: format!("must be in 1..={MAX_IMAGE_SIDE}, got {side}"),
+                });
+            }
+        }
+        for (field, fov) in [("camera.hfov_deg", self.hfov_deg), ("camera.vfov_deg", self.vfov_deg)]
+        {
+            if !(fov.is_finite() && fov > 0.0 && fov < 180.0) {
+                return Err(Error::InvalidConfig {
+                    field,
+                    reason: format!("must be finite and in (0, 180), got {fov}"),
+                });
+            }
+        }
+        if !(self.tilt_deg.is_finite() && self.tilt_deg.abs() < 90.0) {
+            return Err(Error::InvalidConfig {
+                field: "camera.tilt_deg",
+                reason: format!("must be finite and in (-90, 90), got {}", self.tilt_deg),
+            });
+        }
+        positive("camera.near", self.near)?;
+        non_negative("camera.pixel_noise", self.pixel_noise)?;
+        non_negative("camera.colour_jitter", self.colour_jitter)?;
+        non_negative("camera.vibration_deg", self.vibration_deg)?;
+        non_negative("camera.ball_eccentricity", self.ball_eccentricity)?;
+        if self.colour_jitter >= 1.0 {
+            return Err(Error::InvalidConfig {
+                field: "camera.colour_jitter",
+                reason: format!("must be below 1, got {}", self.colour_jitter),
+            });
+        }
+        Ok(())
+    }
+
+    /// Focal lengths in pixels, `(fx, fy)`.
+    #[must_use]
+    pub fn focal_lengths(&self) -> (f32, f32) {
+        let fx = (self.width as f32 / 2.0) / (self.hfov_deg.to_radians() / 2.0).tan();
+        let fy = (self.height as f32 / 2.0) / (self.vfov_deg.to_radians() / 2.0).tan();
+        (fx, fy)
+    }
+}
+
+/// An RGB image, `height × width × 3` bytes, row-major, origin top-left.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Frame {
+    /// Width (pixels).
+    pub width: usize,
+    /// Height (pixels).
+    pub height: usize,
+    /// Pixel `(x, y)` channel `c` is at `rgb[(y * width + x) * 3 + c]`.
+    pub rgb: Vec<u8>,
+}
+
+impl Frame {
+    /// A frame from raw bytes; fails unless `rgb.len() == width * height * 3` and both sides are
+    /// non-zero.
+    pub fn new(width: usize, height: usize, rgb: Vec<u8>) -> Result<Self> {
+        let frame = Self { width, height, rgb };
+        frame.check()?;
+        Ok(frame)
+    }
+
+    /// A black frame.
+    #[must_use]
+    pub fn black(width: usize, height: usize) -> Self {
+        Self { width, height, rgb: vec![0; width * height * 3] }
+    }
+
+    /// Checks that the sizes agree with the buffer.
+    pub fn check(&self) -> Result<()> {
+        if self.width == 0 || self.height == 0 {
+            return Err(Error::InvalidConfig {
+                field: "frame",
+                reason: format!("empty image {}x{}", self.width, self.height),
+            });
+        }
+        let expected = self.width.checked_mul(self.height).and_then(|n| n.checked_mul(3));
+        if expected != Some(self.rgb.len()) {
+            return Err(Error::InvalidConfig {
+                field: "frame.rgb",
+                reason: format!(
+                    "a {}x{} RGB image needs {} bytes, got {}",
+                    self.width,
+                    self.height,
+                    self.width.saturating_mul(self.height).saturating_mul(3),
+                    self.rgb.len()
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The colour of pixel `(x, y)`, or `None` outside the image.
+    #[must_use]
+    pub fn pixel(&self, x: usize, y: usize) -> Option<[u8; 3]> {
+        if x >= self.width || y >= self.height {
+            return None;
+        }
+        let k = (y * self.width + x) * 3;
+        self.rgb.get(k..k + 3).map(|p| [p[0], p[1], p[2]])
+    }
+}
+
+type V3 = [f32; 3];
+
+fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot(a: V3, b: V3) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: V3, b: V3) -> V3 {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+/// Camera position and orthonormal axes in the world frame.
+#[derive(Debug, Clone, Copy)]
+struct View {
+    origin: V3,
+    right: V3,
+    down: V3,
+    forward: V3,
+}
+
+impl View {
+    fn to_camera(&self, p: V3) -> V3 {
+        let d = sub(p, self.origin);
+        [dot(d, self.right), dot(d, self.down), dot(d, self.forward)]
+    }
+
+    fn dir_to_camera(&self, d: V3) -> V3 {
+        [dot(d, self.right), dot(d, self.down), dot(d, self.forward)]
+    }
+}
+
+/// How a polygon interacts with the depth buffer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum DepthMode {
+    /// Paint only (floor layer).
+    None,
+    /// Paint and write depth, no test (walls and goal).
+    Write,
+    /// Test, then paint and write depth (robots).
+    Test,
+}
+
+/// Indices of the preallocated colour rows used for fast span fills.
+#[derive(Debug, Clone, Copy)]
+enum Fill {
+    Sky = 0,
+    Floor = 1,
+    Line = 2,
+    Wall = 3,
+    Goal = 4,
+}
+
+const FILL_COLOURS: [[u8; 3]; 5] = [SKY_RGB, FLOOR_RGB, LINE_RGB, WALL_RGB, GOAL_RGB];
+
+/// Colour of a polygon: a preallocated fill row or an arbitrary (shaded) colour.
+#[derive(Debug, Clone, Copy)]
+enum Paint {
+    Fill(Fill),
+    Rgb([u8; 3]),
+}
+
+/// Inverse depth on a polygon's plane: `w(x, y) = a x + b y + c` in pixel coordinates.
+#[derive(Debug, Clone, Copy)]
+struct DepthPlane {
+    a: f32,
+    b: f32,
+    c: f32,
+}
+
+/// A pinhole camera with preallocated colour and depth buffers, reused every frame.
+#[derive(Debug, Clone)]
+pub struct Camera {
+    config: CameraConfig,
+    camera_height: f32,
+    camera_forward: f32,
+    fx: f32,
+    fy: f32,
+    cx: f32,
+    cy: f32,
+    frame: Frame,
+    /// Inverse depth `1/z` per pixel; 0 where nothing with depth was drawn.
+    depth: Vec<f32>,
+    span_l: Vec<f32>,
+    span_r: Vec<f32>,
+    /// One image row of each fill colour, copied into spans.
+    fill_rows: Vec<Vec<u8>>,
+}
+
+impl Camera {
+    /// A camera with the given settings, mounted as `robot` says. Validates both configs.
+    pub fn new(config: &CameraConfig, robot: &RobotConfig) -> Result<Self> {
+        config.validate()?;
+        robot.validate()?;
+        let (w, h) = (config.width, config.height);
+        let (fx, fy) = config.focal_lengths();
+        let fill_rows = FILL_COLOURS.iter().map(|c| c.repeat(w)).collect();
+        Ok(Self {
+            config: config.clone(),
+            camera_height: robot.camera_height,
+            camera_forward: robot.camera_forward,
+            fx,
+            fy,
+            cx: w as f32 / 2.0,
+            cy: h as f32 / 2.0,
+            frame: Frame::black(w, h),
+            depth: vec![0.0; w * h],
+            span_l: vec![0.0; h],
+            span_r: vec![0.0; h],
+            fill_rows,
+        })
+    }
+
+    /// The settings this camera was built with.
+    #[must_use]
+    pub fn config(&self) -> &CameraConfig {
+        &self.config
+    }
+
+    /// Intrinsics `(fx, fy, cx, cy)` in pixels.
+    #[must_use]
+    pub fn intrinsics(&self) -> (f32, f32, f32, f32) {
+        (self.fx, self.fy, self.cx, self.cy)
+    }
+
+    /// The last rendered frame.
+    #[must_use]
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    /// Inverse depth `1/z` (z along the optical axis, m) of the last frame, row-major; 0 on the floor
+    /// and the background, which are never in front of anything.
+    #[must_use]
+    pub fn inverse_depth(&self) -> &[f32] {
+        &self.depth
+    }
+
+    /// Camera centre in the world frame for a robot at `pose`.
+    #[must_use]
+    pub fn position(&self, pose: &Pose2) -> [f32; 3] {
+        let (s, c) = pose.heading.sin_cos();
+        [pose.x + self.camera_forward * c, pose.y + self.camera_forward * s, self.camera_height]
+    }
+
+    fn view(&self, pose: &Pose2, pan: f32, tilt: f32, roll: f32) -> View {
+        let origin = self.position(pose);
+        let (sh, ch) = (pose.heading + pan).sin_cos();
+        let (sp, cp) = (self.config.tilt_deg.to_radians() + tilt).sin_cos();
+        let forward = [cp * ch, cp * sh, sp];
+        let right0 = [sh, -ch, 0.0];
+        let up0 = [-sp * ch, -sp * sh, cp];
+        let (sr, cr) = roll.sin_cos();
+        let right = [
+            cr * right0[0] + sr * up0[0],
+            cr * right0[1] + sr * up0[1],
+            cr * right0[2] + sr * up0[2],
+        ];
+        let up = cross(right, forward);
+        View { origin, right, down: [-up[0], -up[1], -up[2]], forward }
+    }
+
+    /// Projects the world point `p` into the image of the (noise-free) camera on a robot at
+    /// `viewer_pose`: pixel coordinates (origin top-left, x right, y down), possibly outside the
+    /// image. `None` if the point is not in front of the near plane.
+    #[must_use]
+    pub fn project(&self, viewer_pose: &Pose2, p: [f32; 3]) -> Option<[f32; 2]> {
+        let view = self.view(viewer_pose, 0.0, 0.0, 0.0);
+        let q = view.to_camera(p);
+        if !(q[2] > self.config.near) {
+            return None;
+        }
+        Some([self.cx + self.fx * q[0] / q[2], self.cy + self.fy * q[1] / q[2]])
+    }
+
+    /// Renders `scene` from the camera of robot `viewer` (whose own body is not drawn).
+    ///
+    /// Fails if `viewer` is not a robot of the scene or the scene holds non-finite or non-positive
+    /// sizes. In [`NoiseMode::Sim`] nothing is drawn from `rng`.
+    pub fn render<R: Rng + ?Sized>(
+        &mut self,
+        scene: &Scene,
+        viewer: usize,
+        rng: &mut R,
+    ) -> Result<&Frame> {
+        let Some(body) = scene.robots.get(viewer) else {
+            return Err(Error::InvalidConfig {
+                field: "viewer",
+                reason: format!(
+                    "robot index {viewer} out of range: the scene has {} robots",
+                    scene.robots.len()
+                ),
+            });
+        };
+        let pose = body.pose;
+        check_scene(scene)?;
+        Ok(self.render_from(scene, &pose, Some(viewer), rng))
+    }
+
+    /// Renders `scene` from the camera of a robot at `pose`, skipping robot `skip` (if any).
+    /// The scene is not checked: non-finite values give an unspecified image, never a panic.
+    pub fn render_from<R: Rng + ?Sized>(
+        &mut self,
+        scene: &Scene,
+        pose: &Pose2,
+        skip: Option<usize>,
+        rng: &mut R,
+    ) -> &Frame {
+        let real = self.config.noise == NoiseMode::Real;
+        let (pan, tilt, roll) = if real {
+            let s = self.config.vibration_deg.to_radians();
+            let pan: f32 = rng.sample(StandardNormal);
+            let tilt: f32 = rng.sample(StandardNormal);
+            let roll: f32 = rng.sample(StandardNormal);
+            (s * pan, s * tilt, s * roll)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        let view = self.view(pose, pan, tilt, roll);
+        self.depth.fill(0.0);
+        self.draw_floor(&view, scene);
+        self.draw_walls(&view, scene);
+        for (k, body) in scene.robots.iter().enumerate() {
+            if Some(k) != skip {
+                self.draw_box(&view, body);
+            }
+        }
+        self.draw_ball(&view, scene, real);
+        if real {
+            self.add_noise(rng);
+        }
+        &self.frame
+    }
+
+    fn draw_floor(&mut self, view: &View, scene: &Scene) {
+        let (hl, hw) = (scene.field.length / 2.0, scene.field.width / 2.0);
+        let floor = [[-hl, -hw, 0.0], [hl, -hw, 0.0], [hl, hw, 0.0], [-hl, hw, 0.0]];
+        let (w, h) = (self.config.width, self.config.height);
+        let rows = self.scan(view, &floor).map(|(r, _)| r);
+        let (r0, r1) = rows.unwrap_or((0, 0));
+        for j in 0..h {
+            let row = &mut self.frame.rgb[j * w * 3..(j + 1) * w * 3];
+            let (i0, i1) = if j >= r0 && j < r1 {
+                span_pixels(self.span_l[j], self.span_r[j], w)
+            } else {
+                (0, 0)
+            };
+            let sky = &self.fill_rows[Fill::Sky as usize];
+            let grass = &self.fill_rows[Fill::Floor as usize];
+            row[..i0 * 3].copy_from_slice(&sky[..i0 * 3]);
+            row[i0 * 3..i1 * 3].copy_from_slice(&grass[i0 * 3..i1 * 3]);
+            row[i1 * 3..].copy_from_slice(&sky[i1 * 3..]);
+        }
+        if scene.field.field_lines {
+            let line = [
+                [-LINE_HALF_WIDTH, -hw, 0.0],
+                [LINE_HALF_WIDTH, -hw, 0.0],
+                [LINE_HALF_WIDTH, hw, 0.0],
+                [-LINE_HALF_WIDTH, hw, 0.0],
+            ];
+            self.draw_polygon(view, &line, Paint::Fill(Fill::Line), DepthMode::None);
+        }
+    }
+
+    fn draw_walls(&mut self, view: &View, scene: &Scene) {
+        let f = &scene.field;
+        let (hl, hw, wh) = (f.length / 2.0, f.width / 2.0, f.wall_height);
+        let gw = (f.goal_width / 2.0).min(hw);
+        let wall = |a: [f32; 2], b: [f32; 2], top: f32| {
+            [[a[0], a[1], 0.0], [b[0], b[1], 0.0], [b[0], b[1], top], [a[0], a[1], top]]
+        };
+        let quads = [
+            wall([-hl, -hw], [hl, -hw], wh),
+            wall([-hl, hw], [hl, hw], wh),
+            wall([-hl, -hw], [-hl, hw], wh),
+            wall([hl, -hw], [hl, -gw], wh),
+            wall([hl, gw], [hl, hw], wh),
+        ];
+        for q in &quads {
+            self.draw_polygon(view, q, Paint::Fill(Fill::Wall), DepthMode::Write);
+        }
+        let goal = scene.goal_corners();
+        self.draw_polygon(view, &goal, Paint::Fill(Fill::Goal), DepthMode::Write);
+    }
+
+    fn draw_box(&mut self, view: &View, body: &crate::scene::RobotBody) {
+        let (s, c) = body.pose.heading.sin_cos();
+        let (hl, hw, top) = (body.length / 2.0, body.width / 2.0, body.height);
+        let corner =
+            |u: f32, v: f32, z: f32| [body.pose.x + u * c - v * s, body.pose.y + u * s + v * c, z];
+        let b = [
+            corner(hl, hw, 0.0),
+            corner(-hl, hw, 0.0),
+            corner(-hl, -hw, 0.0),
+            corner(hl, -hw, 0.0),
+        ];
+        let t = [
+            corner(hl, hw, top),
+            corner(-hl, hw, top),
+            corner(-hl, -hw, top),
+            corner(hl, -hw, top),
+        ];
+        // (face, outward normal, shade)
+        let faces: [([V3; 4], V3, f32); 5] = [
+            (t, [0.0, 0.0, 1.0], 1.0),
+            ([b[0], b[3], t[3], t[0]], [c, s, 0.0], 0.85),
+            ([b[2], b[1], t[1], t[2]], [-c, -s, 0.0], 0.75),
+            ([b[1], b[0], t[0], t[1]], [-s, c, 0.0], 0.8),
+            ([b[3], b[2], t[2], t[3]], [s, -c, 0.0], 0.7),
+        ];
+        for (quad, normal, shade) in &faces {
+            if dot(sub(view.origin, quad[0]), *normal) <= 0.0 {
+                continue;
+            }
+            let rgb = ROBOT_RGB.map(|v| (f32::from(v) * shade + 0.5) as u8);
+            self.draw_polygon(view, quad, Paint::Rgb(rgb), DepthMode::Test);
+        }
+    }
+
+    fn draw_ball(&mut self, view: &View, scene: &Scene, real: bool) {
+        let ball = scene.ball;
+        let r = ball.radius;
+        let mut centre = [ball.x, ball.y, r];
+        if real && r > 0.0 {
+            let e = self.config.ball_eccentricity * r;
+            centre[0] += e * (ball.x / r).sin();
+            centre[1] += e * (ball.y / r).sin();
+        }
+        let q = view.to_camera(centre);
+        let near = self.config.near;
+        if !(q[2] + r > near) || !(r > 0.0) {
+            return;
+        }
+        let (w, h) = (self.config.width, self.config.height);
+        let (x0, x1, y0, y1) = if q[2] - r > near {
+            let (xl, xh) = tangent_range(q[0], q[2], r);
+            let (yl, yh) = tangent_range(q[1], q[2], r);
+            (
+                clamp_index((self.cx + self.fx * xl).floor(), w),
+                clamp_index((self.cx + self.fx * xh).ceil(), w),
+                clamp_index((self.cy + self.fy * yl).floor(), h),
+                clamp_index((self.cy + self.fy * yh).ceil(), h),
+            )
+        } else {
+            (0, w, 0, h)
+        };
+        let light = view.dir_to_camera(LIGHT_DIR);
+        let cc = dot(q, q) - r * r;
+        if !(cc > 0.0) {
+            return;
+        }
+        let inv_r = 1.0 / r;
+        let base = BALL_RGB.map(f32::from);
+        for j in y0..y1 {
+            let yn = (j as f32 + 0.5 - self.cy) / self.fy;
+            let row = j * w;
+            for i in x0..x1 {
+                let xn = (i as f32 + 0.5 - self.cx) / self.fx;
+                let d = [xn, yn, 1.0];
+                let bq = dot(d, q);
+                let a = dot(d, d);
+                let disc = bq * bq - a * cc;
+                if disc < 0.0 {
+                    continue;
+                }
+                let t = (bq - disc.sqrt()) / a;
+                if !(t > near) {
+                    continue;
+                }
+                let inv = 1.0 / t;
+                let k = row + i;
+                if inv <= self.depth[k] {
+                    continue;
+                }
+                self.depth[k] = inv;
+                let n = [
+                    (t * d[0] - q[0]) * inv_r,
+                    (t * d[1] - q[1]) * inv_r,
+                    (t * d[2] - q[2]) * inv_r,
+                ];
+                let lit = dot(n, light).max(0.0);
+                let shade = BALL_AMBIENT + (1.0 - BALL_AMBIENT) * lit;
+                let px = &mut self.frame.rgb[k * 3..k * 3 + 3];
+                px[0] = (base[0] * shade + 0.5) as u8;
+                px[1] = (base[1] * shade + 0.5) as u8;
+                px[2] = (base[2] * shade + 0.5) as u8;
+            }
+        }
+    }
+
+    fn add_noise<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        let j = self.config.colour_jitter;
+        let gains: [f32; 3] = [
+            1.0 + j * (2.0 * rng.random::<f32>() - 1.0),
+            1.0 + j * (2.0 * rng.random::<f32>() - 1.0),
+            1.0 + j * (2.0 * rng.random::<f32>() - 1.0),
+        ];
+        let amp = self.config.pixel_noise / 255.0;
+        let mut bits = 0u64;
+        let mut left = 0u32;
+        for (k, v) in self.frame.rgb.iter_mut().enumerate() {
+            if left == 0 {
+                bits = rng.next_u64();
+                left = 4;
+            }
+            // Sum of two uniform bytes minus 255: triangular on [-255, 255].
+            let tri =
+                f32::from((bits & 0xff) as u8) + f32::from(((bits >> 8) & 0xff) as u8) - 255.0;
+            bits >>= 16;
+            left -= 1;
+            let x = f32::from(*v) * gains[k % 3] + amp * tri;
+            *v = x.round().clamp(0.0, 255.0) as u8;
+        }
+    }
+
+    /// Clips `poly` (world coordinates) to the near plane, projects it and fills `span_l`/`span_r`
+    /// for the covered rows. Returns the row range and the inverse-depth plane.
+    fn scan(&mut self, view: &View, poly: &[V3]) -> Option<((usize, usize), DepthPlane)> {
+        let near = self.config.near;
+        let mut cam = [[0.0f32; 3]; 8];
+        let n_in = poly.len().min(4);
+        for (k, p) in poly.iter().take(n_in).enumerate() {
+            cam[k] = view.to_camera(*p);
+        }
+        // Sutherland–Hodgman against z >= near.
+        let mut clipped = [[0.0f32; 3]; 8];
+        let mut n = 0;
+        for k in 0..n_in {
+            let a = cam[k];
+            let b = cam[(k + 1) % n_in];
+            let (ina, inb) = (a[2] >= near, b[2] >= near);
+            if ina {
+                clipped[n] = a;
+                n += 1;
+            }
+            if ina != inb {
+                let t = (near - a[2]) / (b[2] - a[2]);
+                clipped[n] = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), near];
+                n += 1;
+            }
+        }
+        if n < 3 {
+            return None;
+        }
+        let normal = cross(sub(clipped[1], clipped[0]), sub(clipped[2], clipped[0]));
+        let d = dot(normal, clipped[0]);
+        if !(d.abs() > 1e-9) {
+            return None;
+        }
+        let plane = DepthPlane {
+            a: normal[0] / (self.fx * d),
+            b: normal[1] / (self.fy * d),
+            c: (normal[2] - normal[0] * self.cx / self.fx - normal[1] * self.cy / self.fy) / d,
+        };
+        let mut px = [[0.0f32; 2]; 8];
+        let (mut ymin, mut ymax) = (f32::INFINITY, f32::NEG_INFINITY);
+        for k in 0..n {
+            let p = clipped[k];
+            px[k] = [self.cx + self.fx * p[0] / p[2], self.cy + self.fy * p[1] / p[2]];
+            ymin = ymin.min(px[k][1]);
+            ymax = ymax.max(px[k][1]);
+        }
+        let h = self.config.height;
+        let r0 = clamp_index((ymin - 0.5).ceil(), h);
+        let r1 = clamp_index((ymax - 0.5).ceil(), h);
+        if r0 >= r1 {
+            return None;
+        }
+        self.span_l[r0..r1].fill(f32::INFINITY);
+        self.span_r[r0..r1].fill(f32::NEG_INFINITY);
+        for k in 0..n {
+            let (mut a, mut b) = (px[k], px[(k + 1) % n]);
+            if a[1] == b[1] {
+                continue;
+            }
+            if a[1] > b[1] {
+                std::mem::swap(&mut a, &mut b);
+            }
+            let j0 = clamp_index((a[1] - 0.5).ceil(), h).max(r0);
+            let j1 = clamp_index((b[1] - 0.5).ceil(), h).min(r1);
+            let slope = (b[0] - a[0]) / (b[1] - a[1]);
+            for j in j0..j1 {
+                let x = a[0] + (j as f32 + 0.5 - a[1]) * slope;
+                self.span_l[j] = self.span_l[j].min(x);
+                self.span_r[j] = self.span_r[j].max(x);
+            }
+        }
+        Some(((r0, r1), plane))
+    }
+
+    fn draw_polygon(&mut self, view: &View, poly: &[V3], paint: Paint, mode: DepthMode) {
+        let Some(((r0, r1), plane)) = self.scan(view, poly) else {
+            return;
+        };
+        let w = self.config.width;
+        for j in r0..r1 {
+            let (i0, i1) = span_pixels(self.span_l[j], self.span_r[j], w);
+            if i0 >= i1 {
+                continue;
+            }
+            let row = j * w;
+            let w0 = plane.a * (i0 as f32 + 0.5) + plane.b * (j as f32 + 0.5) + plane.c;
+            match (paint, mode) {
+                (Paint::Fill(fill), DepthMode::None | DepthMode::Write) => {
+                    let src = &self.fill_rows[fill as usize][i0 * 3..i1 * 3];
+                    self.frame.rgb[(row + i0) * 3..(row + i1) * 3].copy_from_slice(src);
+                    if mode == DepthMode::Write {
+                        for (s, z) in self.depth[row + i0..row + i1].iter_mut().enumerate() {
+                            *z = w0 + plane.a * s as f32;
+                        }
+                    }
+                }
+                _ => {
+                    let rgb = match paint {
+                        Paint::Fill(fill) => FILL_COLOURS[fill as usize],
+                        Paint::Rgb(rgb) => rgb,
+                    };
+                    for i in i0..i1 {
+                        let inv = w0 + plane.a * (i - i0) as f32;
+                        let k = row + i;
+                        if mode == DepthMode::Test && inv <= self.depth[k] {
+                            continue;
+                        }
+                        if mode != DepthMode::None {
+                            self.depth[k] = inv;
+                        }
+                        self.frame.rgb[k * 3..k * 3 + 3].copy_from_slice(&rgb);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Direction towards the light (world frame, unnormalised is fine for the sign; normalised here).
+const LIGHT_DIR: V3 = [0.267_261_24, 0.534_522_5, 0.801_783_7];
+
+/// Range of `X/Z` over a circle of radius `r` centred at `(x, z)` seen from the origin (`z > r`).
+fn tangent_range(x: f32, z: f32, r: f32) -> (f32, f32) {
+    let den = z * z - r * r;
+    let root = r * (x * x + den).max(0.0).sqrt();
+    ((x * z - root) / den, (x * z + root) / den)
+}
+
+/// Converts a (possibly non-finite) pixel bound to an index in `0..=n`.
+fn clamp_index(v: f32, n: usize) -> usize {
+    if v.is_nan() {
+        return 0;
+    }
+    v.clamp(0.0, n as f32) as usize
+}
+
+/// Pixels `i` whose centres `i + 0.5` lie in `[xl, xr)`, clamped to the row.
+fn span_pixels(xl: f32, xr: f32, w: usize) -> (usize, usize) {
+    let i0 = clamp_index((xl - 0.5).ceil(), w);
+    let i1 = clamp_index((xr - 0.5).ceil(), w);
+    (i0, i1.max(i0))
+}
+
+fn check_scene(scene: &Scene) -> Result<()> {
+    scene.field.validate()?;
+    let b = &scene.ball;
+    if !(b.x.is_finite() && b.y.is_finite()) {
+        return Err(Error::InvalidConfig {
+            field: "scene.ball",
+            reason: format!("position must be finite, got ({}, {})", b.x, b.y),
+        });
+    }
+    positive("scene.ball.radius", b.radius)?;
+    for r in &scene.robots {
+        let p = r.pose;
+        if !(p.x.is_finite() && p.y.is_finite() && p.heading.is_finite()) {
+            return Err(Error::InvalidConfig {
+                field: "scene.robots.pose",
+                reason: format!("must be finite, got ({}, {}, {})", p.x, p.y, p.heading),
+            });
+        }
+        positive("scene.robots.length", r.length)?;
+        positive("scene.robots.width", r.width)?;
+        positive("scene.robots.height", r.height)?;
+    }
+    Ok(())
+}

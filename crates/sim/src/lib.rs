@@ -16,6 +16,7 @@ pub mod camera;
 pub mod config;
 pub mod error;
 pub mod experiment;
+pub mod image_io;
 pub mod perception;
 pub mod robot;
 pub mod scene;

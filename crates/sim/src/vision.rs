@@ -1,1 +1,619 @@
-//! (module under construction)
+//! Colour vision: HSV classification, connected blobs and the image features of section 4.
+//!
+//! # Pipeline
+//!
+//! 1. Each pixel is classified as ball (red), goal (blue), robot (yellow) or background by hue,
+//!    saturation and value thresholds ([`VisionConfig`]). For speed the rule is evaluated once per
+//!    cell of a colour lookup table ([`ColourLut`]): RGB reduced to [`LUT_BITS`] bits per channel,
+//!    each cell labelled by the float HSV rule at its centre colour.
+//! 2. Each image row is run-length encoded per label, runs of the same label in consecutive rows
+//!    are merged with union–find, using **8-connectivity** (runs touching diagonally join).
+//! 3. The largest blob of each colour gives the features ([`Features`]).
+//!
+//! # Feature conventions
+//!
+//! Pixel `(i, j)` has centre `(i + 0.5, j + 0.5)`; centroids are means of pixel centres, areas are
+//! pixel counts (pixels²). The ball radius is `sqrt(area / π)`. The robot width and height are the
+//! extent of its blob's bounding box. The goal corners are the extreme blob points along the image
+//! diagonals, measured on the outer pixel corners: top-left minimises `x + y`, top-right maximises
+//! `x − y`, bottom-right maximises `x + y`, bottom-left minimises `x − y` (ties are averaged); they
+//! are listed clockwise from top-left.
+//!
+//! An object is visible when its largest blob has at least [`VisionConfig::min_area`] pixels.
+//! **An object out of view has all its numbers set to zero and its flag false**; last-seen values
+//! are never carried over, so downstream identification must split its data at visibility gaps.
+
+use serde::{Deserialize, Serialize};
+
+use crate::camera::Frame;
+use crate::error::{Error, Result};
+
+/// Length of the ball feature vector: (cx, cy, area, radius).
+pub const BALL_DIM: usize = 4;
+/// Length of the goal feature vector: 4 corners (x, y) clockwise from top-left, then cx, cy, area.
+pub const GOAL_DIM: usize = 11;
+/// Length of the robot feature vector: (cx, cy, area, width, height).
+pub const ROBOT_DIM: usize = 5;
+/// Length of [`Features::as_array`]: ball, goal and robot vectors, then the three visibility flags.
+pub const FEATURE_DIM: usize = BALL_DIM + GOAL_DIM + ROBOT_DIM + 3;
+
+/// Bits kept per RGB channel by the colour lookup table.
+pub const LUT_BITS: u32 = 5;
+/// Number of cells of the colour lookup table.
+pub const LUT_SIZE: usize = 1 << (3 * LUT_BITS);
+
+/// The label of a pixel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[repr(u8)]
+pub enum ColourClass {
+    /// Anything else.
+    Background = 0,
+    /// Red: the ball.
+    Ball = 1,
+    /// Blue: the goal.
+    Goal = 2,
+    /// Yellow: a robot.
+    Robot = 3,
+}
+
+impl ColourClass {
+    /// The three object classes, in feature order.
+    pub const OBJECTS: [Self; 3] = [Self::Ball, Self::Goal, Self::Robot];
+
+    /// The class with label byte `v` (unknown bytes are background).
+    #[must_use]
+    pub fn from_u8(v: u8) -> Self {
+        match v {
+            1 => Self::Ball,
+            2 => Self::Goal,
+            3 => Self::Robot,
+            _ => Self::Background,
+        }
+    }
+}
+
+/// A box in HSV space. Hue in degrees `[0, 360)`; if `hue_min_deg > hue_max_deg` the range wraps
+/// through 0 (as red does). Saturation and value in `[0, 1]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HsvRange {
+    /// Lowest hue (degrees), inclusive.
+    pub hue_min_deg: f32,
+    /// Highest hue (degrees), inclusive.
+    pub hue_max_deg: f32,
+    /// Lowest saturation, inclusive.
+    pub sat_min: f32,
+    /// Lowest value, inclusive.
+    pub val_min: f32,
+}
+
+impl HsvRange {
+    /// Whether `hsv = [h (deg), s, v]` lies in the range.
+    #[must_use]
+    pub fn contains(&self, hsv: [f32; 3]) -> bool {
+        let [h, s, v] = hsv;
+        let hue_ok = if self.hue_min_deg <= self.hue_max_deg {
+            h >= self.hue_min_deg && h <= self.hue_max_deg
+        } else {
+            h >= self.hue_min_deg || h <= self.hue_max_deg
+        };
+        hue_ok && s >= self.sat_min && v >= self.val_min
+    }
+
+    fn validate(&self, field: &'static str) -> Result<()> {
+        let ok = |x: f32, lo: f32, hi: f32| x.is_finite() && x >= lo && x <= hi;
+        if !(ok(self.hue_min_deg, 0.0, 360.0)
+            && ok(self.hue_max_deg, 0.0, 360.0)
+            && ok(self.sat_min, 0.0, 1.0)
+            && ok(self.val_min, 0.0, 1.0))
+        {
+            return Err(Error::InvalidConfig {
+                field,
+                reason: format!(
+                    "hues must be in [0, 360] and saturation, value in [0, 1], got {self:?}"
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Colour thresholds and blob filtering.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct VisionConfig {
+    /// Red ball.
+    pub ball: HsvRange,
+    /// Blue goal.
+    pub goal: HsvRange,
+    /// Yellow robot.
+    pub robot: HsvRange,
+    /// Smallest blob (pixels) that makes an object visible.
+    pub min_area: u32,
+}
+
+impl Default for VisionConfig {
+    fn default() -> Self {
+        Self {
+            ball: HsvRange { hue_min_deg: 340.0, hue_max_deg: 20.0, sat_min: 0.5, val_min: 0.2 },
+            goal: HsvRange { hue_min_deg: 200.0, hue_max_deg: 260.0, sat_min: 0.5, val_min: 0.2 },
+            robot: HsvRange { hue_min_deg: 35.0, hue_max_deg: 75.0, sat_min: 0.5, val_min: 0.3 },
+            min_area: 4,
+        }
+    }
+}
+
+impl VisionConfig {
+    /// Checks every threshold; returns the first problem found.
+    pub fn validate(&self) -> Result<()> {
+        self.ball.validate("vision.ball")?;
+        self.goal.validate("vision.goal")?;
+        self.robot.validate("vision.robot")?;
+        if self.min_area == 0 {
+            return Err(Error::InvalidConfig {
+                field: "vision.min_area",
+                reason: "must be at least 1".to_owned(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The float HSV rule: the class of colour `rgb`. Where ranges overlap, ball wins over goal,
+    /// goal over robot.
+    #[must_use]
+    pub fn classify(&self, rgb: [u8; 3]) -> ColourClass {
+        let hsv = rgb_to_hsv(rgb);
+        if self.ball.contains(hsv) {
+            ColourClass::Ball
+        } else if self.goal.contains(hsv) {
+            ColourClass::Goal
+        } else if self.robot.contains(hsv) {
+            ColourClass::Robot
+        } else {
+            ColourClass::Background
+        }
+    }
+}
+
+/// RGB bytes to `[hue (degrees, [0, 360)), saturation, value]` (saturation and value in `[0, 1]`;
+/// grey has hue 0 and saturation 0).
+#[must_use]
+pub fn rgb_to_hsv(rgb: [u8; 3]) -> [f32; 3] {
+    let [r, g, b] = rgb.map(|c| f32::from(c) / 255.0);
+    let max = r.max(g).max(b);
+    let min = r.min(g).min(b);
+    let delta = max - min;
+    let v = max;
+    let s = if max > 0.0 { delta / max } else { 0.0 };
+    if delta <= 0.0 {
+        return [0.0, s, v];
+    }
+    let h = if max == r {
+        60.0 * ((g - b) / delta)
+    } else if max == g {
+        60.0 * ((b - r) / delta + 2.0)
+    } else {
+        60.0 * ((r - g) / delta + 4.0)
+    };
+    let h = if h < 0.0 { h + 360.0 } else { h };
+    [if h >= 360.0 { h - 360.0 } else { h }, s, v]
+}
+
+/// The colour lookup table: [`LUT_BITS`] bits per channel → class, built from the float HSV rule
+/// evaluated at each cell's centre colour.
+#[derive(Clone)]
+pub struct ColourLut {
+    table: Box<[u8; LUT_SIZE]>,
+}
+
+impl std::fmt::Debug for ColourLut {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ColourLut").field("bits", &LUT_BITS).finish_non_exhaustive()
+    }
+}
+
+impl ColourLut {
+    /// Builds the table from `config`'s float rule ([`VisionConfig::classify`]).
+    #[must_use]
+    pub fn new(config: &VisionConfig) -> Self {
+        let mut table = Box::new([0u8; LUT_SIZE]);
+        for (k, cell) in table.iter_mut().enumerate() {
+            *cell = config.classify(Self::cell_centre(k)) as u8;
+        }
+        Self { table }
+    }
+
+    /// The cell holding colour `rgb`.
+    #[must_use]
+    #[inline]
+    pub fn index(rgb: [u8; 3]) -> usize {
+        let s = 8 - LUT_BITS;
+        (usize::from(rgb[0] >> s) << (2 * LUT_BITS))
+            | (usize::from(rgb[1] >> s) << LUT_BITS)
+            | usize::from(rgb[2] >> s)
+    }
+
+    /// The centre colour of cell `index` (taken modulo the table size).
+    #[must_use]
+    pub fn cell_centre(index: usize) -> [u8; 3] {
+        let s = 8 - LUT_BITS;
+        let mask = (1usize << LUT_BITS) - 1;
+        let half = 1u8 << (s - 1);
+        let chan = |shift: u32| (((index >> shift) & mask) as u8) << s | half;
+        [chan(2 * LUT_BITS), chan(LUT_BITS), chan(0)]
+    }
+
+    /// The class of colour `rgb`.
+    #[must_use]
+    #[inline]
+    pub fn get(&self, rgb: [u8; 3]) -> ColourClass {
+        ColourClass::from_u8(self.table[Self::index(rgb) & (LUT_SIZE - 1)])
+    }
+
+    /// The raw table: label bytes ([`ColourClass`] as `u8`) per cell.
+    #[must_use]
+    pub fn table(&self) -> &[u8] {
+        &self.table[..]
+    }
+}
+
+/// The statistics of one connected blob.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Blob {
+    /// Pixel count.
+    pub area: u32,
+    /// Mean of pixel centres `(x, y)`.
+    pub centroid: [f32; 2],
+    /// Bounding box `[x0, y0, x1, y1]` in pixel-corner coordinates (`x1`, `y1` exclusive).
+    pub bbox: [u32; 4],
+    /// Extreme points along the diagonals, clockwise from top-left (see the module docs).
+    pub corners: [[f32; 2]; 4],
+}
+
+/// The image features of one frame. Out-of-view objects: zeros and flag false.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Features {
+    /// Ball: (cx, cy, area, radius = sqrt(area/π)).
+    pub ball: [f32; BALL_DIM],
+    /// Goal: corners (x, y) clockwise from top-left, then (cx, cy, area).
+    pub goal: [f32; GOAL_DIM],
+    /// Other robot: (cx, cy, area, width, height).
+    pub robot: [f32; ROBOT_DIM],
+    /// Whether the ball is in view.
+    pub ball_visible: bool,
+    /// Whether the goal is in view.
+    pub goal_visible: bool,
+    /// Whether another robot is in view.
+    pub robot_visible: bool,
+}
+
+impl Features {
+    /// Ball, goal and robot vectors, then the visibility flags as 0 or 1.
+    #[must_use]
+    pub fn as_array(&self) -> [f32; FEATURE_DIM] {
+        let mut out = [0.0; FEATURE_DIM];
+        out[..BALL_DIM].copy_from_slice(&self.ball);
+        out[BALL_DIM..BALL_DIM + GOAL_DIM].copy_from_slice(&self.goal);
+        out[BALL_DIM + GOAL_DIM..BALL_DIM + GOAL_DIM + ROBOT_DIM].copy_from_slice(&self.robot);
+        let flags = [self.ball_visible, self.goal_visible, self.robot_visible];
+        for (k, f) in flags.iter().enumerate() {
+            out[BALL_DIM + GOAL_DIM + ROBOT_DIM + k] = f32::from(u8::from(*f));
+        }
+        out
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    y: u32,
+    x0: u32,
+    x1: u32,
+    class: u8,
+}
+
+/// Extreme point along one diagonal direction, with ties averaged.
+#[derive(Debug, Clone, Copy)]
+struct Extreme {
+    key: i64,
+    sx: i64,
+    sy: i64,
+    n: i64,
+}
+
+impl Extreme {
+    const EMPTY: Self = Self { key: i64::MIN, sx: 0, sy: 0, n: 0 };
+
+    /// Offers point `(x, y)` with score `key` (larger wins).
+    fn offer(&mut self, key: i64, x: i64, y: i64) {
+        if key > self.key {
+            *self = Self { key, sx: x, sy: y, n: 1 };
+        } else if key == self.key {
+            self.sx += x;
+            self.sy += y;
+            self.n += 1;
+        }
+    }
+
+    fn point(&self) -> [f32; 2] {
+        if self.n == 0 {
+            return [0.0, 0.0];
+        }
+        [(self.sx as f64 / self.n as f64) as f32, (self.sy as f64 / self.n as f64) as f32]
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Acc {
+    area: u64,
+    sx: u64,
+    sy: u64,
+    x0: u32,
+    y0: u32,
+    x1: u32,
+    y1: u32,
+    /// Top-left, top-right, bottom-right, bottom-left.
+    ext: [Extreme; 4],
+}
+
+impl Acc {
+    const EMPTY: Self = Self {
+        area: 0,
+        sx: 0,
+        sy: 0,
+        x0: u32::MAX,
+        y0: u32::MAX,
+        x1: 0,
+        y1: 0,
+        ext: [Extreme::EMPTY; 4],
+    };
+
+    fn add_run(&mut self, r: &Run) {
+        let len = u64::from(r.x1 - r.x0);
+        self.area += len;
+        self.sx += (u64::from(r.x0) + u64::from(r.x1) - 1) * len;
+        self.sy += u64::from(r.y) * len;
+        self.x0 = self.x0.min(r.x0);
+        self.x1 = self.x1.max(r.x1);
+        self.y0 = self.y0.min(r.y);
+        self.y1 = self.y1.max(r.y + 1);
+        let (x0, x1, y, y1) =
+            (i64::from(r.x0), i64::from(r.x1), i64::from(r.y), i64::from(r.y) + 1);
+        self.ext[0].offer(-(x0 + y), x0, y);
+        self.ext[1].offer(x1 - y, x1, y);
+        self.ext[2].offer(x1 + y1, x1, y1);
+        self.ext[3].offer(-(x0 - y1), x0, y1);
+    }
+
+    fn blob(&self) -> Blob {
+        let a = self.area as f64;
+        Blob {
+            area: self.area as u32,
+            // sx holds twice the sum of pixel indices.
+            centroid: [
+                (self.sx as f64 / (2.0 * a) + 0.5) as f32,
+                (self.sy as f64 / a + 0.5) as f32,
+            ],
+            bbox: [self.x0, self.y0, self.x1, self.y1],
+            corners: [
+                self.ext[0].point(),
+                self.ext[1].point(),
+                self.ext[2].point(),
+                self.ext[3].point(),
+            ],
+        }
+    }
+}
+
+/// Colour segmentation and feature extraction with buffers reused across frames (they grow only
+/// when the image size grows).
+#[derive(Debug, Clone)]
+pub struct Vision {
+    config: VisionConfig,
+    lut: ColourLut,
+    width: usize,
+    height: usize,
+    labels: Vec<u8>,
+    runs: Vec<Run>,
+    row_start: Vec<u32>,
+    parent: Vec<u32>,
+    acc: Vec<Acc>,
+    blobs: [Option<Blob>; 3],
+}
+
+impl Vision {
+    /// Validates `config` and builds the lookup table.
+    pub fn new(config: &VisionConfig) -> Result<Self> {
+        config.validate()?;
+        Ok(Self {
+            config: config.clone(),
+            lut: ColourLut::new(config),
+            width: 0,
+            height: 0,
+            labels: Vec::new(),
+            runs: Vec::new(),
+            row_start: Vec::new(),
+            parent: Vec::new(),
+            acc: Vec::new(),
+            blobs: [None; 3],
+        })
+    }
+
+    /// The settings.
+    #[must_use]
+    pub fn config(&self) -> &VisionConfig {
+        &self.config
+    }
+
+    /// The lookup table in use.
+    #[must_use]
+    pub fn lut(&self) -> &ColourLut {
+        &self.lut
+    }
+
+    /// Labels of the last frame, row-major, one [`ColourClass`] byte per pixel.
+    #[must_use]
+    pub fn labels(&self) -> &[u8] {
+        &self.labels
+    }
+
+    /// Size `(width, height)` of the last frame.
+    #[must_use]
+    pub fn size(&self) -> (usize, usize) {
+        (self.width, self.height)
+    }
+
+    /// Writes the mask of `class` in the last frame into `out`: 255 where the label is `class`,
+    /// else 0.
+    pub fn mask(&self, class: ColourClass, out: &mut Vec<u8>) {
+        out.clear();
+        out.extend(self.labels.iter().map(|&l| if l == class as u8 { 255 } else { 0 }));
+    }
+
+    /// The largest blob of `class` in the last frame (even if smaller than `min_area`).
+    #[must_use]
+    pub fn blob(&self, class: ColourClass) -> Option<&Blob> {
+        match class {
+            ColourClass::Background => None,
+            c => self.blobs[c as usize - 1].as_ref(),
+        }
+    }
+
+    /// Segments `frame` and computes its features. Fails if the frame's sizes disagree with its
+    /// buffer.
+    pub fn process(&mut self, frame: &Frame) -> Result<Features> {
+        frame.check()?;
+        self.segment(frame);
+        self.connect();
+        self.measure();
+        Ok(self.features())
+    }
+
+    fn segment(&mut self, frame: &Frame) {
+        let (w, h) = (frame.width, frame.height);
+        self.width = w;
+        self.height = h;
+        self.labels.resize(w * h, 0);
+        self.runs.clear();
+        self.row_start.clear();
+        let table = &*self.lut.table;
+        for j in 0..h {
+            self.row_start.push(self.runs.len() as u32);
+            let rgb = &frame.rgb[j * w * 3..(j + 1) * w * 3];
+            let labels = &mut self.labels[j * w..(j + 1) * w];
+            let mut cur = 0u8;
+            let mut start = 0u32;
+            for (i, (px, l)) in rgb.chunks_exact(3).zip(labels.iter_mut()).enumerate() {
+                let label = table[ColourLut::index([px[0], px[1], px[2]]) & (LUT_SIZE - 1)];
+                *l = label;
+                if label != cur {
+                    if cur != 0 {
+                        self.runs.push(Run { y: j as u32, x0: start, x1: i as u32, class: cur });
+                    }
+                    cur = label;
+                    start = i as u32;
+                }
+            }
+            if cur != 0 {
+                self.runs.push(Run { y: j as u32, x0: start, x1: w as u32, class: cur });
+            }
+        }
+        self.row_start.push(self.runs.len() as u32);
+    }
+
+    fn find(parent: &mut [u32], mut k: u32) -> u32 {
+        while parent[k as usize] != k {
+            let p = parent[k as usize];
+            parent[k as usize] = parent[p as usize];
+            k = p;
+        }
+        k
+    }
+
+    fn connect(&mut self) {
+        let n = self.runs.len();
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
+        for j in 1..self.height {
+            let (p0, p1) = (self.row_start[j - 1] as usize, self.row_start[j] as usize);
+            let c1 = self.row_start[j + 1] as usize;
+            let mut a = p0;
+            for b in p1..c1 {
+                let rb = self.runs[b];
+                // Runs of the row above that end left of rb (not even diagonally touching) cannot
+                // touch any later run of this row either.
+                while a < p1 && self.runs[a].x1 < rb.x0 {
+                    a += 1;
+                }
+                let mut k = a;
+                while k < p1 && self.runs[k].x0 <= rb.x1 {
+                    if self.runs[k].class == rb.class {
+                        let ra = Self::find(&mut self.parent, k as u32);
+                        let rr = Self::find(&mut self.parent, b as u32);
+                        if ra != rr {
+                            let (lo, hi) = if ra < rr { (ra, rr) } else { (rr, ra) };
+                            self.parent[hi as usize] = lo;
+                        }
+                    }
+                    k += 1;
+                }
+            }
+        }
+    }
+
+    fn measure(&mut self) {
+        let n = self.runs.len();
+        self.acc.clear();
+        self.acc.resize(n, Acc::EMPTY);
+        for k in 0..n {
+            let root = Self::find(&mut self.parent, k as u32) as usize;
+            let run = self.runs[k];
+            self.acc[root].add_run(&run);
+        }
+        let mut best: [Option<usize>; 3] = [None; 3];
+        for k in 0..n {
+            if self.parent[k] as usize != k {
+                continue;
+            }
+            let c = self.runs[k].class as usize;
+            if !(1..=3).contains(&c) {
+                continue;
+            }
+            let slot = &mut best[c - 1];
+            if slot.is_none_or(|b| self.acc[k].area > self.acc[b].area) {
+                *slot = Some(k);
+            }
+        }
+        self.blobs = best.map(|b| b.map(|k| self.acc[k].blob()));
+    }
+
+    fn features(&self) -> Features {
+        let min = self.config.min_area;
+        let seen = |k: usize| self.blobs[k].filter(|b| b.area >= min);
+        let mut f = Features::default();
+        if let Some(b) = seen(0) {
+            let a = b.area as f32;
+            f.ball = [b.centroid[0], b.centroid[1], a, (a / std::f32::consts::PI).sqrt()];
+            f.ball_visible = true;
+        }
+        if let Some(b) = seen(1) {
+            for (k, c) in b.corners.iter().enumerate() {
+                f.goal[2 * k] = c[0];
+                f.goal[2 * k + 1] = c[1];
+            }
+            f.goal[8] = b.centroid[0];
+            f.goal[9] = b.centroid[1];
+            f.goal[10] = b.area as f32;
+            f.goal_visible = true;
+        }
+        if let Some(b) = seen(2) {
+            f.robot = [
+                b.centroid[0],
+                b.centroid[1],
+                b.area as f32,
+                (b.bbox[2] - b.bbox[0]) as f32,
+                (b.bbox[3] - b.bbox[1]) as f32,
+            ];
+            f.robot_visible = true;
+        }
+        f
+    }
+}
