@@ -1,1 +1,754 @@
-//! (module under construction)
+//! The physical soccer world: a walled field with a goal, a ball and two car-like robots, simulated
+//! top-down by rapier2d with zero gravity.
+//!
+//! - The field is the rectangle |x| ≤ length/2, |y| ≤ width/2, closed by four static walls. The +x
+//!   wall has a gap of `goal_width` centred on y = 0: the goal mouth, closed `goal_depth` behind the
+//!   wall by the goal's back wall and two side walls, so the ball can roll into the goal.
+//! - The ball is a dynamic disc with continuous collision detection. It is moved only by contacts
+//!   (a push by a robot is a kick). Its linear damping is calibrated so that a free ball's speed
+//!   decays as exactly exp(−damping · t) at the step times; it bounces off walls and robots with the
+//!   configured restitution.
+//! - Robot 0 is the shooter, robot 1 the passer. Each is a dynamic box driven every physics step by
+//!   setting its velocity to the car model's command (see [`crate::robot`]): forward speed along the
+//!   heading, no lateral velocity, yaw rate ω = 2 v tan(δ) / L. The linear velocity is the chord
+//!   of the car's arc over the step, so on an empty floor the body follows [`car_step`] to
+//!   floating-point accuracy. The solver then resolves contacts with walls, the ball and the other
+//!   robot, so a robot cannot leave the field (it may drive into the goal mouth).
+//!
+//! Everything is deterministic: the same configuration and seed give the same trajectory bit for
+//! bit, and [`World::snapshot`] / [`World::restore`] capture the complete state (every rapier
+//! structure, including the solver's warm-start impulses in the contact manifolds, the step
+//! counter and the random generator), so a restored world continues bit-identically.
+
+use std::fmt;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rapier2d::prelude::{
+    CCDSolver, CoefficientCombineRule, ColliderBuilder, ColliderHandle, ColliderSet,
+    DefaultBroadPhase, ImpulseJointSet, IntegrationParameters, IslandManager, MultibodyJointSet,
+    NarrowPhase, PhysicsPipeline, RigidBodyBuilder, RigidBodyHandle, RigidBodySet, SoftBodySet,
+    Vector,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{BallConfig, FieldConfig, RobotConfig, non_negative, positive};
+use crate::error::{Error, Result};
+use crate::robot::{Action, arc_displacement, car_step};
+use crate::scene::{Pose2, Scene};
+
+/// Number of robots in the world: index 0 is the shooter, index 1 the passer.
+pub const NUM_ROBOTS: usize = 2;
+/// Index of the shooter robot.
+pub const SHOOTER: usize = 0;
+/// Index of the passer robot.
+pub const PASSER: usize = 1;
+
+/// Largest number of physics substeps per world step accepted by [`WorldConfig::validate`].
+pub const MAX_SUBSTEPS: u32 = 64;
+
+/// Everything needed to build a [`World`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct WorldConfig {
+    /// The field, walls and goal.
+    pub field: FieldConfig,
+    /// The ball.
+    pub ball: BallConfig,
+    /// Both robots.
+    pub robot: RobotConfig,
+    /// Duration of one world step (s); default 1/30 s, the camera rate.
+    pub dt: f32,
+    /// Physics steps per world step (each of `dt / substeps`); default 1. The robots' commands are
+    /// re-applied at every substep.
+    pub substeps: u32,
+    /// Coulomb friction coefficient of every contact (ball, robots, walls); default 0.2.
+    pub friction: f32,
+    /// Angular damping of the ball (1/s); default 1.0.
+    pub ball_angular_damping: f32,
+    /// Start pose of the shooter (robot 0).
+    pub shooter_start: Pose2,
+    /// Start pose of the passer (robot 1).
+    pub passer_start: Pose2,
+    /// Start position of the ball centre (m).
+    pub ball_start: [f32; 2],
+    /// Start velocity of the ball (m/s).
+    pub ball_start_velocity: [f32; 2],
+    /// Half-width (m) of the uniform jitter added to every start position by [`World::new`] and
+    /// [`World::reset`]; default 0. A jittered placement that leaves the field or overlaps another
+    /// body is redrawn (up to 64 times, then the nominal placement is used).
+    pub start_jitter: f32,
+    /// Half-width (rad) of the uniform jitter added to both start headings; default 0.
+    pub start_heading_jitter: f32,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        Self {
+            field: FieldConfig::default(),
+            ball: BallConfig::default(),
+            robot: RobotConfig::default(),
+            dt: 1.0 / 30.0,
+            substeps: 1,
+            friction: 0.2,
+            ball_angular_damping: 1.0,
+            shooter_start: Pose2::new(-1.0, 0.0, 0.0),
+            passer_start: Pose2::new(0.5, 0.8, -std::f32::consts::FRAC_PI_2),
+            ball_start: [0.0, 0.0],
+            ball_start_velocity: [0.0, 0.0],
+            start_jitter: 0.0,
+            start_heading_jitter: 0.0,
+        }
+    }
+}
+
+impl WorldConfig {
+    /// Checks the sub-configurations, the time step and the start placement (ball and robots
+    /// inside the field, no two bodies overlapping); returns the first problem found.
+    pub fn validate(&self) -> Result<()> {
+        self.field.validate()?;
+        self.ball.validate()?;
+        self.robot.validate()?;
+        positive("world.dt", self.dt)?;
+        if self.dt > 1.0 {
+            return Err(invalid("world.dt", format!("must be at most 1 s, got {}", self.dt)));
+        }
+        if self.substeps == 0 || self.substeps > MAX_SUBSTEPS {
+            return Err(invalid(
+                "world.substeps",
+                format!("must be in 1..={MAX_SUBSTEPS}, got {}", self.substeps),
+            ));
+        }
+        non_negative("world.friction", self.friction)?;
+        non_negative("world.ball_angular_damping", self.ball_angular_damping)?;
+        non_negative("world.start_jitter", self.start_jitter)?;
+        non_negative("world.start_heading_jitter", self.start_heading_jitter)?;
+        if !(self.ball_start_velocity[0].is_finite() && self.ball_start_velocity[1].is_finite()) {
+            return Err(invalid(
+                "world.ball_start_velocity",
+                format!("must be finite, got {:?}", self.ball_start_velocity),
+            ));
+        }
+        let robots = [self.shooter_start, self.passer_start];
+        check_placement(&self.field, &self.ball, &self.robot, self.ball_start, &robots)
+            .map_err(|(field, reason)| invalid(field, reason))
+    }
+
+    /// Yaw rate (rad/s) of a robot at full steering: speed / turning radius.
+    #[must_use]
+    pub fn max_yaw_rate(&self) -> f32 {
+        Action::ForwardLeft.velocity(&self.robot).1
+    }
+}
+
+fn invalid(field: &'static str, reason: String) -> Error {
+    Error::InvalidConfig { field, reason }
+}
+
+/// What happened during one [`World::step`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct StepEvents {
+    /// The ball centre crossed the goal line x = length/2 during this step, at |y| < goal_width/2 −
+    /// radius.
+    pub goal: bool,
+    /// The ball centre is behind the goal line (inside the goal) at the end of the step: the ball is
+    /// out of play. (The walled field has no other way out.)
+    pub ball_in_goal: bool,
+    /// Robot i was in contact with the ball during this step.
+    pub ball_touched: [bool; NUM_ROBOTS],
+    /// Robot i was in contact with a wall (field or goal) during this step.
+    pub robot_hit_wall: [bool; NUM_ROBOTS],
+    /// The two robots were in contact during this step.
+    pub robots_collided: bool,
+}
+
+/// Handles of the bodies and colliders; identical for every world built from the same config.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Handles {
+    ball: RigidBodyHandle,
+    ball_collider: ColliderHandle,
+    robots: [RigidBodyHandle; NUM_ROBOTS],
+    robot_colliders: [ColliderHandle; NUM_ROBOTS],
+}
+
+/// The rapier structures that carry simulation state (everything except the pipeline's workspace).
+#[derive(Clone, Serialize, Deserialize)]
+struct Physics {
+    integration_parameters: IntegrationParameters,
+    islands: IslandManager,
+    broad_phase: DefaultBroadPhase,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd_solver: CCDSolver,
+}
+
+/// The complete state of a [`World`], restorable with [`World::restore`].
+///
+/// Holds clones of every rapier structure (bodies, colliders, island manager, broad and narrow
+/// phase with the contact manifolds and their warm-start impulses, joints, CCD solver, integration
+/// parameters), the configuration, the step counter and the random generator state.
+#[derive(Clone, Serialize, Deserialize)]
+pub struct WorldSnapshot {
+    config: WorldConfig,
+    seed: u64,
+    rng: ChaCha8Rng,
+    steps: u64,
+    handles: Handles,
+    physics: Physics,
+}
+
+impl WorldSnapshot {
+    /// The step counter at the time of the snapshot.
+    #[must_use]
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The configuration of the world the snapshot was taken from.
+    #[must_use]
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+}
+
+impl fmt::Debug for WorldSnapshot {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("WorldSnapshot")
+            .field("seed", &self.seed)
+            .field("steps", &self.steps)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The simulated soccer world. See the [module docs](self).
+pub struct World {
+    config: WorldConfig,
+    seed: u64,
+    rng: ChaCha8Rng,
+    steps: u64,
+    handles: Handles,
+    physics: Physics,
+    /// Workspace only (no simulation state); reused across steps, resets and restores.
+    pipeline: PhysicsPipeline,
+}
+
+impl fmt::Debug for World {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("World")
+            .field("seed", &self.seed)
+            .field("steps", &self.steps)
+            .field("ball", &self.ball_position())
+            .field("robots", &[self.robot_pose(0), self.robot_pose(1)])
+            .finish_non_exhaustive()
+    }
+}
+
+impl World {
+    /// Builds the world from a validated `config`; `seed` drives the start jitter (if any).
+    pub fn new(config: WorldConfig, seed: u64) -> Result<World> {
+        config.validate()?;
+        let mut pipeline = PhysicsPipeline::new();
+        pipeline.counters.disable();
+        let (physics, handles, rng) = build(&config, seed);
+        Ok(World { config, seed, rng, steps: 0, handles, physics, pipeline })
+    }
+
+    /// Rebuilds the world in its start state, as [`World::new`] with the same config and `seed`
+    /// would (bit for bit).
+    pub fn reset(&mut self, seed: u64) {
+        let (physics, handles, rng) = build(&self.config, seed);
+        self.physics = physics;
+        self.handles = handles;
+        self.rng = rng;
+        self.seed = seed;
+        self.steps = 0;
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+
+    /// The seed given to the last [`World::new`] or [`World::reset`].
+    #[must_use]
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Number of [`World::step`] calls since the last reset.
+    #[must_use]
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Simulated time since the last reset (s): `steps · dt`.
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * f64::from(self.config.dt)
+    }
+
+    /// Advances the world by `dt`: robot `i` drives `actions[i]`, then the solver resolves all
+    /// contacts. Allocation-free.
+    pub fn step(&mut self, actions: [Action; NUM_ROBOTS]) -> StepEvents {
+        let before = self.ball_position();
+        let mut events = StepEvents::default();
+        let h = self.physics.integration_parameters.dt;
+        for _ in 0..self.config.substeps {
+            for (i, action) in actions.iter().enumerate() {
+                let (speed, omega) = action.velocity(&self.config.robot);
+                let body = &mut self.physics.bodies[self.handles.robots[i]];
+                let heading = body.rotation().angle();
+                let (dx, dy, _) = arc_displacement(heading, speed, omega, h);
+                body.set_linvel(Vector::new(dx / h, dy / h), true);
+                body.set_angvel(omega, true);
+            }
+            let p = &mut self.physics;
+            self.pipeline.step(
+                Vector::ZERO,
+                &p.integration_parameters,
+                &mut p.islands,
+                &mut p.broad_phase,
+                &mut p.narrow_phase,
+                &mut p.bodies,
+                &mut p.colliders,
+                &mut p.impulse_joints,
+                &mut p.multibody_joints,
+                &mut p.soft_bodies,
+                &mut p.ccd_solver,
+                &(),
+                &(),
+            );
+            self.collect_contacts(&mut events);
+        }
+        let after = self.ball_position();
+        let line = 0.5 * self.config.field.length;
+        if before[0] < line && after[0] >= line {
+            let t = (line - before[0]) / (after[0] - before[0]);
+            let y = before[1] + t * (after[1] - before[1]);
+            events.goal = y.abs() < 0.5 * self.config.field.goal_width - self.config.ball.radius;
+        }
+        events.ball_in_goal = after[0] > line;
+        self.steps += 1;
+        events
+    }
+
+    fn collect_contacts(&self, events: &mut StepEvents) {
+        let np = &self.physics.narrow_phase;
+        let h = &self.handles;
+        let touching = |a: ColliderHandle, b: ColliderHandle| {
+            np.contact_pair(a, b).is_some_and(|pair| pair.has_any_active_contact())
+        };
+        for i in 0..NUM_ROBOTS {
+            let rc = h.robot_colliders[i];
+            events.ball_touched[i] |= touching(rc, h.ball_collider);
+            if !events.robot_hit_wall[i] {
+                // Every collider other than the ball and the robots is a wall.
+                events.robot_hit_wall[i] = np.contact_pairs_with(rc).any(|pair| {
+                    let other = if pair.collider1 == rc { pair.collider2 } else { pair.collider1 };
+                    pair.has_any_active_contact()
+                        && other != h.ball_collider
+                        && !h.robot_colliders.contains(&other)
+                });
+            }
+        }
+        events.robots_collided |= touching(h.robot_colliders[0], h.robot_colliders[1]);
+    }
+
+    /// Centre of the ball (m).
+    #[must_use]
+    pub fn ball_position(&self) -> [f32; 2] {
+        let t = self.physics.bodies[self.handles.ball].translation();
+        [t.x, t.y]
+    }
+
+    /// Velocity of the ball (m/s).
+    #[must_use]
+    pub fn ball_velocity(&self) -> [f32; 2] {
+        let v = self.physics.bodies[self.handles.ball].linvel();
+        [v.x, v.y]
+    }
+
+    /// Speed of the ball (m/s).
+    #[must_use]
+    pub fn ball_speed(&self) -> f32 {
+        self.physics.bodies[self.handles.ball].linvel().length()
+    }
+
+    /// Whether the ball centre is behind the goal line (inside the goal).
+    #[must_use]
+    pub fn ball_in_goal(&self) -> bool {
+        self.ball_position()[0] > 0.5 * self.config.field.length
+    }
+
+    /// Pose of robot `i` (0 = shooter, 1 = passer); heading in (−π, π].
+    ///
+    /// # Panics
+    /// If `i >= NUM_ROBOTS` (an index bug in the caller, like slice indexing).
+    #[must_use]
+    pub fn robot_pose(&self, i: usize) -> Pose2 {
+        let body = &self.physics.bodies[self.handles.robots[i]];
+        let t = body.translation();
+        Pose2::new(t.x, t.y, body.rotation().angle())
+    }
+
+    /// Poses of both robots.
+    #[must_use]
+    pub fn robot_poses(&self) -> [Pose2; NUM_ROBOTS] {
+        [self.robot_pose(0), self.robot_pose(1)]
+    }
+
+    /// Linear velocity (m/s) and yaw rate (rad/s) of robot `i` after the last step.
+    ///
+    /// # Panics
+    /// If `i >= NUM_ROBOTS`.
+    #[must_use]
+    pub fn robot_velocity(&self, i: usize) -> ([f32; 2], f32) {
+        let body = &self.physics.bodies[self.handles.robots[i]];
+        let v = body.linvel();
+        ([v.x, v.y], body.angvel())
+    }
+
+    /// The geometry a camera sees now.
+    #[must_use]
+    pub fn scene(&self) -> Scene {
+        Scene::new(
+            &self.config.field,
+            &self.config.ball,
+            &self.config.robot,
+            self.ball_position(),
+            &self.robot_poses(),
+        )
+    }
+
+    /// Places the ball at `position` with velocity `velocity` (a "kick" start). Errors if the ball
+    /// would not be fully inside the field or would overlap a robot; the world is unchanged then.
+    pub fn set_ball(&mut self, position: [f32; 2], velocity: [f32; 2]) -> Result<()> {
+        if !(velocity[0].is_finite() && velocity[1].is_finite()) {
+            return Err(invalid("ball velocity", format!("must be finite, got {velocity:?}")));
+        }
+        check_placement(
+            &self.config.field,
+            &self.config.ball,
+            &self.config.robot,
+            position,
+            &self.robot_poses(),
+        )
+        .map_err(|(field, reason)| invalid(field, reason))?;
+        let body = &mut self.physics.bodies[self.handles.ball];
+        body.set_translation(Vector::new(position[0], position[1]), true);
+        body.set_linvel(Vector::new(velocity[0], velocity[1]), true);
+        body.set_angvel(0.0, true);
+        Ok(())
+    }
+
+    /// Places robot `i` at `pose`, at rest. Errors if `i` is not a robot index, or the robot would
+    /// not be fully inside the field or would overlap the ball or the other robot.
+    pub fn set_robot_pose(&mut self, i: usize, pose: Pose2) -> Result<()> {
+        if i >= NUM_ROBOTS {
+            return Err(invalid("robot index", format!("must be < {NUM_ROBOTS}, got {i}")));
+        }
+        let mut poses = self.robot_poses();
+        poses[i] = pose;
+        check_placement(
+            &self.config.field,
+            &self.config.ball,
+            &self.config.robot,
+            self.ball_position(),
+            &poses,
+        )
+        .map_err(|(field, reason)| invalid(field, reason))?;
+        self.place_robot(i, pose);
+        Ok(())
+    }
+
+    /// Places the ball (with velocity) and both robots at once, checked together, so a new start
+    /// can be set up regardless of where the bodies are now.
+    pub fn place(
+        &mut self,
+        ball: [f32; 2],
+        ball_velocity: [f32; 2],
+        robots: [Pose2; NUM_ROBOTS],
+    ) -> Result<()> {
+        if !(ball_velocity[0].is_finite() && ball_velocity[1].is_finite()) {
+            return Err(invalid("ball velocity", format!("must be finite, got {ball_velocity:?}")));
+        }
+        check_placement(&self.config.field, &self.config.ball, &self.config.robot, ball, &robots)
+            .map_err(|(field, reason)| invalid(field, reason))?;
+        for (i, pose) in robots.into_iter().enumerate() {
+            self.place_robot(i, pose);
+        }
+        let body = &mut self.physics.bodies[self.handles.ball];
+        body.set_translation(Vector::new(ball[0], ball[1]), true);
+        body.set_linvel(Vector::new(ball_velocity[0], ball_velocity[1]), true);
+        body.set_angvel(0.0, true);
+        Ok(())
+    }
+
+    fn place_robot(&mut self, i: usize, pose: Pose2) {
+        let body = &mut self.physics.bodies[self.handles.robots[i]];
+        body.set_position(pose_of(pose), true);
+        body.set_linvel(Vector::ZERO, true);
+        body.set_angvel(0.0, true);
+    }
+
+    /// The complete state; see [`WorldSnapshot`].
+    #[must_use]
+    pub fn snapshot(&self) -> WorldSnapshot {
+        WorldSnapshot {
+            config: self.config.clone(),
+            seed: self.seed,
+            rng: self.rng.clone(),
+            steps: self.steps,
+            handles: self.handles,
+            physics: self.physics.clone(),
+        }
+    }
+
+    /// Restores the state captured by [`World::snapshot`] (including its configuration); the world
+    /// then continues exactly as the snapshotted one would have.
+    pub fn restore(&mut self, snapshot: &WorldSnapshot) {
+        if self.config != snapshot.config {
+            self.config = snapshot.config.clone();
+        }
+        self.seed = snapshot.seed;
+        self.rng = snapshot.rng.clone();
+        self.steps = snapshot.steps;
+        self.handles = snapshot.handles;
+        self.physics.clone_from(&snapshot.physics);
+    }
+
+    /// Draws a uniform number in `[0, 1)` from the world's seeded generator (advances its state;
+    /// part of the snapshot). For tasks that randomise starts from the world's seed.
+    pub fn random_unit(&mut self) -> f32 {
+        self.rng.random::<f32>()
+    }
+}
+
+fn pose_of(p: Pose2) -> rapier2d::math::Pose {
+    rapier2d::math::Pose::new(Vector::new(p.x, p.y), p.heading)
+}
+
+/// Wall rectangles as (centre x, centre y, half-extent x, half-extent y), in insertion order.
+fn wall_boxes(field: &FieldConfig) -> [[f32; 4]; 8] {
+    let hl = 0.5 * field.length;
+    let hw = 0.5 * field.width;
+    let t = field.wall_thickness;
+    let g = 0.5 * field.goal_width;
+    let d = field.goal_depth;
+    // +x wall pieces run from the goal post (|y| = g) to the corner (|y| = hw + t).
+    let post_len = 0.5 * (hw + t - g);
+    let post_c = g + post_len;
+    [
+        // -x wall, full width including the corners.
+        [-hl - 0.5 * t, 0.0, 0.5 * t, hw + t],
+        // ±y walls.
+        [0.0, hw + 0.5 * t, hl + t, 0.5 * t],
+        [0.0, -hw - 0.5 * t, hl + t, 0.5 * t],
+        // +x wall, two pieces either side of the goal mouth.
+        [hl + 0.5 * t, post_c, 0.5 * t, post_len],
+        [hl + 0.5 * t, -post_c, 0.5 * t, post_len],
+        // Goal: back wall and two side walls.
+        [hl + d + 0.5 * t, 0.0, 0.5 * t, g + t],
+        [hl + 0.5 * (d + t), g + 0.5 * t, 0.5 * (d + t), 0.5 * t],
+        [hl + 0.5 * (d + t), -g - 0.5 * t, 0.5 * (d + t), 0.5 * t],
+    ]
+}
+
+/// The rapier linear damping whose per-step factor 1 / (1 + h c') equals exp(−c h).
+fn calibrated_damping(c: f32, h: f32) -> f32 {
+    (f64::from(c) * f64::from(h)).exp_m1() as f32 / h
+}
+
+fn build(config: &WorldConfig, seed: u64) -> (Physics, Handles, ChaCha8Rng) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (ball_start, robot_starts) = draw_start(config, &mut rng);
+
+    let mut integration_parameters = IntegrationParameters::default();
+    let h = config.dt / config.substeps as f32;
+    integration_parameters.dt = h;
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+
+    for [x, y, hx, hy] in wall_boxes(&config.field) {
+        colliders.insert(
+            ColliderBuilder::cuboid(hx, hy)
+                .translation(Vector::new(x, y))
+                .friction(config.friction)
+                .restitution(0.0),
+        );
+    }
+
+    let bc = &config.ball;
+    let ball = bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(Vector::new(ball_start[0], ball_start[1]))
+            .linvel(Vector::new(config.ball_start_velocity[0], config.ball_start_velocity[1]))
+            .linear_damping(calibrated_damping(bc.damping, h))
+            .angular_damping(config.ball_angular_damping)
+            .ccd_enabled(true),
+    );
+    let ball_collider = colliders.insert_with_parent(
+        ColliderBuilder::ball(bc.radius)
+            .mass(bc.mass)
+            .friction(config.friction)
+            .restitution(bc.restitution)
+            .restitution_combine_rule(CoefficientCombineRule::Max),
+        ball,
+        &mut bodies,
+    );
+
+    let rc = &config.robot;
+    let mut robots = [ball; NUM_ROBOTS];
+    let mut robot_colliders = [ball_collider; NUM_ROBOTS];
+    for (i, pose) in robot_starts.iter().enumerate() {
+        robots[i] = bodies.insert(
+            RigidBodyBuilder::dynamic().pose(pose_of(*pose)).can_sleep(false).ccd_enabled(true),
+        );
+        robot_colliders[i] = colliders.insert_with_parent(
+            ColliderBuilder::cuboid(0.5 * rc.length, 0.5 * rc.width)
+                .mass(rc.mass)
+                .friction(config.friction)
+                .restitution(0.0),
+            robots[i],
+            &mut bodies,
+        );
+    }
+
+    let physics = Physics {
+        integration_parameters,
+        islands: IslandManager::new(),
+        broad_phase: DefaultBroadPhase::default(),
+        narrow_phase: NarrowPhase::new(),
+        bodies,
+        colliders,
+        impulse_joints: ImpulseJointSet::new(),
+        multibody_joints: MultibodyJointSet::new(),
+        soft_bodies: SoftBodySet::new(),
+        ccd_solver: CCDSolver::new(),
+    };
+    let handles = Handles { ball, ball_collider, robots, robot_colliders };
+    (physics, handles, rng)
+}
+
+/// The start placement: nominal, or jittered and redrawn until valid.
+fn draw_start(config: &WorldConfig, rng: &mut ChaCha8Rng) -> ([f32; 2], [Pose2; NUM_ROBOTS]) {
+    let nominal = (config.ball_start, [config.shooter_start, config.passer_start]);
+    let (j, jh) = (config.start_jitter, config.start_heading_jitter);
+    if j == 0.0 && jh == 0.0 {
+        return nominal;
+    }
+    let mut u = |half: f32| if half > 0.0 { rng.random_range(-half..=half) } else { 0.0 };
+    for _ in 0..64 {
+        let ball = [nominal.0[0] + u(j), nominal.0[1] + u(j)];
+        let mut robots = nominal.1;
+        for r in &mut robots {
+            *r = Pose2::new(r.x + u(j), r.y + u(j), crate::robot::wrap_angle(r.heading + u(jh)));
+        }
+        if check_placement(&config.field, &config.ball, &config.robot, ball, &robots).is_ok() {
+            return (ball, robots);
+        }
+    }
+    nominal
+}
+
+/// Corners of a robot's box at `pose`.
+#[must_use]
+pub fn robot_corners(pose: Pose2, robot: &RobotConfig) -> [[f32; 2]; 4] {
+    let (s, c) = pose.heading.sin_cos();
+    let (a, b) = (0.5 * robot.length, 0.5 * robot.width);
+    [[a, b], [-a, b], [-a, -b], [a, -b]]
+        .map(|[u, v]| [pose.x + c * u - s * v, pose.y + s * u + c * v])
+}
+
+/// Whether a disc of radius `r` at `p` overlaps the robot box at `pose`.
+fn disc_hits_robot(p: [f32; 2], r: f32, pose: Pose2, robot: &RobotConfig) -> bool {
+    let (s, c) = pose.heading.sin_cos();
+    let (dx, dy) = (p[0] - pose.x, p[1] - pose.y);
+    let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
+    let (a, b) = (0.5 * robot.length, 0.5 * robot.width);
+    let (cu, cv) = (u.clamp(-a, a), v.clamp(-b, b));
+    (u - cu).powi(2) + (v - cv).powi(2) < r * r
+}
+
+/// Separating-axis test between two robot boxes.
+fn robots_overlap(p: Pose2, q: Pose2, robot: &RobotConfig) -> bool {
+    let (cp, cq) = (robot_corners(p, robot), robot_corners(q, robot));
+    let axes = [p.heading, p.heading + std::f32::consts::FRAC_PI_2, q.heading]
+        .into_iter()
+        .chain([q.heading + std::f32::consts::FRAC_PI_2])
+        .map(|a| [a.cos(), a.sin()]);
+    for [ax, ay] in axes {
+        let proj = |cs: &[[f32; 2]; 4]| {
+            cs.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), c| {
+                let d = c[0] * ax + c[1] * ay;
+                (lo.min(d), hi.max(d))
+            })
+        };
+        let ((lo1, hi1), (lo2, hi2)) = (proj(&cp), proj(&cq));
+        if hi1 <= lo2 || hi2 <= lo1 {
+            return false;
+        }
+    }
+    true
+}
+
+/// Checks a placement; returns the offending item and a reason.
+fn check_placement(
+    field: &FieldConfig,
+    ball: &BallConfig,
+    robot: &RobotConfig,
+    ball_xy: [f32; 2],
+    robots: &[Pose2; NUM_ROBOTS],
+) -> std::result::Result<(), (&'static str, String)> {
+    let (hl, hw) = (0.5 * field.length, 0.5 * field.width);
+    let r = ball.radius;
+    if !(ball_xy[0].is_finite() && ball_xy[1].is_finite())
+        || ball_xy[0].abs() > hl - r
+        || ball_xy[1].abs() > hw - r
+    {
+        return Err((
+            "ball position",
+            format!(
+                "ball of radius {r} at {ball_xy:?} is not inside the {}x{} field",
+                field.length, field.width
+            ),
+        ));
+    }
+    const NAMES: [&str; NUM_ROBOTS] = ["shooter pose", "passer pose"];
+    for (i, pose) in robots.iter().enumerate() {
+        let finite = pose.x.is_finite() && pose.y.is_finite() && pose.heading.is_finite();
+        if !finite || robot_corners(*pose, robot).iter().any(|c| c[0].abs() > hl || c[1].abs() > hw)
+        {
+            return Err((
+                NAMES[i],
+                format!(
+                    "robot at {pose:?} is not inside the {}x{} field",
+                    field.length, field.width
+                ),
+            ));
+        }
+        if disc_hits_robot(ball_xy, r, *pose, robot) {
+            return Err((NAMES[i], format!("robot at {pose:?} overlaps the ball at {ball_xy:?}")));
+        }
+    }
+    if robots_overlap(robots[0], robots[1], robot) {
+        return Err((
+            "passer pose",
+            format!("robots at {:?} and {:?} overlap", robots[0], robots[1]),
+        ));
+    }
+    Ok(())
+}
+
+/// The pose robot `i` would reach from `pose` on an empty floor after one world step of `action`
+/// (the car model integrated over the configured substeps).
+#[must_use]
+pub fn predicted_pose(config: &WorldConfig, pose: Pose2, action: Action) -> Pose2 {
+    let h = config.dt / config.substeps as f32;
+    (0..config.substeps).fold(pose, |p, _| car_step(p, action, &config.robot, h))
+}
