@@ -1,0 +1,522 @@
+//! The learners: tabular Q-learning over a quantizer, and linear Q over tile features.
+
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::config::{QConfig, greedy_index};
+use super::quantize::{MAX_STATES, Quantizer};
+use super::tiles::TileCoder;
+use super::traces::Traces;
+use crate::error::{Error, Result};
+
+/// The largest weight table (entries, i.e. states or features times actions) a learner allocates.
+const MAX_TABLE: usize = 1 << 26;
+
+/// The interface the experiments drive. Every method that takes an input vector checks its length
+/// and finiteness and returns an error for bad input; an action index out of range or a
+/// non-finite reward is an error too.
+///
+/// One episode is: `act` on the current input, apply the action, `update` with the reward and the
+/// next input (`None` when the episode ended in a terminal state), repeat, then `end_episode`.
+/// With `lambda > 0` the eligibility traces are cut whenever `act` returns a non-greedy action
+/// (Watkins' Q(λ)), so `update` should be called with the action `act` returned.
+pub trait Learner {
+    /// Number of discrete actions.
+    fn n_actions(&self) -> usize;
+    /// Length of the input vectors accepted.
+    fn input_dim(&self) -> usize;
+    /// Number of finished episodes (drives the exploration schedules).
+    fn episode(&self) -> usize;
+    /// The exploring action for `x` under the configured policy and schedule.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`] for a bad input.
+    fn act(&mut self, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize>;
+    /// The greedy action for `x` (ties go to the lowest index).
+    ///
+    /// # Errors
+    /// As [`Learner::act`].
+    fn greedy(&self, x: &[f64]) -> Result<usize>;
+    /// The action values of `x`, one per action.
+    ///
+    /// # Errors
+    /// As [`Learner::act`].
+    fn q_values(&self, x: &[f64]) -> Result<Vec<f64>>;
+    /// One Q-learning step for the transition `x --a--> next` with reward `r`; `next = None`
+    /// means `x, a` ended the episode in a terminal state (no bootstrap).
+    ///
+    /// # Errors
+    /// As [`Learner::act`] for `x` or `next`; [`Error::InvalidParameter`] for `a` out of range or
+    /// a non-finite `r`.
+    fn update(&mut self, x: &[f64], a: usize, r: f64, next: Option<&[f64]>) -> Result<()>;
+    /// Ends the episode: drops the eligibility traces and advances the schedules.
+    fn end_episode(&mut self);
+}
+
+fn check_action_reward(a: usize, n_actions: usize, r: f64) -> Result<()> {
+    if a >= n_actions {
+        return Err(Error::InvalidParameter {
+            name: "action",
+            reason: format!("must be below {n_actions}, got {a}"),
+        });
+    }
+    if !r.is_finite() {
+        return Err(Error::InvalidParameter {
+            name: "reward",
+            reason: format!("must be finite, got {r}"),
+        });
+    }
+    Ok(())
+}
+
+fn table_len(rows: usize, n_actions: usize) -> Result<usize> {
+    if n_actions == 0 {
+        return Err(Error::InvalidParameter {
+            name: "n_actions",
+            reason: "must be at least 1".into(),
+        });
+    }
+    rows.checked_mul(n_actions).filter(|&n| n <= MAX_TABLE).ok_or_else(|| Error::InvalidParameter {
+        name: "n_actions",
+        reason: format!("{rows} rows × {n_actions} actions exceeds the table limit of {MAX_TABLE}"),
+    })
+}
+
+/// The last two inputs and their states: in the usual act/update loop every input is quantized
+/// once.
+#[derive(Debug, Clone, Default)]
+struct StateCache {
+    keys: [Vec<f64>; 2],
+    states: [Option<usize>; 2],
+    next: usize,
+}
+
+impl StateCache {
+    fn get(&self, x: &[f64]) -> Option<usize> {
+        (0..2).find_map(|k| {
+            let key = &self.keys[k];
+            let hit = self.states[k].is_some()
+                && key.len() == x.len()
+                && key.iter().zip(x).all(|(a, b)| a.to_bits() == b.to_bits());
+            if hit { self.states[k] } else { None }
+        })
+    }
+
+    fn put(&mut self, x: &[f64], s: usize) {
+        let k = self.next;
+        self.keys[k].clear();
+        self.keys[k].extend_from_slice(x);
+        self.states[k] = Some(s);
+        self.next = 1 - k;
+    }
+}
+
+// ------------------------------------------------------------------------------------------------
+// Tabular
+
+/// Q-learning over the states of a [`Quantizer`]: a table of `n_states × n_actions` values.
+///
+/// Serialises with its quantizer, table, visit counts and episode count (not its traces, which
+/// are empty between episodes); deserialising checks that the table fits the quantizer.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(try_from = "TabularParts<Qz>", bound(deserialize = "Qz: Quantizer + Deserialize<'de>"))]
+pub struct TabularQ<Qz> {
+    quantizer: Qz,
+    config: QConfig,
+    n_actions: usize,
+    q: Vec<f64>,
+    visits: Vec<u64>,
+    episode: usize,
+    #[serde(skip)]
+    traces: Traces,
+    #[serde(skip)]
+    cache: StateCache,
+}
+
+#[derive(Deserialize)]
+struct TabularParts<Qz> {
+    quantizer: Qz,
+    config: QConfig,
+    n_actions: usize,
+    q: Vec<f64>,
+    visits: Vec<u64>,
+    episode: usize,
+}
+
+impl<Qz: Quantizer> TryFrom<TabularParts<Qz>> for TabularQ<Qz> {
+    type Error = Error;
+
+    fn try_from(p: TabularParts<Qz>) -> Result<Self> {
+        let mut t = Self::new(p.quantizer, p.n_actions, p.config)?;
+        for (what, got) in [("Q-table", p.q.len()), ("visit table", p.visits.len())] {
+            if got != t.q.len() {
+                return Err(Error::DimensionMismatch { what, expected: t.q.len(), got });
+            }
+        }
+        if let Some(&v) = p.q.iter().find(|v| !v.is_finite()) {
+            return Err(Error::NonFinite { what: "Q-table", segment: 0, row: 0, col: 0, value: v });
+        }
+        t.q = p.q;
+        t.visits = p.visits;
+        t.episode = p.episode;
+        Ok(t)
+    }
+}
+
+impl<Qz: Quantizer> TabularQ<Qz> {
+    /// A learner with every action value at `config.initial_q`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an invalid `config`, `n_actions == 0`, or a table too large.
+    pub fn new(quantizer: Qz, n_actions: usize, config: QConfig) -> Result<Self> {
+        config.validate()?;
+        let n_states = quantizer.n_states();
+        if n_states == 0 || n_states > MAX_STATES {
+            return Err(Error::InvalidParameter {
+                name: "quantizer",
+                reason: format!("state count must be in 1..={MAX_STATES}, got {n_states}"),
+            });
+        }
+        let len = table_len(n_states, n_actions)?;
+        Ok(Self {
+            quantizer,
+            n_actions,
+            q: vec![config.initial_q; len],
+            visits: vec![0; len],
+            episode: 0,
+            traces: Traces::default(),
+            cache: StateCache::default(),
+            config,
+        })
+    }
+
+    /// The quantizer.
+    pub fn quantizer(&self) -> &Qz {
+        &self.quantizer
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &QConfig {
+        &self.config
+    }
+
+    /// Number of states of the quantizer.
+    pub fn n_states(&self) -> usize {
+        self.quantizer.n_states()
+    }
+
+    /// The Q-table, `n_states × n_actions` row-major.
+    pub fn table(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// How often each state-action pair was updated, `n_states × n_actions` row-major.
+    pub fn visits(&self) -> &[u64] {
+        &self.visits
+    }
+
+    /// The state of `x`.
+    ///
+    /// # Errors
+    /// As [`Quantizer::quantize`].
+    pub fn state(&self, x: &[f64]) -> Result<usize> {
+        match self.cache.get(x) {
+            Some(s) => Ok(s),
+            None => self.quantizer.quantize(x),
+        }
+    }
+
+    fn state_cached(&mut self, x: &[f64]) -> Result<usize> {
+        if let Some(s) = self.cache.get(x) {
+            return Ok(s);
+        }
+        let s = self.quantizer.quantize(x)?;
+        self.cache.put(x, s);
+        Ok(s)
+    }
+
+    /// The row of the Q-table for the state of `x`.
+    ///
+    /// # Errors
+    /// As [`Quantizer::quantize`].
+    pub fn q_row(&self, x: &[f64]) -> Result<&[f64]> {
+        let s = self.state(x)?;
+        Ok(self.row(s))
+    }
+
+    fn row(&self, s: usize) -> &[f64] {
+        &self.q[s * self.n_actions..(s + 1) * self.n_actions]
+    }
+}
+
+impl<Qz: Quantizer> Learner for TabularQ<Qz> {
+    fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+
+    fn input_dim(&self) -> usize {
+        self.quantizer.input_dim()
+    }
+
+    fn episode(&self) -> usize {
+        self.episode
+    }
+
+    fn act(&mut self, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
+        let s = self.state_cached(x)?;
+        let row = &self.q[s * self.n_actions..(s + 1) * self.n_actions];
+        let (a, greedy) = self.config.select(row, self.episode, rng);
+        if !greedy {
+            self.traces.clear();
+        }
+        Ok(a)
+    }
+
+    fn greedy(&self, x: &[f64]) -> Result<usize> {
+        Ok(greedy_index(self.q_row(x)?))
+    }
+
+    fn q_values(&self, x: &[f64]) -> Result<Vec<f64>> {
+        Ok(self.q_row(x)?.to_vec())
+    }
+
+    fn update(&mut self, x: &[f64], a: usize, r: f64, next: Option<&[f64]>) -> Result<()> {
+        check_action_reward(a, self.n_actions, r)?;
+        let s = self.state_cached(x)?;
+        let bootstrap = match next {
+            Some(xn) => {
+                let sn = self.state_cached(xn)?;
+                self.row(sn).iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            }
+            None => 0.0,
+        };
+        let na = self.n_actions;
+        let idx = s * na + a;
+        let delta = r + self.config.gamma * bootstrap - self.q[idx];
+        self.visits[idx] += 1;
+        if self.config.lambda == 0.0 {
+            self.q[idx] += self.config.alpha * delta;
+            return Ok(());
+        }
+        if self.traces.len() != self.q.len() {
+            self.traces = Traces::new(self.q.len());
+        }
+        for b in 0..na {
+            if b != a {
+                self.traces.zero(s * na + b);
+            }
+        }
+        self.traces.set_one(idx);
+        let decay = self.config.gamma * self.config.lambda;
+        self.traces.apply_and_decay(
+            &mut self.q,
+            self.config.alpha * delta,
+            decay,
+            self.config.trace_threshold,
+        );
+        if next.is_none() {
+            self.traces.clear();
+        }
+        Ok(())
+    }
+
+    fn end_episode(&mut self) {
+        self.traces.clear();
+        self.episode += 1;
+    }
+}
+
+// ------------------------------------------------------------------------------------------------
+// Linear over tiles
+
+/// Q-learning with a linear action-value function over tile-coded features:
+/// `Q(x, a) = Σ_t w[f_t(x), a]`, one active feature per tiling, step size `alpha / n_tilings`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(try_from = "LinearParts")]
+pub struct LinearTileQ {
+    coder: TileCoder,
+    config: QConfig,
+    n_actions: usize,
+    w: Vec<f64>,
+    episode: usize,
+    #[serde(skip)]
+    traces: Traces,
+    #[serde(skip)]
+    feats: Vec<usize>,
+    #[serde(skip)]
+    feats_next: Vec<usize>,
+    #[serde(skip)]
+    qbuf: Vec<f64>,
+}
+
+#[derive(Deserialize)]
+struct LinearParts {
+    coder: TileCoder,
+    config: QConfig,
+    n_actions: usize,
+    w: Vec<f64>,
+    episode: usize,
+}
+
+impl TryFrom<LinearParts> for LinearTileQ {
+    type Error = Error;
+
+    fn try_from(p: LinearParts) -> Result<Self> {
+        let mut t = Self::new(p.coder, p.n_actions, p.config)?;
+        if p.w.len() != t.w.len() {
+            return Err(Error::DimensionMismatch {
+                what: "weight table",
+                expected: t.w.len(),
+                got: p.w.len(),
+            });
+        }
+        if let Some(&v) = p.w.iter().find(|v| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "weight table",
+                segment: 0,
+                row: 0,
+                col: 0,
+                value: v,
+            });
+        }
+        t.w = p.w;
+        t.episode = p.episode;
+        Ok(t)
+    }
+}
+
+impl LinearTileQ {
+    /// A learner with every action value at `config.initial_q`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an invalid `config`, `n_actions == 0`, or a table too large.
+    pub fn new(coder: TileCoder, n_actions: usize, config: QConfig) -> Result<Self> {
+        config.validate()?;
+        let len = table_len(coder.n_features(), n_actions)?;
+        let nt = coder.n_tilings();
+        Ok(Self {
+            w: vec![config.initial_q / nt as f64; len],
+            n_actions,
+            episode: 0,
+            traces: Traces::default(),
+            feats: vec![0; nt],
+            feats_next: vec![0; nt],
+            qbuf: vec![0.0; n_actions],
+            coder,
+            config,
+        })
+    }
+
+    /// The tile coder.
+    pub fn coder(&self) -> &TileCoder {
+        &self.coder
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &QConfig {
+        &self.config
+    }
+
+    /// The weights, `n_features × n_actions` row-major.
+    pub fn weights(&self) -> &[f64] {
+        &self.w
+    }
+
+    fn ensure_buffers(&mut self) {
+        let nt = self.coder.n_tilings();
+        self.feats.resize(nt, 0);
+        self.feats_next.resize(nt, 0);
+        self.qbuf.resize(self.n_actions, 0.0);
+    }
+
+    fn values_into(w: &[f64], n_actions: usize, feats: &[usize], out: &mut [f64]) {
+        out.fill(0.0);
+        for &f in feats {
+            for (o, v) in out.iter_mut().zip(&w[f * n_actions..(f + 1) * n_actions]) {
+                *o += v;
+            }
+        }
+    }
+}
+
+impl Learner for LinearTileQ {
+    fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+
+    fn input_dim(&self) -> usize {
+        self.coder.input_dim()
+    }
+
+    fn episode(&self) -> usize {
+        self.episode
+    }
+
+    fn act(&mut self, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
+        self.ensure_buffers();
+        self.coder.features_into(x, &mut self.feats)?;
+        Self::values_into(&self.w, self.n_actions, &self.feats, &mut self.qbuf);
+        let (a, greedy) = self.config.select(&self.qbuf, self.episode, rng);
+        if !greedy {
+            self.traces.clear();
+        }
+        Ok(a)
+    }
+
+    fn greedy(&self, x: &[f64]) -> Result<usize> {
+        Ok(greedy_index(&self.q_values(x)?))
+    }
+
+    fn q_values(&self, x: &[f64]) -> Result<Vec<f64>> {
+        let feats = self.coder.features(x)?;
+        let mut out = vec![0.0; self.n_actions];
+        Self::values_into(&self.w, self.n_actions, &feats, &mut out);
+        Ok(out)
+    }
+
+    fn update(&mut self, x: &[f64], a: usize, r: f64, next: Option<&[f64]>) -> Result<()> {
+        check_action_reward(a, self.n_actions, r)?;
+        self.ensure_buffers();
+        let na = self.n_actions;
+        self.coder.features_into(x, &mut self.feats)?;
+        let bootstrap = match next {
+            Some(xn) => {
+                self.coder.features_into(xn, &mut self.feats_next)?;
+                Self::values_into(&self.w, na, &self.feats_next, &mut self.qbuf);
+                self.qbuf.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            }
+            None => 0.0,
+        };
+        let q_sa: f64 = self.feats.iter().map(|&f| self.w[f * na + a]).sum();
+        let delta = r + self.config.gamma * bootstrap - q_sa;
+        let step = self.config.alpha / self.coder.n_tilings() as f64 * delta;
+        if self.config.lambda == 0.0 {
+            for &f in &self.feats {
+                self.w[f * na + a] += step;
+            }
+            return Ok(());
+        }
+        if self.traces.len() != self.w.len() {
+            self.traces = Traces::new(self.w.len());
+        }
+        for &f in &self.feats {
+            for b in 0..na {
+                if b != a {
+                    self.traces.zero(f * na + b);
+                }
+            }
+            self.traces.set_one(f * na + a);
+        }
+        let decay = self.config.gamma * self.config.lambda;
+        self.traces.apply_and_decay(&mut self.w, step, decay, self.config.trace_threshold);
+        if next.is_none() {
+            self.traces.clear();
+        }
+        Ok(())
+    }
+
+    fn end_episode(&mut self) {
+        self.traces.clear();
+        self.episode += 1;
+    }
+}

@@ -1,0 +1,212 @@
+//! Tile coding: several offset grids over the standardised leading input dimensions.
+
+use faer::MatRef;
+use serde::{Deserialize, Serialize};
+
+use super::quantize::{Rows, Standardizer, check_input, leading};
+use crate::error::{Error, Result};
+
+/// Settings of a [`TileCoder`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TileConfig {
+    /// Number of offset grids (tilings), ≥ 1. Each input activates one tile in each.
+    pub n_tilings: usize,
+    /// Tiles per dimension of each grid over the data range (≥ 1); the offset grids carry one
+    /// extra tile per dimension.
+    pub tiles_per_dim: usize,
+    /// Tile only the first `d` input dimensions (`None`: all of them).
+    pub leading_dims: Option<usize>,
+    /// Largest number of features (≥ 1). If the grids have more tiles than this in total, tile
+    /// coordinates are hashed into `memory_size` features (collisions share a weight).
+    pub memory_size: usize,
+}
+
+impl Default for TileConfig {
+    fn default() -> Self {
+        Self { n_tilings: 8, tiles_per_dim: 8, leading_dims: None, memory_size: 1 << 16 }
+    }
+}
+
+impl TileConfig {
+    /// Checks the settings that do not depend on the data.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the offending field.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name, reason: &str| Err(Error::InvalidParameter { name, reason: reason.into() });
+        if self.n_tilings == 0 {
+            return bad("n_tilings", "must be at least 1");
+        }
+        if self.tiles_per_dim == 0 {
+            return bad("tiles_per_dim", "must be at least 1");
+        }
+        if self.memory_size == 0 || self.memory_size > super::MAX_STATES {
+            return bad("memory_size", "must be in 1..=MAX_STATES");
+        }
+        if self.leading_dims == Some(0) {
+            return bad("leading_dims", "must be at least 1");
+        }
+        Ok(())
+    }
+}
+
+/// Maps an input to one active binary feature per tiling.
+///
+/// The leading dimensions are standardised ([`Standardizer`]); each grid spans the range of the
+/// standardised exploration data with `tiles_per_dim` tiles per dimension. Tiling `t` is shifted
+/// in dimension `j` by `((t · (2j + 1)) mod n_tilings) / n_tilings` of a tile (asymmetric offsets,
+/// which avoid the diagonal artefacts of shifting every dimension alike). Inputs outside the data
+/// range are clamped to the border tiles. Constant dimensions are ignored. Feature indices are
+/// dense (tiling-major) when all tiles fit in `memory_size`, and hashed otherwise.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TileCoder {
+    input_dim: usize,
+    standardizer: Standardizer,
+    low: Vec<f64>,
+    width: Vec<f64>,
+    /// Indices of the non-constant tiled dimensions.
+    active_dims: Vec<usize>,
+    n_tilings: usize,
+    tiles_per_dim: usize,
+    n_features: usize,
+    /// Tiles of one grid when dense (`None`: hashed).
+    dense_per_tiling: Option<usize>,
+}
+
+impl TileCoder {
+    /// Fits the grid ranges on exploration data, one observation per row.
+    ///
+    /// # Errors
+    /// [`Error::Empty`] for no rows or columns, [`Error::NonFinite`] for NaN or infinite data,
+    /// [`Error::InvalidParameter`] for bad settings.
+    pub fn fit(config: &TileConfig, data: MatRef<'_, f64>) -> Result<Self> {
+        Self::fit_data(config, &Rows::from_mat(data)?)
+    }
+
+    /// As [`TileCoder::fit`], with the data as a slice of rows.
+    ///
+    /// # Errors
+    /// As [`TileCoder::fit`], plus [`Error::DimensionMismatch`] for rows of unequal length.
+    pub fn fit_rows(config: &TileConfig, rows: &[Vec<f64>]) -> Result<Self> {
+        Self::fit_data(config, &Rows::from_rows(rows)?)
+    }
+
+    fn fit_data(config: &TileConfig, rows: &Rows) -> Result<Self> {
+        config.validate()?;
+        let dims = leading(config.leading_dims, rows.d)?;
+        let standardizer = Standardizer::fit(rows, dims);
+        let mut low = vec![f64::INFINITY; dims];
+        let mut high = vec![f64::NEG_INFINITY; dims];
+        let mut z = vec![0.0; dims];
+        for i in 0..rows.n {
+            standardizer.apply_into(rows.row(i), &mut z);
+            for j in 0..dims {
+                low[j] = low[j].min(z[j]);
+                high[j] = high[j].max(z[j]);
+            }
+        }
+        let active_dims: Vec<usize> = (0..dims).filter(|&j| standardizer.scale[j] > 0.0).collect();
+        let width: Vec<f64> = (0..dims)
+            .map(|j| {
+                let w = (high[j] - low[j]) / config.tiles_per_dim as f64;
+                if w > 0.0 { w } else { 1.0 }
+            })
+            .collect();
+        let per_tiling =
+            active_dims.iter().try_fold(1usize, |acc, _| acc.checked_mul(config.tiles_per_dim + 1));
+        let dense_per_tiling = per_tiling
+            .and_then(|p| p.checked_mul(config.n_tilings).map(|total| (p, total)))
+            .filter(|&(_, total)| total <= config.memory_size)
+            .map(|(p, _)| p);
+        let n_features = match dense_per_tiling {
+            Some(p) => p * config.n_tilings,
+            None => config.memory_size,
+        };
+        Ok(Self {
+            input_dim: rows.d,
+            standardizer,
+            low,
+            width,
+            active_dims,
+            n_tilings: config.n_tilings,
+            tiles_per_dim: config.tiles_per_dim,
+            n_features,
+            dense_per_tiling,
+        })
+    }
+
+    /// Length of the input vectors accepted.
+    pub fn input_dim(&self) -> usize {
+        self.input_dim
+    }
+
+    /// Number of tilings, which is the number of active features of every input.
+    pub fn n_tilings(&self) -> usize {
+        self.n_tilings
+    }
+
+    /// Number of distinct features; every index written by [`TileCoder::features_into`] is below it.
+    pub fn n_features(&self) -> usize {
+        self.n_features
+    }
+
+    /// Whether feature indices are hashed (the grids have more tiles than `memory_size`).
+    pub fn is_hashed(&self) -> bool {
+        self.dense_per_tiling.is_none()
+    }
+
+    /// Writes the active feature of each tiling into `out` (`out.len()` must be `n_tilings()`).
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for a wrong input or output length, [`Error::NonFinite`] for a
+    /// NaN or infinite input.
+    pub fn features_into(&self, x: &[f64], out: &mut [usize]) -> Result<()> {
+        check_input(x, self.input_dim)?;
+        if out.len() != self.n_tilings {
+            return Err(Error::DimensionMismatch {
+                what: "tile feature buffer",
+                expected: self.n_tilings,
+                got: out.len(),
+            });
+        }
+        let max_tile = self.tiles_per_dim as f64;
+        let nt = self.n_tilings;
+        for (t, slot) in out.iter_mut().enumerate() {
+            let mut dense = 0usize;
+            let mut hash: u64 =
+                0xcbf2_9ce4_8422_2325 ^ (t as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            for &j in &self.active_dims {
+                let z = (x[j] - self.standardizer.mean[j]) * self.standardizer.scale[j];
+                let offset = ((t * (2 * j + 1)) % nt) as f64 / nt as f64;
+                let c = ((z - self.low[j]) / self.width[j] + offset).floor().clamp(0.0, max_tile);
+                let c = c as usize;
+                dense = dense * (self.tiles_per_dim + 1) + c;
+                hash = mix(hash ^ c as u64);
+            }
+            *slot = match self.dense_per_tiling {
+                Some(p) => t * p + dense,
+                None => (mix(hash) % self.n_features as u64) as usize,
+            };
+        }
+        Ok(())
+    }
+
+    /// The active feature of each tiling, as a new vector.
+    ///
+    /// # Errors
+    /// As [`TileCoder::features_into`].
+    pub fn features(&self, x: &[f64]) -> Result<Vec<usize>> {
+        let mut out = vec![0; self.n_tilings];
+        self.features_into(x, &mut out)?;
+        Ok(out)
+    }
+}
+
+/// A 64-bit mixing step (splitmix64 finaliser): deterministic across platforms and runs.
+fn mix(mut h: u64) -> u64 {
+    h = h.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    h = (h ^ (h >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    h = (h ^ (h >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    h ^ (h >> 31)
+}
