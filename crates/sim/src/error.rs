@@ -10,6 +10,9 @@ pub enum Error {
     /// An error from the identification or learning core.
     #[error(transparent)]
     Core(#[from] cvasoccer_core::Error),
+    /// A long run was cancelled (Ctrl-C from Python, or the caller's flag).
+    #[error("cancelled")]
+    Cancelled,
     /// A file could not be written or read.
     #[error("i/o error on {path}: {message}")]
     Io { path: String, message: String },

@@ -1,1 +1,701 @@
-//! (module under construction)
+//! The paper's pipeline, stage by stage, and the experiments built from it.
+//!
+//! 1. [`explore`]: the learner takes random actions (each held for a few steps) in its task and
+//!    logs, at every step, its input u(t) and what its camera sees.
+//! 2. [`identify_objects`]: one local predictive model per observed object (ball, goal, other
+//!    robot) by CVA with the lag search and AIC, from the in-view segments of the log.
+//! 3. [`StateBuilder`]: online, the learner turns each observation into the vector it learns on —
+//!    the concatenated CVA states μ(t+1) of the objects (the [`StateKind::Cva`] method), or the
+//!    current image features only (the paper's baseline, [`StateKind::Current`]) — plus one
+//!    visibility flag per object.
+//! 4. [`train`] and [`evaluate`]: Q-learning on the quantised vectors, then the greedy policy over
+//!    many trials.
+//!
+//! ## The input convention
+//! The input logged with observation y(t) is the command executed during the step that produced
+//! it, u(t) = a(t−1). The past p(t+1) = [u(t..t−l+1); y(t..t−l+1)] is then known when the learner
+//! picks a(t), so the estimated state μ(t+1) can be the learner's state with no look-ahead, and D
+//! carries the immediate effect of the last motion on the image.
+//!
+//! ## Out of view
+//! An object out of view contributes zeros and its flag 0; its estimator restarts when it comes
+//! back (the missing past is the mean, see [`cvasoccer_core::model::StateEstimator`]).
+//! Identification uses only in-view segments.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use cvasoccer_core::cva::IoData;
+use cvasoccer_core::model::StateEstimator;
+use cvasoccer_core::order::{Identification, SearchParams, identify};
+use cvasoccer_core::rl::{
+    BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Learner, LinearTileQ, QConfig,
+    TabularQ, TileCoder, TileConfig,
+};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::agents::{Agent, AgentView, RandomWalk};
+use crate::error::{Error, Result};
+use crate::perception::SoccerConfig;
+use crate::robot::Action;
+use crate::task::{Outcome, Task, TaskConfig, TaskKind};
+use crate::vision::{BALL_DIM, Features, GOAL_DIM, ROBOT_DIM};
+
+/// An object a robot observes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Object {
+    /// The ball: (cx, cy, area, radius).
+    Ball,
+    /// The goal: 4 corners, centre, area.
+    Goal,
+    /// The other robot: (cx, cy, area, width, height).
+    Robot,
+}
+
+impl Object {
+    /// Number of image features of the object.
+    #[must_use]
+    pub const fn dim(self) -> usize {
+        match self {
+            Object::Ball => BALL_DIM,
+            Object::Goal => GOAL_DIM,
+            Object::Robot => ROBOT_DIM,
+        }
+    }
+
+    /// Lowercase name.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Object::Ball => "ball",
+            Object::Goal => "goal",
+            Object::Robot => "robot",
+        }
+    }
+
+    /// The object's features in `f`, or `None` when it is out of view.
+    #[must_use]
+    pub fn features(self, f: &Features) -> Option<&[f32]> {
+        match self {
+            Object::Ball => f.ball_visible.then_some(&f.ball[..]),
+            Object::Goal => f.goal_visible.then_some(&f.goal[..]),
+            Object::Robot => f.robot_visible.then_some(&f.robot[..]),
+        }
+    }
+
+    /// The objects a learner of `task` observes: the ball and the goal when shooting, the ball
+    /// and the shooter when passing.
+    #[must_use]
+    pub const fn observed_in(task: TaskKind) -> [Object; 2] {
+        match task {
+            TaskKind::Shoot => [Object::Ball, Object::Goal],
+            TaskKind::Pass => [Object::Ball, Object::Robot],
+        }
+    }
+}
+
+/// What the learner learns on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum StateKind {
+    /// The paper's baseline: the current image features only.
+    Current,
+    /// The concatenated CVA state estimates (the paper's method).
+    Cva,
+}
+
+impl StateKind {
+    /// Both kinds, baseline first.
+    pub const ALL: [StateKind; 2] = [StateKind::Current, StateKind::Cva];
+
+    /// Lowercase name.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            StateKind::Current => "current",
+            StateKind::Cva => "cva",
+        }
+    }
+}
+
+/// How the continuous vectors become Q-learning states.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum QuantizerKind {
+    /// Per-dimension bins at quantiles of the exploration data (the baseline scheme).
+    Bins(BinConfig),
+    /// Vector quantisation: k-means codewords on the standardised exploration vectors.
+    KMeans(KMeansConfig),
+    /// Tile coding with a linear Q function.
+    Tiles(TileConfig),
+}
+
+impl QuantizerKind {
+    /// Lowercase name.
+    #[must_use]
+    pub const fn name(&self) -> &'static str {
+        match self {
+            QuantizerKind::Bins(_) => "bins",
+            QuantizerKind::KMeans(_) => "kmeans",
+            QuantizerKind::Tiles(_) => "tiles",
+        }
+    }
+}
+
+impl Default for QuantizerKind {
+    fn default() -> Self {
+        QuantizerKind::KMeans(KMeansConfig { k: 400, max_iter: 50, leading_dims: None })
+    }
+}
+
+/// Exploration settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ExploreConfig {
+    /// Exploration episodes of the task.
+    pub episodes: usize,
+    /// Each random action is held for `hold[0]..=hold[1]` steps (persistent excitation with
+    /// realistic motor commands).
+    pub hold: [u32; 2],
+}
+
+impl Default for ExploreConfig {
+    fn default() -> Self {
+        Self { episodes: 150, hold: [2, 8] }
+    }
+}
+
+/// Learning and evaluation settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LearnConfig {
+    /// Training episodes.
+    pub episodes: usize,
+    /// Greedy evaluation trials.
+    pub eval_trials: usize,
+    /// Q-learning settings.
+    pub q: QConfig,
+    /// State quantisation.
+    pub quantizer: QuantizerKind,
+    /// Points of the learning curve (success rate over the episodes between them).
+    pub curve_points: usize,
+    /// The learner uses at most this many leading canonical states of each object's model (the
+    /// CVA states come ordered by canonical correlation: the paper's "priority of the state
+    /// vectors").
+    pub max_state_dims: usize,
+}
+
+impl Default for LearnConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 3000,
+            eval_trials: 500,
+            q: QConfig {
+                alpha: 0.2,
+                gamma: 0.97,
+                lambda: 0.8,
+                initial_q: 0.3,
+                epsilon_start: 0.3,
+                epsilon_end: 0.02,
+                epsilon_decay_episodes: 2000,
+                ..QConfig::default()
+            },
+            quantizer: QuantizerKind::default(),
+            curve_points: 20,
+            max_state_dims: 4,
+        }
+    }
+}
+
+/// Everything one learning run needs.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RunConfig {
+    /// World, cameras and vision.
+    pub soccer: SoccerConfig,
+    /// Exploration.
+    pub explore: ExploreConfig,
+    /// Identification (lag and order search).
+    pub search: SearchParams,
+    /// Learning and evaluation.
+    pub learn: LearnConfig,
+}
+
+impl RunConfig {
+    /// Checks every setting before anything runs.
+    pub fn validate(&self) -> Result<()> {
+        self.soccer.validate()?;
+        self.search.validate()?;
+        self.learn.q.validate()?;
+        if self.explore.episodes == 0 {
+            return Err(Error::InvalidConfig { field: "explore.episodes", reason: "must be > 0".into() });
+        }
+        if self.learn.eval_trials == 0 {
+            return Err(Error::InvalidConfig { field: "learn.eval_trials", reason: "must be > 0".into() });
+        }
+        Ok(())
+    }
+}
+
+/// One logged step: the input that led to the observation, and the observation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LoggedStep {
+    /// u(t) = a(t−1) as (v, φ); (0, 0) at the first step of an episode.
+    pub u: [f64; 2],
+    /// What the camera saw.
+    pub features: Features,
+}
+
+/// The exploration log: one sequence of steps per episode.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ExplorationLog {
+    /// Episodes, each a sequence of steps.
+    pub episodes: Vec<Vec<LoggedStep>>,
+}
+
+impl ExplorationLog {
+    /// Total number of logged steps.
+    #[must_use]
+    pub fn n_steps(&self) -> usize {
+        self.episodes.iter().map(Vec::len).sum()
+    }
+
+    /// The in-view segments of `object` as identification data (segments shorter than
+    /// `min_len` are left out).
+    pub fn io_data(&self, object: Object, min_len: usize) -> Result<IoData> {
+        let q = object.dim();
+        let mut parts: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+        let mut flush = |u: &mut Vec<f64>, y: &mut Vec<f64>| {
+            if u.len() / 2 >= min_len {
+                parts.push((std::mem::take(u), std::mem::take(y)));
+            } else {
+                u.clear();
+                y.clear();
+            }
+        };
+        for episode in &self.episodes {
+            let (mut u, mut y) = (Vec::new(), Vec::new());
+            for step in episode {
+                if let Some(f) = object.features(&step.features) {
+                    u.extend_from_slice(&step.u);
+                    y.extend(f.iter().map(|&v| f64::from(v)));
+                } else {
+                    flush(&mut u, &mut y);
+                }
+            }
+            flush(&mut u, &mut y);
+        }
+        if parts.is_empty() {
+            return Err(Error::Core(cvasoccer_core::Error::Empty(format!(
+                "the {} was never in view for {min_len} consecutive steps during exploration",
+                object.name()
+            ))));
+        }
+        let views: Vec<(&[f64], &[f64])> =
+            parts.iter().map(|(u, y)| (u.as_slice(), y.as_slice())).collect();
+        Ok(IoData::from_row_major_segments(&views, 2, q)?)
+    }
+}
+
+/// Runs `episodes` exploration episodes of `task` with held random actions; episode `e` uses
+/// seed `seed + e`.
+pub fn explore(
+    soccer: &SoccerConfig,
+    task: &TaskConfig,
+    config: &ExploreConfig,
+    seed: u64,
+) -> Result<ExplorationLog> {
+    let mut env = Task::new(soccer.clone(), task.clone(), seed)?;
+    let mut policy = RandomWalk::with_hold(seed ^ 0xE1A0, config.hold[0], config.hold[1]);
+    let mut log = ExplorationLog::default();
+    for e in 0..config.episodes {
+        let episode_seed = seed.wrapping_add(e as u64);
+        env.reset(episode_seed)?;
+        policy.reset(episode_seed ^ 0xE1A0);
+        let mut steps = Vec::with_capacity(env.config().max_steps as usize + 1);
+        let mut u = [0.0, 0.0];
+        loop {
+            steps.push(LoggedStep { u, features: *env.features() });
+            let view = AgentView::of(env.soccer().world(), env.learner());
+            let action = policy.act(&view);
+            let t = env.step(action)?;
+            u = action.input();
+            if t.done() {
+                break;
+            }
+        }
+        log.episodes.push(steps);
+    }
+    Ok(log)
+}
+
+/// The identified model of each observed object.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObjectModels {
+    /// (object, identification result), in the order of [`Object::observed_in`].
+    pub models: Vec<(Object, Identification)>,
+}
+
+/// Shortest in-view segment used for identification.
+pub const MIN_SEGMENT: usize = 12;
+
+/// Identifies one model per object from the exploration log.
+pub fn identify_objects(
+    log: &ExplorationLog,
+    objects: &[Object],
+    search: &SearchParams,
+) -> Result<ObjectModels> {
+    let mut models = Vec::with_capacity(objects.len());
+    for &object in objects {
+        let data = log.io_data(object, MIN_SEGMENT)?;
+        models.push((object, identify(&data, search)?));
+    }
+    Ok(ObjectModels { models })
+}
+
+/// Turns observations into the learner's input vectors, online.
+#[derive(Debug, Clone)]
+pub struct StateBuilder {
+    kind: StateKind,
+    objects: Vec<Object>,
+    estimators: Vec<StateEstimator>,
+    max_dims: usize,
+    y: Vec<f64>,
+    out: Vec<f64>,
+}
+
+/// Goal features kept by the baseline: centre and area (the corners add no information a
+/// 3-parameter view of a fixed panel does not have, and would outweigh the ball in the quantiser).
+const GOAL_CURRENT: [usize; 3] = [8, 9, 10];
+
+impl StateBuilder {
+    /// The baseline: current features of `objects`.
+    #[must_use]
+    pub fn current(objects: &[Object]) -> Self {
+        let mut b = Self {
+            kind: StateKind::Current,
+            objects: objects.to_vec(),
+            estimators: Vec::new(),
+            max_dims: usize::MAX,
+            y: Vec::new(),
+            out: Vec::new(),
+        };
+        b.out = vec![0.0; b.dim()];
+        b
+    }
+
+    /// The paper's method: the leading `max_dims` CVA states of every identified object.
+    #[must_use]
+    pub fn cva(models: &ObjectModels, max_dims: usize) -> Self {
+        let mut b = Self {
+            kind: StateKind::Cva,
+            objects: models.models.iter().map(|(o, _)| *o).collect(),
+            estimators: models.models.iter().map(|(_, id)| id.model.estimator()).collect(),
+            max_dims: max_dims.max(1),
+            y: Vec::with_capacity(GOAL_DIM),
+            out: Vec::new(),
+        };
+        b.out = vec![0.0; b.dim()];
+        b
+    }
+
+    /// Builds a vector of `kind` for the objects of `task` (at most `max_dims` states per
+    /// object for [`StateKind::Cva`]).
+    #[must_use]
+    pub fn new(kind: StateKind, task: TaskKind, models: &ObjectModels, max_dims: usize) -> Self {
+        match kind {
+            StateKind::Current => Self::current(&Object::observed_in(task)),
+            StateKind::Cva => Self::cva(models, max_dims),
+        }
+    }
+
+    fn block_dim(&self, k: usize) -> usize {
+        match self.kind {
+            StateKind::Cva => self.estimators[k].state_dim().min(self.max_dims),
+            StateKind::Current => match self.objects[k] {
+                Object::Goal => GOAL_CURRENT.len(),
+                o => o.dim(),
+            },
+        }
+    }
+
+    /// Length of the vectors built.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        (0..self.objects.len()).map(|k| self.block_dim(k) + 1).sum()
+    }
+
+    /// Which kind of state is built.
+    #[must_use]
+    pub fn kind(&self) -> StateKind {
+        self.kind
+    }
+
+    /// Forgets the past (start of an episode).
+    pub fn reset(&mut self) {
+        self.estimators.iter_mut().for_each(StateEstimator::reset);
+    }
+
+    /// The learner's vector after observing `features`, with `u` the command that led to them.
+    pub fn push(&mut self, u: &[f64; 2], features: &Features) -> Result<&[f64]> {
+        let mut at = 0;
+        for k in 0..self.objects.len() {
+            let d = self.block_dim(k);
+            let object = self.objects[k];
+            match object.features(features) {
+                Some(f) => {
+                    match self.kind {
+                        StateKind::Cva => {
+                            self.y.clear();
+                            self.y.extend(f.iter().map(|&v| f64::from(v)));
+                            let mu = self.estimators[k].push(u, &self.y)?;
+                            self.out[at..at + d].copy_from_slice(&mu[..d]);
+                        }
+                        StateKind::Current => {
+                            for (j, slot) in self.out[at..at + d].iter_mut().enumerate() {
+                                let idx = if object == Object::Goal { GOAL_CURRENT[j] } else { j };
+                                *slot = f64::from(f[idx]);
+                            }
+                        }
+                    }
+                    self.out[at + d] = 1.0;
+                }
+                None => {
+                    if let Some(e) = self.estimators.get_mut(k) {
+                        e.reset();
+                    }
+                    self.out[at..at + d].iter_mut().for_each(|v| *v = 0.0);
+                    self.out[at + d] = 0.0;
+                }
+            }
+            at += d + 1;
+        }
+        Ok(&self.out)
+    }
+
+    /// Replays the exploration log and returns every vector built (the quantiser's fitting data).
+    pub fn replay(&mut self, log: &ExplorationLog) -> Result<Vec<Vec<f64>>> {
+        let mut rows = Vec::with_capacity(log.n_steps());
+        for episode in &log.episodes {
+            self.reset();
+            for step in episode {
+                rows.push(self.push(&step.u, &step.features)?.to_vec());
+            }
+        }
+        Ok(rows)
+    }
+}
+
+/// Builds the learner chosen by `config` on the fitting `rows`.
+pub fn make_learner(
+    config: &LearnConfig,
+    rows: &[Vec<f64>],
+    seed: u64,
+) -> Result<Box<dyn Learner + Send>> {
+    let n = Action::COUNT;
+    let q = config.q.clone();
+    Ok(match &config.quantizer {
+        QuantizerKind::Bins(c) => Box::new(TabularQ::new(BinQuantizer::fit_rows(c, rows)?, n, q)?),
+        QuantizerKind::KMeans(c) => {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x4B4D);
+            Box::new(TabularQ::new(KMeansQuantizer::fit_rows(c, rows, &mut rng)?, n, q)?)
+        }
+        QuantizerKind::Tiles(c) => Box::new(LinearTileQ::new(TileCoder::fit_rows(c, rows)?, n, q)?),
+    })
+}
+
+fn cancelled(cancel: Option<&AtomicBool>) -> Result<()> {
+    if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+        Err(Error::Cancelled)
+    } else {
+        Ok(())
+    }
+}
+
+/// Runs one episode; learns when `learn` is set (exploring actions), else acts greedily.
+fn episode(
+    env: &mut Task,
+    builder: &mut StateBuilder,
+    learner: &mut dyn Learner,
+    rng: &mut ChaCha8Rng,
+    learn: bool,
+    x: &mut Vec<f64>,
+) -> Result<Outcome> {
+    builder.reset();
+    x.clear();
+    x.extend_from_slice(builder.push(&[0.0, 0.0], env.features())?);
+    loop {
+        let a = if learn { learner.act(x, rng)? } else { learner.greedy(x)? };
+        let action = Action::from_index(a).unwrap_or(Action::Stop);
+        let t = env.step(action)?;
+        let next = builder.push(&action.input(), env.features())?;
+        if learn {
+            let terminal = t.outcome.is_some_and(|o| o != Outcome::Timeout);
+            let bootstrap = if terminal { None } else { Some(next) };
+            learner.update(x, a, t.reward, bootstrap)?;
+        }
+        if let Some(outcome) = t.outcome {
+            if learn {
+                learner.end_episode();
+            }
+            return Ok(outcome);
+        }
+        x.clear();
+        x.extend_from_slice(next);
+    }
+}
+
+/// Training result: the learning curve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainResult {
+    /// (episodes done, success rate over the last block of episodes).
+    pub curve: Vec<(usize, f64)>,
+    /// Training episodes run.
+    pub episodes: usize,
+    /// Environment steps taken.
+    pub steps: u64,
+}
+
+/// Trains `learner` on `task` for `episodes` episodes (episode `e` starts from seed
+/// `seed + e`).
+pub fn train(
+    env: &mut Task,
+    builder: &mut StateBuilder,
+    learner: &mut dyn Learner,
+    episodes: usize,
+    curve_points: usize,
+    seed: u64,
+    cancel: Option<&AtomicBool>,
+) -> Result<TrainResult> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7EA1);
+    let block = (episodes / curve_points.max(1)).max(1);
+    let (mut wins, mut curve, mut steps) = (0usize, Vec::new(), 0u64);
+    let mut x = Vec::with_capacity(builder.dim());
+    for e in 0..episodes {
+        if e % 64 == 0 {
+            cancelled(cancel)?;
+        }
+        env.reset(seed.wrapping_add(e as u64))?;
+        let outcome = episode(env, builder, learner, &mut rng, true, &mut x)?;
+        steps += u64::from(env.steps());
+        wins += usize::from(outcome == Outcome::Success);
+        if (e + 1) % block == 0 || e + 1 == episodes {
+            let n = (e % block) + 1;
+            curve.push((e + 1, wins as f64 / n as f64));
+            wins = 0;
+        }
+    }
+    Ok(TrainResult { curve, episodes, steps })
+}
+
+/// Success rate of the greedy policy over `trials` episodes (seeds `seed + i`).
+pub fn evaluate(
+    env: &mut Task,
+    builder: &mut StateBuilder,
+    learner: &mut dyn Learner,
+    trials: usize,
+    seed: u64,
+    cancel: Option<&AtomicBool>,
+) -> Result<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut wins = 0usize;
+    let mut x = Vec::with_capacity(builder.dim());
+    for i in 0..trials {
+        if i % 64 == 0 {
+            cancelled(cancel)?;
+        }
+        env.reset(seed.wrapping_add(i as u64))?;
+        wins += usize::from(episode(env, builder, learner, &mut rng, false, &mut x)? == Outcome::Success);
+    }
+    Ok(wins as f64 / trials.max(1) as f64)
+}
+
+/// Seed streams of one run, kept apart so that exploration, training and evaluation never
+/// share an episode start.
+const EXPLORE_STREAM: u64 = 1 << 40;
+const TRAIN_STREAM: u64 = 2 << 40;
+const EVAL_STREAM: u64 = 3 << 40;
+
+/// Result of one learning run (one task, one state kind, one seed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// The task.
+    pub task: TaskKind,
+    /// What the learner learned on.
+    pub state: StateKind,
+    /// The run's seed.
+    pub seed: u64,
+    /// Greedy success rate over the evaluation trials.
+    pub success_rate: f64,
+    /// Learning curve.
+    pub train: TrainResult,
+    /// Dimension of the learner's input vector.
+    pub input_dim: usize,
+    /// (object, lag, order, log|R̂|) of the models used (CVA runs).
+    pub models: Vec<(Object, usize, usize, f64)>,
+}
+
+/// Explores and identifies the models of `task` for `seed` (shared by both state kinds).
+pub fn explore_and_identify(
+    config: &RunConfig,
+    task: TaskKind,
+    seed: u64,
+) -> Result<(ExplorationLog, ObjectModels)> {
+    let log = explore(&config.soccer, &TaskConfig::of(task), &config.explore, seed | EXPLORE_STREAM)?;
+    let models = identify_objects(&log, &Object::observed_in(task), &config.search)?;
+    Ok((log, models))
+}
+
+/// One learning run on an existing exploration log and models.
+pub fn learn_with(
+    config: &RunConfig,
+    task: TaskKind,
+    state: StateKind,
+    seed: u64,
+    log: &ExplorationLog,
+    models: &ObjectModels,
+    cancel: Option<&AtomicBool>,
+) -> Result<RunResult> {
+    let mut builder = StateBuilder::new(state, task, models, config.learn.max_state_dims);
+    let rows = builder.replay(log)?;
+    let mut learner = make_learner(&config.learn, &rows, seed)?;
+    let mut env = Task::new(config.soccer.clone(), TaskConfig::of(task), seed)?;
+    let train = train(
+        &mut env,
+        &mut builder,
+        learner.as_mut(),
+        config.learn.episodes,
+        config.learn.curve_points,
+        seed | TRAIN_STREAM,
+        cancel,
+    )?;
+    let success_rate = evaluate(
+        &mut env,
+        &mut builder,
+        learner.as_mut(),
+        config.learn.eval_trials,
+        seed | EVAL_STREAM,
+        cancel,
+    )?;
+    let models = match state {
+        StateKind::Cva => models
+            .models
+            .iter()
+            .map(|(o, id)| (*o, id.model.lag(), id.model.order(), id.model.log_det_r()))
+            .collect(),
+        StateKind::Current => Vec::new(),
+    };
+    Ok(RunResult { task, state, seed, success_rate, train, input_dim: builder.dim(), models })
+}
+
+/// The whole pipeline for one task, state kind and seed.
+pub fn run(
+    config: &RunConfig,
+    task: TaskKind,
+    state: StateKind,
+    seed: u64,
+    cancel: Option<&AtomicBool>,
+) -> Result<RunResult> {
+    config.validate()?;
+    let (log, models) = explore_and_identify(config, task, seed)?;
+    learn_with(config, task, state, seed, &log, &models, cancel)
+}
