@@ -200,11 +200,10 @@ fn quantizers_reject_bad_data_and_inputs() {
     let e =
         KMeansQuantizer::fit_rows(&KMeansConfig { max_iter: 0, ..km.clone() }, &rows, &mut rng(0));
     assert!(bad("max_iter", e.unwrap_err()));
-    // Too many states: 2^23 > MAX_STATES for 23 dims of 2 bins.
-    let wide = random_rows(50, 23, 4);
+    // Too many states: 2^d > MAX_STATES for d dims of 2 bins.
+    let wide = random_rows(50, MAX_STATES.ilog2() as usize + 1, 4);
     let e = BinQuantizer::fit_rows(&BinConfig { bins_per_dim: 2, leading_dims: None }, &wide);
     assert!(bad("bins_per_dim", e.unwrap_err()));
-    assert!(MAX_STATES < 1 << 23);
 
     let q = BinQuantizer::fit_rows(&cfg, &rows).unwrap();
     let k = KMeansQuantizer::fit_rows(&km, &rows, &mut rng(0)).unwrap();

@@ -91,6 +91,7 @@ fn train(learner: &mut dyn Learner, observe: Observe, episodes: usize, rng: &mut
                 learner.update(&x, a, r, None).unwrap();
                 break;
             }
+            assert_eq!(a, WAIT);
             b.roll();
             let xn = observe(&b);
             // A time-out is a truncation, not a terminal state: bootstrap.
