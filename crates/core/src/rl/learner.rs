@@ -82,32 +82,44 @@ fn table_len(rows: usize, n_actions: usize) -> Result<usize> {
     })
 }
 
-/// The last two inputs and their states: in the usual act/update loop every input is quantized
-/// once.
-#[derive(Debug, Clone, Default)]
-struct StateCache {
+/// The last two inputs and what was computed from them (a state, or tile features): in the usual
+/// act/update loop every input is then processed once.
+#[derive(Debug, Clone)]
+struct InputCache<T> {
     keys: [Vec<f64>; 2],
-    states: [Option<usize>; 2],
+    values: [Option<T>; 2],
     next: usize,
 }
 
-impl StateCache {
-    fn get(&self, x: &[f64]) -> Option<usize> {
-        (0..2).find_map(|k| {
+impl<T> Default for InputCache<T> {
+    fn default() -> Self {
+        Self { keys: [Vec::new(), Vec::new()], values: [None, None], next: 0 }
+    }
+}
+
+impl<T> InputCache<T> {
+    /// The slot holding `x`, if any.
+    fn find(&self, x: &[f64]) -> Option<usize> {
+        (0..2).find(|&k| {
             let key = &self.keys[k];
-            let hit = self.states[k].is_some()
+            self.values[k].is_some()
                 && key.len() == x.len()
-                && key.iter().zip(x).all(|(a, b)| a.to_bits() == b.to_bits());
-            if hit { self.states[k] } else { None }
+                && key.iter().zip(x).all(|(a, b)| a.to_bits() == b.to_bits())
         })
     }
 
-    fn put(&mut self, x: &[f64], s: usize) {
+    fn get(&self, x: &[f64]) -> Option<&T> {
+        self.find(x).and_then(|k| self.values[k].as_ref())
+    }
+
+    /// Stores `value` for `x` in the older slot and returns the slot.
+    fn put(&mut self, x: &[f64], value: T) -> usize {
         let k = self.next;
         self.keys[k].clear();
         self.keys[k].extend_from_slice(x);
-        self.states[k] = Some(s);
+        self.values[k] = Some(value);
         self.next = 1 - k;
+        k
     }
 }
 
@@ -130,7 +142,7 @@ pub struct TabularQ<Qz> {
     #[serde(skip)]
     traces: Traces,
     #[serde(skip)]
-    cache: StateCache,
+    cache: InputCache<usize>,
 }
 
 #[derive(Deserialize)]
@@ -185,7 +197,7 @@ impl<Qz: Quantizer> TabularQ<Qz> {
             visits: vec![0; len],
             episode: 0,
             traces: Traces::default(),
-            cache: StateCache::default(),
+            cache: InputCache::default(),
             config,
         })
     }
@@ -221,13 +233,13 @@ impl<Qz: Quantizer> TabularQ<Qz> {
     /// As [`Quantizer::quantize`].
     pub fn state(&self, x: &[f64]) -> Result<usize> {
         match self.cache.get(x) {
-            Some(s) => Ok(s),
+            Some(&s) => Ok(s),
             None => self.quantizer.quantize(x),
         }
     }
 
     fn state_cached(&mut self, x: &[f64]) -> Result<usize> {
-        if let Some(s) = self.cache.get(x) {
+        if let Some(&s) = self.cache.get(x) {
             return Ok(s);
         }
         let s = self.quantizer.quantize(x)?;
@@ -342,9 +354,7 @@ pub struct LinearTileQ {
     #[serde(skip)]
     traces: Traces,
     #[serde(skip)]
-    feats: Vec<usize>,
-    #[serde(skip)]
-    feats_next: Vec<usize>,
+    cache: InputCache<Vec<usize>>,
     #[serde(skip)]
     qbuf: Vec<f64>,
 }
@@ -385,6 +395,11 @@ impl TryFrom<LinearParts> for LinearTileQ {
     }
 }
 
+/// The features held in a cache slot.
+fn cached(cache: &InputCache<Vec<usize>>, slot: usize) -> &[usize] {
+    cache.values[slot].as_deref().unwrap_or(&[])
+}
+
 impl LinearTileQ {
     /// A learner with every action value at `config.initial_q`.
     ///
@@ -399,8 +414,7 @@ impl LinearTileQ {
             n_actions,
             episode: 0,
             traces: Traces::default(),
-            feats: vec![0; nt],
-            feats_next: vec![0; nt],
+            cache: InputCache::default(),
             qbuf: vec![0.0; n_actions],
             coder,
             config,
@@ -422,11 +436,16 @@ impl LinearTileQ {
         &self.w
     }
 
-    fn ensure_buffers(&mut self) {
-        let nt = self.coder.n_tilings();
-        self.feats.resize(nt, 0);
-        self.feats_next.resize(nt, 0);
-        self.qbuf.resize(self.n_actions, 0.0);
+    /// The cache slot holding the features of `x`, computing them if needed.
+    fn features_cached(&mut self, x: &[f64]) -> Result<usize> {
+        if let Some(k) = self.cache.find(x) {
+            return Ok(k);
+        }
+        let k = self.cache.next;
+        let mut f = self.cache.values[k].take().unwrap_or_default();
+        f.resize(self.coder.n_tilings(), 0);
+        self.coder.features_into(x, &mut f)?;
+        Ok(self.cache.put(x, f))
     }
 
     fn values_into(w: &[f64], n_actions: usize, feats: &[usize], out: &mut [f64]) {
@@ -453,9 +472,9 @@ impl Learner for LinearTileQ {
     }
 
     fn act(&mut self, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
-        self.ensure_buffers();
-        self.coder.features_into(x, &mut self.feats)?;
-        Self::values_into(&self.w, self.n_actions, &self.feats, &mut self.qbuf);
+        let k = self.features_cached(x)?;
+        self.qbuf.resize(self.n_actions, 0.0);
+        Self::values_into(&self.w, self.n_actions, cached(&self.cache, k), &mut self.qbuf);
         let (a, greedy) = self.config.select(&self.qbuf, self.episode, rng);
         if !greedy {
             self.traces.clear();
@@ -476,30 +495,34 @@ impl Learner for LinearTileQ {
 
     fn update(&mut self, x: &[f64], a: usize, r: f64, next: Option<&[f64]>) -> Result<()> {
         check_action_reward(a, self.n_actions, r)?;
-        self.ensure_buffers();
         let na = self.n_actions;
-        self.coder.features_into(x, &mut self.feats)?;
+        let k = self.features_cached(x)?;
         let bootstrap = match next {
             Some(xn) => {
-                self.coder.features_into(xn, &mut self.feats_next)?;
-                Self::values_into(&self.w, na, &self.feats_next, &mut self.qbuf);
+                let kn = self.features_cached(xn)?;
+                self.qbuf.resize(na, 0.0);
+                Self::values_into(&self.w, na, cached(&self.cache, kn), &mut self.qbuf);
                 self.qbuf.iter().copied().fold(f64::NEG_INFINITY, f64::max)
             }
             None => 0.0,
         };
-        let q_sa: f64 = self.feats.iter().map(|&f| self.w[f * na + a]).sum();
+        // `next` may have evicted `x` only if both missed the cache; look `x` up again then.
+        let k = if self.cache.find(x) == Some(k) { k } else { self.features_cached(x)? };
+        let feats = self.cache.values[k].take().unwrap_or_default();
+        let q_sa: f64 = feats.iter().map(|&f| self.w[f * na + a]).sum();
         let delta = r + self.config.gamma * bootstrap - q_sa;
         let step = self.config.alpha / self.coder.n_tilings() as f64 * delta;
         if self.config.lambda == 0.0 {
-            for &f in &self.feats {
+            for &f in &feats {
                 self.w[f * na + a] += step;
             }
+            self.cache.values[k] = Some(feats);
             return Ok(());
         }
         if self.traces.len() != self.w.len() {
             self.traces = Traces::new(self.w.len());
         }
-        for &f in &self.feats {
+        for &f in &feats {
             for b in 0..na {
                 if b != a {
                     self.traces.zero(f * na + b);
@@ -507,6 +530,7 @@ impl Learner for LinearTileQ {
             }
             self.traces.set_one(f * na + a);
         }
+        self.cache.values[k] = Some(feats);
         let decay = self.config.gamma * self.config.lambda;
         self.traces.apply_and_decay(&mut self.w, step, decay, self.config.trace_threshold);
         if next.is_none() {

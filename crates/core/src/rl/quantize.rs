@@ -561,12 +561,24 @@ impl Quantizer for KMeansQuantizer {
     fn quantize(&self, x: &[f64]) -> Result<usize> {
         check_input(x, self.input_dim)?;
         let dims = self.standardizer.dim();
+        let mut stack = [0.0; 32];
+        let mut heap = Vec::new();
+        let z: &mut [f64] = if dims <= stack.len() {
+            &mut stack[..dims]
+        } else {
+            heap.resize(dims, 0.0);
+            &mut heap
+        };
+        self.standardizer.apply_into(x, z);
+        // Nearest codeword with partial distances: stop summing once a codeword is no closer.
         let mut best = (0, f64::INFINITY);
         for (c, centre) in self.centres.chunks_exact(dims).enumerate() {
             let mut d = 0.0;
-            for j in 0..dims {
-                let t = (x[j] - self.standardizer.mean[j]) * self.standardizer.scale[j] - centre[j];
-                d += t * t;
+            for (a, b) in centre.iter().zip(z.iter()) {
+                d += (a - b) * (a - b);
+                if d >= best.1 {
+                    break;
+                }
             }
             if d < best.1 {
                 best = (c, d);
