@@ -297,25 +297,38 @@ impl Scaling {
     pub fn from_data(data: &IoData, drop_tolerance: f64) -> Result<Self> {
         let n_total = data.n_samples() as f64;
         let stats = |pick: &dyn Fn(&IoSegment) -> &Mat<f64>, ch: usize| {
-            let mut sum = 0.0;
-            let mut max_abs = 0.0_f64;
+            let mut sum = [0.0; 8];
+            let mut max_abs = [0.0_f64; 8];
             for seg in data.segments() {
-                let m = pick(seg);
-                for t in 0..m.nrows() {
-                    sum += m[(t, ch)];
-                    max_abs = max_abs.max(m[(t, ch)].abs());
+                let col = pick(seg).col_as_slice(ch);
+                let mut chunks = col.chunks_exact(8);
+                for c in &mut chunks {
+                    for i in 0..8 {
+                        sum[i] += c[i];
+                        max_abs[i] = max_abs[i].max(c[i].abs());
+                    }
+                }
+                for (i, &x) in chunks.remainder().iter().enumerate() {
+                    sum[i] += x;
+                    max_abs[i] = max_abs[i].max(x.abs());
                 }
             }
-            let mean = sum / n_total;
-            let mut ss = 0.0;
+            let mean = sum.iter().sum::<f64>() / n_total;
+            let max_abs = max_abs.iter().copied().fold(0.0, f64::max);
+            let mut ss = [0.0; 8];
             for seg in data.segments() {
-                let m = pick(seg);
-                for t in 0..m.nrows() {
-                    let e = m[(t, ch)] - mean;
-                    ss += e * e;
+                let col = pick(seg).col_as_slice(ch);
+                let mut chunks = col.chunks_exact(8);
+                for c in &mut chunks {
+                    for i in 0..8 {
+                        ss[i] += (c[i] - mean) * (c[i] - mean);
+                    }
+                }
+                for (i, &x) in chunks.remainder().iter().enumerate() {
+                    ss[i] += (x - mean) * (x - mean);
                 }
             }
-            let std = (ss / n_total).sqrt();
+            let std = (ss.iter().sum::<f64>() / n_total).sqrt();
             let constant = !(std > drop_tolerance * max_abs) || std == 0.0;
             (mean, if constant { 1.0 } else { std }, constant)
         };
@@ -350,15 +363,20 @@ impl Scaling {
     /// Standardised kept channels z = [u; y] of one segment, row-major N×(m'+q').
     pub(crate) fn standardise(&self, seg: &IoSegment) -> Vec<f64> {
         let n = seg.y.nrows();
-        let d = self.kept_inputs.len() + self.kept_outputs.len();
-        let mut z = Vec::with_capacity(n * d);
-        for t in 0..n {
-            for &c in &self.kept_inputs {
-                z.push((seg.u[(t, c)] - self.u_mean[c]) / self.u_std[c]);
+        let m = self.kept_inputs.len();
+        let d = m + self.kept_outputs.len();
+        let mut z = vec![0.0; n * d];
+        let mut fill = |pos: usize, col: &[f64], mean: f64, std: f64| {
+            let inv = 1.0 / std;
+            for (t, &x) in col.iter().enumerate() {
+                z[t * d + pos] = (x - mean) * inv;
             }
-            for &c in &self.kept_outputs {
-                z.push((seg.y[(t, c)] - self.y_mean[c]) / self.y_std[c]);
-            }
+        };
+        for (pos, &c) in self.kept_inputs.iter().enumerate() {
+            fill(pos, seg.u.col_as_slice(c), self.u_mean[c], self.u_std[c]);
+        }
+        for (pos, &c) in self.kept_outputs.iter().enumerate() {
+            fill(m + pos, seg.y.col_as_slice(c), self.y_mean[c], self.y_std[c]);
         }
         z
     }

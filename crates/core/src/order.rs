@@ -18,8 +18,9 @@
 //! [`LagRule::CommonSample`] (the default) removes that bias: every lag l = 1..=l_max is evaluated
 //! on the same windows, t = l_max..=N_s − k_max of every segment (k_max the largest horizon used),
 //! and the pair (l, n) with the smallest criterion is chosen (ties go to the smaller l, then the
-//! smaller n). The returned model is then refitted at the chosen (l, n) on all windows valid for
-//! that l, so no data are wasted; the table keeps the common-sample values used for the choice.
+//! smaller n). The returned model is the common-sample fit of that pair (it uses at most
+//! l_max − l + k_max − k fewer windows per segment than a refit would, a negligible loss that
+//! keeps the model identical to its row of the table).
 //!
 //! # Horizon
 //! k(l) = max(l, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes it, so the largest order
@@ -272,21 +273,22 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
         Ok(best)
     };
 
-    let (lag, order, stop) = match params.lag_rule {
+    let (lf, order, stop) = match params.lag_rule {
         LagRule::CommonSample => {
-            let mut best = (0, 0, f64::INFINITY);
+            let mut best: Option<(LagFit, usize, f64)> = None;
             for l in 1..=l_max {
                 let lf = engine.lag_fit(l, horizon(l), true, n_cap(l), params.method, eps)?;
                 let (n, crit, _) = eval_lag(&lf, &mut table)?;
                 canon.push(lf.canon.clone());
-                if best.0 == 0 || crit < best.2 {
-                    best = (l, n, crit);
+                if best.as_ref().is_none_or(|b| crit < b.2) {
+                    best = Some((lf, n, crit));
                 }
             }
-            (best.0, best.1, StopReason::CommonSampleMinimum)
+            let (lf, n, _) = best.ok_or_else(|| Error::Numerical("empty lag search".into()))?;
+            (lf, n, StopReason::CommonSampleMinimum)
         }
         LagRule::Paper => {
-            let mut prev: Option<(usize, usize, f64)> = None;
+            let mut prev: Option<(LagFit, usize, f64)> = None;
             let mut result = None;
             for l in 1..=l_max {
                 let lf = match engine.lag_fit(l, horizon(l), false, n_cap(l), params.method, eps) {
@@ -297,29 +299,29 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
                 let (n, crit, ld) = eval_lag(&lf, &mut table)?;
                 canon.push(lf.canon.clone());
                 if ld < 0.0 {
-                    result = Some((l, n, StopReason::LogDetNegative));
+                    result = Some((lf, n, StopReason::LogDetNegative));
                     break;
                 }
-                if let Some((pl, pn, pc)) = prev
-                    && crit >= pc
+                if let Some((_, _, pc)) = &prev
+                    && crit >= *pc
                 {
-                    result = Some((pl, pn, StopReason::CriterionStoppedDecreasing));
+                    let (plf, pn, _) =
+                        prev.take().ok_or_else(|| Error::Numerical("lag search".into()))?;
+                    result = Some((plf, pn, StopReason::CriterionStoppedDecreasing));
                     break;
                 }
-                prev = Some((l, n, crit));
+                prev = Some((lf, n, crit));
             }
             match result {
                 Some(r) => r,
                 None => {
-                    let (l, n, _) =
+                    let (lf, n, _) =
                         prev.ok_or_else(|| Error::Numerical("empty lag search".into()))?;
-                    (l, n, StopReason::MaxLagReached)
+                    (lf, n, StopReason::MaxLagReached)
                 }
             }
         }
     };
-    let k = horizon(lag);
-    let lf = engine.lag_fit(lag, k, false, order, params.method, eps)?;
     let of = lf.order_fit(order, eps)?;
     let model = engine.model(&lf, &of, params.method);
     Ok(Identification { model, table, stop, canonical_correlations: canon, params: params.clone() })

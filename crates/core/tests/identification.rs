@@ -1,0 +1,158 @@
+//! Identification against systems of known order: selected order, poles, Markov parameters and
+//! prediction error compared with the true Kalman predictor.
+
+mod common;
+
+use common::*;
+use cvasoccer_core::cva::{CvaMethod, CvaParams, fit};
+use cvasoccer_core::order::{LagRule, SearchParams, StopReason, identify};
+
+const SIGMA: f64 = 0.3;
+
+fn order_hits(n: usize, q: usize, seed0: u64) -> (usize, Vec<f64>) {
+    let mut hits = 0;
+    let mut dists = Vec::new();
+    for seed in 0..10 {
+        let mut r = rng(seed0 + seed);
+        let sys = random_stable_system(n, q, 2, SIGMA, SIGMA, &mut r);
+        let (u, y) = generate(&sys, 5000, &mut r);
+        let id = identify(&io(&u, &y), &SearchParams::default()).expect("identify");
+        if id.model.order() == n {
+            hits += 1;
+            dists.push(pole_distance(&id.model.poles().expect("poles"), &sys.poles));
+        }
+    }
+    (hits, dists)
+}
+
+#[test]
+fn selected_order_equals_true_order_and_poles_match() {
+    // Pole estimates have a standard error of order σ/√N; allow ten of those.
+    let tol = 10.0 * SIGMA / (5000f64).sqrt();
+    for &(n, q, seed0) in &[(2, 3, 100), (3, 4, 200), (5, 6, 300), (6, 11, 400), (8, 11, 500)] {
+        let (hits, dists) = order_hits(n, q, seed0);
+        assert!(hits >= 9, "n = {n}, q = {q}: true order selected in {hits}/10 seeds");
+        for d in dists {
+            assert!(d < tol, "n = {n}, q = {q}: pole distance {d} > {tol}");
+        }
+    }
+}
+
+#[test]
+fn markov_parameters_match_the_true_system() {
+    let mut r = rng(11);
+    let sys = random_stable_system(4, 6, 2, SIGMA, SIGMA, &mut r);
+    let (u, y) = generate(&sys, 5000, &mut r);
+    let id = identify(&io(&u, &y), &SearchParams::default()).expect("identify");
+    assert_eq!(id.model.order(), 4);
+    let h0 = markov(&sys, 1).norm_l2();
+    for j in 0..6 {
+        let err = (&id.model.markov_parameters(j) - &markov(&sys, j)).norm_l2();
+        assert!(err < 0.05 * h0, "Markov parameter {j}: error {err} vs scale {h0}");
+    }
+}
+
+#[test]
+fn held_out_prediction_error_matches_the_kalman_predictor() {
+    for (seed, n, q) in [(21u64, 4usize, 6usize), (22, 6, 11)] {
+        let mut r = rng(seed);
+        let sys = random_stable_system(n, q, 2, SIGMA, SIGMA, &mut r);
+        let (u, y) = generate(&sys, 10_000, &mut r);
+        let (ut, yt) = generate(&sys, 10_000, &mut r);
+        let id = identify(&io(&u, &y), &SearchParams::default()).expect("identify");
+        let test = io(&ut, &yt);
+        let cov = id.model.one_step_error_covariance(&test).expect("covariance");
+        let (_, innovation) = kalman(&sys);
+        // One-step error variance within 10 % of the true innovation variance, channel by channel.
+        for c in 0..q {
+            let ratio = cov[(c, c)] / innovation[(c, c)];
+            assert!((ratio - 1.0).abs() < 0.1, "seed {seed} channel {c}: ratio {ratio}");
+        }
+        // log det of the held-out error covariance within 0.05 of the true predictor's.
+        let kal = kalman_predict(&sys, ut.as_ref(), yt.as_ref());
+        let from = id.model.lag();
+        let true_ld = log_det(error_covariance(yt.as_ref(), kal.as_ref(), from).as_ref());
+        let model_ld = log_det(cov.as_ref());
+        assert!(
+            (model_ld - true_ld).abs() < 0.05,
+            "seed {seed}: model log det {model_ld}, Kalman {true_ld}"
+        );
+    }
+}
+
+#[test]
+fn default_method_predicts_better_than_paper_literal() {
+    let mut wins = 0;
+    for seed in 0..3u64 {
+        let mut r = rng(31 + seed);
+        let sys = random_stable_system(4, 6, 2, SIGMA, SIGMA, &mut r);
+        let (u, y) = generate(&sys, 5000, &mut r);
+        let (ut, yt) = generate(&sys, 5000, &mut r);
+        let (train, test) = (io(&u, &y), io(&ut, &yt));
+        let ld = |method| {
+            let p = CvaParams { method, ..CvaParams::default() };
+            let model = fit(&train, 2, 4, &p).expect("fit");
+            log_det(model.one_step_error_covariance(&test).expect("covariance").as_ref())
+        };
+        let (fir, lit) = (ld(CvaMethod::FutureInputsRemoved), ld(CvaMethod::PaperLiteral));
+        println!("seed {seed}: FutureInputsRemoved {fir}, PaperLiteral {lit}");
+        if fir < lit - 0.01 {
+            wins += 1;
+        }
+    }
+    assert_eq!(wins, 3, "the default method must predict better on every seed");
+}
+
+#[test]
+fn rolling_ball_is_identified_with_four_states() {
+    let sys = rolling_ball(0.3, 0.5);
+    let mut r = rng(41);
+    let (u, y) = generate(&sys, 5000, &mut r);
+    let id = identify(&io(&u, &y), &SearchParams::default()).expect("identify");
+    assert_eq!(
+        id.model.order(),
+        4,
+        "table: {:?}",
+        id.table.iter().map(|r| (r.lag, r.order, r.criterion)).collect::<Vec<_>>()
+    );
+    let d = pole_distance(&id.model.poles().expect("poles"), &sys.poles);
+    assert!(d < 0.05, "pole distance {d}");
+}
+
+#[test]
+fn common_sample_table_covers_every_lag_and_order() {
+    let mut r = rng(51);
+    let sys = random_stable_system(3, 4, 2, SIGMA, SIGMA, &mut r);
+    let (u, y) = generate(&sys, 3000, &mut r);
+    let id = identify(&io(&u, &y), &SearchParams::default()).expect("identify");
+    assert_eq!(id.stop, StopReason::CommonSampleMinimum);
+    // k(l) = max(l, ⌈10/4⌉ = 3); orders 1..=min(10, 6l, 4k).
+    let expected: usize = (1..=5usize).map(|l| 10.min(6 * l).min(4 * l.max(3))).sum();
+    assert_eq!(id.table.len(), expected);
+    let n_eff = id.table[0].n_eff;
+    assert!(id.table.iter().all(|row| row.n_eff == n_eff), "one common sample");
+    assert_eq!(n_eff, 3000 - 5 - 5 + 1);
+    let best = id.table.iter().map(|r| r.criterion).fold(f64::INFINITY, f64::min);
+    let chosen = id
+        .table
+        .iter()
+        .find(|r| r.lag == id.model.lag() && r.order == id.model.order())
+        .expect("chosen row");
+    assert_eq!(chosen.criterion, best);
+    assert_eq!(id.canonical_correlations.len(), 5);
+    assert!(id.canonical_correlations.iter().flatten().all(|c| (0.0..=1.0 + 1e-9).contains(c)));
+}
+
+#[test]
+fn paper_lag_rule_stops_and_reports_why() {
+    let mut r = rng(61);
+    let sys = random_stable_system(2, 3, 2, SIGMA, SIGMA, &mut r);
+    let (u, y) = generate(&sys, 3000, &mut r);
+    let params = SearchParams { lag_rule: LagRule::Paper, ..SearchParams::default() };
+    let id = identify(&io(&u, &y), &params).expect("identify");
+    // Standardised outputs with this noise level are predictable: log|R̂| < 0 already at l = 1.
+    assert_eq!(id.stop, StopReason::LogDetNegative);
+    assert_eq!(id.model.lag(), 1);
+    assert!(id.table.iter().all(|row| row.lag == 1));
+    assert_eq!(id.table[0].n_eff, 3000 - id.table[0].horizon);
+}
