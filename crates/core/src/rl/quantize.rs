@@ -570,21 +570,7 @@ impl Quantizer for KMeansQuantizer {
             &mut heap
         };
         self.standardizer.apply_into(x, z);
-        // Nearest codeword with partial distances: stop summing once a codeword is no closer.
-        let mut best = (0, f64::INFINITY);
-        for (c, centre) in self.centres.chunks_exact(dims).enumerate() {
-            let mut d = 0.0;
-            for (a, b) in centre.iter().zip(z.iter()) {
-                d += (a - b) * (a - b);
-                if d >= best.1 {
-                    break;
-                }
-            }
-            if d < best.1 {
-                best = (c, d);
-            }
-        }
-        Ok(best.0)
+        Ok(nearest(&self.centres, dims, z).0)
     }
 }
 
