@@ -22,15 +22,35 @@ from cvasoccer.errors import (
     ShapeError,
     TooFewSamplesError,
 )
+from cvasoccer.identification import Estimator, Model, identify
+from cvasoccer.world import (
+    ACTIONS,
+    FEATURE_NAMES,
+    Snapshot,
+    World,
+    WorldBatch,
+    default_config,
+    default_task_config,
+)
 
 __all__ = [
     "__version__",
+    "ACTIONS",
+    "FEATURE_NAMES",
     "ConfigError",
     "CvaSoccerError",
+    "Estimator",
     "InternalError",
     "InvalidInputError",
+    "Model",
     "NonFiniteError",
     "NumericalError",
     "ShapeError",
+    "Snapshot",
     "TooFewSamplesError",
+    "World",
+    "WorldBatch",
+    "default_config",
+    "default_task_config",
+    "identify",
 ]

@@ -1,8 +1,27 @@
-//! Python bindings of cvasoccer (the `cvasoccer._cvasoccer` extension module).
+//! Python bindings of cvasoccer: the `cvasoccer._cvasoccer` extension module.
+//!
+//! Bindings only: conversions (`convert`), the one error mapping (`errors`), and thin classes
+//! over the core and the simulator. The Python package `cvasoccer` wraps these with
+//! validation and documentation.
+
+mod convert;
+mod errors;
+mod identify;
+mod world;
+
 use pyo3::prelude::*;
 
 #[pymodule]
 fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(identify::identify_segments, m)?)?;
+    m.add_class::<identify::Model>()?;
+    m.add_class::<identify::Estimator>()?;
+    m.add_function(wrap_pyfunction!(world::default_world_config, m)?)?;
+    m.add_function(wrap_pyfunction!(world::default_task_config, m)?)?;
+    m.add_class::<world::World>()?;
+    m.add_class::<world::Snapshot>()?;
+    m.add_class::<world::WorldBatch>()?;
+    m.add_class::<world::TaskEnv>()?;
     Ok(())
 }
