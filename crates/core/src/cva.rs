@@ -173,7 +173,7 @@ impl IoData {
             if u.len() != n * m {
                 return Err(Error::LengthMismatch {
                     segment: s,
-                    u_rows: if m == 0 { 0 } else { u.len() / m },
+                    u_rows: u.len().checked_div(m).unwrap_or(0),
                     y_rows: n,
                 });
             }
@@ -329,7 +329,7 @@ impl Scaling {
                 }
             }
             let std = (ss.iter().sum::<f64>() / n_total).sqrt();
-            let constant = !(std > drop_tolerance * max_abs) || std == 0.0;
+            let constant = std <= drop_tolerance * max_abs || std == 0.0 || !std.is_finite();
             (mean, if constant { 1.0 } else { std }, constant)
         };
         let mut s = Scaling {
@@ -650,6 +650,9 @@ impl Indices {
     }
 }
 
+/// Cumulative boundary sums, indexed `[τ][count]`.
+type CumulativeSums = Vec<Vec<Mat<f64>>>;
+
 /// Lagged products of one segment.
 struct SegProducts {
     n: usize,
@@ -715,7 +718,7 @@ impl Engine {
         d: usize,
         tau_max: usize,
         c_max: usize,
-    ) -> (Vec<Vec<Mat<f64>>>, Vec<Vec<Mat<f64>>>) {
+    ) -> (CumulativeSums, CumulativeSums) {
         let mut head = Vec::with_capacity(tau_max + 1);
         let mut tail = Vec::with_capacity(tau_max + 1);
         for tau in 0..=tau_max {

@@ -1,0 +1,177 @@
+//! The fast lagged-product covariances against explicit block-Hankel matrices, and every input
+//! error.
+
+mod common;
+
+use common::*;
+use cvasoccer_core::Error;
+use cvasoccer_core::cva::{CvaParams, IoData, IoSegment, covariances, covariances_direct, fit};
+use cvasoccer_core::order::{SearchParams, identify};
+use faer::Mat;
+
+fn rel_diff(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
+    (a - b).norm_l2() / b.norm_l2().max(1e-300)
+}
+
+fn segments(lengths: &[usize], seed: u64) -> IoData {
+    let mut r = rng(seed);
+    let sys = random_stable_system(3, 4, 2, 0.3, 0.3, &mut r);
+    let segs = lengths
+        .iter()
+        .map(|&n| {
+            let (u, y) = generate(&sys, n, &mut r);
+            IoSegment { u, y }
+        })
+        .collect();
+    IoData::new(segs).expect("valid data")
+}
+
+#[test]
+fn fast_covariances_equal_explicit_hankel_ones() {
+    // Segments of different lengths, one too short for the larger windows.
+    let data = segments(&[700, 9, 333, 41], 3);
+    for (l, k) in [(1, 1), (2, 3), (3, 3), (5, 5), (4, 2)] {
+        let fast = covariances(&data, l, k).expect("fast");
+        let direct = covariances_direct(&data, l, k).expect("direct");
+        assert_eq!(fast.n_eff, direct.n_eff);
+        let expected: usize =
+            [700usize, 9, 333, 41].iter().map(|&n| (n + 1).saturating_sub(l + k)).sum();
+        assert_eq!(fast.n_eff, expected);
+        for (name, a, b) in [
+            ("pp", &fast.pp, &direct.pp),
+            ("pf", &fast.pf, &direct.pf),
+            ("ff", &fast.ff, &direct.ff),
+            ("pu", &fast.pu, &direct.pu),
+            ("uu", &fast.uu, &direct.uu),
+            ("fu", &fast.fu, &direct.fu),
+        ] {
+            let d = rel_diff(a, b);
+            assert!(d < 1e-9, "l = {l}, k = {k}, Σ{name}: relative difference {d}");
+        }
+    }
+}
+
+#[test]
+fn covariance_entry_matches_a_hand_computation() {
+    // Σpf[y1(t−1), y1(t)] for l = k = 1 on one segment, from raw data.
+    let data = segments(&[500], 5);
+    let seg = &data.segments()[0];
+    let y = seg.y.col_as_slice(0);
+    let n = y.len() as f64;
+    let mean = y.iter().sum::<f64>() / n;
+    let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    let z: Vec<f64> = y.iter().map(|v| (v - mean) / var.sqrt()).collect();
+    let lag1: f64 = (1..y.len()).map(|t| z[t - 1] * z[t]).sum::<f64>() / (y.len() - 1) as f64;
+    let cov = covariances(&data, 1, 1).expect("covariances");
+    // p(t) = [u1, u2, y1, …]: y1(t−1) is row 2; f(t) = y(t): y1(t) is column 0.
+    assert!((cov.pf[(2, 0)] - lag1).abs() < 1e-12, "{} vs {lag1}", cov.pf[(2, 0)]);
+}
+
+#[test]
+fn mismatched_lengths_are_reported() {
+    let err = IoData::single(Mat::zeros(10, 2), Mat::zeros(9, 3)).unwrap_err();
+    assert_eq!(err, Error::LengthMismatch { segment: 0, u_rows: 10, y_rows: 9 });
+    let err = IoData::from_row_major(&[0.0; 7], &[0.0; 9], 2, 3).unwrap_err();
+    assert!(matches!(err, Error::LengthMismatch { segment: 0, y_rows: 3, .. }), "{err:?}");
+}
+
+#[test]
+fn non_finite_values_are_reported_with_position() {
+    let mut y = Mat::<f64>::zeros(20, 3);
+    y[(7, 2)] = f64::NAN;
+    let ok = IoSegment { u: Mat::zeros(20, 2), y: Mat::zeros(20, 3) };
+    let err = IoData::new(vec![ok, IoSegment { u: Mat::zeros(20, 2), y }]).unwrap_err();
+    match err {
+        Error::NonFinite { what, segment, row, col, value } => {
+            assert_eq!((what, segment, row, col), ("y", 1, 7, 2));
+            assert!(value.is_nan());
+        }
+        other => panic!("unexpected {other:?}"),
+    }
+    let mut u = Mat::<f64>::zeros(5, 2);
+    u[(4, 1)] = f64::INFINITY;
+    let err = IoData::single(u, Mat::zeros(5, 1)).unwrap_err();
+    assert_eq!(
+        err,
+        Error::NonFinite { what: "u", segment: 0, row: 4, col: 1, value: f64::INFINITY }
+    );
+}
+
+#[test]
+fn channel_mismatch_and_empty_data_are_reported() {
+    let a = IoSegment { u: Mat::zeros(5, 2), y: Mat::zeros(5, 3) };
+    let b = IoSegment { u: Mat::zeros(5, 2), y: Mat::zeros(5, 4) };
+    let err = IoData::new(vec![a.clone(), b]).unwrap_err();
+    assert_eq!(err, Error::ChannelMismatch { segment: 1, what: "output", expected: 3, got: 4 });
+    let c = IoSegment { u: Mat::zeros(5, 1), y: Mat::zeros(5, 3) };
+    assert!(matches!(
+        IoData::new(vec![a.clone(), c]).unwrap_err(),
+        Error::ChannelMismatch { segment: 1, what: "input", expected: 2, got: 1 }
+    ));
+    assert!(matches!(IoData::new(vec![]).unwrap_err(), Error::Empty(_)));
+    let empty = IoSegment { u: Mat::zeros(0, 2), y: Mat::zeros(0, 3) };
+    assert!(matches!(IoData::new(vec![a, empty]).unwrap_err(), Error::Empty(_)));
+    assert!(matches!(
+        IoData::single(Mat::zeros(5, 2), Mat::zeros(5, 0)).unwrap_err(),
+        Error::Empty(_)
+    ));
+}
+
+#[test]
+fn too_few_samples_names_the_numbers() {
+    let data = segments(&[30], 7);
+    // l = k = 3, d = 6: 25 windows, 37 needed.
+    let err = covariances(&data, 3, 3).unwrap_err();
+    assert_eq!(err, Error::TooFewSamples { needed: 37, got: 25, lag: 3, horizon: 3 });
+    let err =
+        fit(&data, 3, 2, &CvaParams { horizon: Some(3), ..CvaParams::default() }).unwrap_err();
+    assert_eq!(err, Error::TooFewSamples { needed: 37, got: 25, lag: 3, horizon: 3 });
+    // Segments shorter than one window are skipped; none left → zero windows.
+    let short = segments(&[4, 5], 8);
+    let err = covariances(&short, 3, 3).unwrap_err();
+    assert_eq!(err, Error::TooFewSamples { needed: 37, got: 0, lag: 3, horizon: 3 });
+    // The search reports the common sample it needs (l_max = 5, k_max = 5).
+    let err = identify(&data, &SearchParams::default()).unwrap_err();
+    assert!(matches!(err, Error::TooFewSamples { lag: 5, horizon: 5, .. }), "{err:?}");
+}
+
+#[test]
+fn order_out_of_range_is_reported() {
+    let data = segments(&[400], 9);
+    // l = 1, d = 6, k = 1, q = 4: at most min(6, 4) = 4 states.
+    let p = CvaParams { horizon: Some(1), ..CvaParams::default() };
+    assert_eq!(fit(&data, 1, 5, &p).unwrap_err(), Error::OrderOutOfRange { order: 5, max: 4 });
+    assert_eq!(
+        fit(&data, 1, 0, &CvaParams::default()).unwrap_err(),
+        Error::OrderOutOfRange { order: 0, max: 0 }
+    );
+}
+
+#[test]
+fn invalid_parameters_are_rejected_before_numerics() {
+    let data = segments(&[400], 10);
+    let bad = [
+        SearchParams { max_lag: 0, ..SearchParams::default() },
+        SearchParams { max_order: Some(0), ..SearchParams::default() },
+        SearchParams { horizon: Some(0), ..SearchParams::default() },
+        SearchParams { regularization: -1.0, ..SearchParams::default() },
+        SearchParams { regularization: f64::NAN, ..SearchParams::default() },
+        SearchParams { drop_tolerance: 2.0, ..SearchParams::default() },
+    ];
+    for p in bad {
+        assert!(p.validate().is_err(), "{p:?}");
+        assert!(
+            matches!(identify(&data, &p).unwrap_err(), Error::InvalidParameter { .. }),
+            "{p:?}"
+        );
+    }
+    assert!(SearchParams::default().validate().is_ok());
+    assert!(matches!(
+        fit(&data, 0, 1, &CvaParams::default()).unwrap_err(),
+        Error::InvalidParameter { name: "lag", .. }
+    ));
+    assert!(matches!(
+        covariances(&data, 1, 0).unwrap_err(),
+        Error::InvalidParameter { name: "horizon", .. }
+    ));
+}
