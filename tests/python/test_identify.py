@@ -1,0 +1,138 @@
+"""identify() and Model against systems with known poles, and every bad input."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import numpy.typing as npt
+import pytest
+
+import cvasoccer
+
+
+def simulate_system(
+    n_samples: int, seed: int, poles: tuple[float, float] = (0.9, 0.6), noise: float = 0.05
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """A 2-state, 2-input, 3-output system with motor-like inputs in {-1, 0, 1}."""
+    rng = np.random.default_rng(seed)
+    a = np.diag(poles)
+    b = np.array([[1.0, 0.5], [0.0, 1.0]])
+    c = np.array([[1.0, 0.0], [0.5, 1.0], [0.0, 2.0]])
+    u = rng.choice([-1.0, 0.0, 1.0], size=(n_samples, 2))
+    x = np.zeros(2)
+    y = np.empty((n_samples, 3))
+    for t in range(n_samples):
+        y[t] = c @ x + noise * rng.standard_normal(3)
+        x = a @ x + b @ u[t] + 0.02 * rng.standard_normal(2)
+    return u, y
+
+
+def test_recovers_order_and_poles() -> None:
+    u, y = simulate_system(4000, seed=3)
+    model = cvasoccer.identify(u, y, max_lag=4)
+    assert model.order == 2
+    poles = np.sort(model.poles().real)
+    np.testing.assert_allclose(poles, [0.6, 0.9], atol=0.03)
+    assert model.A.shape == (2, 2) and model.B.shape == (2, 2)
+    assert model.C.shape == (3, 2) and model.D.shape == (3, 2) and model.R.shape == (3, 3)
+    assert 1 <= model.lag <= 4 and model.horizon >= model.lag
+    table = model.table
+    assert set(table) >= {"lag", "order", "log_det_r", "criterion", "n_eff"}
+    assert len(table["lag"]) == len(table["criterion"]) >= 4
+    assert np.all(np.diff(model.canonical_correlations) <= 1e-12)
+
+
+def test_one_step_prediction_near_noise_floor() -> None:
+    u, y = simulate_system(4000, seed=4)
+    model = cvasoccer.identify(u[:3000], y[:3000], max_lag=4)
+    pred = model.predict(u[3000:], y[3000:])
+    err = (y[3000:] - pred)[model.lag :]
+    assert not np.isnan(err).any()
+    # innovation variance is at least the measurement noise 0.05² and not much more
+    assert np.all(err.var(axis=0) < 3 * 0.05**2 + 0.02)
+
+
+def test_fortran_order_and_float32_are_read_correctly() -> None:
+    u, y = simulate_system(1500, seed=5)
+    ref = cvasoccer.identify(u, y, max_lag=3)
+    fort = cvasoccer.identify(np.asfortranarray(u), np.asfortranarray(y), max_lag=3)
+    np.testing.assert_array_equal(ref.A, fort.A)
+    f32 = cvasoccer.identify(u.astype(np.float32), y.astype(np.float32), max_lag=3)
+    assert f32.order == ref.order
+
+
+def test_segments_and_estimator_match_batch_states() -> None:
+    u, y = simulate_system(2000, seed=6)
+    model = cvasoccer.identify([(u[:1000], y[:1000]), (u[1000:], y[1000:])], max_lag=3)
+    states = model.states(u[:200], y[:200])
+    est = model.estimator()
+    for t in range(199):
+        mu = est.push(u[t], y[t])
+        np.testing.assert_allclose(mu, states[t + 1], rtol=1e-9, atol=1e-9)
+    assert est.is_ready
+
+
+def test_pickle_round_trip_and_determinism() -> None:
+    u, y = simulate_system(1500, seed=7)
+    model = cvasoccer.identify(u, y, max_lag=3)
+    clone = pickle.loads(pickle.dumps(model))
+    np.testing.assert_array_equal(model.predict(u, y), clone.predict(u, y))
+    again = cvasoccer.identify(u, y, max_lag=3)
+    np.testing.assert_array_equal(model.A, again.A)
+
+
+def test_simulate_and_markov_parameters() -> None:
+    u, y = simulate_system(3000, seed=8)
+    model = cvasoccer.identify(u, y, max_lag=3)
+    ysim = model.simulate(u[:50])
+    assert ysim.shape == (50, 3)
+    assert model.markov_parameter(1).shape == (3, 2)
+
+
+def test_constant_input_channel_is_dropped() -> None:
+    u, y = simulate_system(2000, seed=9)
+    u3 = np.column_stack([u, np.ones(len(u))])
+    model = cvasoccer.identify(u3, y, max_lag=3)
+    assert model.dropped_inputs == [2]
+    assert model.order == 2
+
+
+@pytest.mark.parametrize(
+    ("u", "y", "error", "match"),
+    [
+        (np.zeros((10, 2)), np.zeros((9, 3)), cvasoccer.ShapeError, "rows"),
+        (np.zeros((10, 2, 1)), np.zeros((10, 3)), cvasoccer.ShapeError, "1-D or 2-D"),
+        (np.array([["a", "b"]] * 10), np.zeros((10, 3)), cvasoccer.InvalidInputError, "dtype"),
+    ],
+)
+def test_bad_shapes(u: object, y: object, error: type[Exception], match: str) -> None:
+    with pytest.raises(error, match=match):
+        cvasoccer.identify(u, y)
+
+
+def test_nan_is_reported_with_position() -> None:
+    u, y = simulate_system(500, seed=10)
+    y[123, 1] = np.nan
+    with pytest.raises(cvasoccer.NonFiniteError, match="row 123") as info:
+        cvasoccer.identify(u, y)
+    assert isinstance(info.value, ValueError)
+
+
+def test_too_few_samples() -> None:
+    u, y = simulate_system(6, seed=11)
+    with pytest.raises(cvasoccer.TooFewSamplesError, match="lag"):
+        cvasoccer.identify(u, y, max_lag=5)
+
+
+def test_invalid_options() -> None:
+    u, y = simulate_system(300, seed=12)
+    with pytest.raises(cvasoccer.InvalidInputError, match="criterion"):
+        cvasoccer.identify(u, y, criterion="xyz")  # type: ignore[arg-type]
+    with pytest.raises(cvasoccer.InvalidInputError, match="max_lag"):
+        cvasoccer.identify(u, y, max_lag=0)
+    model = cvasoccer.identify(u, y, max_lag=2)
+    with pytest.raises(cvasoccer.ShapeError, match="inputs"):
+        model.predict(u[:, :1], y)
+    with pytest.raises(ValueError, match="steps"):
+        model.predict(u, y, steps=0)

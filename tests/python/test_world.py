@@ -1,0 +1,77 @@
+"""World, WorldBatch and snapshots from Python."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import cvasoccer
+
+
+def run(world: cvasoccer.World, n: int) -> np.ndarray:
+    out = []
+    for t in range(n):
+        world.step(2 if t % 20 < 12 else 1, 3)
+        out.append(np.concatenate([world.features(0), world.features(1)]))
+    return np.array(out)
+
+
+def test_frame_and_features() -> None:
+    world = cvasoccer.World(seed=0)
+    frame = world.frame(0)
+    assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
+    f = world.features(0)
+    assert f.shape == (23,) and f.dtype == np.float32
+    assert len(cvasoccer.FEATURE_NAMES) == 23
+    # the default start has the shooter facing the goal: the goal is in view
+    assert f[cvasoccer.FEATURE_NAMES.index("goal_visible")] == 1.0
+    assert world.poses.shape == (2, 3)
+
+
+def test_driving_forward_moves_the_robot() -> None:
+    world = cvasoccer.World(seed=0)
+    x0 = world.poses[0, 0]
+    for _ in range(30):
+        world.step(2, 0)
+    speed = cvasoccer.default_config()["world"]["robot"]["speed"]
+    assert world.poses[0, 0] - x0 == pytest.approx(speed, rel=0.1)
+    assert world.steps == 30 and world.time == pytest.approx(1.0)
+
+
+def test_determinism_and_snapshot_restore() -> None:
+    a, b = cvasoccer.World(seed=5), cvasoccer.World(seed=5)
+    np.testing.assert_array_equal(run(a, 40), run(b, 40))
+    snap = pickle.loads(pickle.dumps(a.snapshot()))
+    first = run(a, 40)
+    a.restore(snap)
+    np.testing.assert_array_equal(first, run(a, 40))
+
+
+def test_config_overrides_and_errors() -> None:
+    world = cvasoccer.World({"camera": {"width": 80, "height": 60}})
+    assert world.frame(1).shape == (60, 80, 3)
+    with pytest.raises(cvasoccer.ConfigError, match="width"):
+        cvasoccer.World({"camera": {"width": 0}})
+    with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
+        cvasoccer.World({"camera": {"widht": 80}})
+    world = cvasoccer.World()
+    with pytest.raises(cvasoccer.InvalidInputError, match="action"):
+        world.step(7, 0)
+    with pytest.raises(cvasoccer.ConfigError):
+        world.place_ball(100.0, 0.0)
+
+
+def test_batch_matches_single_worlds() -> None:
+    batch = cvasoccer.WorldBatch(3, seed=10)
+    singles = [cvasoccer.World(seed=10 + i) for i in range(3)]
+    actions = np.array([[2, 1], [1, 0], [3, 5]])
+    for _ in range(10):
+        out = batch.step(actions)
+        for i, w in enumerate(singles):
+            w.step(int(actions[i, 0]), int(actions[i, 1]))
+            np.testing.assert_array_equal(out[i, 0], w.features(0))
+            np.testing.assert_array_equal(out[i, 1], w.features(1))
+    with pytest.raises(cvasoccer.ShapeError):
+        batch.step(np.zeros((2, 2), dtype=np.int64))
