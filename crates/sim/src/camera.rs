@@ -582,15 +582,36 @@ impl Camera {
             return;
         }
         let inv_r = 1.0 / r;
+        let (inv_fx, inv_fy) = (1.0 / self.fx, 1.0 / self.fy);
         let base = BALL_RGB.map(f32::from);
+        // Along a row (fixed yn) the ray d = (xn, yn, 1) meets the sphere where
+        // disc(xn) = (d.q)^2 - (d.d) cc >= 0, a quadratic A xn^2 + B xn + C with A = r^2 - q1^2 - q2^2.
+        let qa = q[0] * q[0] - cc;
         for j in y0..y1 {
-            let yn = (j as f32 + 0.5 - self.cy) / self.fy;
+            let yn = (j as f32 + 0.5 - self.cy) * inv_fy;
+            let e = yn * q[1] + q[2];
+            let s = yn * yn + 1.0;
+            let (i0, i1) = if qa < 0.0 {
+                let qb = 2.0 * q[0] * e;
+                let qc = e * e - s * cc;
+                let dd = qb * qb - 4.0 * qa * qc;
+                if !(dd >= 0.0) {
+                    continue;
+                }
+                let root = dd.sqrt();
+                // qa < 0: the smaller root comes with +root.
+                let lo = (-qb + root) / (2.0 * qa);
+                let hi = (-qb - root) / (2.0 * qa);
+                span_pixels(self.cx + self.fx * lo, self.cx + self.fx * hi, w)
+            } else {
+                (x0, x1)
+            };
+            let (i0, i1) = (i0.max(x0), i1.min(x1));
             let row = j * w;
-            for i in x0..x1 {
-                let xn = (i as f32 + 0.5 - self.cx) / self.fx;
-                let d = [xn, yn, 1.0];
-                let bq = dot(d, q);
-                let a = dot(d, d);
+            for i in i0..i1 {
+                let xn = (i as f32 + 0.5 - self.cx) * inv_fx;
+                let bq = xn * q[0] + e;
+                let a = xn * xn + s;
                 let disc = bq * bq - a * cc;
                 if disc < 0.0 {
                     continue;
@@ -605,46 +626,43 @@ impl Camera {
                     continue;
                 }
                 self.depth[k] = inv;
-                let n = [
-                    (t * d[0] - q[0]) * inv_r,
-                    (t * d[1] - q[1]) * inv_r,
-                    (t * d[2] - q[2]) * inv_r,
-                ];
-                let lit = dot(n, light).max(0.0);
-                let shade = BALL_AMBIENT + (1.0 - BALL_AMBIENT) * lit;
-                let px = &mut self.frame.rgb[k * 3..k * 3 + 3];
-                px[0] = (base[0] * shade + 0.5) as u8;
-                px[1] = (base[1] * shade + 0.5) as u8;
-                px[2] = (base[2] * shade + 0.5) as u8;
+                let lit = ((t * xn - q[0]) * light[0]
+                    + (t * yn - q[1]) * light[1]
+                    + (t - q[2]) * light[2])
+                    * inv_r;
+                let shade = BALL_AMBIENT + (1.0 - BALL_AMBIENT) * lit.max(0.0);
+                if let Some(px) = self.frame.rgb.get_mut(k * 3..k * 3 + 3) {
+                    px[0] = (base[0] * shade + 0.5) as u8;
+                    px[1] = (base[1] * shade + 0.5) as u8;
+                    px[2] = (base[2] * shade + 0.5) as u8;
+                }
             }
         }
     }
 
     fn add_noise<R: Rng + ?Sized>(&mut self, rng: &mut R) {
         let j = self.config.colour_jitter;
-        let gains: [f32; 3] = [
-            1.0 + j * (2.0 * rng.random::<f32>() - 1.0),
-            1.0 + j * (2.0 * rng.random::<f32>() - 1.0),
-            1.0 + j * (2.0 * rng.random::<f32>() - 1.0),
-        ];
-        let amp = self.config.pixel_noise / 255.0;
+        // Fixed point: gains in 1/256, noise amplitude in 1/65536 of a level per triangular unit.
+        let gain = |u: f32| ((1.0 + j * (2.0 * u - 1.0)) * 256.0).round() as i32;
+        let gains = [gain(rng.random()), gain(rng.random()), gain(rng.random())];
+        let amp = (self.config.pixel_noise / 255.0 * 65536.0).round() as i32;
         let mut bits = 0u64;
         let mut left = 0u32;
-        for (k, v) in self.frame.rgb.iter_mut().enumerate() {
-            if left == 0 {
-                bits = rng.next_u64();
-                left = 4;
+        for px in self.frame.rgb.chunks_exact_mut(3) {
+            for (v, g) in px.iter_mut().zip(gains) {
+                if left == 0 {
+                    bits = rng.next_u64();
+                    left = 4;
+                }
+                // Sum of two uniform bytes minus 255: triangular on [-255, 255].
+                let tri = (bits & 0xff) as i32 + ((bits >> 8) & 0xff) as i32 - 255;
+                bits >>= 16;
+                left -= 1;
+                let x = ((i32::from(*v) * g + 128) >> 8) + ((tri * amp + 32768) >> 16);
+                *v = x.clamp(0, 255) as u8;
             }
-            // Sum of two uniform bytes minus 255: triangular on [-255, 255].
-            let tri =
-                f32::from((bits & 0xff) as u8) + f32::from(((bits >> 8) & 0xff) as u8) - 255.0;
-            bits >>= 16;
-            left -= 1;
-            let x = f32::from(*v) * gains[k % 3] + amp * tri;
-            *v = x.round().clamp(0.0, 255.0) as u8;
         }
     }
-
     /// Clips `poly` (world coordinates) to the near plane, projects it and fills `span_l`/`span_r`
     /// for the covered rows. Returns the row range and the inverse-depth plane.
     fn scan(&mut self, view: &View, poly: &[V3]) -> Option<((usize, usize), DepthPlane)> {

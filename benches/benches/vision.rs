@@ -1,0 +1,54 @@
+//! Camera rendering and colour vision at the default 160×120 resolution.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use cvasoccer_sim::camera::{Camera, CameraConfig, NoiseMode};
+use cvasoccer_sim::config::{BallConfig, FieldConfig, RobotConfig};
+use cvasoccer_sim::scene::{Pose2, Scene};
+use cvasoccer_sim::vision::{Vision, VisionConfig};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn scene() -> Scene {
+    let shooter = Pose2::new(-1.0, 0.0, 0.0);
+    let passer = Pose2::new(1.0, -0.8, (0.8f32).atan2(-2.0));
+    Scene::new(
+        &FieldConfig::default(),
+        &BallConfig::default(),
+        &RobotConfig::default(),
+        [0.0, 0.0],
+        &[shooter, passer],
+    )
+}
+
+fn bench(c: &mut Criterion) {
+    let s = scene();
+    let robot = RobotConfig::default();
+    let mut group = c.benchmark_group("vision_160x120");
+    group.throughput(Throughput::Elements(1));
+    for noise in [NoiseMode::Sim, NoiseMode::Real] {
+        let cfg = CameraConfig { noise, ..CameraConfig::default() };
+        let mut cam = Camera::new(&cfg, &robot).unwrap();
+        let mut vision = Vision::new(&VisionConfig::default()).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let tag = format!("{noise:?}").to_lowercase();
+        group.bench_function(format!("render_{tag}"), |b| {
+            b.iter(|| black_box(cam.render(black_box(&s), 0, &mut rng).unwrap().rgb[0]));
+        });
+        let frame = cam.render(&s, 0, &mut rng).unwrap().clone();
+        group.bench_function(format!("vision_{tag}"), |b| {
+            b.iter(|| black_box(vision.process(black_box(&frame)).unwrap()));
+        });
+        group.bench_function(format!("render_vision_{tag}"), |b| {
+            b.iter(|| {
+                let frame = cam.render(black_box(&s), 0, &mut rng).unwrap();
+                black_box(vision.process(frame).unwrap())
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
