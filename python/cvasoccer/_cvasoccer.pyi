@@ -1,9 +1,12 @@
 """Type stubs of the native extension module (built from crates/py)."""
 
-from typing import Any
+from typing import Any, final
+
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = ["Estimator", "Model", "Snapshot", "TaskEnv", "World", "WorldBatch", "__version__", "default_task_config", "default_world_config", "identify_segments"]
 
 __version__: str
 
@@ -21,6 +24,7 @@ def identify_segments(
 def default_world_config() -> str: ...
 def default_task_config(kind: str) -> str: ...
 
+@final
 class Model:
     @property
     def A(self) -> npt.NDArray[np.float64]: ...
@@ -77,6 +81,7 @@ class Model:
     def from_json(s: str) -> Model: ...
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
+@final
 class Estimator:
     def push(
         self, u: npt.NDArray[np.float64], y: npt.NDArray[np.float64]
@@ -89,12 +94,14 @@ class Estimator:
     def is_ready(self) -> bool: ...
     def reset(self) -> None: ...
 
+@final
 class Snapshot:
     def to_json(self) -> str: ...
     @staticmethod
     def from_json(s: str) -> Snapshot: ...
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
+@final
 class World:
     def __new__(cls, config_json: str | None = None, seed: int = 0) -> World: ...
     def reset(self, seed: int) -> None: ...
@@ -115,12 +122,14 @@ class World:
     def snapshot(self) -> Snapshot: ...
     def restore(self, snapshot: Snapshot) -> None: ...
 
+@final
 class WorldBatch:
     def __new__(cls, n: int, config_json: str | None = None, seed: int = 0) -> WorldBatch: ...
     def __len__(self) -> int: ...
     def reset(self, seed: int) -> None: ...
     def step(self, actions: npt.NDArray[np.int64]) -> npt.NDArray[np.float32]: ...
 
+@final
 class TaskEnv:
     def __new__(
         cls,
