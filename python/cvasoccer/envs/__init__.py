@@ -1,0 +1,64 @@
+"""Reinforcement-learning environments on the soccer world (needs ``gymnasium``; the
+multi-agent environment also needs ``pettingzoo``).
+
+Importing this module registers ``cvasoccer/Shoot-v0`` and ``cvasoccer/Pass-v0`` with Gymnasium.
+
+>>> import gymnasium as gym, cvasoccer.envs
+>>> env = gym.make("cvasoccer/Pass-v0", observation="image", render_mode="rgb_array")
+>>> obs, _ = env.reset(seed=1)
+>>> obs.shape, env.render().shape
+((120, 160, 3), (120, 160, 3))
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from cvasoccer.envs._state import (
+    MIN_SEGMENT,
+    OBJECT_FLAGS,
+    OBJECT_SLICES,
+    OBJECTS,
+    ExplorationLog,
+    StateTracker,
+    explore,
+    identify_objects,
+)
+from cvasoccer.envs.single import PassEnv, ShootEnv, SoccerEnv, feature_space, image_space
+from cvasoccer.envs.vector import SoccerVectorEnv
+
+__all__ = [
+    "MIN_SEGMENT",
+    "OBJECTS",
+    "OBJECT_FLAGS",
+    "OBJECT_SLICES",
+    "ExplorationLog",
+    "PassEnv",
+    "ShootEnv",
+    "SoccerEnv",
+    "SoccerVectorEnv",
+    "StateTracker",
+    "explore",
+    "feature_space",
+    "identify_objects",
+    "image_space",
+    "register_envs",
+]
+
+
+def register_envs() -> None:
+    """Registers ``cvasoccer/Shoot-v0`` and ``cvasoccer/Pass-v0`` (idempotent)."""
+    for env_id, task in (
+        ("cvasoccer/Shoot-v0", "shoot"),
+        ("cvasoccer/Pass-v0", "pass"),
+    ):
+        if env_id not in gym.registry:
+            gym.register(
+                id=env_id,
+                entry_point="cvasoccer.envs.single:SoccerEnv",
+                vector_entry_point="cvasoccer.envs.vector:SoccerVectorEnv",
+                kwargs={"task": task},
+            )
+
+
+register_envs()

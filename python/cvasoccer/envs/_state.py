@@ -1,0 +1,264 @@
+"""Exploration, per-object identification and the online CVA state of the learner.
+
+The pipeline of the paper, on the Python side: the learner of a task takes random actions, each
+held for a few steps, and logs its input and what its camera sees (:func:`explore`); one local
+predictive model is identified per observed object from the in-view segments of the log
+(:func:`identify_objects`); online, a :class:`StateTracker` pushes every observation through the
+objects' estimators and returns the concatenated state estimates with one visibility flag each.
+
+Input convention: the input logged with observation y(t) is the command executed during the step
+that produced it, u(t) = a(t−1) as (v, φ); (0, 0) at the start of an episode.
+
+Out of view: an object that is not visible contributes zeros and its flag 0, and its estimator
+restarts (the missing past is the mean) when it comes back. Identification never uses a window that
+straddles a gap.
+
+>>> import cvasoccer.envs as E
+>>> log = E.explore("shoot", episodes=2, seed=0)
+>>> len(log.u), log.u[0].shape[1], log.features[0].shape[1]
+(2, 2, 23)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from cvasoccer import _cvasoccer
+from cvasoccer.errors import InvalidInputError, ShapeError
+from cvasoccer.identification import Estimator, Model, identify
+from cvasoccer.world import ACTIONS, config_json, default_config, default_task_config
+
+__all__ = [
+    "TASKS",
+    "OBJECTS",
+    "OBJECT_SLICES",
+    "OBJECT_FLAGS",
+    "MIN_SEGMENT",
+    "ExplorationLog",
+    "StateTracker",
+    "explore",
+    "identify_objects",
+    "native_task",
+]
+
+TaskName = Literal["shoot", "pass"]
+
+#: The two tasks.
+TASKS: tuple[str, ...] = ("shoot", "pass")
+
+#: The objects the learner of each task observes (shooter: ball and goal; passer: ball and robot).
+OBJECTS: dict[str, tuple[str, ...]] = {"shoot": ("ball", "goal"), "pass": ("ball", "robot")}
+
+#: Where each object's features sit in the 23-value feature vector.
+OBJECT_SLICES: dict[str, slice] = {"ball": slice(0, 4), "goal": slice(4, 15), "robot": slice(15, 20)}
+
+#: Index of each object's visibility flag in the feature vector.
+OBJECT_FLAGS: dict[str, int] = {"ball": 20, "goal": 21, "robot": 22}
+
+#: Shortest in-view segment used for identification (as in the Rust pipeline).
+MIN_SEGMENT = 12
+
+#: The input (v, φ) of every action index, as a float64 table.
+ACTION_INPUTS: npt.NDArray[np.float64] = np.asarray(ACTIONS, dtype=np.float64)
+
+
+def check_task(task: str) -> str:
+    """Returns ``task`` if it names a task, else raises :class:`InvalidInputError`."""
+    if task not in TASKS:
+        raise InvalidInputError(f"task must be 'shoot' or 'pass', got {task!r}")
+    return task
+
+
+def native_task(
+    task: str,
+    world_config: dict[str, Any] | None = None,
+    task_config: dict[str, Any] | None = None,
+    seed: int = 0,
+) -> _cvasoccer.TaskEnv:
+    """The native task environment, with configs validated against the Rust defaults."""
+    check_task(task)
+    return _cvasoccer.TaskEnv(
+        task,
+        config_json(world_config, default_config()),
+        config_json(task_config, default_task_config(task)),
+        seed,
+    )
+
+
+def object_dim(obj: str) -> int:
+    """Number of image features of object ``obj``."""
+    s = OBJECT_SLICES[obj]
+    return int(s.stop - s.start)
+
+
+@dataclass(frozen=True)
+class ExplorationLog:
+    """What the learner logged while exploring: per episode, u (T × 2) and features (T × 23)."""
+
+    task: str
+    u: list[npt.NDArray[np.float64]]
+    features: list[npt.NDArray[np.float32]]
+
+    @property
+    def n_steps(self) -> int:
+        """Total number of logged steps."""
+        return sum(len(x) for x in self.u)
+
+    def segments(
+        self, obj: str, min_len: int = MIN_SEGMENT
+    ) -> list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]:
+        """The in-view runs of object ``obj`` as (u, y) segments of at least ``min_len`` steps."""
+        if obj not in OBJECT_SLICES:
+            raise InvalidInputError(f"object must be 'ball', 'goal' or 'robot', got {obj!r}")
+        sl, flag = OBJECT_SLICES[obj], OBJECT_FLAGS[obj]
+        out: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]] = []
+        for u, f in zip(self.u, self.features, strict=True):
+            visible = f[:, flag] > 0.5
+            # Runs of consecutive visible steps: boundaries where the flag changes.
+            edges = np.flatnonzero(np.diff(np.concatenate(([0], visible.astype(np.int8), [0]))))
+            for start, stop in zip(edges[::2], edges[1::2], strict=True):
+                if stop - start >= min_len:
+                    out.append(
+                        (
+                            np.ascontiguousarray(u[start:stop]),
+                            np.ascontiguousarray(f[start:stop, sl], dtype=np.float64),
+                        )
+                    )
+        return out
+
+
+def explore(
+    task: str = "shoot",
+    *,
+    episodes: int = 20,
+    hold: tuple[int, int] = (2, 8),
+    seed: int = 0,
+    world_config: dict[str, Any] | None = None,
+    task_config: dict[str, Any] | None = None,
+) -> ExplorationLog:
+    """Runs ``episodes`` episodes of ``task`` with random actions, each held ``hold[0]..=hold[1]``
+    steps; episode ``e`` starts with seed ``seed + e``, the actions follow from ``seed``.
+    """
+    check_task(task)
+    if episodes < 1:
+        raise InvalidInputError(f"episodes must be >= 1, got {episodes}")
+    lo, hi = int(hold[0]), int(hold[1])
+    if lo < 1 or hi < lo:
+        raise InvalidInputError(f"hold must be (lo, hi) with 1 <= lo <= hi, got {hold!r}")
+    env = native_task(task, world_config, task_config, seed)
+    rng = np.random.default_rng(seed)
+    us: list[npt.NDArray[np.float64]] = []
+    fs: list[npt.NDArray[np.float32]] = []
+    for e in range(episodes):
+        env.reset(seed + e)
+        u_rows: list[int] = []
+        f_rows: list[npt.NDArray[np.float32]] = []
+        prev = 0  # the stop action: u = (0, 0) at the start
+        action, left = 0, 0
+        while True:
+            u_rows.append(prev)
+            f_rows.append(env.features())
+            if left == 0:
+                action = int(rng.integers(0, 7))
+                left = int(rng.integers(lo, hi + 1))
+            left -= 1
+            _, outcome = env.step(action)
+            prev = action
+            if outcome is not None:
+                break
+        us.append(ACTION_INPUTS[np.asarray(u_rows)])
+        fs.append(np.stack(f_rows))
+    return ExplorationLog(task, us, fs)
+
+
+def identify_objects(log: ExplorationLog, *, max_lag: int = 5, **kwargs: Any) -> dict[str, Model]:
+    """One model per object the learner of ``log.task`` observes, from its in-view segments.
+
+    Extra keyword arguments go to :func:`cvasoccer.identify`.
+    """
+    models: dict[str, Model] = {}
+    for obj in OBJECTS[log.task]:
+        segs = log.segments(obj)
+        if not segs:
+            raise InvalidInputError(
+                f"the {obj} was never in view for {MIN_SEGMENT} consecutive steps during "
+                f"exploration ({log.n_steps} steps); explore longer"
+            )
+        models[obj] = identify(segs, max_lag=max_lag, **kwargs)
+    return models
+
+
+def check_models(task: str, models: Mapping[str, Model]) -> dict[str, Model]:
+    """Checks that ``models`` has one model of the right shape per object of ``task``."""
+    want = OBJECTS[task]
+    if not isinstance(models, Mapping) or set(models) != set(want):
+        got = sorted(models) if isinstance(models, Mapping) else type(models).__name__
+        raise InvalidInputError(f"models for task {task!r} must be a dict with keys {want}, got {got}")
+    out: dict[str, Model] = {}
+    for obj in want:
+        m = models[obj]
+        if not isinstance(m, Model):
+            raise InvalidInputError(f"models[{obj!r}] must be a cvasoccer.Model, got {type(m).__name__}")
+        if m.n_inputs != 2 or m.n_outputs != object_dim(obj):
+            raise ShapeError(
+                f"models[{obj!r}] must have 2 inputs and {object_dim(obj)} outputs, got "
+                f"{m.n_inputs} and {m.n_outputs}"
+            )
+        out[obj] = m
+    return out
+
+
+class StateTracker:
+    """The learner's CVA state online: per object, the leading state estimates and a flag.
+
+    The vector is, for each object in turn, ``min(order, max_state_dims)`` state values followed
+    by the object's visibility flag (1 in view, 0 out of view with zeros for the state).
+    """
+
+    def __init__(
+        self, objects: Sequence[str], models: Mapping[str, Model], max_state_dims: int | None = None
+    ) -> None:
+        if max_state_dims is not None and max_state_dims < 1:
+            raise InvalidInputError(f"max_state_dims must be >= 1 or None, got {max_state_dims}")
+        self.objects = tuple(objects)
+        self._estimators: list[Estimator] = [models[o].estimator() for o in self.objects]
+        self._dims = [
+            e.state_dim if max_state_dims is None else min(e.state_dim, max_state_dims)
+            for e in self._estimators
+        ]
+        self._slices = [OBJECT_SLICES[o] for o in self.objects]
+        self._flags = [OBJECT_FLAGS[o] for o in self.objects]
+
+    @property
+    def dim(self) -> int:
+        """Length of the state vector."""
+        return sum(d + 1 for d in self._dims)
+
+    @property
+    def dims(self) -> tuple[int, ...]:
+        """State values kept per object (without the flag)."""
+        return tuple(self._dims)
+
+    def reset(self) -> None:
+        """Forgets the past (start of an episode)."""
+        for e in self._estimators:
+            e.reset()
+
+    def push(self, u: npt.NDArray[np.float64], features: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+        """The state after observing ``features``, with ``u`` the input that led to them."""
+        out = np.zeros(self.dim, dtype=np.float32)
+        at = 0
+        for est, d, sl, flag in zip(self._estimators, self._dims, self._slices, self._flags, strict=True):
+            if features[flag] > 0.5:
+                mu = est.push(u, features[sl])
+                out[at : at + d] = mu[:d]
+                out[at + d] = 1.0
+            else:
+                est.reset()
+            at += d + 1
+        return out

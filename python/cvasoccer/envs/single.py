@@ -1,0 +1,249 @@
+"""Gymnasium environments of the two tasks: shooting (learner: shooter) and passing (learner:
+passer), on the native task.
+
+Observation modes:
+
+- ``"features"``: the learner's 23 image features (float32; see :data:`cvasoccer.FEATURE_NAMES`),
+- ``"image"``: the learner's camera frame (H × W × 3 ``uint8``),
+- ``"state"``: the CVA-estimated state (float32): per observed object, its leading state
+  estimates followed by its visibility flag. The models come from ``models=`` or, if not given,
+  from an exploration with random held actions run when the environment is built.
+
+Reward 1 on success; ``terminated`` on success or when the ball leaves play, ``truncated`` at the
+task's step limit.
+
+>>> import gymnasium as gym, cvasoccer.envs
+>>> env = gym.make("cvasoccer/Shoot-v0")
+>>> obs, info = env.reset(seed=0)
+>>> obs.shape, obs.dtype.name
+((23,), 'float32')
+>>> obs, reward, terminated, truncated, info = env.step(2)
+>>> float(reward), terminated, truncated
+(0.0, False, False)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, Literal
+
+import gymnasium as gym
+import numpy as np
+import numpy.typing as npt
+from gymnasium import spaces
+
+from cvasoccer.envs._state import (
+    ACTION_INPUTS,
+    OBJECTS,
+    StateTracker,
+    check_models,
+    check_task,
+    explore,
+    identify_objects,
+    native_task,
+)
+from cvasoccer.errors import InvalidInputError
+from cvasoccer.identification import Model
+from cvasoccer.world import default_config
+
+__all__ = ["SoccerEnv", "ShootEnv", "PassEnv", "feature_space", "image_space", "action_index"]
+
+ObservationMode = Literal["features", "image", "state"]
+OBSERVATION_MODES: tuple[str, ...] = ("features", "image", "state")
+
+_F32_MAX = float(np.finfo(np.float32).max)
+
+
+def camera_size(world_config: dict[str, Any] | None) -> tuple[int, int]:
+    """(width, height) of the cameras under ``world_config`` (defaults filled in)."""
+    cam = dict(default_config()["camera"])
+    if world_config is not None and isinstance(world_config.get("camera"), dict):
+        cam.update(world_config["camera"])
+    return int(cam["width"]), int(cam["height"])
+
+
+def feature_space(width: int, height: int) -> spaces.Box:
+    """The Box of the 23 features of a ``width`` × ``height`` camera.
+
+    Positions lie in the image (x in [0, W], y in [0, H]), areas in [0, W·H], sizes in
+    [0, max(W, H)], flags in [0, 1].
+    """
+    w, h, s = float(width), float(height), float(max(width, height))
+    high = np.array(
+        [w, h, w * h, s]  # ball: cx, cy, area, radius
+        + [w, h] * 4  # goal corners
+        + [w, h, w * h]  # goal: cx, cy, area
+        + [w, h, w * h, w, h]  # robot: cx, cy, area, width, height
+        + [1.0, 1.0, 1.0],  # flags
+        dtype=np.float32,
+    )
+    return spaces.Box(low=np.zeros(23, dtype=np.float32), high=high, dtype=np.float32)
+
+
+def image_space(width: int, height: int) -> spaces.Box:
+    """The Box of a ``width`` × ``height`` RGB frame."""
+    return spaces.Box(low=0, high=255, shape=(height, width, 3), dtype=np.uint8)
+
+
+def action_index(action: Any) -> int:
+    """``action`` as an index in 0..7, or :class:`InvalidInputError`."""
+    try:
+        i = int(action)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"action must be an integer in 0..7, got {action!r}") from None
+    if i != action or not 0 <= i < 7:
+        raise InvalidInputError(f"action must be an integer in 0..7, got {action!r}")
+    return i
+
+
+class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
+    """One of the paper's tasks as a Gymnasium environment with ``Discrete(7)`` actions.
+
+    ``task`` is ``"shoot"`` or ``"pass"``; ``observation`` one of ``"features"``, ``"image"``,
+    ``"state"``. For ``"state"``, give ``models`` (a dict from object name — ``"ball"`` and
+    ``"goal"`` when shooting, ``"ball"`` and ``"robot"`` when passing — to :class:`cvasoccer.Model`)
+    or let the environment explore ``explore_episodes`` episodes (actions held
+    ``explore_hold`` steps, seed ``explore_seed``) and identify them with lags up to ``max_lag``.
+    ``max_state_dims`` keeps at most that many leading states per object.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(
+        self,
+        task: str = "shoot",
+        observation: str = "features",
+        *,
+        render_mode: str | None = None,
+        world_config: dict[str, Any] | None = None,
+        task_config: dict[str, Any] | None = None,
+        models: Mapping[str, Model] | None = None,
+        max_state_dims: int | None = None,
+        explore_episodes: int = 30,
+        explore_hold: tuple[int, int] = (2, 8),
+        explore_seed: int = 0,
+        max_lag: int = 5,
+    ) -> None:
+        self.task = check_task(task)
+        if observation not in OBSERVATION_MODES:
+            raise InvalidInputError(
+                f"observation must be one of {OBSERVATION_MODES}, got {observation!r}"
+            )
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.observation_mode = observation
+        self.render_mode = render_mode
+        self._native = native_task(task, world_config, task_config, 0)
+        width, height = camera_size(world_config)
+        self.action_space = spaces.Discrete(7)
+        self._tracker: StateTracker | None = None
+        self._models: dict[str, Model] | None = None
+        if observation == "features":
+            self.observation_space = feature_space(width, height)
+        elif observation == "image":
+            self.observation_space = image_space(width, height)
+        else:
+            if models is None:
+                log = explore(
+                    task,
+                    episodes=explore_episodes,
+                    hold=explore_hold,
+                    seed=explore_seed,
+                    world_config=world_config,
+                    task_config=task_config,
+                )
+                models = identify_objects(log, max_lag=max_lag)
+            self._models = check_models(task, models)
+            self._tracker = StateTracker(OBJECTS[task], self._models, max_state_dims)
+            self.observation_space = spaces.Box(
+                low=-_F32_MAX, high=_F32_MAX, shape=(self._tracker.dim,), dtype=np.float32
+            )
+        self._done = False
+
+    # Properties ----------------------------------------------------------------------------
+    @property
+    def models(self) -> dict[str, Model] | None:
+        """The per-object models of the ``"state"`` observation (``None`` in other modes)."""
+        return None if self._models is None else dict(self._models)
+
+    @property
+    def objects(self) -> tuple[str, ...]:
+        """The objects the learner observes, in the order of the state vector."""
+        return OBJECTS[self.task]
+
+    @property
+    def learner(self) -> int:
+        """Index of the learning robot in the world (0 shooter, 1 passer)."""
+        return self._native.learner
+
+    @property
+    def max_steps(self) -> int:
+        """The task's episode step limit."""
+        return self._native.max_steps
+
+    @property
+    def poses(self) -> npt.NDArray[np.float64]:
+        """True (x, y, heading) of both robots, 2 × 3."""
+        return self._native.poses
+
+    @property
+    def ball(self) -> npt.NDArray[np.float64]:
+        """True ball (x, y, vx, vy)."""
+        return self._native.ball
+
+    # Gymnasium API -------------------------------------------------------------------------
+    def _observe(self, u: npt.NDArray[np.float64]) -> npt.NDArray[Any]:
+        if self.observation_mode == "features":
+            return self._native.features()
+        if self.observation_mode == "image":
+            return self._native.frame()
+        assert self._tracker is not None
+        return self._tracker.push(u, self._native.features())
+
+    def _info(self, outcome: str | None) -> dict[str, Any]:
+        return {"outcome": outcome, "steps": self._native.steps}
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[npt.NDArray[Any], dict[str, Any]]:
+        """Starts an episode; its start placement and camera noise follow from ``np_random``."""
+        super().reset(seed=seed)
+        self._native.reset(int(self.np_random.integers(0, 2**63 - 1)))
+        self._done = False
+        if self._tracker is not None:
+            self._tracker.reset()
+        return self._observe(ACTION_INPUTS[0]), self._info(None)
+
+    def step(
+        self, action: np.int64 | int
+    ) -> tuple[npt.NDArray[Any], float, bool, bool, dict[str, Any]]:
+        """One 1/30 s step with the learner's action; the other robot stands still."""
+        a = action_index(action)
+        if self._done:
+            raise InvalidInputError("the episode has ended; call reset() first")
+        reward, outcome = self._native.step(a)
+        self._done = outcome is not None
+        obs = self._observe(ACTION_INPUTS[a])
+        terminated = outcome in ("success", "out_of_play")
+        truncated = outcome == "timeout"
+        return obs, float(reward), terminated, truncated, self._info(outcome)
+
+    def render(self) -> npt.NDArray[np.uint8] | None:
+        """The learner's camera frame (``render_mode="rgb_array"``), else ``None``."""
+        if self.render_mode == "rgb_array":
+            return self._native.frame()
+        return None
+
+
+class ShootEnv(SoccerEnv):
+    """The shooting task (``cvasoccer/Shoot-v0``): drive the rolling ball into the goal."""
+
+    def __init__(self, observation: str = "features", **kwargs: Any) -> None:
+        super().__init__("shoot", observation, **kwargs)
+
+
+class PassEnv(SoccerEnv):
+    """The passing task (``cvasoccer/Pass-v0``): push the ball to the waiting shooter."""
+
+    def __init__(self, observation: str = "features", **kwargs: Any) -> None:
+        super().__init__("pass", observation, **kwargs)
