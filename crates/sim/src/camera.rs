@@ -32,6 +32,9 @@
 //! ball is also drawn with its apparent centre displaced by a rotating eccentricity whose phase
 //! follows the ball position divided by its radius (as a ball with an off-centre centroid rolls).
 
+// Negated comparisons are deliberate: they also reject NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
@@ -252,12 +255,12 @@ struct View {
 }
 
 impl View {
-    fn to_camera(&self, p: V3) -> V3 {
+    fn to_camera(self, p: V3) -> V3 {
         let d = sub(p, self.origin);
         [dot(d, self.right), dot(d, self.down), dot(d, self.forward)]
     }
 
-    fn dir_to_camera(&self, d: V3) -> V3 {
+    fn dir_to_camera(self, d: V3) -> V3 {
         [dot(d, self.right), dot(d, self.down), dot(d, self.forward)]
     }
 }
