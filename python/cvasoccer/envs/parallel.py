@@ -39,7 +39,10 @@ class SoccerParallelEnv(ParallelEnv):  # type: ignore[misc]
 
     ``max_cycles`` is the episode length limit in steps; ``world_config`` as for
     :class:`cvasoccer.World`. Each reset draws the world's seed from the generator seeded by
-    ``reset(seed=...)``.
+    ``reset(seed=...)``; that seed moves the start positions by up to ``start_jitter`` (m) and
+    the headings by up to ``start_heading_jitter`` (rad) around the world's kick-off placement
+    (these two override the same fields of ``world_config``; the world's own default is no
+    jitter, which would make every episode start alike).
     """
 
     metadata: dict[str, Any] = {
@@ -55,6 +58,8 @@ class SoccerParallelEnv(ParallelEnv):  # type: ignore[misc]
         max_cycles: int = 600,
         world_config: dict[str, Any] | None = None,
         render_mode: str | None = None,
+        start_jitter: float = 0.15,
+        start_heading_jitter: float = 0.3,
     ) -> None:
         if int(max_cycles) != max_cycles or max_cycles < 1:
             raise InvalidInputError(f"max_cycles must be an integer >= 1, got {max_cycles!r}")
@@ -62,7 +67,17 @@ class SoccerParallelEnv(ParallelEnv):  # type: ignore[misc]
             raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.max_cycles = int(max_cycles)
         self.render_mode = render_mode
-        self._world = World(world_config, 0)
+        if world_config is not None and not isinstance(world_config, dict):
+            raise InvalidInputError(
+                f"world_config must be a dict, got {type(world_config).__name__}"
+            )
+        cfg = dict(world_config or {})
+        cfg["world"] = {
+            **cfg.get("world", {}),
+            "start_jitter": float(start_jitter),
+            "start_heading_jitter": float(start_heading_jitter),
+        }
+        self._world = World(cfg, 0)
         width, height = camera_size(world_config)
         self.possible_agents: list[str] = list(AGENTS)
         self.agents: list[str] = []

@@ -1,0 +1,439 @@
+"""The Gymnasium, vector and PettingZoo environments: API checkers, spaces, seeding, rewards."""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import numpy.typing as npt
+import pytest
+from gymnasium.utils.env_checker import check_env
+from gymnasium.vector import SyncVectorEnv
+from pettingzoo.test import parallel_api_test  # type: ignore[import-untyped]
+
+import cvasoccer
+from cvasoccer.envs import (
+    OBJECTS,
+    SoccerEnv,
+    SoccerVectorEnv,
+    StateTracker,
+    explore,
+    identify_objects,
+)
+from cvasoccer.envs._state import ACTION_INPUTS, OBJECT_FLAGS, OBJECT_SLICES
+from cvasoccer.envs.parallel import AGENTS, SoccerParallelEnv
+
+# Small exploration so that building a "state" environment stays fast.
+SMALL = {"explore_episodes": 8, "max_lag": 3}
+IDS = {"shoot": "cvasoccer/Shoot-v0", "pass": "cvasoccer/Pass-v0"}
+
+
+@pytest.fixture(scope="module")
+def models() -> dict[str, dict[str, cvasoccer.Model]]:
+    return {t: identify_objects(explore(t, episodes=8, seed=3), max_lag=3) for t in OBJECTS}
+
+
+def actions(n: int, seed: int) -> list[int]:
+    return [int(a) for a in np.random.default_rng(seed).integers(0, 7, size=n)]
+
+
+def rollout(env: SoccerEnv, seed: int, acts: list[int]) -> list[npt.NDArray[Any]]:
+    """Observations of an episode from ``reset(seed)``; a new episode starts when one ends."""
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for a in acts:
+        obs, _, terminated, truncated, _ = env.step(a)
+        out.append(obs)
+        if terminated or truncated:
+            obs, _ = env.reset()
+            out.append(obs)
+    return out
+
+
+# Registration and the Gymnasium checker -----------------------------------------------------
+
+
+@pytest.mark.parametrize("task", ["shoot", "pass"])
+@pytest.mark.parametrize("mode", ["features", "image", "state"])
+def test_check_env_passes(task: str, mode: str) -> None:
+    kwargs: dict[str, Any] = dict(SMALL) if mode == "state" else {}
+    env = gym.make(IDS[task], observation=mode, render_mode="rgb_array", **kwargs)
+    # Warnings are errors here: the checker reports problems as warnings.
+    check_env(env.unwrapped)
+    assert isinstance(env.unwrapped, SoccerEnv)
+    assert env.unwrapped.task == task
+    assert env.action_space == gym.spaces.Discrete(7)
+
+
+def test_registered_ids() -> None:
+    for task, env_id in IDS.items():
+        spec = gym.spec(env_id)
+        assert spec.kwargs["task"] == task
+        assert spec.vector_entry_point is not None
+
+
+# Spaces --------------------------------------------------------------------------------------
+
+
+def test_feature_and_image_spaces() -> None:
+    env = SoccerEnv("shoot", "features")
+    assert env.observation_space.shape == (23,) and env.observation_space.dtype == np.float32
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (23,) and obs.dtype == np.float32
+    img = SoccerEnv("shoot", "image")
+    frame, _ = img.reset(seed=0)
+    assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
+    assert img.observation_space.shape == (120, 160, 3)
+
+
+def test_custom_camera_size_sets_spaces() -> None:
+    cfg = {"camera": {"width": 80, "height": 60}}
+    env = SoccerEnv("pass", "image", world_config=cfg)
+    frame, _ = env.reset(seed=0)
+    assert frame.shape == (60, 80, 3) == env.observation_space.shape
+    space = SoccerEnv("pass", "features", world_config=cfg).observation_space
+    assert isinstance(space, gym.spaces.Box)
+    assert space.high[0] == 80 and space.high[1] == 60 and space.high[2] == 80 * 60
+
+
+@pytest.mark.parametrize("task", ["shoot", "pass"])
+def test_features_stay_inside_their_box(task: str) -> None:
+    env = SoccerEnv(task, "features")
+    space = env.observation_space
+    n_visible = 0
+    for seed in range(6):
+        for obs in rollout(env, seed, actions(150, seed)):
+            assert space.contains(obs), obs
+            n_visible += int(obs[20] > 0.5)
+    assert n_visible > 100  # the ball is in view for a good part of the time
+
+
+# Seeding -------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("mode", ["features", "image", "state"])
+def test_same_seed_same_observations_over_50_steps(
+    mode: str, models: dict[str, dict[str, cvasoccer.Model]]
+) -> None:
+    kw: dict[str, Any] = {"models": models["shoot"]} if mode == "state" else {}
+    a, b = SoccerEnv("shoot", mode, **kw), SoccerEnv("shoot", mode, **kw)
+    acts = actions(50, 7)
+    ra, rb = rollout(a, 11, acts), rollout(b, 11, acts)
+    assert len(ra) == len(rb) >= 51
+    for x, y in zip(ra, rb, strict=True):
+        assert x.dtype == y.dtype and np.array_equal(x, y)
+    # The same environment again from the same seed repeats itself bit for bit.
+    assert all(np.array_equal(x, y) for x, y in zip(ra, rollout(a, 11, acts), strict=True))
+    rc = rollout(b, 12, acts)
+    assert not all(np.array_equal(x, y) for x, y in zip(ra, rc, strict=False))
+
+
+def test_unseeded_reset_continues_the_seeded_generator() -> None:
+    env = SoccerEnv("pass")
+    env.reset(seed=5)
+    second, _ = env.reset()
+    env.reset(seed=5)
+    again, _ = env.reset()
+    assert np.array_equal(second, again)
+
+
+# Rewards and episode ends --------------------------------------------------------------------
+
+
+def test_scripted_shot_scores_reward_one() -> None:
+    # Driving straight ahead at the rolling ball scores in many starts (the shooter faces the goal).
+    env = SoccerEnv("shoot")
+    successes = 0
+    for seed in range(12):
+        env.reset(seed=seed)
+        total, steps = 0.0, 0
+        while True:
+            _, reward, terminated, truncated, info = env.step(2)
+            steps += 1
+            total += reward
+            if terminated or truncated:
+                break
+            assert reward == 0.0
+        assert info["steps"] == steps
+        if info["outcome"] == "success":
+            successes += 1
+            assert reward == 1.0 and terminated and not truncated
+        else:
+            assert total == 0.0
+            assert terminated == (info["outcome"] == "out_of_play")
+            assert truncated == (info["outcome"] == "timeout")
+    assert successes >= 3
+
+
+def test_timeout_truncates_and_ended_episode_refuses_steps() -> None:
+    env = SoccerEnv("pass", task_config={"max_steps": 5})
+    assert env.max_steps == 5
+    env.reset(seed=0)
+    flags = [env.step(0)[2:4] for _ in range(5)]
+    assert flags[:4] == [(False, False)] * 4
+    assert flags[4] == (False, True)
+    with pytest.raises(cvasoccer.InvalidInputError, match="reset"):
+        env.step(0)
+
+
+def test_render_returns_the_learner_frame() -> None:
+    env = SoccerEnv("shoot", "image", render_mode="rgb_array")
+    obs, _ = env.reset(seed=2)
+    frame = env.render()
+    assert frame is not None and np.array_equal(frame, obs)
+    assert SoccerEnv("shoot").render() is None
+
+
+def test_bad_arguments_raise_clear_errors() -> None:
+    with pytest.raises(cvasoccer.InvalidInputError, match="task"):
+        SoccerEnv("dribble")
+    with pytest.raises(cvasoccer.InvalidInputError, match="observation"):
+        SoccerEnv("shoot", "pixels")
+    with pytest.raises(cvasoccer.InvalidInputError, match="render_mode"):
+        SoccerEnv("shoot", render_mode="human")
+    with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
+        SoccerEnv("shoot", world_config={"camera": {"colour": 3}})
+    env = SoccerEnv("shoot")
+    env.reset(seed=0)
+    for bad in (7, -1, 2.5, "2"):
+        with pytest.raises(cvasoccer.InvalidInputError, match="action"):
+            env.step(bad)  # type: ignore[arg-type]
+
+
+# The CVA state observation -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("task", ["shoot", "pass"])
+def test_state_matches_estimators_fed_by_hand(
+    task: str, models: dict[str, dict[str, cvasoccer.Model]]
+) -> None:
+    m = models[task]
+    state = SoccerEnv(task, "state", models=m, max_state_dims=3)
+    feats = SoccerEnv(task, "features")
+    tracker = StateTracker(OBJECTS[task], m, max_state_dims=3)
+    dims = [min(m[o].order, 3) for o in OBJECTS[task]]
+    assert tracker.dims == tuple(dims)
+    assert state.observation_space.shape == (sum(dims) + len(dims),)
+    assert state.models is not None and set(state.models) == set(OBJECTS[task])
+
+    # Hand-fed estimators with the input convention u(t) = previous action, (0, 0) at reset.
+    ests = {o: m[o].estimator() for o in OBJECTS[task]}
+    s, _ = state.reset(seed=4)
+    f, _ = feats.reset(seed=4)
+    prev = 0
+    seen = {o: 0 for o in OBJECTS[task]}
+    for a in [*actions(60, 1), None]:
+        at = 0
+        for o, d in zip(OBJECTS[task], dims, strict=True):
+            block, flag = s[at : at + d], s[at + d]
+            if f[OBJECT_FLAGS[o]] > 0.5:
+                mu = ests[o].push(ACTION_INPUTS[prev], f[OBJECT_SLICES[o]])
+                assert flag == 1.0
+                np.testing.assert_array_equal(block, mu[:d].astype(np.float32))
+                seen[o] += 1
+            else:
+                ests[o].reset()
+                assert flag == 0.0 and not block.any()
+            at += d + 1
+        if a is None:
+            break
+        s, _, te, tr, _ = state.step(a)
+        f, _, te2, tr2, _ = feats.step(a)
+        assert (te, tr) == (te2, tr2)
+        prev = a
+        if te or tr:
+            break
+    assert seen[OBJECTS[task][1]] > 10  # the goal / the other robot was in view
+
+
+def test_state_mode_identifies_its_own_models() -> None:
+    env = SoccerEnv("pass", "state", **SMALL)  # type: ignore[arg-type]
+    assert env.models is not None
+    for obj in ("ball", "robot"):
+        assert env.models[obj].n_inputs == 2
+        assert env.models[obj].lag <= 3
+    obs, _ = env.reset(seed=0)
+    assert obs.dtype == np.float32 and np.isfinite(obs).all()
+    assert env.observation_space.contains(obs)
+
+
+def test_bad_models_are_rejected(models: dict[str, dict[str, cvasoccer.Model]]) -> None:
+    with pytest.raises(cvasoccer.InvalidInputError, match="keys"):
+        SoccerEnv("shoot", "state", models=models["pass"])
+    swapped = {"ball": models["shoot"]["goal"], "goal": models["shoot"]["ball"]}
+    with pytest.raises(cvasoccer.ShapeError, match="outputs"):
+        SoccerEnv("shoot", "state", models=swapped)
+    with pytest.raises(cvasoccer.InvalidInputError, match="never in view"):
+        # A camera pointed at the sky sees nothing: no segment to identify from.
+        SoccerEnv(
+            "shoot",
+            "state",
+            world_config={"camera": {"tilt_deg": 80.0}},
+            explore_episodes=1,
+        )
+
+
+def test_exploration_log_segments_are_in_view_runs() -> None:
+    log = explore("shoot", episodes=3, seed=1)
+    assert log.n_steps == sum(len(u) for u in log.u)
+    for u in log.u:
+        assert np.array_equal(u[0], [0.0, 0.0])
+        assert {tuple(r) for r in u} <= {tuple(a) for a in cvasoccer.ACTIONS}
+    for obj in ("ball", "goal"):
+        segs = log.segments(obj)
+        total = sum(len(y) for _, y in segs)
+        visible = sum(int((f[:, OBJECT_FLAGS[obj]] > 0.5).sum()) for f in log.features)
+        assert 0 < total <= visible
+        for u, y in segs:
+            assert len(u) == len(y) >= 12 and y.shape[1] == (4 if obj == "ball" else 11)
+    with pytest.raises(cvasoccer.InvalidInputError):
+        explore("shoot", episodes=0)
+    with pytest.raises(cvasoccer.InvalidInputError):
+        explore("shoot", hold=(3, 2))
+
+
+# Vector environment --------------------------------------------------------------------------
+
+
+def test_vector_env_matches_sync_vector_env_bit_for_bit() -> None:
+    n, cfg = 3, {"max_steps": 20}
+    ours = SoccerVectorEnv(n, "shoot", task_config=cfg)
+    ref = SyncVectorEnv([lambda: SoccerEnv("shoot", task_config=cfg) for _ in range(n)])
+    o1, _ = ours.reset(seed=9)
+    o2, _ = ref.reset(seed=9)
+    assert o1.shape == (n, 23) and o1.dtype == np.float32
+    np.testing.assert_array_equal(o1, o2)
+    rng = np.random.default_rng(0)
+    ended = 0
+    for _ in range(50):  # several autoresets (episodes of at most 20 steps)
+        a = rng.integers(0, 7, size=n)
+        s1, s2 = ours.step(a), ref.step(a)
+        for x, y in zip(s1[:4], s2[:4], strict=True):
+            np.testing.assert_array_equal(x, y)
+        ended += int(s1[2].sum() + s1[3].sum())
+        assert np.all(s1[4]["outcome"][s1[4]["_outcome"]] != "")
+    assert ended >= n * 2
+    ref.close()
+
+
+def test_vector_env_through_make_vec_and_state_mode(
+    models: dict[str, dict[str, cvasoccer.Model]],
+) -> None:
+    envs = gym.make_vec("cvasoccer/Pass-v0", num_envs=2)
+    assert isinstance(envs.unwrapped, SoccerVectorEnv)
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (2, 23)
+    st = SoccerVectorEnv(4, "pass", "state", models=models["pass"])
+    single = SoccerEnv("pass", "state", models=models["pass"])
+    assert single.observation_space.shape is not None
+    o, _ = st.reset(seed=[5, 6, 7, 8])
+    assert o.shape == (4, single.observation_space.shape[0]) and o.dtype == np.float32
+    np.testing.assert_array_equal(o[2], single.reset(seed=7)[0])
+    a = np.full(4, 2)
+    for _ in range(10):
+        o, *_ = st.step(a)
+        s, *_ = single.step(2)
+        np.testing.assert_array_equal(o[2], s)
+
+
+def test_vector_env_determinism_and_bad_actions() -> None:
+    a, b = SoccerVectorEnv(2, "shoot", "image"), SoccerVectorEnv(2, "shoot", "image")
+    oa, _ = a.reset(seed=1)
+    ob, _ = b.reset(seed=1)
+    assert oa.shape == (2, 120, 160, 3) and oa.dtype == np.uint8
+    assert np.array_equal(oa, ob) and not np.array_equal(oa[0], oa[1])
+    for k in range(20):
+        act = np.array([k % 7, (3 * k) % 7])
+        assert np.array_equal(a.step(act)[0], b.step(act)[0])
+    with pytest.raises(cvasoccer.ShapeError):
+        a.step(np.zeros(3, dtype=np.int64))
+    with pytest.raises(cvasoccer.InvalidInputError):
+        a.step(np.array([0, 7]))
+    with pytest.raises(cvasoccer.InvalidInputError):
+        a.step(np.array([0.0, 1.0]))
+    with pytest.raises(cvasoccer.InvalidInputError):
+        SoccerVectorEnv(0)
+    with pytest.raises(cvasoccer.InvalidInputError, match="reset"):
+        SoccerVectorEnv(1).step(np.zeros(1, dtype=np.int64))
+
+
+# PettingZoo ----------------------------------------------------------------------------------
+
+
+def test_parallel_api_test_passes() -> None:
+    env = SoccerParallelEnv()
+    parallel_api_test(env, num_cycles=200)
+    assert env.max_cycles == 200
+
+
+def parallel_rollout(env: SoccerParallelEnv, seed: int, steps: int) -> list[npt.NDArray[Any]]:
+    obs, _ = env.reset(seed=seed)
+    out = [np.stack([obs[a] for a in AGENTS])]
+    acts = np.random.default_rng(100).integers(0, 7, size=(steps, 2))
+    for sa, pa in acts:
+        obs, *_ = env.step({"shooter": int(sa), "passer": int(pa)})
+        out.append(np.stack([obs[a] for a in AGENTS]))
+        if not env.agents:
+            obs, _ = env.reset()
+            out.append(np.stack([obs[a] for a in AGENTS]))
+    return out
+
+
+def test_parallel_env_multi_step_seed_determinism() -> None:
+    a, b = SoccerParallelEnv(max_cycles=40), SoccerParallelEnv(max_cycles=40)
+    ra, rb = parallel_rollout(a, 3, 100), parallel_rollout(b, 3, 100)
+    assert len(ra) == len(rb) > 100  # crosses at least two episode ends
+    assert all(np.array_equal(x, y) for x, y in zip(ra, rb, strict=True))
+    assert all(np.array_equal(x, y) for x, y in zip(ra, parallel_rollout(a, 3, 100), strict=True))
+    rc = parallel_rollout(b, 4, 100)
+    assert sum(not np.array_equal(x, y) for x, y in zip(ra, rc, strict=False)) > 50
+
+
+def test_parallel_env_goal_gives_shared_reward_and_ends() -> None:
+    env = SoccerParallelEnv(max_cycles=100)
+    env.reset(seed=0)
+    half = cvasoccer.default_config()["world"]["field"]["length"] / 2
+    env.world.place_ball(half - 0.3, 0.0, 1.5, 0.0)  # rolling into the goal mouth
+    for _ in range(30):
+        _, rewards, terminated, truncated, infos = env.step({"shooter": 0, "passer": 0})
+        if not env.agents:
+            break
+        assert rewards == {"shooter": 0.0, "passer": 0.0}
+    assert rewards == {"shooter": 1.0, "passer": 1.0}
+    assert terminated == {"shooter": True, "passer": True}
+    assert truncated == {"shooter": False, "passer": False}
+    with pytest.raises(cvasoccer.InvalidInputError, match="reset"):
+        env.step({"shooter": 0, "passer": 0})
+
+
+def test_parallel_env_truncates_state_and_render() -> None:
+    env = SoccerParallelEnv(max_cycles=3, render_mode="rgb_array")
+    env.reset(seed=1)
+    state = env.state()
+    assert state.shape == (10,) and state.dtype == np.float32
+    np.testing.assert_allclose(state[:6], env.world.poses.reshape(-1), rtol=1e-6)
+    np.testing.assert_allclose(state[6:], env.world.ball, rtol=1e-6)
+    frame = env.render()
+    assert frame is not None and frame.shape == (120, 320, 3)
+    assert np.array_equal(frame[:, :160], env.world.frame(0))
+    for k in range(3):
+        _, _, terminated, truncated, _ = env.step({"shooter": 1, "passer": 4})
+        assert truncated == {a: k == 2 for a in AGENTS} and not any(terminated.values())
+    assert env.agents == []
+    env.reset(seed=1)
+    with pytest.raises(cvasoccer.InvalidInputError, match="missing"):
+        env.step({"shooter": 0})
+    with pytest.raises(cvasoccer.InvalidInputError, match="unknown"):
+        env.step({"shooter": 0, "passer": 0, "keeper": 0})
+    with pytest.raises(cvasoccer.InvalidInputError):
+        SoccerParallelEnv(max_cycles=0)
+
+
+def test_no_warnings_from_checked_construction() -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env = gym.make("cvasoccer/Shoot-v0")
+        env.reset(seed=0)
+        env.step(env.action_space.sample())
