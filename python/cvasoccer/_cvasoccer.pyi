@@ -6,7 +6,7 @@ from typing import Any, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Estimator", "Model", "Snapshot", "TaskEnv", "World", "WorldBatch", "__version__", "default_task_config", "default_world_config", "identify_segments"]
+__all__ = ["Estimator", "Model", "Snapshot", "TaskEnv", "World", "WorldBatch", "__version__", "default_run_config", "default_task_config", "default_world_config", "identify_segments", "run_experiment"]
 
 __version__: str
 
@@ -152,3 +152,6 @@ class TaskEnv:
     def poses(self) -> npt.NDArray[np.float64]: ...
     @property
     def ball(self) -> npt.NDArray[np.float64]: ...
+
+def default_run_config() -> str: ...
+def run_experiment(task: str, state: str, seed: int, config_json: str | None = None) -> str: ...

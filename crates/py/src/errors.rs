@@ -48,6 +48,7 @@ pub fn sim_err(e: SimError) -> PyErr {
     match e {
         SimError::Core(inner) => core_err(inner),
         SimError::InvalidConfig { .. } => raise("ConfigError", e.to_string()),
+        SimError::Cancelled => Python::attach(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("cancelled")),
         other => raise("CvaSoccerError", other.to_string()),
     }
 }
@@ -86,4 +87,44 @@ pub fn guard<T, F: FnOnce() -> PyResult<T>>(f: F) -> PyResult<T> {
             format!("internal error (please report): {}", panic_message(payload.as_ref())),
         )),
     }
+}
+
+/// Runs a long job `f` on a worker thread without the GIL, checking for Ctrl-C every 100 ms; on
+/// an interrupt the job's cancel flag is raised, the job is awaited, and `KeyboardInterrupt`
+/// propagates. Panics in the job become `cvasoccer.InternalError`.
+pub fn cancellable<T, F>(py: Python<'_>, f: F) -> PyResult<T>
+where
+    T: Send,
+    F: FnOnce(&std::sync::atomic::AtomicBool) -> PyResult<T> + Send,
+{
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::mpsc;
+    use std::time::Duration;
+
+    let flag = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let (tx, mut rx) = mpsc::channel();
+        let flag_ref = &flag;
+        scope.spawn(move || {
+            let _ = tx.send(guard(|| f(flag_ref)));
+        });
+        loop {
+            // The receiver travels into and out of the GIL-free section (it is Send, not Sync).
+            let (received, back) = py.detach(move || (rx.recv_timeout(Duration::from_millis(100)), rx));
+            rx = back;
+            match received {
+                Ok(result) => return result,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if let Err(interrupt) = py.check_signals() {
+                        flag.store(true, Ordering::Relaxed);
+                        let _ = py.detach(move || rx.recv());
+                        return Err(interrupt);
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(raise("InternalError", "the worker thread ended without a result".into()));
+                }
+            }
+        }
+    })
 }

@@ -6,6 +6,7 @@
 
 mod convert;
 mod errors;
+mod experiment;
 mod identify;
 mod world;
 
@@ -23,5 +24,7 @@ fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::Snapshot>()?;
     m.add_class::<world::WorldBatch>()?;
     m.add_class::<world::TaskEnv>()?;
+    m.add_function(wrap_pyfunction!(experiment::default_run_config, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::run_experiment, m)?)?;
     Ok(())
 }

@@ -1,0 +1,60 @@
+"""Learning runs from Python: structure, determinism, bad input and Ctrl-C."""
+
+from __future__ import annotations
+
+import _thread
+import threading
+import time
+from typing import Any
+
+import pytest
+
+import cvasoccer
+import cvasoccer.experiments as ex
+
+
+def tiny(episodes: int = 30) -> dict[str, Any]:
+    return {
+        "explore": {"episodes": 15},
+        "learn": {
+            "episodes": episodes,
+            "eval_trials": 10,
+            "quantizer": {"KMeans": {"k": 16, "max_iter": 10, "leading_dims": None}},
+        },
+    }
+
+
+def test_run_returns_result_and_is_deterministic() -> None:
+    a = ex.run("shoot", "cva", seed=3, config=tiny())
+    b = ex.run("shoot", "cva", seed=3, config=tiny())
+    assert a == b
+    assert 0.0 <= a["success_rate"] <= 1.0
+    assert a["task"] == "Shoot" and a["state"] == "Cva"
+    objects = [m[0] for m in a["models"]]
+    assert objects == ["Ball", "Goal"]
+    assert all(lag >= 1 and order >= 1 for _, lag, order, _ in a["models"])
+    assert a["train"]["episodes"] == 30
+
+
+def test_baseline_has_no_models() -> None:
+    r = ex.run("pass", "current", seed=1, config=tiny())
+    assert r["models"] == [] and r["input_dim"] == 4 + 1 + 5 + 1
+
+
+def test_bad_arguments() -> None:
+    with pytest.raises(cvasoccer.InvalidInputError, match="task"):
+        ex.run("dribble", "cva")  # type: ignore[arg-type]
+    with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
+        ex.run("shoot", "cva", config={"learn": {"episodez": 1}})
+    with pytest.raises(cvasoccer.ConfigError, match="eval_trials"):
+        ex.run("shoot", "cva", config={"learn": {"eval_trials": 0}})
+
+
+def test_ctrl_c_cancels_a_long_run() -> None:
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        ex.run("shoot", "current", seed=0, config=tiny(episodes=1_000_000))
+    timer.cancel()
+    assert time.monotonic() - start < 30.0
