@@ -208,11 +208,19 @@ impl Agent for MoveToBall {
 pub struct PasserConfig {
     /// Half-width (rad) of the uniform aiming error drawn for each pass; default 0.15.
     pub aim_noise: f32,
-    /// Distance (m) behind the ball of the staging point the passer drives to before pushing;
-    /// default 0.45.
+    /// Distance (m) behind the ball of the staging point the passer heads for first; default 0.9.
     pub staging_distance: f32,
-    /// Distance (m) from the staging point at which the passer starts its push; default 0.12.
+    /// Distance (m) from the staging point (or a detour waypoint) at which it counts as reached;
+    /// default 0.2.
     pub staging_tolerance: f32,
+    /// Look-ahead (m) of the pursuit of the pass line from the staging point; default 0.35.
+    pub lookahead: f32,
+    /// Field length (m), to keep waypoints inside the field; default 4.0.
+    pub field_length: f32,
+    /// Field width (m); default 3.0.
+    pub field_width: f32,
+    /// Waypoints are kept this far (m) from the walls; default 0.3.
+    pub wall_margin: f32,
     /// Clearance (m) kept between the robot centre and the ball while moving around it; default
     /// 0.4.
     pub clearance: f32,
@@ -220,43 +228,61 @@ pub struct PasserConfig {
     pub rest_speed: f32,
     /// Bearing (rad) under which the robot drives straight; default 0.08.
     pub straight_tolerance: f32,
+    /// Once the robot backs up (to turn, or to get free of a wall) it keeps backing up for this
+    /// many steps; default 12.
+    pub reverse_steps: u32,
 }
 
 impl Default for PasserConfig {
     fn default() -> Self {
         Self {
             aim_noise: 0.15,
-            staging_distance: 0.45,
-            staging_tolerance: 0.12,
+            staging_distance: 0.9,
+            staging_tolerance: 0.2,
+            lookahead: 0.35,
+            field_length: 4.0,
+            field_width: 3.0,
+            wall_margin: 0.3,
             clearance: 0.4,
             rest_speed: 0.15,
             straight_tolerance: 0.08,
+            reverse_steps: 12,
         }
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum PassPhase {
-    /// Driving to the staging point behind the ball.
-    Approach,
-    /// Driving through the ball along the aiming line.
-    Push,
-    /// The ball was kicked and is rolling: stand still until it slows down.
-    Wait,
-}
-
-/// Passes the ball to the other robot: drives to a staging point behind the ball on the line from
-/// the other robot (rotated by a random aiming error drawn for each pass), then drives through the
-/// ball along that line. While the ball rolls faster than `rest_speed` after a kick it stops; then
-/// it starts a new pass.
+/// Passes the ball to the other robot.
+///
+/// The pass line runs from the ball towards the other robot, rotated by a random aiming error
+/// drawn anew for each pass. The passer
+///
+/// 1. heads for a staging point `staging_distance` behind the ball on the pass line, going around
+///    the ball through a waypoint at `clearance` when the ball is in the way (waypoints are kept
+///    `wall_margin` inside the field);
+/// 2. from there pursues the pass line (a point `lookahead` ahead of its projection on the line)
+///    through the ball, which pushes the ball along the line; if it passes the ball without
+///    kicking it or drifts off the line, it starts again at 1;
+/// 3. stops while the ball rolls faster than `rest_speed` (it was just kicked), then starts a new
+///    pass.
+///
+/// When the controller backs up (a target inside the turning circle) or the robot is stuck against
+/// a wall, it commits to backing up for `reverse_steps` steps.
 #[derive(Debug, Clone)]
 pub struct Passer {
     robot: RobotConfig,
     config: PasserConfig,
     ball_radius: f32,
     rng: ChaCha8Rng,
-    phase: PassPhase,
     aim_error: f32,
+    /// Whether the last ball was rolling (a kick in progress).
+    waiting: bool,
+    /// Driving at the ball from the staging point.
+    pushing: bool,
+    /// A committed detour waypoint around the ball.
+    waypoint: Option<[f32; 2]>,
+    reverse_left: u32,
+    reverse_action: Action,
+    last: Option<(Pose2, Action)>,
 }
 
 impl Passer {
@@ -279,8 +305,13 @@ impl Passer {
             config,
             ball_radius,
             rng: ChaCha8Rng::seed_from_u64(seed),
-            phase: PassPhase::Approach,
             aim_error: 0.0,
+            waiting: false,
+            pushing: false,
+            waypoint: None,
+            reverse_left: 0,
+            reverse_action: Action::Backward,
+            last: None,
         };
         p.draw_aim();
         p
@@ -304,72 +335,111 @@ impl Passer {
         let angle = dy.atan2(dx) + self.aim_error;
         [angle.cos(), angle.sin()]
     }
+
+    /// Clamps a point into the field, `margin` away from the walls.
+    fn inside(&self, p: [f32; 2]) -> [f32; 2] {
+        let c = &self.config;
+        let hx = (0.5 * c.field_length - c.wall_margin).max(0.0);
+        let hy = (0.5 * c.field_width - c.wall_margin).max(0.0);
+        [p[0].clamp(-hx, hx), p[1].clamp(-hy, hy)]
+    }
+
+    /// The target point for this step, by the rules in the type docs.
+    fn target(&mut self, obs: &AgentView) -> [f32; 2] {
+        let dir = self.pass_direction(obs);
+        let [bx, by] = obs.ball;
+        let own = [obs.own.x, obs.own.y];
+        let (rx, ry) = (own[0] - bx, own[1] - by);
+        // Distance behind the ball along the pass line, and offset across it.
+        let behind = -(rx * dir[0] + ry * dir[1]);
+        let across = (-rx * dir[1] + ry * dir[0]).abs();
+        let c = &self.config;
+        if self.pushing {
+            if behind > -(0.5 * self.robot.length + self.ball_radius) && across < c.clearance + 0.2
+            {
+                // Pursue the pass line through a point `lookahead` ahead of the robot's
+                // projection on it, through the ball and beyond.
+                let along = (behind - c.lookahead).max(-self.robot.length);
+                return [bx - dir[0] * along, by - dir[1] * along];
+            }
+            // Passed the ball without kicking it, or drifted off the line: approach again.
+            self.pushing = false;
+        }
+        let d = c.staging_distance;
+        let staging = self.inside([bx - dir[0] * d, by - dir[1] * d]);
+        if (staging[0] - own[0]).hypot(staging[1] - own[1]) < c.staging_tolerance {
+            self.pushing = true;
+            self.waypoint = None;
+            let along = (behind - c.lookahead).max(-self.robot.length);
+            return [bx - dir[0] * along, by - dir[1] * along];
+        }
+        if let Some(w) = self.waypoint {
+            if (w[0] - own[0]).hypot(w[1] - own[1]) > c.staging_tolerance {
+                return w;
+            }
+            self.waypoint = None;
+        }
+        let t = detour(own, staging, obs.ball, c.clearance);
+        if t != staging {
+            let t = self.inside(t);
+            self.waypoint = Some(t);
+            return t;
+        }
+        staging
+    }
 }
 
 impl Agent for Passer {
     fn act(&mut self, obs: &AgentView) -> Action {
         let speed = obs.ball_velocity[0].hypot(obs.ball_velocity[1]);
-        let dir = self.pass_direction(obs);
-        let [bx, by] = obs.ball;
-        let (px, py) = (obs.own.x, obs.own.y);
-        match self.phase {
-            PassPhase::Wait => {
-                if speed > self.config.rest_speed {
-                    return Action::Stop;
-                }
-                self.draw_aim();
-                self.phase = PassPhase::Approach;
-                return self.act(obs);
-            }
-            PassPhase::Push => {
-                // The kick is done when the ball runs away from the robot along the pass.
-                let away = obs.ball_velocity[0] * dir[0] + obs.ball_velocity[1] * dir[1];
-                if away > self.robot.speed * 1.05 {
-                    self.phase = PassPhase::Wait;
-                    return Action::Stop;
-                }
-                // Lost the ball (it is no longer ahead of the robot): approach again.
-                let (ahead, left) = to_robot_frame(obs.own, obs.ball);
-                if ahead < 0.0 || left.abs() > 0.5 * self.robot.width + self.ball_radius {
-                    self.phase = PassPhase::Approach;
-                } else {
-                    // Aim at a point beyond the ball on the pass line, which keeps the robot
-                    // pushing the ball along it.
-                    let k = self.robot.length;
-                    let target = [bx + dir[0] * k, by + dir[1] * k];
-                    return steer_towards(
-                        obs.own,
-                        target,
-                        &self.robot,
-                        self.config.straight_tolerance,
-                    );
-                }
-            }
-            PassPhase::Approach => {}
+        if speed > self.config.rest_speed {
+            self.waiting = true;
+            self.reverse_left = 0;
+            self.last = None;
+            return Action::Stop;
         }
-        // Approach: go to the staging point behind the ball; go around the ball if it is in the way.
-        let d = self.config.staging_distance;
-        let staging = [bx - dir[0] * d, by - dir[1] * d];
-        let to_staging = (staging[0] - px).hypot(staging[1] - py);
-        if to_staging < self.config.staging_tolerance {
-            let (ahead, left) = to_robot_frame(obs.own, obs.ball);
-            if ahead > 0.0 && left.atan2(ahead).abs() < 0.5 {
-                self.phase = PassPhase::Push;
-                return steer_towards(
-                    obs.own,
-                    obs.ball,
-                    &self.robot,
-                    self.config.straight_tolerance,
-                );
-            }
+        if self.waiting {
+            // The ball has come to rest after a kick: a new pass, with a new aiming error.
+            self.waiting = false;
+            self.pushing = false;
+            self.waypoint = None;
+            self.draw_aim();
         }
-        let target = detour([px, py], staging, obs.ball, self.config.clearance);
-        steer_towards(obs.own, target, &self.robot, self.config.straight_tolerance)
+        // Stuck: commanded to drive last step but did not move (against a wall or the robot).
+        if let Some((pose, action)) = self.last
+            && action != Action::Stop
+            && self.reverse_left == 0
+            && (obs.own.x - pose.x).hypot(obs.own.y - pose.y) < 0.1 * self.robot.speed / 30.0
+        {
+            self.reverse_left = self.config.reverse_steps;
+            self.reverse_action = match action.drive() {
+                crate::robot::Drive::Backward => Action::Forward,
+                _ => Action::Backward,
+            };
+        }
+        let action = if self.reverse_left > 0 {
+            self.reverse_left -= 1;
+            self.reverse_action
+        } else {
+            let target = self.target(obs);
+            let a = steer_towards(obs.own, target, &self.robot, self.config.straight_tolerance);
+            if matches!(a, Action::BackwardLeft | Action::BackwardRight) {
+                self.reverse_left = self.config.reverse_steps.saturating_sub(1);
+                self.reverse_action = a;
+            }
+            a
+        };
+        self.last = Some((obs.own, action));
+        action
     }
 
     fn reset(&mut self, seed: u64) {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
-        self.phase = PassPhase::Approach;
+        self.waiting = false;
+        self.pushing = false;
+        self.waypoint = None;
+        self.reverse_left = 0;
+        self.last = None;
         self.draw_aim();
     }
 }

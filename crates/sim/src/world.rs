@@ -3,7 +3,8 @@
 //!
 //! - The field is the rectangle |x| ≤ length/2, |y| ≤ width/2, closed by four static walls. The +x
 //!   wall has a gap of `goal_width` centred on y = 0: the goal mouth, closed `goal_depth` behind the
-//!   wall by the goal's back wall and two side walls, so the ball can roll into the goal.
+//!   wall by the goal's back wall and two side walls, so the ball can roll into the goal. The goal
+//!   walls act as a net: the ball does not bounce off them.
 //! - The ball is a dynamic disc with continuous collision detection. It is moved only by contacts
 //!   (a push by a robot is a kick). Its linear damping is calibrated so that a free ball's speed
 //!   decays as exactly exp(−damping · t) at the step times; it bounces off walls and robots with the
@@ -154,7 +155,8 @@ pub struct StepEvents {
     /// The ball centre is behind the goal line (inside the goal) at the end of the step: the ball is
     /// out of play. (The walled field has no other way out.)
     pub ball_in_goal: bool,
-    /// Robot i was in contact with the ball during this step.
+    /// Robot i was in contact with the ball during this step (closest points within
+    /// [`TOUCH_DISTANCE`] at the start of a physics step).
     pub ball_touched: [bool; NUM_ROBOTS],
     /// Robot i was in contact with a wall (field or goal) during this step.
     pub robot_hit_wall: [bool; NUM_ROBOTS],
@@ -338,25 +340,29 @@ impl World {
     }
 
     fn collect_contacts(&self, events: &mut StepEvents) {
-        let np = &self.physics.narrow_phase;
-        let h = &self.handles;
-        let touching = |a: ColliderHandle, b: ColliderHandle| {
-            np.contact_pair(a, b).is_some_and(|pair| pair.has_any_active_contact())
-        };
-        for i in 0..NUM_ROBOTS {
-            let rc = h.robot_colliders[i];
-            events.ball_touched[i] |= touching(rc, h.ball_collider);
-            if !events.robot_hit_wall[i] {
-                // Every collider other than the ball and the robots is a wall.
-                events.robot_hit_wall[i] = np.contact_pairs_with(rc).any(|pair| {
-                    let other = if pair.collider1 == rc { pair.collider2 } else { pair.collider1 };
-                    pair.has_any_active_contact()
-                        && other != h.ball_collider
-                        && !h.robot_colliders.contains(&other)
-                });
+        let cfg = &self.config;
+        let poses = self.robot_poses();
+        let ball = self.ball_position();
+        let walls = wall_boxes(&cfg.field);
+        for (i, &pose) in poses.iter().enumerate() {
+            let gap = disc_robot_distance(ball, pose, &cfg.robot) - cfg.ball.radius;
+            events.ball_touched[i] |= gap <= TOUCH_DISTANCE;
+            // Only a robot whose bounding circle reaches the field boundary can touch a wall.
+            let reach = 0.5 * cfg.robot.length.hypot(cfg.robot.width) + TOUCH_DISTANCE;
+            let near_wall = pose.x.abs() + reach >= 0.5 * cfg.field.length
+                || pose.y.abs() + reach >= 0.5 * cfg.field.width;
+            if near_wall && !events.robot_hit_wall[i] {
+                let rb = RobotBox::new(pose, &cfg.robot);
+                events.robot_hit_wall[i] =
+                    walls.iter().any(|w| rb.gap(&RobotBox::aabb(*w)) <= TOUCH_DISTANCE);
             }
         }
-        events.robots_collided |= touching(h.robot_colliders[0], h.robot_colliders[1]);
+        let reach = cfg.robot.length.hypot(cfg.robot.width) + TOUCH_DISTANCE;
+        if (poses[0].x - poses[1].x).hypot(poses[0].y - poses[1].y) <= reach {
+            let a = RobotBox::new(poses[0], &cfg.robot);
+            let b = RobotBox::new(poses[1], &cfg.robot);
+            events.robots_collided |= a.gap(&b) <= TOUCH_DISTANCE;
+        }
     }
 
     /// Centre of the ball (m).
@@ -529,9 +535,17 @@ impl World {
     }
 }
 
+/// Two bodies touch when the gap between their shapes is at most this (m), measured on the
+/// positions after each physics step. (The solver's speculative and recycled contact manifolds
+/// reach further than actual touching, so the world measures the geometry itself.)
+pub const TOUCH_DISTANCE: f32 = 0.005;
+
 fn pose_of(p: Pose2) -> rapier2d::math::Pose {
     rapier2d::math::Pose::new(Vector::new(p.x, p.y), p.heading)
 }
+
+/// Index in [`wall_boxes`] of the first of the three goal walls.
+const FIRST_GOAL_WALL: usize = 5;
 
 /// Wall rectangles as (centre x, centre y, half-extent x, half-extent y), in insertion order.
 fn wall_boxes(field: &FieldConfig) -> [[f32; 4]; 8] {
@@ -574,12 +588,20 @@ fn build(config: &WorldConfig, seed: u64) -> (Physics, Handles, ChaCha8Rng) {
     let mut bodies = RigidBodySet::new();
     let mut colliders = ColliderSet::new();
 
-    for [x, y, hx, hy] in wall_boxes(&config.field) {
+    for (k, [x, y, hx, hy]) in wall_boxes(&config.field).into_iter().enumerate() {
+        // The goal walls are a net: the ball does not bounce off them (the geometric mean of 0
+        // and the ball's restitution, and this rule outranks the ball's `Max`).
+        let rule = if k >= FIRST_GOAL_WALL {
+            CoefficientCombineRule::GeometricMean
+        } else {
+            CoefficientCombineRule::Average
+        };
         colliders.insert(
             ColliderBuilder::cuboid(hx, hy)
                 .translation(Vector::new(x, y))
                 .friction(config.friction)
-                .restitution(0.0),
+                .restitution(0.0)
+                .restitution_combine_rule(rule),
         );
     }
 
@@ -606,9 +628,8 @@ fn build(config: &WorldConfig, seed: u64) -> (Physics, Handles, ChaCha8Rng) {
     let mut robots = [ball; NUM_ROBOTS];
     let mut robot_colliders = [ball_collider; NUM_ROBOTS];
     for (i, pose) in robot_starts.iter().enumerate() {
-        robots[i] = bodies.insert(
-            RigidBodyBuilder::dynamic().pose(pose_of(*pose)).can_sleep(false).ccd_enabled(true),
-        );
+        robots[i] =
+            bodies.insert(RigidBodyBuilder::dynamic().pose(pose_of(*pose)).can_sleep(false));
         robot_colliders[i] = colliders.insert_with_parent(
             ColliderBuilder::cuboid(0.5 * rc.length, 0.5 * rc.width)
                 .mass(rc.mass)
@@ -665,36 +686,60 @@ pub fn robot_corners(pose: Pose2, robot: &RobotConfig) -> [[f32; 2]; 4] {
         .map(|[u, v]| [pose.x + c * u - s * v, pose.y + s * u + c * v])
 }
 
-/// Whether a disc of radius `r` at `p` overlaps the robot box at `pose`.
-fn disc_hits_robot(p: [f32; 2], r: f32, pose: Pose2, robot: &RobotConfig) -> bool {
+/// Distance from the point `p` to the robot box at `pose` (0 inside).
+fn disc_robot_distance(p: [f32; 2], pose: Pose2, robot: &RobotConfig) -> f32 {
     let (s, c) = pose.heading.sin_cos();
     let (dx, dy) = (p[0] - pose.x, p[1] - pose.y);
     let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
     let (a, b) = (0.5 * robot.length, 0.5 * robot.width);
-    let (cu, cv) = (u.clamp(-a, a), v.clamp(-b, b));
-    (u - cu).powi(2) + (v - cv).powi(2) < r * r
+    (u - u.clamp(-a, a)).hypot(v - v.clamp(-b, b))
 }
 
-/// Separating-axis test between two robot boxes.
-fn robots_overlap(p: Pose2, q: Pose2, robot: &RobotConfig) -> bool {
-    let (cp, cq) = (robot_corners(p, robot), robot_corners(q, robot));
-    let axes = [p.heading, p.heading + std::f32::consts::FRAC_PI_2, q.heading]
-        .into_iter()
-        .chain([q.heading + std::f32::consts::FRAC_PI_2])
-        .map(|a| [a.cos(), a.sin()]);
-    for [ax, ay] in axes {
-        let proj = |cs: &[[f32; 2]; 4]| {
+/// Whether a disc of radius `r` at `p` overlaps the robot box at `pose`.
+fn disc_hits_robot(p: [f32; 2], r: f32, pose: Pose2, robot: &RobotConfig) -> bool {
+    disc_robot_distance(p, pose, robot) < r
+}
+
+/// An oriented box as its corners and its two unit axes, for separating-axis tests.
+struct RobotBox {
+    corners: [[f32; 2]; 4],
+    axes: [[f32; 2]; 2],
+}
+
+impl RobotBox {
+    fn new(pose: Pose2, robot: &RobotConfig) -> Self {
+        let (s, c) = pose.heading.sin_cos();
+        Self { corners: robot_corners(pose, robot), axes: [[c, s], [-s, c]] }
+    }
+
+    /// An axis-aligned box (centre x, centre y, half-extent x, half-extent y).
+    fn aabb([x, y, hx, hy]: [f32; 4]) -> Self {
+        Self {
+            corners: [[x + hx, y + hy], [x - hx, y + hy], [x - hx, y - hy], [x + hx, y - hy]],
+            axes: [[1.0, 0.0], [0.0, 1.0]],
+        }
+    }
+
+    /// The largest separation of the two boxes along the four candidate axes: positive if they are
+    /// apart (a lower bound of their distance), zero or negative if they overlap.
+    fn gap(&self, other: &RobotBox) -> f32 {
+        let project = |cs: &[[f32; 2]; 4], [ax, ay]: [f32; 2]| {
             cs.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), c| {
                 let d = c[0] * ax + c[1] * ay;
                 (lo.min(d), hi.max(d))
             })
         };
-        let ((lo1, hi1), (lo2, hi2)) = (proj(&cp), proj(&cq));
-        if hi1 <= lo2 || hi2 <= lo1 {
-            return false;
-        }
+        self.axes.iter().chain(other.axes.iter()).fold(f32::NEG_INFINITY, |best, &axis| {
+            let ((lo1, hi1), (lo2, hi2)) =
+                (project(&self.corners, axis), project(&other.corners, axis));
+            best.max(lo2 - hi1).max(lo1 - hi2)
+        })
     }
-    true
+}
+
+/// Separating-axis test between two robot boxes.
+fn robots_overlap(p: Pose2, q: Pose2, robot: &RobotConfig) -> bool {
+    RobotBox::new(p, robot).gap(&RobotBox::new(q, robot)) < 0.0
 }
 
 /// Checks a placement; returns the offending item and a reason.

@@ -1,0 +1,72 @@
+//! World stepping throughput: steps per second of the rapier2d soccer world with both robots
+//! driving and the ball in play.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use cvasoccer_sim::agents::{Agent, AgentView, MoveToBall};
+use cvasoccer_sim::robot::Action;
+use cvasoccer_sim::world::{World, WorldConfig};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A fixed, seeded sequence of action pairs: each robot holds a random driving action (never
+/// Stop) for 5-30 steps.
+fn driving_actions(len: usize) -> Vec<[Action; 2]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut current = [Action::Forward; 2];
+    let mut left = [0u32; 2];
+    (0..len)
+        .map(|_| {
+            for i in 0..2 {
+                if left[i] == 0 {
+                    current[i] = Action::ALL[rng.random_range(1..Action::COUNT)];
+                    left[i] = rng.random_range(5..=30);
+                }
+                left[i] -= 1;
+            }
+            current
+        })
+        .collect()
+}
+
+fn bench_world_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("world");
+    group.throughput(Throughput::Elements(1));
+
+    // Both robots random-walk (never stopping); the world is reset every 3000 steps (100 s).
+    let actions = driving_actions(3000);
+    let mut world = World::new(WorldConfig::default(), 0).expect("default config is valid");
+    let mut k = 0;
+    group.bench_function("step_random_driving", |b| {
+        b.iter(|| {
+            if k == actions.len() {
+                world.reset(0);
+                k = 0;
+            }
+            let ev = world.step(black_box(actions[k]));
+            k += 1;
+            black_box(ev)
+        });
+    });
+
+    // Robot 0 chases the ball (frequent robot-ball contacts), robot 1 drives in circles.
+    let mut world = World::new(WorldConfig::default(), 0).expect("default config is valid");
+    let mut chaser = MoveToBall::new(world.config().robot.clone());
+    let mut n = 0;
+    group.bench_function("step_chasing_ball", |b| {
+        b.iter(|| {
+            if n == 3000 {
+                world.reset(0);
+                n = 0;
+            }
+            let a = chaser.act(&AgentView::of(&world, 0));
+            n += 1;
+            black_box(world.step([a, Action::ForwardLeft]))
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_world_step);
+criterion_main!(benches);
