@@ -469,3 +469,21 @@ fn invalid_placements_leave_the_world_unchanged() {
     w.restore(&before);
     assert_eq!(w.ball_position(), WorldConfig::default().ball_start);
 }
+
+#[test]
+fn substeps_keep_the_kinematics_and_the_damping() {
+    let cfg = WorldConfig { substeps: 4, ..WorldConfig::default() };
+    let mut w = World::new(cfg.clone(), 0).unwrap();
+    let start = Pose2::new(-1.5, -0.5, 0.3);
+    w.place([-1.0, 0.8], [0.8, 0.0], [start, PARKED[1]]).unwrap();
+    let mut model = start;
+    for _ in 0..30 {
+        w.step([Action::ForwardRight, Action::Stop]);
+        model = predicted_pose(&cfg, model, Action::ForwardRight);
+    }
+    let p = w.robot_pose(0);
+    assert!((p.x - model.x).hypot(p.y - model.y) < 1e-3, "{p:?} vs {model:?}");
+    let expected = 0.8 * (-cfg.ball.damping * 30.0 * cfg.dt).exp();
+    let got = speed(w.ball_velocity());
+    assert!((got - expected).abs() < 0.01 * expected, "speed {got}, expected {expected}");
+}
