@@ -25,3 +25,8 @@ pub mod vision;
 pub mod world;
 
 pub use error::{Error, Result};
+
+/// The README's examples, compiled and run as doctests so that they stay true.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
