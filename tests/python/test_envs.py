@@ -67,6 +67,12 @@ def test_check_env_passes(task: str, mode: str) -> None:
     assert env.action_space == gym.spaces.Discrete(7)
 
 
+def test_check_env_with_given_models(models: dict[str, dict[str, cvasoccer.Model]]) -> None:
+    env = gym.make(IDS["shoot"], observation="state", models=models["shoot"], max_state_dims=2)
+    check_env(env.unwrapped)
+    assert env.observation_space.shape == (6,)  # (2 states + 1 flag) per object
+
+
 def test_registered_ids() -> None:
     for task, env_id in IDS.items():
         spec = gym.spec(env_id)

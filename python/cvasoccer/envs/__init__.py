@@ -1,7 +1,10 @@
 """Reinforcement-learning environments on the soccer world (needs ``gymnasium``; the
 multi-agent environment also needs ``pettingzoo``).
 
-Importing this module registers ``cvasoccer/Shoot-v0`` and ``cvasoccer/Pass-v0`` with Gymnasium.
+Importing this module registers ``cvasoccer/Shoot-v0`` and ``cvasoccer/Pass-v0`` with Gymnasium
+(:class:`SoccerEnv`; ``gymnasium.make_vec`` builds a :class:`SoccerVectorEnv`). The shooter and
+the passer together form the PettingZoo environment :class:`SoccerParallelEnv`
+(:func:`parallel_env`), exported here when ``pettingzoo`` is installed.
 
 >>> import gymnasium as gym, cvasoccer.envs
 >>> env = gym.make("cvasoccer/Pass-v0", observation="image", render_mode="rgb_array")
@@ -27,6 +30,11 @@ from cvasoccer.envs._state import (
 from cvasoccer.envs.single import PassEnv, ShootEnv, SoccerEnv, feature_space, image_space
 from cvasoccer.envs.vector import SoccerVectorEnv
 
+try:  # the multi-agent environment needs pettingzoo
+    from cvasoccer.envs.parallel import SoccerParallelEnv, parallel_env
+except ImportError:  # pragma: no cover - pettingzoo is not installed
+    pass
+
 __all__ = [
     "MIN_SEGMENT",
     "OBJECTS",
@@ -36,12 +44,14 @@ __all__ = [
     "PassEnv",
     "ShootEnv",
     "SoccerEnv",
+    "SoccerParallelEnv",
     "SoccerVectorEnv",
     "StateTracker",
     "explore",
     "feature_space",
     "identify_objects",
     "image_space",
+    "parallel_env",
     "register_envs",
 ]
 
