@@ -22,6 +22,9 @@
 //! back (the missing past is the mean, see [`cvasoccer_core::model::StateEstimator`]).
 //! Identification uses only in-view segments.
 
+pub mod report;
+pub mod tables;
+
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use cvasoccer_core::cva::IoData;
@@ -182,6 +185,10 @@ pub struct LearnConfig {
     /// CVA states come ordered by canonical correlation: the paper's "priority of the state
     /// vectors").
     pub max_state_dims: usize,
+    /// The learner decides every `action_repeat` steps and holds its action in between (≥ 1).
+    /// One camera frame moves the image by a fraction of a pixel, so a decision per frame gives
+    /// Q-learning differences it cannot resolve; the estimator still sees every frame.
+    pub action_repeat: u32,
 }
 
 impl Default for LearnConfig {
@@ -202,6 +209,7 @@ impl Default for LearnConfig {
             quantizer: QuantizerKind::default(),
             curve_points: 20,
             max_state_dims: 4,
+            action_repeat: 4,
         }
     }
 }
@@ -227,10 +235,16 @@ impl RunConfig {
         self.search.validate()?;
         self.learn.q.validate()?;
         if self.explore.episodes == 0 {
-            return Err(Error::InvalidConfig { field: "explore.episodes", reason: "must be > 0".into() });
+            return Err(Error::InvalidConfig {
+                field: "explore.episodes",
+                reason: "must be > 0".into(),
+            });
         }
         if self.learn.eval_trials == 0 {
-            return Err(Error::InvalidConfig { field: "learn.eval_trials", reason: "must be > 0".into() });
+            return Err(Error::InvalidConfig {
+                field: "learn.eval_trials",
+                reason: "must be > 0".into(),
+            });
         }
         Ok(())
     }
@@ -472,6 +486,12 @@ impl StateBuilder {
         Ok(&self.out)
     }
 
+    /// The last vector built.
+    #[must_use]
+    pub fn last(&self) -> &[f64] {
+        &self.out
+    }
+
     /// Replays the exploration log and returns every vector built (the quantiser's fitting data).
     pub fn replay(&mut self, log: &ExplorationLog) -> Result<Vec<Vec<f64>>> {
         let mut rows = Vec::with_capacity(log.n_steps());
@@ -504,20 +524,18 @@ pub fn make_learner(
 }
 
 fn cancelled(cancel: Option<&AtomicBool>) -> Result<()> {
-    if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-        Err(Error::Cancelled)
-    } else {
-        Ok(())
-    }
+    if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) { Err(Error::Cancelled) } else { Ok(()) }
 }
 
-/// Runs one episode; learns when `learn` is set (exploring actions), else acts greedily.
+/// Runs one episode; learns when `learn` is set (exploring actions), else acts greedily. The
+/// learner decides every `repeat` steps; the reward of the held steps is summed.
 fn episode(
     env: &mut Task,
     builder: &mut StateBuilder,
     learner: &mut dyn Learner,
     rng: &mut ChaCha8Rng,
     learn: bool,
+    repeat: u32,
     x: &mut Vec<f64>,
 ) -> Result<Outcome> {
     builder.reset();
@@ -526,14 +544,24 @@ fn episode(
     loop {
         let a = if learn { learner.act(x, rng)? } else { learner.greedy(x)? };
         let action = Action::from_index(a).unwrap_or(Action::Stop);
-        let t = env.step(action)?;
-        let next = builder.push(&action.input(), env.features())?;
-        if learn {
-            let terminal = t.outcome.is_some_and(|o| o != Outcome::Timeout);
-            let bootstrap = if terminal { None } else { Some(next) };
-            learner.update(x, a, t.reward, bootstrap)?;
+        let mut reward = 0.0;
+        let mut outcome = None;
+        for _ in 0..repeat.max(1) {
+            let t = env.step(action)?;
+            builder.push(&action.input(), env.features())?;
+            reward += t.reward;
+            if t.outcome.is_some() {
+                outcome = t.outcome;
+                break;
+            }
         }
-        if let Some(outcome) = t.outcome {
+        let next = builder.last();
+        if learn {
+            let terminal = outcome.is_some_and(|o| o != Outcome::Timeout);
+            let bootstrap = if terminal { None } else { Some(next) };
+            learner.update(x, a, reward, bootstrap)?;
+        }
+        if let Some(outcome) = outcome {
             if learn {
                 learner.end_episode();
             }
@@ -561,6 +589,7 @@ pub fn train(
     env: &mut Task,
     builder: &mut StateBuilder,
     learner: &mut dyn Learner,
+    repeat: u32,
     episodes: usize,
     curve_points: usize,
     seed: u64,
@@ -575,7 +604,7 @@ pub fn train(
             cancelled(cancel)?;
         }
         env.reset(seed.wrapping_add(e as u64))?;
-        let outcome = episode(env, builder, learner, &mut rng, true, &mut x)?;
+        let outcome = episode(env, builder, learner, &mut rng, true, repeat, &mut x)?;
         steps += u64::from(env.steps());
         wins += usize::from(outcome == Outcome::Success);
         if (e + 1) % block == 0 || e + 1 == episodes {
@@ -592,6 +621,7 @@ pub fn evaluate(
     env: &mut Task,
     builder: &mut StateBuilder,
     learner: &mut dyn Learner,
+    repeat: u32,
     trials: usize,
     seed: u64,
     cancel: Option<&AtomicBool>,
@@ -604,7 +634,9 @@ pub fn evaluate(
             cancelled(cancel)?;
         }
         env.reset(seed.wrapping_add(i as u64))?;
-        wins += usize::from(episode(env, builder, learner, &mut rng, false, &mut x)? == Outcome::Success);
+        wins += usize::from(
+            episode(env, builder, learner, &mut rng, false, repeat, &mut x)? == Outcome::Success,
+        );
     }
     Ok(wins as f64 / trials.max(1) as f64)
 }
@@ -640,7 +672,8 @@ pub fn explore_and_identify(
     task: TaskKind,
     seed: u64,
 ) -> Result<(ExplorationLog, ObjectModels)> {
-    let log = explore(&config.soccer, &TaskConfig::of(task), &config.explore, seed | EXPLORE_STREAM)?;
+    let log =
+        explore(&config.soccer, &TaskConfig::of(task), &config.explore, seed | EXPLORE_STREAM)?;
     let models = identify_objects(&log, &Object::observed_in(task), &config.search)?;
     Ok((log, models))
 }
@@ -663,6 +696,7 @@ pub fn learn_with(
         &mut env,
         &mut builder,
         learner.as_mut(),
+        config.learn.action_repeat,
         config.learn.episodes,
         config.learn.curve_points,
         seed | TRAIN_STREAM,
@@ -672,6 +706,7 @@ pub fn learn_with(
         &mut env,
         &mut builder,
         learner.as_mut(),
+        config.learn.action_repeat,
         config.learn.eval_trials,
         seed | EVAL_STREAM,
         cancel,

@@ -59,37 +59,72 @@ impl TaskKind {
     }
 }
 
-/// Episode settings.
+/// Episode settings. Ranges `[lo, hi]` are sampled uniformly at every episode start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct TaskConfig {
     /// Which task.
     pub kind: TaskKind,
-    /// Episode length limit in steps (1/30 s each); default 120 (4 s).
+    /// Episode length limit in steps (1/30 s each); default 150 (5 s).
     pub max_steps: u32,
-    /// Range of the kick speed (m/s) in the shooting task.
+    /// Shooting: range of the kick speed (m/s).
     pub kick_speed: [f32; 2],
-    /// Standard deviation (m) of the kick's aiming error, across the kick direction.
+    /// Shooting: standard deviation (m) of the kick's aiming error, across the kick direction.
     pub aim_noise: f32,
-    /// Shooting: region (x_min, x_max, y_min, y_max) of the shooter's start position (m).
-    pub shooter_region: [f32; 4],
+    /// Shooting: range of the shooter's distance (m) from the goal centre.
+    pub shooter_distance: [f32; 2],
+    /// Shooting: half-range (rad) of the shooter's bearing from the goal, around the goal axis.
+    pub shooter_bearing_spread: f32,
     /// Shooting: half-range (rad) of the shooter's start heading around the goal direction.
     pub shooter_heading_spread: f32,
+    /// Shooting: range of the distance (m) ahead of the shooter's centre at which the kick
+    /// crosses the shooter's heading line.
+    pub cross_ahead: [f32; 2],
+    /// Shooting: range of the passer's distance (m) from that crossing point.
+    pub passer_distance: [f32; 2],
+    /// Shooting: range of the angle (rad) between the shooter's heading and the direction from
+    /// the crossing point to the passer (π/2: the kick comes square across the shooter's path;
+    /// less: the passer stands ahead and the ball comes in diagonally, in view of the shooter).
+    pub kick_angle: [f32; 2],
     /// Passing: the ball counts as received within this distance (m) of the shooter's centre.
     pub pass_radius: f32,
+    /// Standard deviation (pixels) of the measurement noise added to the learner's image
+    /// features, see [`add_feature_noise`]; 0 for the bare vision output.
+    pub feature_noise: f32,
 }
 
 impl Default for TaskConfig {
     fn default() -> Self {
         Self {
             kind: TaskKind::Shoot,
-            max_steps: 120,
-            kick_speed: [0.5, 0.9],
-            aim_noise: 0.10,
-            shooter_region: [0.5, 1.1, -0.4, 0.4],
-            shooter_heading_spread: 0.25,
+            max_steps: 150,
+            kick_speed: [0.6, 0.9],
+            aim_noise: 0.05,
+            shooter_distance: [0.9, 1.3],
+            shooter_bearing_spread: 0.3,
+            shooter_heading_spread: 0.15,
+            cross_ahead: [0.40, 0.55],
+            passer_distance: [0.6, 0.9],
+            kick_angle: [1.22, 1.92],
             pass_radius: 0.40,
+            feature_noise: 1.0,
         }
+    }
+}
+
+/// Draws uniformly from `[lo, hi]`.
+fn uniform(rng: &mut ChaCha8Rng, range: [f32; 2]) -> f32 {
+    if range[1] > range[0] { rng.random_range(range[0]..=range[1]) } else { range[0] }
+}
+
+fn check_range(field: &'static str, range: [f32; 2]) -> Result<()> {
+    if range[0].is_finite() && range[1].is_finite() && range[0] >= 0.0 && range[0] <= range[1] {
+        Ok(())
+    } else {
+        Err(Error::InvalidConfig {
+            field,
+            reason: format!("must be finite [lo, hi] with 0 <= lo <= hi, got {range:?}"),
+        })
     }
 }
 
@@ -103,27 +138,23 @@ impl TaskConfig {
     /// Checks every setting; returns the first problem found.
     pub fn validate(&self) -> Result<()> {
         if self.max_steps == 0 {
-            return Err(Error::InvalidConfig { field: "task.max_steps", reason: "must be > 0".into() });
+            return Err(Error::InvalidConfig {
+                field: "task.max_steps",
+                reason: "must be > 0".into(),
+            });
         }
+        check_range("task.kick_speed", self.kick_speed)?;
         positive("task.kick_speed[0]", self.kick_speed[0])?;
-        positive("task.kick_speed[1]", self.kick_speed[1])?;
-        if self.kick_speed[0] > self.kick_speed[1] {
-            return Err(Error::InvalidConfig {
-                field: "task.kick_speed",
-                reason: format!("min must not exceed max, got {:?}", self.kick_speed),
-            });
-        }
         crate::config::non_negative("task.aim_noise", self.aim_noise)?;
+        check_range("task.shooter_distance", self.shooter_distance)?;
+        positive("task.shooter_distance[0]", self.shooter_distance[0])?;
+        crate::config::non_negative("task.shooter_bearing_spread", self.shooter_bearing_spread)?;
         crate::config::non_negative("task.shooter_heading_spread", self.shooter_heading_spread)?;
+        check_range("task.cross_ahead", self.cross_ahead)?;
+        check_range("task.passer_distance", self.passer_distance)?;
+        check_range("task.kick_angle", self.kick_angle)?;
         positive("task.pass_radius", self.pass_radius)?;
-        let [x0, x1, y0, y1] = self.shooter_region;
-        if !(x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite()) || x0 > x1 || y0 > y1
-        {
-            return Err(Error::InvalidConfig {
-                field: "task.shooter_region",
-                reason: format!("must be finite (x_min, x_max, y_min, y_max), got {:?}", self.shooter_region),
-            });
-        }
+        crate::config::non_negative("task.feature_noise", self.feature_noise)?;
         Ok(())
     }
 }
@@ -168,6 +199,8 @@ pub struct Task {
     config: TaskConfig,
     steps: u32,
     done: bool,
+    noise_rng: ChaCha8Rng,
+    features: Features,
 }
 
 impl Task {
@@ -175,7 +208,14 @@ impl Task {
     pub fn new(soccer: SoccerConfig, config: TaskConfig, seed: u64) -> Result<Self> {
         config.validate()?;
         let soccer = Soccer::new(soccer, seed)?;
-        let mut task = Self { soccer, config, steps: 0, done: false };
+        let mut task = Self {
+            soccer,
+            config,
+            steps: 0,
+            done: false,
+            noise_rng: ChaCha8Rng::seed_from_u64(seed),
+            features: Features::default(),
+        };
         task.reset(seed)?;
         Ok(task)
     }
@@ -203,32 +243,44 @@ impl Task {
         }
         self.steps = 0;
         self.done = false;
-        self.soccer.observe(Viewers::Only(self.learner()))
+        self.noise_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0B5E_4015);
+        self.soccer.observe(Viewers::Only(self.learner()))?;
+        self.measure();
+        Ok(())
+    }
+
+    /// The learner's measured features: its eye's output plus the measurement noise.
+    fn measure(&mut self) {
+        let eye = self.soccer.features(self.learner()).copied().unwrap_or_default();
+        self.features = add_feature_noise(&eye, self.config.feature_noise, &mut self.noise_rng);
     }
 
     fn shoot_start(&self, rng: &mut ChaCha8Rng) -> ([f32; 2], [f32; 2], [Pose2; NUM_ROBOTS]) {
-        let field = &self.soccer.config().world.field;
+        let world = &self.soccer.config().world;
         let c = &self.config;
-        let [x0, x1, y0, y1] = c.shooter_region;
-        let sx = rng.random_range(x0..=x1);
-        let sy = rng.random_range(y0..=y1);
-        let goal_dir = (0.0 - sy).atan2(field.length / 2.0 - sx);
+        let goal_x = world.field.length / 2.0;
+        // The shooter faces the goal from `shooter_distance`, off the goal axis by a bearing.
+        let dist = uniform(rng, c.shooter_distance);
+        let bearing = rng.random_range(-1.0..=1.0) * c.shooter_bearing_spread;
+        let (sx, sy) = (goal_x - dist * bearing.cos(), dist * bearing.sin());
+        let goal_dir = (0.0 - sy).atan2(goal_x - sx);
         let heading = goal_dir + rng.random_range(-1.0..=1.0) * c.shooter_heading_spread;
+        // The ball will cross the shooter's heading line `ahead` in front of its centre.
+        let ahead = uniform(rng, c.cross_ahead);
+        let (cx, cy) = (sx + ahead * heading.cos(), sy + ahead * heading.sin());
+        // The passer stands to one side and kicks across the shooter's path.
         let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
-        let bearing = heading + side * rng.random_range(0.6_f32..=1.2);
-        let dist = rng.random_range(0.9_f32..=1.3);
-        let (px, py) = (sx + dist * bearing.cos(), sy + dist * bearing.sin());
-        // The kick aims just ahead of the shooter, with a lateral error.
-        let ahead = 0.30;
-        let (tx0, ty0) = (sx + ahead * heading.cos(), sy + ahead * heading.sin());
-        let kick = (ty0 - py).atan2(tx0 - px);
+        let kick_from = heading + side * uniform(rng, c.kick_angle);
+        let pd = uniform(rng, c.passer_distance);
+        let (px, py) = (cx + pd * kick_from.cos(), cy + pd * kick_from.sin());
+        let kick = (cy - py).atan2(cx - px);
         let err: f32 = rng.sample::<f32, _>(rand_distr::StandardNormal) * c.aim_noise;
-        let (tx, ty) = (tx0 - err * kick.sin(), ty0 + err * kick.cos());
+        let (tx, ty) = (cx - err * kick.sin(), cy + err * kick.cos());
         let dir = (ty - py).atan2(tx - px);
-        let gap = 0.5 * self.soccer.config().world.robot.length + 0.02;
-        let radius = self.soccer.config().world.ball.radius;
+        let gap = 0.5 * world.robot.length + 0.02;
+        let radius = world.ball.radius;
         let (bx, by) = (px + (gap + radius) * dir.cos(), py + (gap + radius) * dir.sin());
-        let speed = rng.random_range(c.kick_speed[0]..=c.kick_speed[1]);
+        let speed = uniform(rng, c.kick_speed);
         let robots = [Pose2::new(sx, sy, heading), Pose2::new(px, py, dir)];
         ([bx, by], [speed * dir.cos(), speed * dir.sin()], robots)
     }
@@ -265,6 +317,7 @@ impl Task {
         let mut actions = [Action::Stop; NUM_ROBOTS];
         actions[learner] = action;
         let events = self.soccer.step(actions, Viewers::Only(learner))?;
+        self.measure();
         self.steps += 1;
         let outcome = self.judge(&events);
         self.done = outcome.is_some();
@@ -279,8 +332,7 @@ impl Task {
             TaskKind::Pass => {
                 let [bx, by] = world.ball_position();
                 let s = world.robot_pose(SHOOTER);
-                events.ball_touched[SHOOTER]
-                    || (bx - s.x).hypot(by - s.y) < self.config.pass_radius
+                events.ball_touched[SHOOTER] || (bx - s.x).hypot(by - s.y) < self.config.pass_radius
             }
         };
         if success {
@@ -309,11 +361,10 @@ impl Task {
         self.config.kind.learner()
     }
 
-    /// What the learner sees now.
+    /// What the learner measures now (its camera's features plus the measurement noise).
     #[must_use]
     pub fn features(&self) -> &Features {
-        // The learner index is always a valid robot.
-        self.soccer.eye(self.learner()).map_or(&NO_FEATURES, |e| e.features())
+        &self.features
     }
 
     /// Steps taken in this episode.
@@ -341,11 +392,48 @@ impl Task {
     }
 }
 
-static NO_FEATURES: Features = Features {
-    ball: [0.0; 4],
-    goal: [0.0; 11],
-    robot: [0.0; 5],
-    ball_visible: false,
-    goal_visible: false,
-    robot_visible: false,
-};
+/// Adds independent Gaussian measurement noise to the features of the objects in view.
+///
+/// Every coordinate and length (centres, corners, radius, width, height) gets noise of standard
+/// deviation `sigma` pixels; an area A gets `sigma` times its perimeter 2·sqrt(π·A), the first-order
+/// effect of a boundary that is uncertain by `sigma`. The vision output is a deterministic
+/// function of the pose (the radius is exactly sqrt(area/π), the goal's 11 numbers come from a
+/// 3-DOF view), so without noise the outputs are collinear and every log|R̂| is dominated by those
+/// exact relations rather than by the prediction error; a pixel of noise is what a real blob
+/// extractor shows, and it puts log|R̂| on the paper's scale. Out-of-view objects stay zero.
+/// `sigma = 0` returns the features unchanged and draws nothing.
+pub fn add_feature_noise(f: &Features, sigma: f32, rng: &mut ChaCha8Rng) -> Features {
+    let mut out = *f;
+    if sigma <= 0.0 {
+        return out;
+    }
+    let n = |rng: &mut ChaCha8Rng, scale: f32| -> f32 {
+        sigma * scale * rng.sample::<f32, _>(rand_distr::StandardNormal)
+    };
+    let perimeter = |area: f32| 2.0 * (std::f32::consts::PI * area.max(0.0)).sqrt();
+    if f.ball_visible {
+        for (i, v) in out.ball.iter_mut().enumerate() {
+            let scale = if i == 2 { perimeter(f.ball[2]) } else { 1.0 };
+            *v += n(rng, scale);
+        }
+        out.ball[2] = out.ball[2].max(0.0);
+        out.ball[3] = out.ball[3].max(0.0);
+    }
+    if f.goal_visible {
+        for (i, v) in out.goal.iter_mut().enumerate() {
+            let scale = if i == 10 { perimeter(f.goal[10]) } else { 1.0 };
+            *v += n(rng, scale);
+        }
+        out.goal[10] = out.goal[10].max(0.0);
+    }
+    if f.robot_visible {
+        for (i, v) in out.robot.iter_mut().enumerate() {
+            let scale = if i == 2 { perimeter(f.robot[2]) } else { 1.0 };
+            *v += n(rng, scale);
+        }
+        for i in 2..5 {
+            out.robot[i] = out.robot[i].max(0.0);
+        }
+    }
+    out
+}

@@ -1,0 +1,42 @@
+//! Runs every experiment of the paper (Tables 1–3, Fig. 5) and writes `REPORT.md` with our
+//! figures beside the paper's, `results.json` with every number, `config.json` with the settings,
+//! CSV traces and PNG plots.
+//!
+//! ```text
+//! cargo run --release -p cvasoccer-sim --bin reproduce -- [--quick] [--out DIR] [--seeds N] [--threads N]
+//! ```
+//! `--quick` runs a small version (about a minute on two cores).
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use cvasoccer_sim::experiment::report::{CliArgs, reproduce, table2_markdown};
+
+fn main() -> ExitCode {
+    let args = match CliArgs::parse(std::env::args().skip(1)) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    let t = Instant::now();
+    let run = || -> cvasoccer_sim::Result<()> {
+        args.prepare()?;
+        let report = reproduce(&args.config(), &args.out, true, None)?;
+        println!("{}", table2_markdown(&report.table2));
+        println!(
+            "report written to {} in {:.1} s",
+            args.out.join("REPORT.md").display(),
+            t.elapsed().as_secs_f64()
+        );
+        Ok(())
+    };
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,39 @@
+//! Table 1: identified lag, order, log|R̂| and AIC of the goal, the ball, a random-walk robot and
+//! a move-to-the-ball robot, beside the paper's values.
+//!
+//! ```text
+//! cargo run --release -p cvasoccer-sim --bin table1 -- [--quick] [--out DIR] [--threads N]
+//! ```
+//! Writes `DIR/table1.json` and the search curves `DIR/search_*.png`.
+
+use std::process::ExitCode;
+
+use cvasoccer_sim::experiment::report::{
+    CliArgs, table1_markdown, write_json, write_search_curves,
+};
+use cvasoccer_sim::experiment::tables::table1;
+
+fn main() -> ExitCode {
+    let args = match CliArgs::parse(std::env::args().skip(1)) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    let run = || -> cvasoccer_sim::Result<()> {
+        args.prepare()?;
+        let config = args.config();
+        let t = table1(&config.table1, config.seed, None)?;
+        println!("{}", table1_markdown(&t));
+        write_json(&args.out.join("table1.json"), &t)?;
+        write_search_curves(&t, &args.out)
+    };
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

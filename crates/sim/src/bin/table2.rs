@@ -1,0 +1,43 @@
+//! Table 2: success rates of shooting and passing with the current image features and with the
+//! CVA states, mean ± std over seeds, beside the paper's.
+//!
+//! ```text
+//! cargo run --release -p cvasoccer-sim --bin table2 -- [--quick] [--out DIR] [--seeds N] [--threads N]
+//! ```
+//! Writes `DIR/table2.json` and the learning curves `DIR/learning_*.png`.
+
+use std::process::ExitCode;
+
+use cvasoccer_sim::experiment::StateKind;
+use cvasoccer_sim::experiment::report::{
+    CliArgs, progress_bar, summarize_table2, table2_markdown, write_json, write_learning_curves,
+};
+use cvasoccer_sim::experiment::tables::table2;
+
+fn main() -> ExitCode {
+    let args = match CliArgs::parse(std::env::args().skip(1)) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    let run = || -> cvasoccer_sim::Result<()> {
+        args.prepare()?;
+        let config = args.config().table2;
+        let n = (config.seeds * config.tasks.len() * StateKind::ALL.len()) as u64;
+        let bar = progress_bar(n, "table 2 runs");
+        let t = table2(&config, Some(&bar), None)?;
+        bar.finish_and_clear();
+        println!("{}", table2_markdown(&t));
+        write_json(&args.out.join("table2.json"), &(summarize_table2(&t), &t))?;
+        write_learning_curves(&t, &args.out)
+    };
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

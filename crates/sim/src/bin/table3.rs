@@ -1,0 +1,36 @@
+//! Table 3: identification in the real noise mode from the shooter's and the passer's
+//! viewpoints, and the model swap (each robot's models on the other's observations).
+//!
+//! ```text
+//! cargo run --release -p cvasoccer-sim --bin table3 -- [--quick] [--out DIR] [--threads N]
+//! ```
+//! Writes `DIR/table3.json`.
+
+use std::process::ExitCode;
+
+use cvasoccer_sim::experiment::report::{CliArgs, table3_markdown, write_json};
+use cvasoccer_sim::experiment::tables::table3;
+
+fn main() -> ExitCode {
+    let args = match CliArgs::parse(std::env::args().skip(1)) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    let run = || -> cvasoccer_sim::Result<()> {
+        args.prepare()?;
+        let config = args.config();
+        let t = table3(&config.table3, config.seed, None)?;
+        println!("{}", table3_markdown(&t));
+        write_json(&args.out.join("table3.json"), &t)
+    };
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,640 @@
+//! The whole reproduction in one call: every table and figure, `REPORT.md` with our figures
+//! beside the paper's, `results.json` with every number of the report, the serialised settings,
+//! CSV traces and PNG line plots. Also the command-line options shared by the binaries.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+
+use super::tables::{
+    Fig5, Fig5Config, ModelRow, PaperRow, Table1, Table1Config, Table2, Table2Config, Table3,
+    Table3Config, fig5, table1, table2, table3,
+};
+use super::{RunConfig, StateKind};
+use crate::error::{Error, Result};
+use crate::image_io::write_rgb_png;
+use crate::task::TaskKind;
+
+// ------------------------------------------------------------------------------------------------
+// Command line
+
+/// Options shared by the experiment binaries (parsed by hand, no argument crate).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CliArgs {
+    /// `--quick`: the small configuration.
+    pub quick: bool,
+    /// `--out DIR` (default `results`).
+    pub out: PathBuf,
+    /// `--seeds N`: number of learning seeds (Table 2).
+    pub seeds: Option<usize>,
+    /// `--threads N`: size of the rayon pool (default: all cores).
+    pub threads: Option<usize>,
+}
+
+/// The usage line of the experiment binaries.
+pub const USAGE: &str = "options: [--quick] [--out DIR] [--seeds N] [--threads N]";
+
+impl CliArgs {
+    /// Parses the arguments after the program name.
+    pub fn parse(args: impl IntoIterator<Item = String>) -> std::result::Result<Self, String> {
+        let mut out =
+            Self { quick: false, out: PathBuf::from("results"), seeds: None, threads: None };
+        let mut it = args.into_iter();
+        let number = |flag: &str, v: Option<String>| -> std::result::Result<usize, String> {
+            let v = v.ok_or_else(|| format!("{flag} needs a number"))?;
+            match v.parse::<usize>() {
+                Ok(n) if n > 0 => Ok(n),
+                _ => Err(format!("{flag} needs a positive integer, got {v:?}")),
+            }
+        };
+        while let Some(arg) = it.next() {
+            match arg.as_str() {
+                "--quick" => out.quick = true,
+                "--out" => out.out = PathBuf::from(it.next().ok_or("--out needs a directory")?),
+                "--seeds" => out.seeds = Some(number("--seeds", it.next())?),
+                "--threads" => out.threads = Some(number("--threads", it.next())?),
+                "-h" | "--help" => return Err(USAGE.to_owned()),
+                other => return Err(format!("unknown argument {other:?}; {USAGE}")),
+            }
+        }
+        Ok(out)
+    }
+
+    /// Sets up the rayon pool (if `--threads` was given) and creates the output directory.
+    pub fn prepare(&self) -> Result<()> {
+        if let Some(n) = self.threads {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build_global()
+                .map_err(|e| Error::InvalidConfig { field: "--threads", reason: e.to_string() })?;
+        }
+        create_dir(&self.out)
+    }
+
+    /// The reproduction settings these options ask for.
+    #[must_use]
+    pub fn config(&self) -> ReproduceConfig {
+        let mut c = if self.quick { ReproduceConfig::quick() } else { ReproduceConfig::default() };
+        if let Some(s) = self.seeds {
+            c.table2.seeds = s;
+        }
+        c
+    }
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Io { path: path.display().to_string(), message: e.to_string() }
+}
+
+fn create_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))
+}
+
+/// Writes `text` to `path`.
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).map_err(|e| io_err(path, e))
+}
+
+/// Writes `value` as pretty JSON to `path`.
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| io_err(path, e))?;
+    write_text(path, &text)
+}
+
+/// A progress bar for `n` runs (hidden when stderr is not a terminal).
+#[must_use]
+pub fn progress_bar(n: u64, what: &str) -> ProgressBar {
+    let bar = ProgressBar::new(n);
+    if let Ok(style) =
+        ProgressStyle::with_template("{msg} [{elapsed_precise}] {bar:40} {pos}/{len} (eta {eta})")
+    {
+        bar.set_style(style);
+    }
+    bar.set_message(what.to_owned());
+    bar
+}
+
+// ------------------------------------------------------------------------------------------------
+// Line plots
+
+/// A simple line plot drawn into an RGB buffer: white background, grey axes and grid, one
+/// coloured polyline per series. No text: captions live in the report.
+#[derive(Debug, Clone)]
+pub struct LinePlot {
+    /// Width (pixels).
+    pub width: usize,
+    /// Height (pixels).
+    pub height: usize,
+    /// (points, colour) per series.
+    pub series: Vec<(Vec<(f64, f64)>, [u8; 3])>,
+    /// Fixed y range; `None`: the data range.
+    pub y_range: Option<(f64, f64)>,
+}
+
+/// Colours of the plots, in the order series are usually added.
+pub const PLOT_COLOURS: [[u8; 3]; 6] =
+    [[200, 40, 40], [30, 90, 200], [30, 150, 60], [200, 140, 20], [130, 50, 160], [90, 90, 90]];
+
+impl LinePlot {
+    /// An empty plot.
+    #[must_use]
+    pub fn new(width: usize, height: usize) -> Self {
+        Self { width, height, series: Vec::new(), y_range: None }
+    }
+
+    /// Adds a series.
+    #[must_use]
+    pub fn with(mut self, points: Vec<(f64, f64)>, colour: [u8; 3]) -> Self {
+        self.series.push((points, colour));
+        self
+    }
+
+    /// Fixes the y range.
+    #[must_use]
+    pub fn y_range(mut self, lo: f64, hi: f64) -> Self {
+        self.y_range = Some((lo, hi));
+        self
+    }
+
+    /// Renders the plot (`height × width × 3` bytes).
+    #[must_use]
+    pub fn render(&self) -> Vec<u8> {
+        let (w, h) = (self.width.max(16), self.height.max(16));
+        let mut img = vec![255u8; w * h * 3];
+        let finite = self
+            .series
+            .iter()
+            .flat_map(|s| s.0.iter())
+            .filter(|p| p.0.is_finite() && p.1.is_finite());
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for &(x, y) in finite {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        if let Some((lo, hi)) = self.y_range {
+            (y0, y1) = (lo, hi);
+        }
+        if x0 > x1 {
+            (x0, x1) = (0.0, 1.0);
+        }
+        if y0 > y1 {
+            (y0, y1) = (0.0, 1.0);
+        }
+        if x1 - x0 < 1e-12 {
+            x1 = x0 + 1.0;
+        }
+        if y1 - y0 < 1e-12 {
+            y1 = y0 + 1.0;
+        }
+        let margin = 12.0;
+        let (pw, ph) = (w as f64 - 2.0 * margin, h as f64 - 2.0 * margin);
+        let to_px = |x: f64, y: f64| -> (f64, f64) {
+            (margin + (x - x0) / (x1 - x0) * pw, margin + (1.0 - (y - y0) / (y1 - y0)) * ph)
+        };
+        // Grid: quarters of each axis, the zero line darker.
+        for k in 0..=4 {
+            let f = k as f64 / 4.0;
+            let gx = margin + f * pw;
+            let gy = margin + f * ph;
+            line(&mut img, w, h, (gx, margin), (gx, margin + ph), [225, 225, 225]);
+            line(&mut img, w, h, (margin, gy), (margin + pw, gy), [225, 225, 225]);
+        }
+        if y0 < 0.0 && y1 > 0.0 {
+            let (_, zy) = to_px(x0, 0.0);
+            line(&mut img, w, h, (margin, zy), (margin + pw, zy), [150, 150, 150]);
+        }
+        line(&mut img, w, h, (margin, margin + ph), (margin + pw, margin + ph), [60, 60, 60]);
+        line(&mut img, w, h, (margin, margin), (margin, margin + ph), [60, 60, 60]);
+        for (points, colour) in &self.series {
+            let pts: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .map(|&(x, y)| to_px(x, y.clamp(y0, y1)))
+                .collect();
+            for pair in pts.windows(2) {
+                line(&mut img, w, h, pair[0], pair[1], *colour);
+            }
+            if pts.len() == 1 {
+                line(&mut img, w, h, pts[0], pts[0], *colour);
+            }
+        }
+        img
+    }
+
+    /// Renders and writes the plot as a PNG.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        write_rgb_png(path, self.width.max(16), self.height.max(16), &self.render())
+    }
+}
+
+/// Draws a 2-pixel-wide line (simple DDA).
+fn line(img: &mut [u8], w: usize, h: usize, a: (f64, f64), b: (f64, f64), c: [u8; 3]) {
+    let steps = (b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil().max(1.0) as usize;
+    for i in 0..=steps {
+        let t = i as f64 / steps as f64;
+        let (x, y) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+        for (dx, dy) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)] {
+            let (px, py) = ((x + dx).round(), (y + dy).round());
+            if px >= 0.0 && py >= 0.0 && (px as usize) < w && (py as usize) < h {
+                let k = (py as usize * w + px as usize) * 3;
+                img[k..k + 3].copy_from_slice(&c);
+            }
+        }
+    }
+}
+
+// ------------------------------------------------------------------------------------------------
+// The reproduction
+
+/// Settings of the whole reproduction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ReproduceConfig {
+    /// Seed of the identification experiments (Table 1, Table 3, Fig. 5).
+    pub seed: u64,
+    /// Table 1.
+    pub table1: Table1Config,
+    /// Table 2.
+    pub table2: Table2Config,
+    /// Table 3.
+    pub table3: Table3Config,
+    /// Fig. 5.
+    pub fig5: Fig5Config,
+}
+
+impl Default for ReproduceConfig {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            table1: Table1Config::default(),
+            table2: Table2Config::default(),
+            table3: Table3Config::default(),
+            fig5: Fig5Config::default(),
+        }
+    }
+}
+
+impl ReproduceConfig {
+    /// The small version (`--quick`): fewer seeds, episodes and trials.
+    #[must_use]
+    pub fn quick() -> Self {
+        let mut run = RunConfig::default();
+        run.explore.episodes = 60;
+        run.learn.episodes = 1200;
+        run.learn.eval_trials = 150;
+        run.learn.q.epsilon_decay_episodes = 800;
+        let mut c = Self::default();
+        c.table1.run = run.clone();
+        c.table1.agents.episodes = 40;
+        c.table2.run = run.clone();
+        c.table2.seeds = 2;
+        c.table3.run = run.clone();
+        c.table3.episodes = 40;
+        c.fig5.run = run;
+        c
+    }
+
+    /// A tiny version for smoke tests (seconds even without optimisation).
+    #[must_use]
+    pub fn tiny() -> Self {
+        let mut run = RunConfig::default();
+        run.explore.episodes = 25;
+        run.learn.episodes = 150;
+        run.learn.eval_trials = 30;
+        run.learn.curve_points = 5;
+        run.learn.q.epsilon_decay_episodes = 100;
+        if let super::QuantizerKind::KMeans(k) = &mut run.learn.quantizer {
+            k.k = 60;
+            k.max_iter = 20;
+        }
+        let mut c = Self::default();
+        c.table1.run = run.clone();
+        c.table1.agents.episodes = 15;
+        c.table1.agents.steps = 100;
+        c.table2.run = run.clone();
+        c.table2.seeds = 1;
+        c.table3.run = run.clone();
+        c.table3.episodes = 15;
+        c.table3.steps = 100;
+        c.fig5.run = run;
+        c.fig5.steps = 100;
+        c
+    }
+}
+
+/// Mean and std of one task and state kind (the machine-readable Table 2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SuccessSummary {
+    /// Mean success rate over the seeds (0–1).
+    pub mean: f64,
+    /// Sample standard deviation over the seeds.
+    pub std: f64,
+    /// Number of seeds.
+    pub seeds: usize,
+    /// The paper's success rate (0–1).
+    pub paper: f64,
+}
+
+/// Per task, per state kind: the success summary.
+pub type Table2Summary =
+    std::collections::BTreeMap<String, std::collections::BTreeMap<String, SuccessSummary>>;
+
+/// Everything the report shows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// The settings used.
+    pub config: ReproduceConfig,
+    /// Table 1.
+    pub table1: Table1,
+    /// Table 2, summary: task → state kind → mean, std.
+    pub table2_summary: Table2Summary,
+    /// Table 2, every run.
+    pub table2: Table2,
+    /// Table 3 and the model swap.
+    pub table3: Table3,
+    /// Fig. 5.
+    pub fig5: Fig5,
+    /// Wall time (s) of each part.
+    pub seconds: std::collections::BTreeMap<String, f64>,
+}
+
+/// The summary of Table 2.
+#[must_use]
+pub fn summarize_table2(t: &Table2) -> Table2Summary {
+    let mut out = Table2Summary::new();
+    for c in &t.cells {
+        let paper = t
+            .paper
+            .iter()
+            .find(|p| p.0 == c.task)
+            .map_or(f64::NAN, |p| if c.state == StateKind::Cva { p.2 } else { p.1 } / 100.0);
+        out.entry(c.task.name().to_owned()).or_default().insert(
+            c.state.name().to_owned(),
+            SuccessSummary { mean: c.mean, std: c.std, seeds: c.success.len(), paper },
+        );
+    }
+    out
+}
+
+/// Runs every experiment, then writes the report into `out`.
+pub fn reproduce(
+    config: &ReproduceConfig,
+    out: &Path,
+    progress: bool,
+    cancel: Option<&AtomicBool>,
+) -> Result<Report> {
+    create_dir(out)?;
+    let mut seconds = std::collections::BTreeMap::new();
+    let t = Instant::now();
+    let t1 = table1(&config.table1, config.seed, cancel)?;
+    seconds.insert("table1".to_owned(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    let runs = (config.table2.seeds * config.table2.tasks.len() * StateKind::ALL.len()) as u64;
+    let bar = progress.then(|| progress_bar(runs, "table 2 runs"));
+    let t2 = table2(&config.table2, bar.as_ref(), cancel)?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    seconds.insert("table2".to_owned(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    let t3 = table3(&config.table3, config.seed, cancel)?;
+    seconds.insert("table3".to_owned(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    let f5 = fig5(&config.fig5, config.seed, cancel)?;
+    seconds.insert("fig5".to_owned(), t.elapsed().as_secs_f64());
+    let report = Report {
+        config: config.clone(),
+        table1: t1,
+        table2_summary: summarize_table2(&t2),
+        table2: t2,
+        table3: t3,
+        fig5: f5,
+        seconds,
+    };
+    write_report(&report, out)?;
+    Ok(report)
+}
+
+/// Writes `results.json`, `config.json`, `REPORT.md`, the CSV and the PNG plots into `out`.
+pub fn write_report(report: &Report, out: &Path) -> Result<()> {
+    create_dir(out)?;
+    write_json(&out.join("results.json"), report)?;
+    write_json(&out.join("config.json"), &report.config)?;
+    write_fig5(&report.fig5, out)?;
+    write_learning_curves(&report.table2, out)?;
+    write_search_curves(&report.table1, out)?;
+    write_text(&out.join("REPORT.md"), &markdown(report))
+}
+
+/// Writes `fig5.csv` and `fig5.png` (ball y error in red, goal corner y error in blue).
+pub fn write_fig5(f: &Fig5, out: &Path) -> Result<()> {
+    let mut csv = String::from("step,ball_y_error_px,goal_top_left_y_error_px\n");
+    let n = f.ball_y.len().max(f.goal_corner_y.len());
+    for t in 0..n {
+        let a = f.ball_y.get(t).map_or(String::new(), |v| format!("{v:.4}"));
+        let b = f.goal_corner_y.get(t).map_or(String::new(), |v| format!("{v:.4}"));
+        let _ = writeln!(csv, "{t},{a},{b}");
+    }
+    write_text(&out.join("fig5.csv"), &csv)?;
+    let pts = |v: &[f64]| v.iter().enumerate().map(|(t, &e)| (t as f64, e)).collect::<Vec<_>>();
+    LinePlot::new(640, 240)
+        .with(pts(&f.ball_y), PLOT_COLOURS[0])
+        .y_range(-10.0, 10.0)
+        .write(&out.join("fig5_ball_y.png"))?;
+    LinePlot::new(640, 240)
+        .with(pts(&f.goal_corner_y), PLOT_COLOURS[1])
+        .y_range(-6.0, 14.0)
+        .write(&out.join("fig5_goal_corner_y.png"))
+}
+
+/// Writes `learning_<task>.png`: mean success per block, current features (red) and CVA (blue).
+pub fn write_learning_curves(t: &Table2, out: &Path) -> Result<()> {
+    for task in TaskKind::ALL {
+        let mut plot = LinePlot::new(480, 300).y_range(0.0, 1.0);
+        let mut any = false;
+        for (state, colour) in
+            [(StateKind::Current, PLOT_COLOURS[0]), (StateKind::Cva, PLOT_COLOURS[1])]
+        {
+            if let Some(c) = t.cell(task, state) {
+                plot = plot.with(c.curve.iter().map(|&(e, s)| (e as f64, s)).collect(), colour);
+                any = true;
+            }
+        }
+        if any {
+            plot.write(&out.join(format!("learning_{}.png", task.name())))?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes `search_<agent>.png`: the criterion against the order, one line per lag (lag 1 red,
+/// 2 blue, 3 green, 4 orange, 5 purple).
+pub fn write_search_curves(t: &Table1, out: &Path) -> Result<()> {
+    for (agent, rows) in &t.search {
+        let mut plot = LinePlot::new(480, 300);
+        let max_lag = rows.iter().map(|r| r.0).max().unwrap_or(0);
+        for lag in 1..=max_lag {
+            let pts: Vec<(f64, f64)> =
+                rows.iter().filter(|r| r.0 == lag).map(|r| (r.1 as f64, r.3)).collect();
+            plot = plot.with(pts, PLOT_COLOURS[(lag - 1) % PLOT_COLOURS.len()]);
+        }
+        plot.write(&out.join(format!("search_{}.png", agent.replace(' ', "_"))))?;
+    }
+    Ok(())
+}
+
+fn model_table(title: &str, rows: &[ModelRow], paper: &[PaperRow]) -> String {
+    let mut s = format!("**{title}**\n\n");
+    s.push_str("| agent | l | n | log\\|R̂\\| (standardised) | log\\|R̂\\| (pixels) | AIC | paper l | paper n | paper log\\|R\\| | paper AIC |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    for (i, r) in rows.iter().enumerate() {
+        let p = paper.get(i);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.3} | {:.3} | {:.0} | {} | {} | {} | {} |",
+            r.agent,
+            r.lag,
+            r.order,
+            r.log_det_r,
+            r.log_det_r_pixels,
+            r.aic,
+            p.map_or("–".into(), |p| p.lag.to_string()),
+            p.map_or("–".into(), |p| p.order.to_string()),
+            p.map_or("–".into(), |p| format!("{:.3}", p.log_det_r)),
+            p.map_or("–".into(), |p| format!("{:.0}", p.aic)),
+        );
+    }
+    s
+}
+
+/// The Markdown of Table 1.
+#[must_use]
+pub fn table1_markdown(t: &Table1) -> String {
+    model_table("Table 1: estimated dimensions (simulation)", &t.rows, &t.paper)
+}
+
+/// The Markdown of Table 2.
+#[must_use]
+pub fn table2_markdown(t: &Table2) -> String {
+    let mut s = String::from(
+        "**Table 2: success rates (%) of the greedy policy, mean ± std over seeds**\n\n",
+    );
+    s.push_str("| task | current features (ours) | CVA states (ours) | paper current | paper CVA | seeds | s per run (current / CVA) |\n|---|---|---|---|---|---|---|\n");
+    for &(task, pc, pv) in &t.paper {
+        let (Some(c), Some(v)) = (t.cell(task, StateKind::Current), t.cell(task, StateKind::Cva))
+        else {
+            continue;
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {:.1} ± {:.1} | {:.1} ± {:.1} | {pc} | {pv} | {} | {:.1} / {:.1} |",
+            task.name(),
+            100.0 * c.mean,
+            100.0 * c.std,
+            100.0 * v.mean,
+            100.0 * v.std,
+            c.success.len(),
+            c.seconds,
+            v.seconds
+        );
+    }
+    s
+}
+
+/// The Markdown of Table 3 and the swap.
+#[must_use]
+pub fn table3_markdown(t: &Table3) -> String {
+    let mut s =
+        model_table("Table 3 (real noise mode), from the shooter", &t.shooter, &t.paper_shooter);
+    s.push('\n');
+    s.push_str(&model_table(
+        "Table 3 (real noise mode), from the passer",
+        &t.passer,
+        &t.paper_passer,
+    ));
+    s.push_str("\n**Model swap: one-step prediction error of each robot's model on each robot's observations**\n\n");
+    s.push_str("| object | model of | data of | MSE (pixels², summed over channels) | log det |\n|---|---|---|---|---|\n");
+    for r in &t.swap {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.2} | {:.2} |",
+            r.object, r.model_of, r.data_of, r.mse, r.log_det
+        );
+    }
+    s
+}
+
+fn markdown(r: &Report) -> String {
+    let mut s = String::from("# cvasoccer: results beside the paper's\n\n");
+    s.push_str("Uchibe, Asada & Hosoda (ICCV 1998), *State Space Construction for Behavior Acquisition in Multi Agent Environments with Vision and Action*. Every number below is in `results.json`; the settings are in `config.json`.\n\n");
+    let _ = writeln!(
+        s,
+        "Wall time: {}.\n",
+        r.seconds.iter().map(|(k, v)| format!("{k} {v:.1} s")).collect::<Vec<_>>().join(", ")
+    );
+    s.push_str("## Table 1\n\n");
+    s.push_str(&table1_markdown(&r.table1));
+    s.push_str(TABLE1_NOTES);
+    s.push_str("\nSearch curves (criterion against the order n; lag 1 red, 2 blue, 3 green, 4 orange, 5 purple): ");
+    s.push_str(
+        &r.table1
+            .search
+            .iter()
+            .map(|(a, _)| format!("`search_{}.png`", a.replace(' ', "_")))
+            .collect::<Vec<_>>()
+            .join(", "),
+    );
+    s.push_str("\n\n## Table 2\n\n");
+    s.push_str(&table2_markdown(&r.table2));
+    s.push_str(TABLE2_NOTES);
+    s.push_str("\nLearning curves (success rate of the exploring policy per block of training episodes, mean over seeds; current features red, CVA blue): `learning_shoot.png`, `learning_pass.png`.\n\n");
+    s.push_str("## Table 3\n\n");
+    s.push_str(&table3_markdown(&r.table3));
+    s.push_str(TABLE3_NOTES);
+    s.push_str("\n## Fig. 5\n\n");
+    let _ = writeln!(
+        s,
+        "One-step prediction errors on fresh data (real noise mode), {} steps: RMS {:.2} px for the ball's y (`fig5_ball_y.png`, y axis −10…10 px), {:.2} px for the goal's top-left corner y (`fig5_goal_corner_y.png`, −6…14 px as in the paper). Traces in `fig5.csv`.",
+        r.fig5.ball_y.len(),
+        r.fig5.rms[0],
+        r.fig5.rms[1]
+    );
+    s
+}
+
+const TABLE1_NOTES: &str = "
+Where ours differs and why:
+- Our log|R̂| is computed on standardised outputs (each channel divided by its standard deviation),
+  so the paper's test \"log|R̂| < 0\" means \"prediction error smaller than the signal\" whatever the
+  units; the paper's values are on the pixel scale, which the pixel column reproduces (the goal and
+  ball within a few units of 0). The image features are 4 (ball), 11 (goal) and 5 (robot) numbers
+  generated by 2–3 degrees of freedom (the radius is sqrt(area/π); the goal's corners, centre and
+  area all follow from the camera pose), so the standardised R̂ is nearly singular and its log det
+  is strongly negative; we add 1 pixel of measurement noise to the features
+  (`TaskConfig::feature_noise`) as a real blob extractor would have, which keeps R̂ well conditioned.
+- With tens of thousands of samples AIC's penalty 2λ(n) is small beside N·Δlog|R̂|, so the order
+  grows until the model captures the camera's nonlinear projection (larger n than the paper's
+  hundred-sample runs) and the common-sample lag search takes the lag that predicts best. The
+  pattern the paper draws from Table 1 is in the pixel column: the random-walk robot is the least
+  predictable, the move-to-the-ball robot is better predicted than the random walk.
+";
+
+const TABLE2_NOTES: &str = "
+Settings: the learner decides every `action_repeat` camera frames and holds its action in between
+(one frame moves the image by less than a pixel, too little for Q-learning to tell actions apart);
+states are quantised by k-means on the exploration data, the same quantiser for both state kinds;
+the baseline uses the current ball features and the goal's centre and area, with visibility flags.
+";
+
+const TABLE3_NOTES: &str = "
+Both robots move (the shooter with held random actions, the passer with its scripted pass
+behaviour) and both cameras render in the real noise mode (pixel noise, colour jitter, vibration,
+ball eccentricity) on top of the 1-pixel feature noise. A model is specific to the robot that
+identified it: its inputs are that robot's own motor commands.
+";
