@@ -99,14 +99,24 @@ def test_custom_camera_size_sets_spaces() -> None:
     env = SoccerEnv("pass", "image", world_config=cfg)
     frame, _ = env.reset(seed=0)
     assert frame.shape == (60, 80, 3) == env.observation_space.shape
-    space = SoccerEnv("pass", "features", world_config=cfg).observation_space
-    assert isinstance(space, gym.spaces.Box)
-    assert space.high[0] == 80 and space.high[1] == 60 and space.high[2] == 80 * 60
+    exact = SoccerEnv(
+        "pass", "features", world_config=cfg, task_config={"feature_noise": 0.0}
+    ).observation_space
+    assert isinstance(exact, gym.spaces.Box)
+    assert exact.high[0] == 80 and exact.high[1] == 60 and exact.high[2] == 80 * 60
+    assert exact.low[0] == 0.0
+    # Measurement noise of 2 pixels widens positions by 10 sigma; areas stay non-negative.
+    noisy = SoccerEnv(
+        "pass", "features", world_config=cfg, task_config={"feature_noise": 2.0}
+    ).observation_space
+    assert isinstance(noisy, gym.spaces.Box)
+    assert noisy.high[0] == 100 and noisy.low[0] == -20 and noisy.low[2] == 0.0
 
 
+@pytest.mark.parametrize("noise", [0.0, 1.0])
 @pytest.mark.parametrize("task", ["shoot", "pass"])
-def test_features_stay_inside_their_box(task: str) -> None:
-    env = SoccerEnv(task, "features")
+def test_features_stay_inside_their_box(task: str, noise: float) -> None:
+    env = SoccerEnv(task, "features", task_config={"feature_noise": noise})
     space = env.observation_space
     n_visible = 0
     for seed in range(6):

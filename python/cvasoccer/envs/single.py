@@ -44,7 +44,7 @@ from cvasoccer.envs._state import (
 )
 from cvasoccer.errors import InvalidInputError
 from cvasoccer.identification import Model
-from cvasoccer.world import default_config
+from cvasoccer.world import default_config, default_task_config
 
 __all__ = ["SoccerEnv", "ShootEnv", "PassEnv", "feature_space", "image_space", "action_index"]
 
@@ -62,22 +62,44 @@ def camera_size(world_config: dict[str, Any] | None) -> tuple[int, int]:
     return int(cam["width"]), int(cam["height"])
 
 
-def feature_space(width: int, height: int) -> spaces.Box:
+def feature_space(width: int, height: int, noise: float = 0.0) -> spaces.Box:
     """The Box of the 23 features of a ``width`` × ``height`` camera.
 
-    Positions lie in the image (x in [0, W], y in [0, H]), areas in [0, W·H], sizes in
-    [0, max(W, H)], flags in [0, 1].
+    Without measurement noise, positions lie in the image (x in [0, W], y in [0, H]), areas in
+    [0, W·H], sizes in [0, max(W, H)], flags in [0, 1]. With Gaussian measurement noise of
+    standard deviation ``noise`` pixels (the task's ``feature_noise``), positions and sizes may
+    move by up to 10 σ and areas by 10 σ times the largest perimeter 2·sqrt(π·W·H); sizes and
+    areas stay non-negative.
     """
     w, h, s = float(width), float(height), float(max(width, height))
-    high = np.array(
-        [w, h, w * h, s]  # ball: cx, cy, area, radius
-        + [w, h] * 4  # goal corners
-        + [w, h, w * h]  # goal: cx, cy, area
-        + [w, h, w * h, w, h]  # robot: cx, cy, area, width, height
-        + [1.0, 1.0, 1.0],  # flags
+    m = 10.0 * max(float(noise), 0.0)
+    ma = m * 2.0 * float(np.sqrt(np.pi * w * h))
+    pos_lo, pos_x, pos_y = -m, w + m, h + m
+    low = np.array(
+        [pos_lo, pos_lo, 0.0, 0.0]  # ball: cx, cy, area, radius
+        + [pos_lo, pos_lo] * 4  # goal corners
+        + [pos_lo, pos_lo, 0.0]  # goal: cx, cy, area
+        + [pos_lo, pos_lo, 0.0, 0.0, 0.0]  # robot: cx, cy, area, width, height
+        + [0.0, 0.0, 0.0],  # flags
         dtype=np.float32,
     )
-    return spaces.Box(low=np.zeros(23, dtype=np.float32), high=high, dtype=np.float32)
+    high = np.array(
+        [pos_x, pos_y, w * h + ma, s + m]
+        + [pos_x, pos_y] * 4
+        + [pos_x, pos_y, w * h + ma]
+        + [pos_x, pos_y, w * h + ma, w + m, h + m]
+        + [1.0, 1.0, 1.0],
+        dtype=np.float32,
+    )
+    return spaces.Box(low=low, high=high, dtype=np.float32)
+
+
+def feature_noise(task: str, task_config: dict[str, Any] | None) -> float:
+    """The task's feature measurement noise (pixels), defaults filled in."""
+    cfg = default_task_config(task)
+    if task_config is not None and "feature_noise" in task_config:
+        cfg["feature_noise"] = task_config["feature_noise"]
+    return float(cfg.get("feature_noise", 0.0))
 
 
 def image_space(width: int, height: int) -> spaces.Box:
@@ -139,7 +161,9 @@ class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
         self._tracker: StateTracker | None = None
         self._models: dict[str, Model] | None = None
         if observation == "features":
-            self.observation_space = feature_space(width, height)
+            self.observation_space = feature_space(
+                width, height, feature_noise(task, task_config)
+            )
         elif observation == "image":
             self.observation_space = image_space(width, height)
         else:

@@ -41,6 +41,7 @@ from cvasoccer.envs.single import (
     _F32_MAX,
     OBSERVATION_MODES,
     camera_size,
+    feature_noise,
     feature_space,
     image_space,
 )
@@ -96,7 +97,7 @@ class SoccerVectorEnv(VectorEnv[npt.NDArray[Any], npt.NDArray[np.int64], npt.NDA
         self._trackers: list[StateTracker] | None = None
         single: spaces.Box
         if observation == "features":
-            single = feature_space(width, height)
+            single = feature_space(width, height, feature_noise(task, task_config))
         elif observation == "image":
             single = image_space(width, height)
         else:
