@@ -11,6 +11,8 @@ True
 
 from __future__ import annotations
 
+import importlib.util
+
 from cvasoccer._cvasoccer import __version__
 from cvasoccer.errors import (
     ConfigError,
@@ -32,6 +34,10 @@ from cvasoccer.world import (
     default_config,
     default_task_config,
 )
+
+# The Gymnasium environments register themselves when gymnasium is installed (the `envs` extra).
+if importlib.util.find_spec("gymnasium") is not None:
+    import cvasoccer.envs  # noqa: F401
 
 __all__ = [
     "__version__",

@@ -8,8 +8,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 
-
-/// Copies a 2-D float64 array into a matrix, naming it `what` in errors.
+/// Copies a 2-D float64 array into a matrix.
 pub fn to_mat(a: &PyReadonlyArray2<'_, f64>) -> Mat<f64> {
     let v = a.as_array();
     Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[[i, j]])

@@ -48,7 +48,9 @@ pub fn sim_err(e: SimError) -> PyErr {
     match e {
         SimError::Core(inner) => core_err(inner),
         SimError::InvalidConfig { .. } => raise("ConfigError", e.to_string()),
-        SimError::Cancelled => Python::attach(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("cancelled")),
+        SimError::Cancelled => {
+            Python::attach(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("cancelled"))
+        }
         other => raise("CvaSoccerError", other.to_string()),
     }
 }
@@ -110,7 +112,8 @@ where
         });
         loop {
             // The receiver travels into and out of the GIL-free section (it is Send, not Sync).
-            let (received, back) = py.detach(move || (rx.recv_timeout(Duration::from_millis(100)), rx));
+            let (received, back) =
+                py.detach(move || (rx.recv_timeout(Duration::from_millis(100)), rx));
             rx = back;
             match received {
                 Ok(result) => return result,
@@ -122,7 +125,10 @@ where
                     }
                 }
                 Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    return Err(raise("InternalError", "the worker thread ended without a result".into()));
+                    return Err(raise(
+                        "InternalError",
+                        "the worker thread ended without a result".into(),
+                    ));
                 }
             }
         }

@@ -2,7 +2,9 @@
 
 use cvasoccer_core::cva::{CvaMethod, IoData, IoSegment};
 use cvasoccer_core::model::{StateEstimator, StateSpaceModel};
-use cvasoccer_core::order::{Criterion, Identification, LagRule, ParamCount, SearchParams, identify};
+use cvasoccer_core::order::{
+    Criterion, Identification, LagRule, ParamCount, SearchParams, identify,
+};
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -47,7 +49,9 @@ fn parse_method(s: &str) -> PyResult<CvaMethod> {
 }
 
 /// Builds identification data from (u, y) pairs of float64 arrays.
-pub fn io_data(segments: &[(PyReadonlyArray2<'_, f64>, PyReadonlyArray2<'_, f64>)]) -> PyResult<IoData> {
+pub fn io_data(
+    segments: &[(PyReadonlyArray2<'_, f64>, PyReadonlyArray2<'_, f64>)],
+) -> PyResult<IoData> {
     let segs = segments.iter().map(|(u, y)| IoSegment { u: to_mat(u), y: to_mat(y) }).collect();
     IoData::new(segs).map_err(core_err)
 }
@@ -213,7 +217,8 @@ impl Model {
         let ints = |f: fn(&cvasoccer_core::order::SearchRow) -> usize| {
             Array1::from_iter(t.iter().map(|r| f(r) as i64))
         };
-        let floats = |f: fn(&cvasoccer_core::order::SearchRow) -> f64| Array1::from_iter(t.iter().map(f));
+        let floats =
+            |f: fn(&cvasoccer_core::order::SearchRow) -> f64| Array1::from_iter(t.iter().map(f));
         d.set_item("lag", ints(|r| r.lag).into_pyarray(py))?;
         d.set_item("horizon", ints(|r| r.horizon).into_pyarray(py))?;
         d.set_item("order", ints(|r| r.order).into_pyarray(py))?;
@@ -226,7 +231,10 @@ impl Model {
     /// Eigenvalues of A as a complex array.
     fn poles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<numpy::Complex64>>> {
         let p = guard(|| self.model().poles().map_err(core_err))?;
-        Ok(p.into_iter().map(|(re, im)| numpy::Complex64::new(re, im)).collect::<Vec<_>>().into_pyarray(py))
+        Ok(p.into_iter()
+            .map(|(re, im)| numpy::Complex64::new(re, im))
+            .collect::<Vec<_>>()
+            .into_pyarray(py))
     }
     /// Markov parameter C A^(j-1) B (j ≥ 1) or D (j = 0).
     fn markov_parameter<'py>(&self, py: Python<'py>, j: usize) -> Bound<'py, PyArray2<f64>> {

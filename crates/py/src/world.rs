@@ -16,9 +16,8 @@ use crate::errors::{detached, guard, shape_err, sim_err, value_err};
 fn parse_config<T: serde::de::DeserializeOwned + Default>(json: Option<&str>) -> PyResult<T> {
     match json {
         None => Ok(T::default()),
-        Some(s) => serde_json::from_str(s).map_err(|e| {
-            crate::errors::raise("ConfigError", format!("invalid config: {e}"))
-        }),
+        Some(s) => serde_json::from_str(s)
+            .map_err(|e| crate::errors::raise("ConfigError", format!("invalid config: {e}"))),
     }
 }
 
@@ -64,10 +63,13 @@ fn events_dict<'py>(py: Python<'py>, e: &StepEvents) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
-fn frame_array<'py>(py: Python<'py>, soccer: &Soccer, robot: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
-    let eye = soccer
-        .eye(robot)
-        .ok_or_else(|| value_err(format!("robot must be 0 or 1, got {robot}")))?;
+fn frame_array<'py>(
+    py: Python<'py>,
+    soccer: &Soccer,
+    robot: usize,
+) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    let eye =
+        soccer.eye(robot).ok_or_else(|| value_err(format!("robot must be 0 or 1, got {robot}")))?;
     let f = eye.frame();
     let a = Array3::from_shape_vec((f.height, f.width, 3), f.rgb.clone())
         .map_err(|e| value_err(e.to_string()))?;
@@ -76,16 +78,15 @@ fn frame_array<'py>(py: Python<'py>, soccer: &Soccer, robot: usize) -> PyResult<
 
 fn poses_array<'py>(py: Python<'py>, soccer: &Soccer) -> Bound<'py, PyArray2<f64>> {
     let p = soccer.poses();
-    Array2::from_shape_fn((NUM_ROBOTS, 3), |(i, j)| {
-        f64::from([p[i].x, p[i].y, p[i].heading][j])
-    })
-    .into_pyarray(py)
+    Array2::from_shape_fn((NUM_ROBOTS, 3), |(i, j)| f64::from([p[i].x, p[i].y, p[i].heading][j]))
+        .into_pyarray(py)
 }
 
 fn ball_array<'py>(py: Python<'py>, soccer: &Soccer) -> Bound<'py, PyArray1<f64>> {
     let w = soccer.world();
     let (p, v) = (w.ball_position(), w.ball_velocity());
-    Array1::from_vec(vec![p[0], p[1], v[0], v[1]].into_iter().map(f64::from).collect()).into_pyarray(py)
+    Array1::from_vec(vec![p[0], p[1], v[0], v[1]].into_iter().map(f64::from).collect())
+        .into_pyarray(py)
 }
 
 /// The soccer world with both robots' cameras.
@@ -133,7 +134,12 @@ impl World {
         guard(|| self.inner.reset(seed).map_err(sim_err))
     }
     /// One step with both robots' action indices (0..7); both cameras render.
-    fn step<'py>(&mut self, py: Python<'py>, shooter: i64, passer: i64) -> PyResult<Bound<'py, PyDict>> {
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        shooter: i64,
+        passer: i64,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let actions = [action(shooter)?, action(passer)?];
         let e = guard(|| self.inner.step(actions, Viewers::All).map_err(sim_err))?;
         events_dict(py, &e)
@@ -301,8 +307,11 @@ impl TaskEnv {
     ) -> PyResult<Self> {
         let kind = parse_kind(kind)?;
         let soccer: SoccerConfig = parse_config(world_config_json)?;
-        let mut task: TaskConfig =
-            if task_config_json.is_some() { parse_config(task_config_json)? } else { TaskConfig::of(kind) };
+        let mut task: TaskConfig = if task_config_json.is_some() {
+            parse_config(task_config_json)?
+        } else {
+            TaskConfig::of(kind)
+        };
         task.kind = kind;
         guard(|| Task::new(soccer, task, seed).map(|inner| TaskEnv { inner }).map_err(sim_err))
     }
