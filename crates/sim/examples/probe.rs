@@ -47,6 +47,7 @@ fn learn(args: &[String]) {
     } else {
         cfg.learn.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig::default());
     }
+    cfg.search.max_lag = envf("MAXLAG", cfg.search.max_lag as f64) as usize;
     let seed = envf("SEED", 1.0) as u64;
     let t = Instant::now();
     let (log, models) = explore_and_identify(&cfg, task, seed).unwrap();

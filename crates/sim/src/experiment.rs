@@ -146,7 +146,7 @@ impl QuantizerKind {
 
 impl Default for QuantizerKind {
     fn default() -> Self {
-        QuantizerKind::KMeans(KMeansConfig { k: 400, max_iter: 50, leading_dims: None })
+        QuantizerKind::KMeans(KMeansConfig { k: 200, max_iter: 50, leading_dims: None })
     }
 }
 
@@ -194,16 +194,16 @@ pub struct LearnConfig {
 impl Default for LearnConfig {
     fn default() -> Self {
         Self {
-            episodes: 3000,
+            episodes: 2000,
             eval_trials: 500,
             q: QConfig {
-                alpha: 0.2,
+                alpha: 0.1,
                 gamma: 0.97,
                 lambda: 0.8,
                 initial_q: 0.3,
                 epsilon_start: 0.3,
                 epsilon_end: 0.02,
-                epsilon_decay_episodes: 2000,
+                epsilon_decay_episodes: 1400,
                 ..QConfig::default()
             },
             quantizer: QuantizerKind::default(),

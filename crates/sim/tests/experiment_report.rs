@@ -1,0 +1,109 @@
+//! Smoke test of the whole reproduction at a tiny size: every part runs, the report files are
+//! written and `results.json` has the documented structure.
+
+use cvasoccer_sim::experiment::report::{CliArgs, LinePlot, ReproduceConfig, reproduce};
+use cvasoccer_sim::experiment::tables::mean_std;
+
+fn tiny() -> ReproduceConfig {
+    let mut c = ReproduceConfig::tiny();
+    c.table2.run.learn.episodes = 100;
+    c.table2.run.learn.eval_trials = 20;
+    c
+}
+
+#[test]
+fn tiny_reproduction_writes_a_complete_report() {
+    let dir = std::env::temp_dir().join(format!("cvasoccer_report_{}", std::process::id()));
+    let report = reproduce(&tiny(), &dir, false, None).expect("reproduce");
+    for file in [
+        "REPORT.md",
+        "results.json",
+        "config.json",
+        "fig5.csv",
+        "fig5_ball_y.png",
+        "fig5_goal_corner_y.png",
+        "learning_shoot.png",
+        "learning_pass.png",
+        "search_ball.png",
+        "search_goal.png",
+    ] {
+        let meta = std::fs::metadata(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(meta.len() > 0, "{file} is empty");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
+    for key in ["config", "table1", "table2_summary", "table2", "table3", "fig5", "seconds"] {
+        assert!(json.get(key).is_some(), "results.json lacks {key}");
+    }
+    for task in ["shoot", "pass"] {
+        for state in ["current", "cva"] {
+            let cell = &json["table2_summary"][task][state];
+            let mean = cell["mean"].as_f64().unwrap_or(f64::NAN);
+            let std = cell["std"].as_f64().unwrap_or(f64::NAN);
+            assert!((0.0..=1.0).contains(&mean), "{task}/{state} mean {mean}");
+            assert!(std >= 0.0, "{task}/{state} std {std}");
+            assert_eq!(cell["seeds"].as_u64(), Some(1));
+        }
+    }
+    assert_eq!(json["table2_summary"]["shoot"]["cva"]["paper"].as_f64(), Some(0.785));
+    // Table 1: four rows with valid lags and orders, finite log|R̂|.
+    assert_eq!(report.table1.rows.len(), 4);
+    for r in &report.table1.rows {
+        assert!(r.lag >= 1 && r.order >= 1 && r.log_det_r.is_finite(), "{r:?}");
+    }
+    // Table 3: three rows from the shooter, two from the passer, and the swap on both objects.
+    assert_eq!(report.table3.shooter.len(), 3);
+    assert_eq!(report.table3.passer.len(), 2);
+    assert_eq!(report.table3.swap.len(), 8);
+    assert!(report.table3.swap.iter().all(|r| r.mse.is_finite() && r.mse > 0.0));
+    // Fig. 5 traces are full length and of pixel size.
+    assert_eq!(report.fig5.ball_y.len(), 100);
+    assert!(report.fig5.rms.iter().all(|r| r.is_finite() && *r > 0.0 && *r < 50.0));
+    // The learners learned on vectors of the documented sizes: CVA states plus one flag per object.
+    for run in &report.table2.runs {
+        assert!(run.input_dim >= 4, "{run:?}");
+        assert!(!run.train.curve.is_empty());
+    }
+    let md = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    for heading in ["## Table 1", "## Table 2", "## Table 3", "## Fig. 5", "78.5", "53.2"] {
+        assert!(md.contains(heading), "REPORT.md lacks {heading}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn cli_arguments_are_parsed_and_bad_ones_rejected() {
+    let args = |v: &[&str]| CliArgs::parse(v.iter().map(|s| (*s).to_owned()));
+    let a = args(&["--quick", "--out", "x", "--seeds", "3", "--threads", "2"]).unwrap();
+    assert!(a.quick);
+    assert_eq!(a.out, std::path::PathBuf::from("x"));
+    assert_eq!(a.seeds, Some(3));
+    assert_eq!(a.threads, Some(2));
+    assert_eq!(a.config().table2.seeds, 3);
+    assert_eq!(args(&[]).unwrap().config().table2.seeds, 10);
+    assert!(args(&["--seeds"]).is_err());
+    assert!(args(&["--seeds", "0"]).is_err());
+    assert!(args(&["--threads", "two"]).is_err());
+    assert!(args(&["--bogus"]).is_err());
+}
+
+#[test]
+fn mean_and_sample_std() {
+    let (m, s) = mean_std(&[0.2, 0.4, 0.6]);
+    assert!((m - 0.4).abs() < 1e-12);
+    assert!((s - 0.2).abs() < 1e-12);
+    assert_eq!(mean_std(&[0.5]), (0.5, 0.0));
+}
+
+#[test]
+fn line_plot_draws_its_series() {
+    let red = [200, 40, 40];
+    let img = LinePlot::new(100, 60).with(vec![(0.0, 0.0), (1.0, 1.0)], red).render();
+    assert_eq!(img.len(), 100 * 60 * 3);
+    let red_pixels = img.chunks(3).filter(|p| p == &red).count();
+    // A diagonal across the 76 × 36 plot area, 2 pixels wide.
+    assert!(red_pixels > 100, "{red_pixels}");
+    // The top-right corner of the plot area carries the end of the line.
+    let at = |x: usize, y: usize| &img[(y * 100 + x) * 3..(y * 100 + x) * 3 + 3];
+    assert_eq!(at(88, 12), &red[..]);
+}

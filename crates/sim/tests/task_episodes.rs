@@ -1,0 +1,172 @@
+//! The shooting and passing episodes: start placements, outcomes, determinism, validation and the
+//! feature measurement noise.
+
+use cvasoccer_sim::perception::SoccerConfig;
+use cvasoccer_sim::robot::Action;
+use cvasoccer_sim::task::{Outcome, Task, TaskConfig, TaskKind, add_feature_noise};
+use cvasoccer_sim::vision::Features;
+use cvasoccer_sim::world::{PASSER, SHOOTER};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn task(kind: TaskKind) -> Task {
+    Task::new(SoccerConfig::default(), TaskConfig::of(kind), 0).unwrap()
+}
+
+fn run(env: &mut Task, seed: u64, action: Action) -> Outcome {
+    env.reset(seed).unwrap();
+    loop {
+        if let Some(o) = env.step(action).unwrap().outcome {
+            return o;
+        }
+    }
+}
+
+#[test]
+fn shooting_starts_with_the_ball_rolling_across_the_shooters_path() {
+    let mut env = task(TaskKind::Shoot);
+    let c = TaskConfig::default();
+    for seed in 0..40 {
+        env.reset(seed).unwrap();
+        let w = env.soccer().world();
+        let s = w.robot_pose(SHOOTER);
+        let [bx, by] = w.ball_position();
+        let [vx, vy] = w.ball_velocity();
+        let speed = vx.hypot(vy);
+        assert!(speed >= c.kick_speed[0] - 1e-3 && speed <= c.kick_speed[1] + 1e-3, "{speed}");
+        // The shooter faces the goal.
+        let goal_dir = (-s.y).atan2(2.0 - s.x);
+        assert!((s.heading - goal_dir).abs() <= c.shooter_heading_spread + 1e-4);
+        let d = (2.0 - s.x).hypot(s.y);
+        assert!(d >= c.shooter_distance[0] - 1e-3 && d <= c.shooter_distance[1] + 1e-3);
+        // In the shooter's frame the ball starts to one side and rolls towards its heading line,
+        // crossing it ahead of the shooter within the configured range (up to the aiming noise).
+        let (ch, sh) = (s.heading.cos(), s.heading.sin());
+        let (ahead, left) = ((bx - s.x) * ch + (by - s.y) * sh, -(bx - s.x) * sh + (by - s.y) * ch);
+        let (va, vl) = (vx * ch + vy * sh, -vx * sh + vy * ch);
+        assert!(left.abs() > 0.2, "ball starts beside the path, got lateral {left}");
+        assert!(left * vl < 0.0, "ball rolls towards the path");
+        let cross = ahead - left * va / vl;
+        assert!(cross > c.cross_ahead[0] - 0.35 && cross < c.cross_ahead[1] + 0.35, "{cross}");
+        // The passer stands behind the ball, on the side it came from.
+        let p = w.robot_pose(PASSER);
+        assert!((p.x - bx) * vx + (p.y - by) * vy < 0.0);
+    }
+}
+
+#[test]
+fn timing_matters_when_shooting() {
+    let mut env = task(TaskKind::Shoot);
+    let (mut stop, mut forward) = (0, 0);
+    for seed in 100..124 {
+        let o = run(&mut env, seed, Action::Stop);
+        assert_ne!(o, Outcome::Success, "a standing shooter never scores (seed {seed})");
+        stop += usize::from(o == Outcome::Success);
+        forward += usize::from(run(&mut env, seed, Action::Forward) == Outcome::Success);
+    }
+    assert_eq!(stop, 0);
+    // Driving straight at once scores some but not all of the time.
+    assert!((4..24).contains(&forward), "forward scored {forward}/24");
+}
+
+#[test]
+fn passing_starts_with_a_still_ball_in_front_of_the_passer() {
+    let mut env = task(TaskKind::Pass);
+    assert_eq!(env.learner(), PASSER);
+    for seed in 0..30 {
+        env.reset(seed).unwrap();
+        let w = env.soccer().world();
+        assert_eq!(w.ball_velocity(), [0.0, 0.0]);
+        let p = w.robot_pose(PASSER);
+        let [bx, by] = w.ball_position();
+        let ahead = (bx - p.x) * p.heading.cos() + (by - p.y) * p.heading.sin();
+        assert!(ahead > 0.3 && ahead < 0.65, "{ahead}");
+        let s = w.robot_pose(SHOOTER);
+        let d = (s.x - bx).hypot(s.y - by);
+        assert!((0.99..=1.61).contains(&d), "{d}");
+        assert!(env.features().ball_visible, "the passer sees the ball at the start");
+    }
+}
+
+#[test]
+fn episodes_end_and_a_finished_episode_cannot_be_stepped() {
+    let mut cfg = TaskConfig::of(TaskKind::Pass);
+    cfg.max_steps = 5;
+    let mut env = Task::new(SoccerConfig::default(), cfg, 3).unwrap();
+    let mut last = None;
+    for _ in 0..5 {
+        last = env.step(Action::Stop).unwrap().outcome;
+    }
+    assert_eq!(last, Some(Outcome::Timeout));
+    assert!(env.is_done());
+    assert!(env.step(Action::Stop).is_err());
+    env.reset(4).unwrap();
+    assert!(!env.is_done());
+    assert_eq!(env.steps(), 0);
+}
+
+#[test]
+fn same_seed_same_episode_bit_for_bit() {
+    let trace = |seed: u64| {
+        let mut env = task(TaskKind::Shoot);
+        env.reset(seed).unwrap();
+        let mut out = Vec::new();
+        for k in 0..40 {
+            let a = Action::ALL[(k / 5) % Action::COUNT];
+            let t = env.step(a).unwrap();
+            out.extend(env.features().as_array().iter().map(|v| v.to_bits()));
+            if t.done() {
+                break;
+            }
+        }
+        out
+    };
+    assert_eq!(trace(11), trace(11));
+    assert_ne!(trace(11), trace(12));
+}
+
+#[test]
+fn bad_settings_are_rejected() {
+    let bad = |f: &dyn Fn(&mut TaskConfig)| {
+        let mut c = TaskConfig::default();
+        f(&mut c);
+        assert!(c.validate().is_err(), "{c:?}");
+        assert!(Task::new(SoccerConfig::default(), c, 0).is_err());
+    };
+    bad(&|c| c.max_steps = 0);
+    bad(&|c| c.kick_speed = [0.9, 0.5]);
+    bad(&|c| c.kick_speed = [0.0, 0.5]);
+    bad(&|c| c.aim_noise = -1.0);
+    bad(&|c| c.shooter_distance = [f32::NAN, 1.0]);
+    bad(&|c| c.cross_ahead = [0.5, 0.4]);
+    bad(&|c| c.pass_radius = 0.0);
+    bad(&|c| c.feature_noise = -0.1);
+    assert!(TaskConfig::default().validate().is_ok());
+}
+
+#[test]
+fn feature_noise_has_the_documented_size_and_spares_unseen_objects() {
+    let mut f = Features::default();
+    f.ball = [80.0, 60.0, 314.0, 10.0];
+    f.ball_visible = true;
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    assert_eq!(add_feature_noise(&f, 0.0, &mut rng), f);
+    let n = 4000;
+    let (mut s1, mut s2, mut sa) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..n {
+        let g = add_feature_noise(&f, 1.5, &mut rng);
+        assert_eq!(g.goal, [0.0; 11]);
+        assert_eq!(g.robot, [0.0; 5]);
+        let e = f64::from(g.ball[0] - f.ball[0]);
+        s1 += e;
+        s2 += e * e;
+        sa += f64::from(g.ball[2] - f.ball[2]).powi(2);
+    }
+    let (mean, sd) = (s1 / n as f64, (s2 / n as f64).sqrt());
+    assert!(mean.abs() < 0.1, "{mean}");
+    assert!((sd - 1.5).abs() < 0.1, "{sd}");
+    // The area's noise is sigma times the perimeter 2·sqrt(π·A) = 2π·10 for A = 100π.
+    let sd_area = (sa / n as f64).sqrt();
+    let expected = 1.5 * 2.0 * (std::f64::consts::PI * 314.0).sqrt();
+    assert!((sd_area / expected - 1.0).abs() < 0.06, "{sd_area} vs {expected}");
+}
