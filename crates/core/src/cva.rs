@@ -40,6 +40,13 @@
 //! past, and Θ = [A B; C D] is fitted by least squares on [μ(t+1); y(t)] = Θ [μ(t); u(t)] in both
 //! methods.
 //!
+//! # Canonical correlations
+//! The canonical correlations are the singular values of W = Lpp⁻¹ Σpf Lff⁻ᵀ. They and the leading
+//! left singular vectors are obtained from the symmetric eigendecomposition of the smaller of WᵀW
+//! and WWᵀ (about twice as fast as a thin SVD at the sizes of the lag search); the thin SVD is the
+//! fallback when a needed singular value is below 1e-6 of the largest, where U = W V Σ⁻¹ would lose
+//! accuracy.
+//!
 //! # Fast covariances
 //! Every block of every covariance (and of the least-squares normal equations, since
 //! μ(t) = K p(t) and μ(t+1) = K p(t+1)) is a sum Σ_t z(t+α) z(t+β)ᵀ of the standardised data
@@ -613,6 +620,40 @@ pub(crate) fn log_det_spd(a: MatRef<'_, f64>, eps: f64) -> f64 {
     }
 }
 
+/// All singular values of `w` (descending) and its leading `r_max` left singular vectors.
+///
+/// The singular vectors come from the symmetric eigendecomposition of the smaller Gram matrix
+/// (WᵀW or WWᵀ), which costs about half a thin SVD at the sizes of the lag search; when a needed
+/// singular value is too small for U = W V Σ⁻¹ to be accurate (below 1e-6 of the largest), the
+/// thin SVD is used instead.
+fn leading_singular(w: MatRef<'_, f64>, r_max: usize) -> Result<(Vec<f64>, Mat<f64>)> {
+    let (p, f) = (w.nrows(), w.ncols());
+    let r = r_max.min(p.min(f));
+    let fail = || Error::Numerical("eigendecomposition of the whitened Σpf".into());
+    if f <= p {
+        // WᵀW = V Σ² Vᵀ, U = W V Σ⁻¹.
+        let g = mm(w.transpose(), w);
+        let evd = g.self_adjoint_eigen(Side::Lower).map_err(|_| fail())?;
+        let (vals, vecs) = (evd.S().column_vector(), evd.U());
+        let canon: Vec<f64> = (0..f).rev().map(|i| vals[i].max(0.0).sqrt()).collect();
+        let top = canon.first().copied().unwrap_or(0.0);
+        if r == 0 || canon[r - 1] > 1e-6 * top {
+            let v = Mat::from_fn(f, r, |i, j| vecs[(i, f - 1 - j)] / canon[j]);
+            return Ok((canon, mm(w, v.as_ref())));
+        }
+    } else {
+        // WWᵀ = U Σ² Uᵀ directly.
+        let g = mm(w, w.transpose());
+        let evd = g.self_adjoint_eigen(Side::Lower).map_err(|_| fail())?;
+        let (vals, vecs) = (evd.S().column_vector(), evd.U());
+        let canon: Vec<f64> = (0..p).rev().take(f).map(|i| vals[i].max(0.0).sqrt()).collect();
+        return Ok((canon, Mat::from_fn(p, r, |i, j| vecs[(i, p - 1 - j)])));
+    }
+    let svd = w.thin_svd().map_err(|_| Error::Numerical("SVD of the whitened Σpf".into()))?;
+    let canon: Vec<f64> = svd.S().column_vector().iter().copied().collect();
+    Ok((canon, svd.U().submatrix(0, 0, p, r).to_owned()))
+}
+
 // ---------------------------------------------------------------------------------------------
 // The identification engine shared by `fit` and `order::identify`.
 
@@ -867,11 +908,8 @@ impl Engine {
         let mut wt = spf.transpose().to_owned();
         solve_l(lff.as_ref(), &mut wt);
         let w = wt.transpose().to_owned();
-        let svd = w.thin_svd().map_err(|_| Error::Numerical("SVD of the whitened Σpf".into()))?;
-        let canon: Vec<f64> = svd.S().column_vector().iter().copied().collect();
-        let r = n_cap.min(canon.len());
+        let (canon, mut kt) = leading_singular(w.as_ref(), n_cap)?;
         // Kᵀ = Lpp⁻ᵀ U_aux[:, ..r]
-        let mut kt = svd.U().submatrix(0, 0, ix.p.len(), r).to_owned();
         solve_lt(lpp.as_ref(), &mut kt);
         let kf = kt.transpose().to_owned();
         let u0: Vec<usize> = ix.uf[..m].to_vec();

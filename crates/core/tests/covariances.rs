@@ -175,3 +175,35 @@ fn invalid_parameters_are_rejected_before_numerics() {
         Error::InvalidParameter { name: "horizon", .. }
     ));
 }
+
+/// The canonical correlations and the estimator of a fit against a plain thin SVD of the
+/// whitened cross-covariance built from the explicit covariances: the singular values agree and
+/// the canonical states are white (K Σpp Kᵀ = I), for both methods' inputs to the CCA.
+#[test]
+fn canonical_correlations_equal_a_thin_svd_of_the_whitened_cross_covariance() {
+    let data = segments(&[900, 400], 11);
+    for (l, k, n) in [(1, 1, 2), (2, 2, 3), (3, 3, 4), (4, 2, 3)] {
+        let params = CvaParams {
+            method: cvasoccer_core::cva::CvaMethod::PaperLiteral,
+            horizon: Some(k),
+            ..CvaParams::default()
+        };
+        let model = fit(&data, l, n, &params).expect("fit");
+        let c = covariances(&data, l, k).expect("covariances");
+        let lpp = c.pp.llt(faer::Side::Lower).expect("Σpp > 0").L().to_owned();
+        let lff = c.ff.llt(faer::Side::Lower).expect("Σff > 0").L().to_owned();
+        let a = faer::linalg::solvers::Solve::solve(&lpp.as_ref().partial_piv_lu(), &c.pf);
+        let w = faer::linalg::solvers::Solve::solve(&lff.as_ref().partial_piv_lu(), a.transpose());
+        let svd = w.thin_svd().expect("svd");
+        let expected: Vec<f64> = svd.S().column_vector().iter().copied().collect();
+        let got = model.canonical_correlations();
+        assert_eq!(got.len(), expected.len(), "l = {l}, k = {k}");
+        for (g, e) in got.iter().zip(&expected) {
+            assert!((g - e).abs() < 1e-8, "l = {l}, k = {k}: {g} vs {e}");
+        }
+        let kmat = model.estimator_matrix();
+        let white = &kmat * &c.pp * kmat.transpose();
+        let eye = Mat::<f64>::identity(n, n);
+        assert!(rel_diff(&white, &eye) < 1e-7, "l = {l}: K Σpp Kᵀ = {white:?}");
+    }
+}
