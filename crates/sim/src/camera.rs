@@ -320,6 +320,8 @@ pub struct Camera {
     span_r: Vec<f32>,
     /// One image row of each fill colour, copied into spans.
     fill_rows: Vec<Vec<u8>>,
+    /// Real mode: two random bytes per colour value, drawn in bulk each frame.
+    noise: Vec<u8>,
 }
 
 impl Camera {
@@ -343,6 +345,7 @@ impl Camera {
             span_l: vec![0.0; h],
             span_r: vec![0.0; h],
             fill_rows,
+            noise: Vec::new(),
         })
     }
 
@@ -649,23 +652,41 @@ impl Camera {
         let gain = |u: f32| ((1.0 + j * (2.0 * u - 1.0)) * 256.0).round() as i32;
         let gains = [gain(rng.random()), gain(rng.random()), gain(rng.random())];
         let amp = (self.config.pixel_noise / 255.0 * 65536.0).round() as i32;
-        let mut bits = 0u64;
-        let mut left = 0u32;
-        for px in self.frame.rgb.chunks_exact_mut(3) {
-            for (v, g) in px.iter_mut().zip(gains) {
-                if left == 0 {
-                    bits = rng.next_u64();
-                    left = 4;
-                }
-                // Sum of two uniform bytes minus 255: triangular on [-255, 255].
-                let tri = (bits & 0xff) as i32 + ((bits >> 8) & 0xff) as i32 - 255;
-                bits >>= 16;
-                left -= 1;
-                let x = ((i32::from(*v) * g + 128) >> 8) + ((tri * amp + 32768) >> 16);
-                *v = x.clamp(0, 255) as u8;
+        // Pixel noise needs two random bytes per colour value: they come from a SplitMix64 stream
+        // seeded once per frame by the caller's generator (a statistical, not cryptographic, need),
+        // filled in bulk so that the per-value loop below has no dependency chain.
+        self.noise.resize(2 * self.frame.rgb.len().next_multiple_of(8), 0);
+        let mut state = rng.next_u64();
+        for chunk in self.noise.chunks_exact_mut(8) {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            chunk.copy_from_slice(&(z ^ (z >> 31)).to_le_bytes());
+        }
+        // Value i gets gain gains[i % 3] and noise a[i] + b[i] − 255 (triangular on [−255, 255]);
+        // blocks of 48 values (a multiple of 3) keep the gain pattern fixed so the loop vectorises.
+        const BLOCK: usize = 48;
+        let pattern: [i32; BLOCK] = std::array::from_fn(|k| gains[k % 3]);
+        let n = self.frame.rgb.len();
+        let (a, b) = self.noise[..2 * n].split_at(n);
+        let noisy = |v: u8, g: i32, x: u8, y: u8| {
+            let tri = i32::from(x) + i32::from(y) - 255;
+            (((i32::from(v) * g + 128) >> 8) + ((tri * amp + 32768) >> 16)).clamp(0, 255) as u8
+        };
+        let (v_blocks, v_rest) = self.frame.rgb.as_chunks_mut::<BLOCK>();
+        let (a_blocks, a_rest) = a.as_chunks::<BLOCK>();
+        let (b_blocks, b_rest) = b.as_chunks::<BLOCK>();
+        for ((v, x), y) in v_blocks.iter_mut().zip(a_blocks).zip(b_blocks) {
+            for k in 0..BLOCK {
+                v[k] = noisy(v[k], pattern[k], x[k], y[k]);
             }
         }
+        for (k, ((v, &x), &y)) in v_rest.iter_mut().zip(a_rest).zip(b_rest).enumerate() {
+            *v = noisy(*v, pattern[k], x, y);
+        }
     }
+
     /// Clips `poly` (world coordinates) to the near plane, projects it and fills `span_l`/`span_r`
     /// for the covered rows. Returns the row range and the inverse-depth plane.
     fn scan(&mut self, view: &View, poly: &[V3]) -> Option<((usize, usize), DepthPlane)> {

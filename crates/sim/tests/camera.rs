@@ -230,7 +230,7 @@ fn sim_frames_are_pinned_and_draw_nothing_from_the_rng() {
 /// FNV-1a of pinned frames; a change means the rendered pixels changed.
 const GOLDEN_SIM: u64 = 13774615355378849452;
 const GOLDEN_SIM_PASSER: u64 = 10345890364857643846;
-const GOLDEN_REAL: u64 = 17863873100620455591;
+const GOLDEN_REAL: u64 = 15978423633835375871;
 
 #[test]
 fn real_frames_depend_only_on_the_seed() {
