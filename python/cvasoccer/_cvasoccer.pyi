@@ -6,7 +6,7 @@ from typing import Any, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Estimator", "Model", "Snapshot", "TaskEnv", "World", "WorldBatch", "__version__", "default_run_config", "default_task_config", "default_world_config", "identify_segments", "run_experiment"]
+__all__ = ["Estimator", "Model", "Snapshot", "TaskEnv", "World", "WorldBatch", "__version__", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "run_experiment", "run_table"]
 
 __version__: str
 
@@ -155,3 +155,5 @@ class TaskEnv:
 
 def default_run_config() -> str: ...
 def run_experiment(task: str, state: str, seed: int, config_json: str | None = None) -> str: ...
+def default_table_config(name: str) -> str: ...
+def run_table(name: str, seed: int, config_json: str | None = None) -> str: ...

@@ -6,6 +6,8 @@ Every call releases the GIL and can be stopped with Ctrl-C (``KeyboardInterrupt`
 >>> cfg = ex.default_run_config()
 >>> sorted(cfg)
 ['explore', 'learn', 'search', 'soccer']
+>>> sorted(ex.default_table_config("table2"))
+['first_seed', 'run', 'seeds', 'tasks']
 """
 
 from __future__ import annotations
@@ -13,13 +15,24 @@ from __future__ import annotations
 import json
 from typing import Any, Literal
 
+import numpy as np
+
 from cvasoccer import _cvasoccer
 from cvasoccer.world import config_json
 
-__all__ = ["default_run_config", "run"]
+__all__ = [
+    "default_run_config",
+    "default_table_config",
+    "fig5",
+    "run",
+    "table1",
+    "table2",
+    "table3",
+]
 
 Task = Literal["shoot", "pass"]
 State = Literal["current", "cva"]
+Table = Literal["table1", "table2", "table3", "fig5"]
 
 
 def default_run_config() -> dict[str, Any]:
@@ -43,4 +56,44 @@ def run(
     result: dict[str, Any] = json.loads(
         _cvasoccer.run_experiment(task, state, seed, config_json(config, default_run_config()))
     )
+    return result
+
+
+def default_table_config(name: Table) -> dict[str, Any]:
+    """Default settings of ``"table1"``, ``"table2"``, ``"table3"`` or ``"fig5"``."""
+    cfg: dict[str, Any] = json.loads(_cvasoccer.default_table_config(name))
+    return cfg
+
+
+def _table(name: Table, seed: int, config: dict[str, Any] | None) -> dict[str, Any]:
+    cfg = config_json(config, default_table_config(name))
+    result: dict[str, Any] = json.loads(_cvasoccer.run_table(name, seed, cfg))
+    return result
+
+
+def table1(seed: int = 0, config: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The paper's Table 1: l, n, log|R̂| and AIC of the goal, the ball, a random-walk and a
+    move-to-the-ball robot, with the paper's values (``rows``, ``paper``) and the search curves
+    (``search``: per agent, (lag, order, log|R̂|, criterion) of every fit)."""
+    return _table("table1", seed, config)
+
+
+def table2(config: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The paper's Table 2: success rates of shooting and passing, current features against CVA
+    states, over the seeds of the config (every run's result and the learning curves)."""
+    return _table("table2", 0, config)
+
+
+def table3(seed: int = 0, config: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The paper's Table 3 (the noisy camera, from the shooter's and the passer's viewpoints) and
+    the model swap (``swap``: one-step errors of each robot's models on the other's data)."""
+    return _table("table3", seed, config)
+
+
+def fig5(seed: int = 0, config: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The paper's Fig. 5: one-step prediction errors (pixels) of the ball's y and of the goal's
+    top-left corner y, as numpy arrays ``ball_y`` and ``goal_corner_y``."""
+    result = _table("fig5", seed, config)
+    for key in ("ball_y", "goal_corner_y"):
+        result[key] = np.asarray(result[key], dtype=np.float64)
     return result

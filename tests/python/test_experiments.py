@@ -7,6 +7,7 @@ import threading
 import time
 from typing import Any
 
+import numpy as np
 import pytest
 
 import cvasoccer
@@ -58,3 +59,32 @@ def test_ctrl_c_cancels_a_long_run() -> None:
         ex.run("shoot", "current", seed=0, config=tiny(episodes=1_000_000))
     timer.cancel()
     assert time.monotonic() - start < 30.0
+
+
+def test_table1_rows_and_search_curves() -> None:
+    cfg = {
+        "run": {"explore": {"episodes": 12}, "search": {"max_lag": 3}},
+        "agents": {"episodes": 6, "steps": 80},
+    }
+    t = ex.table1(seed=2, config=cfg)
+    agents = [r["agent"] for r in t["rows"]]
+    assert len(agents) == 4 == len(t["paper"])
+    for row in t["rows"]:
+        assert 1 <= row["lag"] <= 3 and row["order"] >= 1
+        assert row["n_eff"] > 0
+    assert [name for name, _ in t["search"]] == agents
+    assert all(len(curve) > 0 for _, curve in t["search"])
+
+
+def test_fig5_traces() -> None:
+    f = ex.fig5(seed=1, config={"run": {"explore": {"episodes": 12}, "search": {"max_lag": 3}}, "steps": 60})
+    assert f["ball_y"].shape == (60,) and f["goal_corner_y"].shape == (60,)
+    rms = np.sqrt(np.mean(f["ball_y"] ** 2))
+    assert rms == pytest.approx(f["rms"][0], rel=1e-9)
+    # one-step errors are a few pixels, not the size of the image
+    assert 0.0 < rms < 20.0
+
+
+def test_unknown_table() -> None:
+    with pytest.raises(cvasoccer.InvalidInputError, match="table"):
+        ex.default_table_config("table9")  # type: ignore[arg-type]
