@@ -37,8 +37,15 @@ fn learn(args: &[String]) {
     cfg.learn.q.epsilon_decay_episodes = (episodes as f64 * 0.7) as usize;
     cfg.learn.action_repeat = envf("REP", cfg.learn.action_repeat as f64) as u32;
     cfg.learn.max_state_dims = envf("DIMS", cfg.learn.max_state_dims as f64) as usize;
-    let k = envf("K", 400.0) as usize;
-    if k > 0 {
+    let k = envf("K", 200.0) as usize;
+    let kb = envf("KB", 0.0) as usize;
+    if kb > 0 {
+        cfg.learn.quantizer =
+            QuantizerKind::PerObject(cvasoccer_sim::experiment::quantize::ObjectKMeansConfig {
+                k: vec![kb, envf("KG", 5.0) as usize],
+                max_iter: 50,
+            });
+    } else if k > 0 {
         cfg.learn.quantizer = QuantizerKind::KMeans(cvasoccer_core::rl::KMeansConfig {
             k,
             max_iter: 50,
@@ -48,6 +55,8 @@ fn learn(args: &[String]) {
         cfg.learn.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig::default());
     }
     cfg.search.max_lag = envf("MAXLAG", cfg.search.max_lag as f64) as usize;
+    cfg.learn.hold_until_state_changes = envf("HOLD", 1.0) > 0.0;
+    cfg.learn.max_hold = envf("MAXHOLD", cfg.learn.max_hold as f64) as u32;
     let seed = envf("SEED", 1.0) as u64;
     let t = Instant::now();
     let (log, models) = explore_and_identify(&cfg, task, seed).unwrap();
@@ -91,13 +100,28 @@ fn run_policy(env: &mut Task, seed: u64, mut policy: impl FnMut(&Task, u32) -> A
 
 fn ceiling() {
     let n = envf("N", 100.0) as u64;
-    for kind in TaskKind::ALL {
-        let mut env = Task::new(SoccerConfig::default(), TaskConfig::of(kind), 0).unwrap();
+    for kind in [TaskKind::Shoot] {
+        let mut tc = TaskConfig::of(kind);
+        tc.kick_angle = [
+            envf("KA0", tc.kick_angle[0] as f64) as f32,
+            envf("KA1", tc.kick_angle[1] as f64) as f32,
+        ];
+        tc.kick_speed = [
+            envf("KS0", tc.kick_speed[0] as f64) as f32,
+            envf("KS1", tc.kick_speed[1] as f64) as f32,
+        ];
+        tc.cross_ahead = [
+            envf("CA0", tc.cross_ahead[0] as f64) as f32,
+            envf("CA1", tc.cross_ahead[1] as f64) as f32,
+        ];
+        tc.weak_kick_fraction = envf("WEAK", 0.0) as f32;
+        let mut env = Task::new(SoccerConfig::default(), tc, 0).unwrap();
         let robot = env.soccer().config().world.robot.clone();
         let mut agent = MoveToBall::new(robot.clone());
         let mut rw = RandomActions::new(3);
         let (mut mtb, mut rnd, mut fwd, mut stop, mut best_wait) = (0, 0, 0, 0, 0);
         let mut vis = (0usize, 0usize);
+        let (mut img_wait, mut img_go) = (0, 0);
         for i in 0..n {
             let s = 1000 + i;
             mtb += usize::from(
@@ -131,9 +155,30 @@ fn ceiling() {
                 }
             }
             best_wait += usize::from(any);
+            let img = |e: &Task, wait: bool| {
+                let f = e.features();
+                if !f.ball_visible {
+                    return if wait { Action::Stop } else { Action::Forward };
+                }
+                let cx = f.ball[0];
+                if cx < 65.0 {
+                    Action::ForwardLeft
+                } else if cx > 95.0 {
+                    Action::ForwardRight
+                } else {
+                    Action::Forward
+                }
+            };
+            img_wait +=
+                usize::from(run_policy(&mut env, s, |e, _| img(e, true)) == Outcome::Success);
+            img_go +=
+                usize::from(run_policy(&mut env, s, |e, _| img(e, false)) == Outcome::Success);
+            env.reset(s).unwrap();
+            vis.0 += 1;
+            vis.1 += usize::from(env.features().ball_visible);
         }
         println!(
-            "{kind:?} n={n}: move-to-ball {mtb} random {rnd} forward {fwd} stop {stop} best-wait-then-forward {best_wait}  ball visible (stop) {:.2}",
+            "{kind:?} n={n}: move-to-ball {mtb} random {rnd} forward {fwd} stop {stop} best-wait-then-forward {best_wait} image-steer(wait) {img_wait} image-steer(go) {img_go}  ball visible at start {:.2}",
             vis.1 as f64 / vis.0 as f64
         );
     }

@@ -22,6 +22,7 @@
 //! back (the missing past is the mean, see [`cvasoccer_core::model::StateEstimator`]).
 //! Identification uses only in-view segments.
 
+pub mod quantize;
 pub mod report;
 pub mod tables;
 
@@ -32,7 +33,7 @@ use cvasoccer_core::model::StateEstimator;
 use cvasoccer_core::order::{Identification, SearchParams, identify};
 use cvasoccer_core::rl::{
     BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Learner, LinearTileQ, QConfig,
-    TabularQ, TileCoder, TileConfig,
+    Quantizer, TabularQ, TileCoder, TileConfig,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -130,6 +131,8 @@ pub enum QuantizerKind {
     KMeans(KMeansConfig),
     /// Tile coding with a linear Q function.
     Tiles(TileConfig),
+    /// One k-means codebook per observed object; the state is the tuple of codewords.
+    PerObject(quantize::ObjectKMeansConfig),
 }
 
 impl QuantizerKind {
@@ -140,6 +143,7 @@ impl QuantizerKind {
             QuantizerKind::Bins(_) => "bins",
             QuantizerKind::KMeans(_) => "kmeans",
             QuantizerKind::Tiles(_) => "tiles",
+            QuantizerKind::PerObject(_) => "per_object",
         }
     }
 }
@@ -189,6 +193,14 @@ pub struct LearnConfig {
     /// One camera frame moves the image by a fraction of a pixel, so a decision per frame gives
     /// Q-learning differences it cannot resolve; the estimator still sees every frame.
     pub action_repeat: u32,
+    /// With a tabular learner, hold each action (after the first `action_repeat` steps) until the
+    /// discrete state changes, at most `max_hold` steps: one decision per state transition, the
+    /// action-based state space of Asada et al.'s vision-based learning (the paper's ref. [6]).
+    /// A frame-rate decision in a coarse state repeats the same state many times, which smears
+    /// its values over the actions and makes waiting look costly.
+    pub hold_until_state_changes: bool,
+    /// Longest hold (steps) when `hold_until_state_changes` is set.
+    pub max_hold: u32,
 }
 
 impl Default for LearnConfig {
@@ -210,6 +222,8 @@ impl Default for LearnConfig {
             curve_points: 20,
             max_state_dims: 4,
             action_repeat: 4,
+            hold_until_state_changes: false,
+            max_hold: 30,
         }
     }
 }
@@ -432,6 +446,19 @@ impl StateBuilder {
         }
     }
 
+    /// (start, length) of each object's block (its states and its visibility flag).
+    #[must_use]
+    pub fn blocks(&self) -> Vec<(usize, usize)> {
+        let mut at = 0;
+        (0..self.objects.len())
+            .map(|k| {
+                let len = self.block_dim(k) + 1;
+                at += len;
+                (at - len, len)
+            })
+            .collect()
+    }
+
     /// Length of the vectors built.
     #[must_use]
     pub fn dim(&self) -> usize {
@@ -505,22 +532,76 @@ impl StateBuilder {
     }
 }
 
-/// Builds the learner chosen by `config` on the fitting `rows`.
+/// Builds the learner chosen by `config` on the fitting `rows`, whose per-object blocks are
+/// `blocks` (see [`StateBuilder::blocks`]).
 pub fn make_learner(
     config: &LearnConfig,
     rows: &[Vec<f64>],
+    blocks: &[(usize, usize)],
     seed: u64,
 ) -> Result<Box<dyn Learner + Send>> {
+    Ok(fit_learner(config, rows, blocks, seed)?.0)
+}
+
+/// A copy of a tabular learner's quantizer, to see when the discrete state changes.
+pub type StateKey = Box<dyn Quantizer + Send + Sync>;
+
+/// As [`make_learner`], also returning a copy of the quantizer of a tabular learner.
+pub fn fit_learner(
+    config: &LearnConfig,
+    rows: &[Vec<f64>],
+    blocks: &[(usize, usize)],
+    seed: u64,
+) -> Result<(Box<dyn Learner + Send>, Option<StateKey>)> {
     let n = Action::COUNT;
     let q = config.q.clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x4B4D);
     Ok(match &config.quantizer {
-        QuantizerKind::Bins(c) => Box::new(TabularQ::new(BinQuantizer::fit_rows(c, rows)?, n, q)?),
-        QuantizerKind::KMeans(c) => {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x4B4D);
-            Box::new(TabularQ::new(KMeansQuantizer::fit_rows(c, rows, &mut rng)?, n, q)?)
+        QuantizerKind::Bins(c) => {
+            let qz = BinQuantizer::fit_rows(c, rows)?;
+            (Box::new(TabularQ::new(qz.clone(), n, q)?), Some(Box::new(qz)))
         }
-        QuantizerKind::Tiles(c) => Box::new(LinearTileQ::new(TileCoder::fit_rows(c, rows)?, n, q)?),
+        QuantizerKind::KMeans(c) => {
+            let qz = KMeansQuantizer::fit_rows(c, rows, &mut rng)?;
+            (Box::new(TabularQ::new(qz.clone(), n, q)?), Some(Box::new(qz)))
+        }
+        QuantizerKind::Tiles(c) => {
+            (Box::new(LinearTileQ::new(TileCoder::fit_rows(c, rows)?, n, q)?), None)
+        }
+        QuantizerKind::PerObject(c) => {
+            let qz = quantize::ObjectQuantizer::fit(c, blocks, rows, &mut rng)?;
+            (Box::new(TabularQ::new(qz.clone(), n, q)?), Some(Box::new(qz)))
+        }
     })
+}
+
+/// When the learner decides.
+#[derive(Clone, Copy)]
+pub struct Decisions<'a> {
+    /// Each action is held at least this many steps (≥ 1).
+    pub repeat: u32,
+    /// With a key: hold on until the discrete state changes, at most this many steps.
+    pub max_hold: u32,
+    /// The learner's quantizer (`None`: decide every `repeat` steps).
+    pub key: Option<&'a (dyn Quantizer + Send + Sync)>,
+}
+
+impl std::fmt::Debug for Decisions<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Decisions")
+            .field("repeat", &self.repeat)
+            .field("max_hold", &self.max_hold)
+            .field("key", &self.key.map(|k| k.n_states()))
+            .finish()
+    }
+}
+
+impl Decisions<'_> {
+    /// A decision every `repeat` steps.
+    #[must_use]
+    pub fn every(repeat: u32) -> Self {
+        Self { repeat, max_hold: repeat, key: None }
+    }
 }
 
 fn cancelled(cancel: Option<&AtomicBool>) -> Result<()> {
@@ -528,31 +609,43 @@ fn cancelled(cancel: Option<&AtomicBool>) -> Result<()> {
 }
 
 /// Runs one episode; learns when `learn` is set (exploring actions), else acts greedily. The
-/// learner decides every `repeat` steps; the reward of the held steps is summed.
+/// learner decides as `decisions` says; the reward of the held steps is summed.
 fn episode(
     env: &mut Task,
     builder: &mut StateBuilder,
     learner: &mut dyn Learner,
     rng: &mut ChaCha8Rng,
     learn: bool,
-    repeat: u32,
+    decisions: &Decisions<'_>,
     x: &mut Vec<f64>,
 ) -> Result<Outcome> {
     builder.reset();
     x.clear();
     x.extend_from_slice(builder.push(&[0.0, 0.0], env.features())?);
+    let repeat = decisions.repeat.max(1);
+    let max_hold = decisions.max_hold.max(repeat);
     loop {
         let a = if learn { learner.act(x, rng)? } else { learner.greedy(x)? };
         let action = Action::from_index(a).unwrap_or(Action::Stop);
+        let start = match decisions.key {
+            Some(k) => Some(k.quantize(x)?),
+            None => None,
+        };
         let mut reward = 0.0;
         let mut outcome = None;
-        for _ in 0..repeat.max(1) {
+        for held in 1..=max_hold {
             let t = env.step(action)?;
-            builder.push(&action.input(), env.features())?;
+            let now = builder.push(&action.input(), env.features())?;
             reward += t.reward;
             if t.outcome.is_some() {
                 outcome = t.outcome;
                 break;
+            }
+            if held >= repeat {
+                match (decisions.key, start) {
+                    (Some(k), Some(s)) if k.quantize(now)? == s => {}
+                    _ => break,
+                }
             }
         }
         let next = builder.last();
@@ -589,7 +682,7 @@ pub fn train(
     env: &mut Task,
     builder: &mut StateBuilder,
     learner: &mut dyn Learner,
-    repeat: u32,
+    decisions: &Decisions<'_>,
     episodes: usize,
     curve_points: usize,
     seed: u64,
@@ -604,7 +697,7 @@ pub fn train(
             cancelled(cancel)?;
         }
         env.reset(seed.wrapping_add(e as u64))?;
-        let outcome = episode(env, builder, learner, &mut rng, true, repeat, &mut x)?;
+        let outcome = episode(env, builder, learner, &mut rng, true, decisions, &mut x)?;
         steps += u64::from(env.steps());
         wins += usize::from(outcome == Outcome::Success);
         if (e + 1) % block == 0 || e + 1 == episodes {
@@ -621,7 +714,7 @@ pub fn evaluate(
     env: &mut Task,
     builder: &mut StateBuilder,
     learner: &mut dyn Learner,
-    repeat: u32,
+    decisions: &Decisions<'_>,
     trials: usize,
     seed: u64,
     cancel: Option<&AtomicBool>,
@@ -635,7 +728,7 @@ pub fn evaluate(
         }
         env.reset(seed.wrapping_add(i as u64))?;
         wins += usize::from(
-            episode(env, builder, learner, &mut rng, false, repeat, &mut x)? == Outcome::Success,
+            episode(env, builder, learner, &mut rng, false, decisions, &mut x)? == Outcome::Success,
         );
     }
     Ok(wins as f64 / trials.max(1) as f64)
@@ -690,13 +783,18 @@ pub fn learn_with(
 ) -> Result<RunResult> {
     let mut builder = StateBuilder::new(state, task, models, config.learn.max_state_dims);
     let rows = builder.replay(log)?;
-    let mut learner = make_learner(&config.learn, &rows, seed)?;
+    let (mut learner, key) = fit_learner(&config.learn, &rows, &builder.blocks(), seed)?;
+    let decisions = Decisions {
+        repeat: config.learn.action_repeat,
+        max_hold: config.learn.max_hold,
+        key: if config.learn.hold_until_state_changes { key.as_deref() } else { None },
+    };
     let mut env = Task::new(config.soccer.clone(), TaskConfig::of(task), seed)?;
     let train = train(
         &mut env,
         &mut builder,
         learner.as_mut(),
-        config.learn.action_repeat,
+        &decisions,
         config.learn.episodes,
         config.learn.curve_points,
         seed | TRAIN_STREAM,
@@ -706,7 +804,7 @@ pub fn learn_with(
         &mut env,
         &mut builder,
         learner.as_mut(),
-        config.learn.action_repeat,
+        &decisions,
         config.learn.eval_trials,
         seed | EVAL_STREAM,
         cancel,

@@ -86,6 +86,11 @@ pub struct TaskConfig {
     /// the crossing point to the passer (π/2: the kick comes square across the shooter's path;
     /// less: the passer stands ahead and the ball comes in diagonally, in view of the shooter).
     pub kick_angle: [f32; 2],
+    /// Shooting: fraction of weak kicks, whose ball stops before it reaches the shooter's path.
+    pub weak_kick_fraction: f32,
+    /// Shooting: range of the distance (m, along the kick) before the path at which a weakly
+    /// kicked ball stops.
+    pub weak_kick_short: [f32; 2],
     /// Passing: the ball counts as received within this distance (m) of the shooter's centre.
     pub pass_radius: f32,
     /// Standard deviation (pixels) of the measurement noise added to the learner's image
@@ -106,6 +111,8 @@ impl Default for TaskConfig {
             cross_ahead: [0.40, 0.55],
             passer_distance: [0.6, 0.9],
             kick_angle: [1.22, 1.92],
+            weak_kick_fraction: 0.0,
+            weak_kick_short: [0.15, 0.35],
             pass_radius: 0.40,
             feature_noise: 1.0,
         }
@@ -153,6 +160,13 @@ impl TaskConfig {
         check_range("task.cross_ahead", self.cross_ahead)?;
         check_range("task.passer_distance", self.passer_distance)?;
         check_range("task.kick_angle", self.kick_angle)?;
+        if !(0.0..=1.0).contains(&self.weak_kick_fraction) {
+            return Err(Error::InvalidConfig {
+                field: "task.weak_kick_fraction",
+                reason: format!("must be in [0, 1], got {}", self.weak_kick_fraction),
+            });
+        }
+        check_range("task.weak_kick_short", self.weak_kick_short)?;
         positive("task.pass_radius", self.pass_radius)?;
         crate::config::non_negative("task.feature_noise", self.feature_noise)?;
         Ok(())
@@ -280,7 +294,12 @@ impl Task {
         let gap = 0.5 * world.robot.length + 0.02;
         let radius = world.ball.radius;
         let (bx, by) = (px + (gap + radius) * dir.cos(), py + (gap + radius) * dir.sin());
-        let speed = uniform(rng, c.kick_speed);
+        let mut speed = uniform(rng, c.kick_speed);
+        if rng.random_bool(f64::from(c.weak_kick_fraction.clamp(0.0, 1.0))) {
+            // A weak kick: the ball stops `short` before the shooter's path, in its view.
+            let travel = ((tx - bx).hypot(ty - by) - uniform(rng, c.weak_kick_short)).max(0.05);
+            speed = world.ball.damping.max(1e-3) * travel;
+        }
         let robots = [Pose2::new(sx, sy, heading), Pose2::new(px, py, dir)];
         ([bx, by], [speed * dir.cos(), speed * dir.sin()], robots)
     }

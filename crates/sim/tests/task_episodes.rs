@@ -146,9 +146,7 @@ fn bad_settings_are_rejected() {
 
 #[test]
 fn feature_noise_has_the_documented_size_and_spares_unseen_objects() {
-    let mut f = Features::default();
-    f.ball = [80.0, 60.0, 314.0, 10.0];
-    f.ball_visible = true;
+    let f = Features { ball: [80.0, 60.0, 314.0, 10.0], ball_visible: true, ..Features::default() };
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     assert_eq!(add_feature_noise(&f, 0.0, &mut rng), f);
     let n = 4000;

@@ -121,6 +121,9 @@ pub fn progress_bar(n: u64, what: &str) -> ProgressBar {
 // ------------------------------------------------------------------------------------------------
 // Line plots
 
+/// One series of a plot: its (x, y) points and its colour.
+pub type Series = (Vec<(f64, f64)>, [u8; 3]);
+
 /// A simple line plot drawn into an RGB buffer: white background, grey axes and grid, one
 /// coloured polyline per series. No text: captions live in the report.
 #[derive(Debug, Clone)]
@@ -130,7 +133,7 @@ pub struct LinePlot {
     /// Height (pixels).
     pub height: usize,
     /// (points, colour) per series.
-    pub series: Vec<(Vec<(f64, f64)>, [u8; 3])>,
+    pub series: Vec<Series>,
     /// Fixed y range; `None`: the data range.
     pub y_range: Option<(f64, f64)>,
 }

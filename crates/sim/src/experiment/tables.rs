@@ -94,7 +94,7 @@ fn log_det_kept(dim: usize, cov: impl Fn(usize, usize) -> f64, dropped: &[usize]
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k];
         }
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return f64::NEG_INFINITY;
         }
         let l = d.sqrt();
@@ -256,6 +256,9 @@ pub struct Table1Config {
     pub agents: AgentExploreConfig,
 }
 
+/// One evaluated (lag, order, log|R̂|, criterion) of a search.
+pub type SearchPoint = (usize, usize, f64, f64);
+
 /// Table 1: identified dimensions of the goal, the ball, a random-walk and a move-to-ball robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table1 {
@@ -264,7 +267,7 @@ pub struct Table1 {
     /// The paper's rows, in the same order.
     pub paper: Vec<PaperRow>,
     /// Search curves: (agent, [(lag, order, log|R̂|, criterion)]) for the plots.
-    pub search: Vec<(String, Vec<(usize, usize, f64, f64)>)>,
+    pub search: Vec<(String, Vec<SearchPoint>)>,
 }
 
 /// The paper's Table 1.
@@ -275,7 +278,7 @@ pub const PAPER_TABLE1: [PaperRow; 4] = [
     paper(3, 6, -0.463, 79.0),
 ];
 
-fn search_curve(id: &Identification) -> Vec<(usize, usize, f64, f64)> {
+fn search_curve(id: &Identification) -> Vec<SearchPoint> {
     id.table.iter().map(|r| (r.lag, r.order, r.log_det_r, r.criterion)).collect()
 }
 
@@ -603,7 +606,8 @@ pub fn table3(config: &Table3Config, seed: u64, cancel: Option<&AtomicBool>) -> 
     soccer.camera.noise = NoiseMode::Real;
     let [shooter_log, passer_log] = explore_pair(&soccer, config, seed, cancel)?;
     let search = &config.run.search;
-    let views: [(&str, &ExplorationLog, Vec<(&str, Object)>); 2] = [
+    type View<'a> = (&'a str, &'a ExplorationLog, Vec<(&'a str, Object)>);
+    let views: [View<'_>; 2] = [
         (
             "shooter",
             &shooter_log,
