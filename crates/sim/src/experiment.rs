@@ -9,7 +9,11 @@
 //!    current image features only (the paper's baseline, [`StateKind::Current`]) — plus one
 //!    visibility flag per object.
 //! 4. [`train`] and [`evaluate`]: Q-learning on the quantised vectors, then the greedy policy over
-//!    many trials.
+//!    many trials. The learner decides every [`LearnConfig::action_repeat`] camera frames (see
+//!    [`Decisions`]).
+//!
+//! The paper's experiments (Tables 1–3, Fig. 5) are in [`tables`]; [`report`] runs them all and
+//! writes the report; [`quantize`] holds the per-object vector quantiser.
 //!
 //! ## The input convention
 //! The input logged with observation y(t) is the command executed during the step that produced
@@ -206,7 +210,7 @@ pub struct LearnConfig {
 impl Default for LearnConfig {
     fn default() -> Self {
         Self {
-            episodes: 2000,
+            episodes: 3000,
             eval_trials: 500,
             q: QConfig {
                 alpha: 0.1,
@@ -215,7 +219,7 @@ impl Default for LearnConfig {
                 initial_q: 0.3,
                 epsilon_start: 0.3,
                 epsilon_end: 0.02,
-                epsilon_decay_episodes: 1400,
+                epsilon_decay_episodes: 2100,
                 ..QConfig::default()
             },
             quantizer: QuantizerKind::default(),

@@ -1,10 +1,15 @@
 //! The paper's two tasks as episodes: shooting a rolling ball and passing.
 //!
 //! - **Shooting** ([`TaskKind::Shoot`]): the learner is the shooter (robot 0). Each episode starts
-//!   the moment the passer (robot 1) has kicked: the passer stands 0.9–1.3 m away, ahead and to one
-//!   side of the shooter, and the ball leaves it rolling at 0.5–0.9 m/s towards a point just ahead
-//!   of the shooter (with aiming noise). The shooter must drive the rolling ball into the goal.
-//!   Reward 1 on a goal.
+//!   the moment the passer (robot 1) has kicked. The shooter stands 0.9–1.3 m from the goal centre
+//!   (off the goal axis by up to ±0.3 rad of bearing), facing the goal (±0.15 rad). The passer
+//!   stands to one side, 0.6–0.9 m from a point 0.40–0.55 m ahead of the shooter, and kicks the
+//!   ball across the shooter's path through that point (kick direction 1.22–1.92 rad from the
+//!   shooter's heading, 0.6–0.9 m/s, 5 cm aiming noise). The ball comes into the shooter's view
+//!   only shortly before it crosses; if nobody touches it, it rolls on into the side wall. The
+//!   shooter must meet the rolling ball and push it into the goal. Reward 1 on a goal.
+//!   Optionally ([`TaskConfig::weak_kick_fraction`]) some kicks are weak and the ball stops
+//!   beside the path.
 //! - **Passing** ([`TaskKind::Pass`]): the learner is the passer (robot 1). The ball lies in front of
 //!   it and the shooter (robot 0) waits 1.0–1.6 m away; the passer must push the ball so that it
 //!   reaches the shooter (the ball touches the shooter or its centre comes within
@@ -12,7 +17,8 @@
 //!
 //! An episode ends on success, when the ball leaves play (touches a wall outside the goal mouth, or
 //! goes into the goal when passing), or after [`TaskConfig::max_steps`] steps. The other robot
-//! stands still. Only the learner's camera is rendered at each step.
+//! stands still. Only the learner's camera is rendered at each step, and the learner measures its
+//! features with [`TaskConfig::feature_noise`] pixels of noise ([`add_feature_noise`]).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,0 +1,79 @@
+//! A learning run is a function of its seed: the same seed gives the same result bit for bit,
+//! whatever the number of threads, and settings are checked before anything runs.
+
+use cvasoccer_sim::experiment::tables::{Table2Config, table2};
+use cvasoccer_sim::experiment::{RunConfig, StateKind, explore_and_identify, learn_with, run};
+use cvasoccer_sim::task::TaskKind;
+
+fn tiny() -> RunConfig {
+    let mut c = RunConfig::default();
+    c.explore.episodes = 20;
+    c.learn.episodes = 40;
+    c.learn.eval_trials = 10;
+    c.learn.curve_points = 4;
+    if let cvasoccer_sim::experiment::QuantizerKind::KMeans(k) = &mut c.learn.quantizer {
+        k.k = 30;
+        k.max_iter = 10;
+    }
+    c
+}
+
+#[test]
+fn same_seed_same_run() {
+    let cfg = tiny();
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 5).unwrap();
+    let a = learn_with(&cfg, TaskKind::Shoot, StateKind::Cva, 5, &log, &models, None).unwrap();
+    let b = learn_with(&cfg, TaskKind::Shoot, StateKind::Cva, 5, &log, &models, None).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.train.episodes, 40);
+    assert_eq!(a.train.curve.len(), 4);
+    assert!(!a.models.is_empty());
+    let c = learn_with(&cfg, TaskKind::Shoot, StateKind::Current, 5, &log, &models, None).unwrap();
+    assert!(c.models.is_empty());
+    assert_ne!(a.train.steps, 0);
+}
+
+#[test]
+fn table2_does_not_depend_on_the_thread_count() {
+    let mut cfg = Table2Config {
+        run: tiny(),
+        seeds: 2,
+        tasks: vec![TaskKind::Pass],
+        ..Table2Config::default()
+    };
+    cfg.run.learn.episodes = 20;
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let a = one.install(|| table2(&cfg, None, None)).unwrap();
+    let b = two.install(|| table2(&cfg, None, None)).unwrap();
+    assert_eq!(a.runs, b.runs);
+    assert_eq!(a.cells.len(), 2);
+    for c in &a.cells {
+        assert_eq!(c.success.len(), 2);
+        assert!(c.mean >= 0.0 && c.mean <= 1.0 && c.std >= 0.0);
+    }
+}
+
+#[test]
+fn bad_settings_fail_before_running() {
+    let mut cfg = tiny();
+    cfg.learn.eval_trials = 0;
+    assert!(run(&cfg, TaskKind::Shoot, StateKind::Cva, 1, None).is_err());
+    let mut cfg = tiny();
+    cfg.explore.episodes = 0;
+    assert!(run(&cfg, TaskKind::Shoot, StateKind::Cva, 1, None).is_err());
+    let mut cfg = tiny();
+    cfg.learn.q.alpha = 2.0;
+    assert!(run(&cfg, TaskKind::Pass, StateKind::Current, 1, None).is_err());
+    let cfg = Table2Config { seeds: 0, ..Table2Config::default() };
+    assert!(table2(&cfg, None, None).is_err());
+}
+
+#[test]
+fn a_raised_cancel_flag_stops_a_run() {
+    let flag = std::sync::atomic::AtomicBool::new(true);
+    let cfg = tiny();
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 2).unwrap();
+    let r = learn_with(&cfg, TaskKind::Shoot, StateKind::Cva, 2, &log, &models, Some(&flag));
+    assert_eq!(r.unwrap_err(), cvasoccer_sim::Error::Cancelled);
+}
