@@ -15,6 +15,14 @@ fn main() {
     match args.get(1).map(String::as_str) {
         Some("ceiling") => ceiling(),
         Some("ident") => ident(),
+        Some("rewrite") => {
+            // Rewrites the report files of a finished reproduction from its results.json.
+            let dir = std::path::PathBuf::from(args.get(2).map_or("results", String::as_str));
+            let text = std::fs::read_to_string(dir.join("results.json")).unwrap();
+            let report: cvasoccer_sim::experiment::report::Report =
+                serde_json::from_str(&text).unwrap();
+            cvasoccer_sim::experiment::report::write_report(&report, &dir).unwrap();
+        }
         _ => learn(&args),
     }
 }

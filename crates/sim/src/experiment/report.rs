@@ -562,7 +562,7 @@ pub fn table3_markdown(t: &Table3) -> String {
         &t.paper_passer,
     ));
     s.push_str("\n**Model swap: one-step prediction error of each robot's model on each robot's observations**\n\n");
-    s.push_str("| object | model of | data of | MSE (pixels², summed over channels) | log det |\n|---|---|---|---|---|\n");
+    s.push_str("| object | model of | data of | MSE (pixels², summed over channels; dominated by the areas) | log det of the error covariance (pixels) |\n|---|---|---|---|---|\n");
     for r in &t.swap {
         let _ = writeln!(
             s,
@@ -636,15 +636,36 @@ Where ours differs and why:
 ";
 
 const TABLE2_NOTES: &str = "
-Settings: the learner decides every `action_repeat` camera frames and holds its action in between
-(one frame moves the image by less than a pixel, too little for Q-learning to tell actions apart);
-states are quantised by k-means on the exploration data, the same quantiser for both state kinds;
-the baseline uses the current ball features and the goal's centre and area, with visibility flags.
+Settings (all in `config.json`): the learner decides every `action_repeat` = 4 camera frames and
+holds its action in between; Watkins' Q(λ) (α 0.1, γ 0.97, λ 0.8, ε 0.3 → 0.02, optimistic
+initial value 0.3); states are quantised by k-means (200 codewords) fitted on the exploration
+data, the same quantiser for both state kinds. CVA: the leading 4 canonical states of each
+object's model plus a visibility flag; baseline: the current ball features and the goal's centre
+and area (the other robot's features when passing), with visibility flags.
+
+Where ours differs and why. Neither learner reaches the paper's CVA figure, and the baseline is not
+below the CVA states. Measured while building the tasks (60–100 episodes each, shooting):
+- Scripted policies bound what is reachable: driving at the ball with its true position scores
+  88–92 %; steering by the ball's current image x alone (stop while the ball is out of view)
+  scores 90 %; driving straight at once 50–60 %; random actions 8 %; standing still 0 %. A policy
+  on the current image position can thus nearly solve our shooting task: the ball's velocity,
+  which only the CVA states carry, is not needed, so the baseline is not handicapped as in the
+  paper's. Passing: driving at the ball 43 %, straight on 45 %.
+- The learners stay well below that ceiling; what limits them is learning, not the state: one
+  decision per frame gives flat curves (15–30 %); holding actions for 4 frames lifts both kinds to
+  45–65 %; a discount closer to 1 (0.995, 0.999) or one-step Q-learning (λ = 0) does worse
+  (9–30 %); a per-object codebook (40 ball × 5 goal codewords), 300–400 codewords, or holding an
+  action until the discrete state changes do not do better; 4000 training episodes reach 60–67 %
+  on one seed. The ball is out of the shooter's view for most of its approach (67° field of
+  view), so the decisive part of an episode is short and the coarse cells alias it.
 ";
 
 const TABLE3_NOTES: &str = "
 Both robots move (the shooter with held random actions, the passer with its scripted pass
 behaviour) and both cameras render in the real noise mode (pixel noise, colour jitter, vibration,
 ball eccentricity) on top of the 1-pixel feature noise. A model is specific to the robot that
-identified it: its inputs are that robot's own motor commands.
+identified it: its inputs are that robot's own motor commands. Compare each model's log det on
+the other robot's data with the owner's own: the swap is worse when it is larger. The summed MSE
+is dominated by the area channels, whose spread differs between the two robots' views, so it
+compares data sets as much as models; the log det is the paper's measure.
 ";
