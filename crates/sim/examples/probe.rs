@@ -1,4 +1,14 @@
-//! Quick probes of the tasks and the learning pipeline (development aid).
+//! Quick probes of the tasks and the learning pipeline, for tuning and diagnosis.
+//!
+//! ```text
+//! cargo run --release -p cvasoccer-sim --example probe -- shoot 3000   # or pass; episodes
+//! cargo run --release -p cvasoccer-sim --example probe -- ceiling      # scripted-policy ceilings
+//! cargo run --release -p cvasoccer-sim --example probe -- ident        # identification variants
+//! cargo run --release -p cvasoccer-sim --example probe -- rewrite DIR  # report from results.json
+//! ```
+//! Learning settings come from environment variables: K (k-means codewords, 0 for tiles), KB/KG
+//! (per-object codewords), ALPHA, LAMBDA, GAMMA, Q0, EPS, DIMS, REP (action repeat), HOLD,
+//! MAXHOLD, MAXLAG, EVAL, SEED; the ceiling probe takes N, KA0/KA1, KS0/KS1, CA0/CA1, WEAK.
 use cvasoccer_sim::agents::*;
 use cvasoccer_sim::experiment::*;
 use cvasoccer_sim::perception::SoccerConfig;
