@@ -379,9 +379,8 @@ fn snapshot_restore_continues_bit_identically() {
 
 #[test]
 fn reset_reproduces_new() {
-    let mut cfg = WorldConfig::default();
-    cfg.start_jitter = 0.1;
-    cfg.start_heading_jitter = 0.3;
+    let cfg =
+        WorldConfig { start_jitter: 0.1, start_heading_jitter: 0.3, ..WorldConfig::default() };
     let fresh = |seed| {
         let mut w = World::new(cfg.clone(), seed).unwrap();
         let mut a = agents(&w, seed);
