@@ -7,7 +7,7 @@
 //! cargo run --release -p cvasoccer-sim --example probe -- rewrite DIR  # report from results.json
 //! ```
 //! Learning settings come from environment variables: K (k-means codewords, 0 for tiles), KB/KG
-//! (per-object codewords), ALPHA, LAMBDA, GAMMA, Q0, EPS, DIMS, REP (action repeat), HOLD,
+//! (per-object codewords), BINS/LEAD (quantile bins on the leading dims), ALPHA, LAMBDA, GAMMA, Q0, EPS, DIMS, REP (action repeat), HOLD,
 //! MAXHOLD, MAXLAG, EVAL, SEED; the ceiling probe takes N, KA0/KA1, KS0/KS1, CA0/CA1, WEAK.
 use cvasoccer_sim::agents::*;
 use cvasoccer_sim::experiment::*;
@@ -57,7 +57,14 @@ fn learn(args: &[String]) {
     cfg.learn.max_state_dims = envf("DIMS", cfg.learn.max_state_dims as f64) as usize;
     let k = envf("K", 200.0) as usize;
     let kb = envf("KB", 0.0) as usize;
-    if kb > 0 {
+    let bins = envf("BINS", 0.0) as usize;
+    if bins > 0 {
+        let lead = envf("LEAD", 0.0) as usize;
+        cfg.learn.quantizer = QuantizerKind::Bins(cvasoccer_core::rl::BinConfig {
+            bins_per_dim: bins,
+            leading_dims: (lead > 0).then_some(lead),
+        });
+    } else if kb > 0 {
         cfg.learn.quantizer =
             QuantizerKind::PerObject(cvasoccer_sim::experiment::quantize::ObjectKMeansConfig {
                 k: vec![kb, envf("KG", 5.0) as usize],

@@ -39,7 +39,7 @@ use cvasoccer_core::rl::{
     BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Learner, LinearTileQ, QConfig,
     Quantizer, TabularQ, TileCoder, TileConfig,
 };
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -612,6 +612,18 @@ fn cancelled(cancel: Option<&AtomicBool>) -> Result<()> {
     if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) { Err(Error::Cancelled) } else { Ok(()) }
 }
 
+/// The greedy action with ties broken uniformly by `rng`, as the exploring policy breaks them
+/// during training. (Breaking them by the lowest index instead sends every state the learner has
+/// not told apart — unvisited cells all hold the initial value — to `Stop`, a policy it was never
+/// trained on.)
+fn greedy_action(learner: &dyn Learner, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
+    let q = learner.q_values(x)?;
+    let best = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let ties = q.iter().filter(|&&v| v == best).count();
+    let pick = if ties > 1 { rng.random_range(0..ties) } else { 0 };
+    Ok(q.iter().enumerate().filter(|&(_, &v)| v == best).nth(pick).map_or(0, |(i, _)| i))
+}
+
 /// Runs one episode; learns when `learn` is set (exploring actions), else acts greedily. The
 /// learner decides as `decisions` says; the reward of the held steps is summed.
 fn episode(
@@ -629,7 +641,7 @@ fn episode(
     let repeat = decisions.repeat.max(1);
     let max_hold = decisions.max_hold.max(repeat);
     loop {
-        let a = if learn { learner.act(x, rng)? } else { learner.greedy(x)? };
+        let a = if learn { learner.act(x, rng)? } else { greedy_action(learner, x, rng)? };
         let action = Action::from_index(a).unwrap_or(Action::Stop);
         let start = match decisions.key {
             Some(k) => Some(k.quantize(x)?),
