@@ -4,30 +4,15 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use cvasoccer_benches::held_random_actions;
 use cvasoccer_sim::agents::{Agent, AgentView, MoveToBall};
 use cvasoccer_sim::robot::Action;
 use cvasoccer_sim::world::{World, WorldConfig};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 /// A fixed, seeded sequence of action pairs: each robot holds a random driving action (never
 /// Stop) for 5-30 steps.
 fn driving_actions(len: usize) -> Vec<[Action; 2]> {
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let mut current = [Action::Forward; 2];
-    let mut left = [0u32; 2];
-    (0..len)
-        .map(|_| {
-            for i in 0..2 {
-                if left[i] == 0 {
-                    current[i] = Action::ALL[rng.random_range(1..Action::COUNT)];
-                    left[i] = rng.random_range(5..=30);
-                }
-                left[i] -= 1;
-            }
-            current
-        })
-        .collect()
+    held_random_actions(len, 1, 1, 5..=30)
 }
 
 fn bench_world_step(c: &mut Criterion) {

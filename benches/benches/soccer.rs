@@ -5,34 +5,13 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use cvasoccer_benches::held_random_actions;
 use cvasoccer_sim::perception::{Soccer, SoccerConfig, Viewers};
-use cvasoccer_sim::robot::Action;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-/// Held random driving actions for both robots, reset every `len` steps.
-fn actions(len: usize) -> Vec<[Action; 2]> {
-    let mut rng = ChaCha8Rng::seed_from_u64(2);
-    let mut current = [Action::Forward; 2];
-    let mut left = [0u32; 2];
-    (0..len)
-        .map(|_| {
-            for i in 0..2 {
-                if left[i] == 0 {
-                    current[i] = Action::ALL[rng.random_range(0..Action::COUNT)];
-                    left[i] = rng.random_range(3..=15);
-                }
-                left[i] -= 1;
-            }
-            current
-        })
-        .collect()
-}
 
 fn bench_soccer(c: &mut Criterion) {
     let mut group = c.benchmark_group("soccer_step");
     group.throughput(Throughput::Elements(1));
-    let script = actions(600);
+    let script = held_random_actions(600, 2, 0, 3..=15);
     for (name, viewers) in [("both_cameras", Viewers::All), ("learner_camera", Viewers::Only(0))] {
         let mut soccer = Soccer::new(SoccerConfig::default(), 0).expect("default config is valid");
         let mut k = 0;

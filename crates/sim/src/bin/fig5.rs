@@ -13,15 +13,7 @@ use cvasoccer_sim::experiment::report::{CliArgs, write_fig5, write_json};
 use cvasoccer_sim::experiment::tables::fig5;
 
 fn main() -> ExitCode {
-    let args = match CliArgs::parse(std::env::args().skip(1)) {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
-    };
-    let run = || -> cvasoccer_sim::Result<()> {
-        args.prepare()?;
+    CliArgs::run_main(|args| {
         let config = args.config();
         let f = fig5(&config.fig5, config.seed, None)?;
         println!(
@@ -32,12 +24,5 @@ fn main() -> ExitCode {
         );
         write_json(&args.out.join("fig5.json"), &f)?;
         write_fig5(&f, &args.out)
-    };
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    })
 }

@@ -13,16 +13,8 @@ use std::time::Instant;
 use cvasoccer_sim::experiment::report::{CliArgs, reproduce, table2_markdown};
 
 fn main() -> ExitCode {
-    let args = match CliArgs::parse(std::env::args().skip(1)) {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
-    };
     let t = Instant::now();
-    let run = || -> cvasoccer_sim::Result<()> {
-        args.prepare()?;
+    CliArgs::run_main(|args| {
         let report = reproduce(&args.config(), &args.out, true, None)?;
         println!("{}", table2_markdown(&report.table2));
         println!(
@@ -31,12 +23,5 @@ fn main() -> ExitCode {
             t.elapsed().as_secs_f64()
         );
         Ok(())
-    };
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    })
 }

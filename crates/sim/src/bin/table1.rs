@@ -14,26 +14,11 @@ use cvasoccer_sim::experiment::report::{
 use cvasoccer_sim::experiment::tables::table1;
 
 fn main() -> ExitCode {
-    let args = match CliArgs::parse(std::env::args().skip(1)) {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
-    };
-    let run = || -> cvasoccer_sim::Result<()> {
-        args.prepare()?;
+    CliArgs::run_main(|args| {
         let config = args.config();
         let t = table1(&config.table1, config.seed, None)?;
         println!("{}", table1_markdown(&t));
         write_json(&args.out.join("table1.json"), &t)?;
         write_search_curves(&t, &args.out)
-    };
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    })
 }

@@ -15,15 +15,7 @@ use cvasoccer_sim::experiment::report::{
 use cvasoccer_sim::experiment::tables::table2;
 
 fn main() -> ExitCode {
-    let args = match CliArgs::parse(std::env::args().skip(1)) {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
-    };
-    let run = || -> cvasoccer_sim::Result<()> {
-        args.prepare()?;
+    CliArgs::run_main(|args| {
         let config = args.config().table2;
         let n = (config.seeds * config.tasks.len() * StateKind::ALL.len()) as u64;
         let bar = progress_bar(n, "table 2 runs");
@@ -32,12 +24,5 @@ fn main() -> ExitCode {
         println!("{}", table2_markdown(&t));
         write_json(&args.out.join("table2.json"), &(summarize_table2(&t), &t))?;
         write_learning_curves(&t, &args.out)
-    };
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    })
 }

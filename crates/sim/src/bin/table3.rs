@@ -12,25 +12,10 @@ use cvasoccer_sim::experiment::report::{CliArgs, table3_markdown, write_json};
 use cvasoccer_sim::experiment::tables::table3;
 
 fn main() -> ExitCode {
-    let args = match CliArgs::parse(std::env::args().skip(1)) {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
-    };
-    let run = || -> cvasoccer_sim::Result<()> {
-        args.prepare()?;
+    CliArgs::run_main(|args| {
         let config = args.config();
         let t = table3(&config.table3, config.seed, None)?;
         println!("{}", table3_markdown(&t));
         write_json(&args.out.join("table3.json"), &t)
-    };
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    })
 }

@@ -64,6 +64,26 @@ impl CliArgs {
         Ok(out)
     }
 
+    /// The whole life of an experiment binary: parses the process arguments (exit code 2 with
+    /// the usage on a bad one), prepares the output directory and thread pool, runs `body`, and
+    /// reports an error on stderr with exit code 1.
+    pub fn run_main(body: impl FnOnce(&CliArgs) -> Result<()>) -> std::process::ExitCode {
+        let args = match CliArgs::parse(std::env::args().skip(1)) {
+            Ok(a) => a,
+            Err(e) => {
+                eprintln!("{e}");
+                return std::process::ExitCode::from(2);
+            }
+        };
+        match args.prepare().and_then(|()| body(&args)) {
+            Ok(()) => std::process::ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                std::process::ExitCode::FAILURE
+            }
+        }
+    }
+
     /// Sets up the rayon pool (if `--threads` was given) and creates the output directory.
     pub fn prepare(&self) -> Result<()> {
         if let Some(n) = self.threads {
