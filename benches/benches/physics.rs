@@ -3,8 +3,10 @@
 
 use std::hint::black_box;
 
+#[path = "shared/actions.rs"]
+mod actions;
+use actions::held_random_actions;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use cvasoccer_benches::held_random_actions;
 use cvasoccer_sim::agents::{Agent, AgentView, MoveToBall};
 use cvasoccer_sim::robot::Action;
 use cvasoccer_sim::world::{World, WorldConfig};

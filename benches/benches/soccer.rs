@@ -4,8 +4,10 @@
 
 use std::hint::black_box;
 
+#[path = "shared/actions.rs"]
+mod actions;
+use actions::held_random_actions;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use cvasoccer_benches::held_random_actions;
 use cvasoccer_sim::perception::{Soccer, SoccerConfig, Viewers};
 
 fn bench_soccer(c: &mut Criterion) {
