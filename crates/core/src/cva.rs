@@ -372,18 +372,19 @@ impl Scaling {
         let n = seg.y.nrows();
         let m = self.kept_inputs.len();
         let d = m + self.kept_outputs.len();
-        let mut z = vec![0.0; n * d];
-        let mut fill = |pos: usize, col: &[f64], mean: f64, std: f64| {
-            let inv = 1.0 / std;
-            for (t, &x) in col.iter().enumerate() {
-                z[t * d + pos] = (x - mean) * inv;
-            }
-        };
-        for (pos, &c) in self.kept_inputs.iter().enumerate() {
-            fill(pos, seg.u.col_as_slice(c), self.u_mean[c], self.u_std[c]);
+        // Row by row: the writes are contiguous and the d column streams are read in order.
+        let mut cols: Vec<(&[f64], f64, f64)> = Vec::with_capacity(d);
+        for &c in &self.kept_inputs {
+            cols.push((&seg.u.col_as_slice(c)[..n], self.u_mean[c], 1.0 / self.u_std[c]));
         }
-        for (pos, &c) in self.kept_outputs.iter().enumerate() {
-            fill(m + pos, seg.y.col_as_slice(c), self.y_mean[c], self.y_std[c]);
+        for &c in &self.kept_outputs {
+            cols.push((&seg.y.col_as_slice(c)[..n], self.y_mean[c], 1.0 / self.y_std[c]));
+        }
+        let mut z = vec![0.0; n * d];
+        for (t, row) in z.chunks_exact_mut(d.max(1)).enumerate() {
+            for (out, &(col, mean, inv)) in row.iter_mut().zip(&cols) {
+                *out = (col[t] - mean) * inv;
+            }
         }
         z
     }
