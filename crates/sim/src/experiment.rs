@@ -37,9 +37,9 @@ use cvasoccer_core::model::StateEstimator;
 use cvasoccer_core::order::{Identification, SearchParams, identify};
 use cvasoccer_core::rl::{
     BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Learner, LinearTileQ, QConfig,
-    Quantizer, TabularQ, TileCoder, TileConfig,
+    Quantizer, TabularQ, TileCoder, TileConfig, argmax_with_random_ties,
 };
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -619,9 +619,7 @@ fn cancelled(cancel: Option<&AtomicBool>) -> Result<()> {
 fn greedy_action(learner: &dyn Learner, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
     let q = learner.q_values(x)?;
     let best = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let ties = q.iter().filter(|&&v| v == best).count();
-    let pick = if ties > 1 { rng.random_range(0..ties) } else { 0 };
-    Ok(q.iter().enumerate().filter(|&(_, &v)| v == best).nth(pick).map_or(0, |(i, _)| i))
+    Ok(argmax_with_random_ties(&q, best, rng))
 }
 
 /// Runs one episode; learns when `learn` is set (exploring actions), else acts greedily. The

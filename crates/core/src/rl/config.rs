@@ -166,16 +166,21 @@ impl QConfig {
     }
 
     fn exploit(&self, q: &[f64], max: f64, rng: &mut ChaCha8Rng) -> usize {
-        if !self.random_ties {
-            return greedy_index(q);
-        }
-        let ties = q.iter().filter(|&&v| v == max).count();
-        if ties <= 1 {
-            return greedy_index(q);
-        }
-        let pick = rng.random_range(0..ties);
-        q.iter().enumerate().filter(|&(_, &v)| v == max).nth(pick).map_or(0, |(a, _)| a)
+        if self.random_ties { argmax_with_random_ties(q, max, rng) } else { greedy_index(q) }
     }
+}
+
+/// An index of a maximal entry of `q` (whose maximum is `max`), uniformly among ties; draws from
+/// `rng` only when there is a tie. This is how [`Learner::act`](super::Learner::act) breaks ties
+/// with [`QConfig::random_ties`]; a greedy evaluation that should behave like the trained policy
+/// can use it on [`Learner::q_values`](super::Learner::q_values).
+pub fn argmax_with_random_ties(q: &[f64], max: f64, rng: &mut ChaCha8Rng) -> usize {
+    let ties = q.iter().filter(|&&v| v == max).count();
+    if ties <= 1 {
+        return greedy_index(q);
+    }
+    let pick = rng.random_range(0..ties);
+    q.iter().enumerate().filter(|&(_, &v)| v == max).nth(pick).map_or(0, |(a, _)| a)
 }
 
 fn schedule(start: f64, end: f64, decay: usize, episode: usize) -> f64 {

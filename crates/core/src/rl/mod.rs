@@ -50,7 +50,7 @@ mod quantize;
 mod tiles;
 mod traces;
 
-pub use config::{Exploration, QConfig};
+pub use config::{Exploration, QConfig, argmax_with_random_ties};
 pub use learner::{Learner, LinearTileQ, TabularQ};
 pub use quantize::{
     AnyQuantizer, BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, MAX_STATES, Quantizer,
