@@ -291,6 +291,37 @@ fn exploratory_action_cuts_the_traces() {
     assert_eq!(l.q_row(&[0.0]).unwrap()[a0], after_first, "trace was not cut");
 }
 
+/// Peng's "naive" Q(λ) (`cut_traces: false`): the same exploratory action leaves the traces, so
+/// the earlier pair gets its discounted share α·δ·γλ of the reward.
+#[test]
+fn naive_q_lambda_keeps_the_traces_over_exploration() {
+    let data: Vec<Vec<f64>> = (0..2).map(|i| vec![f64::from(i)]).collect();
+    let q =
+        BinQuantizer::fit_rows(&BinConfig { bins_per_dim: 2, leading_dims: None }, &data).unwrap();
+    let alpha = 0.5;
+    let cfg = QConfig {
+        alpha,
+        gamma: 0.9,
+        lambda: 0.9,
+        epsilon_start: 1.0,
+        epsilon_end: 1.0,
+        cut_traces: false,
+        ..QConfig::default()
+    };
+    let mut l = TabularQ::new(q, 2, cfg).unwrap();
+    l.update(&[1.0], 0, 1.8, None).unwrap();
+    l.end_episode();
+    let mut r = rng(5);
+    let a0 = l.act(&[0.0], &mut r).unwrap();
+    l.update(&[0.0], a0, 0.0, Some(&[1.0])).unwrap();
+    let after_first = l.q_row(&[0.0]).unwrap()[a0];
+    while l.act(&[1.0], &mut r).unwrap() != 1 {}
+    l.update(&[1.0], 1, 1.0, None).unwrap();
+    assert_eq!(l.q_row(&[1.0]).unwrap()[1], alpha);
+    let expected = after_first + alpha * 1.0 * 0.9 * 0.9;
+    assert!((l.q_row(&[0.0]).unwrap()[a0] - expected).abs() < 1e-12, "trace was cut");
+}
+
 #[test]
 fn optimistic_initial_values_fill_the_table() {
     let l = chain_learner(QConfig { initial_q: 2.0, ..QConfig::default() });

@@ -3,12 +3,17 @@
 //! ```text
 //! cargo run --release -p cvasoccer-sim --example probe -- shoot 3000   # or pass; episodes
 //! cargo run --release -p cvasoccer-sim --example probe -- ceiling      # scripted-policy ceilings
+//! cargo run --release -p cvasoccer-sim --example probe -- ceiling2     # image steering vs launch timing
+//! cargo run --release -p cvasoccer-sim --example probe -- oracle       # tabular Q on hand-made states
 //! cargo run --release -p cvasoccer-sim --example probe -- ident        # identification variants
 //! cargo run --release -p cvasoccer-sim --example probe -- rewrite DIR  # report from results.json
 //! ```
 //! Learning settings come from environment variables: K (k-means codewords, 0 for tiles), KB/KG
 //! (per-object codewords), BINS/LEAD (quantile bins on the leading dims), ALPHA, LAMBDA, GAMMA, Q0, EPS, DIMS, REP (action repeat), HOLD,
-//! MAXHOLD, MAXLAG, EVAL, SEED; the ceiling probe takes N, KA0/KA1, KS0/KS1, CA0/CA1, WEAK.
+//! MAXHOLD, MAXLAG, EVAL, SEED, CUT (0: keep traces over exploration), EVEPS (evaluation ε),
+//! OB/OD (per-object bins and leading dims, comma-separated); the ceiling probes take N,
+//! KA0/KA1, KS0/KS1, CA0/CA1, WEAK (and ceiling2 PD0/PD1, WS0/WS1, SD0/SD1, MAXSTEPS); the
+//! oracle probe takes STATE (gt, gtpos, img1, img), BINS, K, EPIS, REP, ALPHA, LAMBDA, CUT.
 use cvasoccer_sim::agents::*;
 use cvasoccer_sim::experiment::*;
 use cvasoccer_sim::perception::SoccerConfig;
@@ -24,6 +29,8 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     match args.get(1).map(String::as_str) {
         Some("ceiling") => ceiling(),
+        Some("ceiling2") => ceiling2(),
+        Some("oracle") => oracle(),
         Some("ident") => ident(),
         Some("rewrite") => {
             // Rewrites the report files of a finished reproduction from its results.json.
@@ -46,10 +53,13 @@ fn learn(args: &[String]) {
     let episodes: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1000);
     let mut cfg = RunConfig::default();
     cfg.learn.episodes = episodes;
+    cfg.shoot = task_from_env();
     cfg.learn.eval_trials = envf("EVAL", 300.0) as usize;
     cfg.learn.q.alpha = envf("ALPHA", cfg.learn.q.alpha);
     cfg.learn.q.lambda = envf("LAMBDA", cfg.learn.q.lambda);
     cfg.learn.q.gamma = envf("GAMMA", cfg.learn.q.gamma);
+    cfg.learn.q.cut_traces = envf("CUT", f64::from(u8::from(cfg.learn.q.cut_traces))) > 0.0;
+    cfg.learn.eval_epsilon = envf("EVEPS", 0.0);
     cfg.learn.q.initial_q = envf("Q0", cfg.learn.q.initial_q);
     cfg.learn.q.epsilon_start = envf("EPS", cfg.learn.q.epsilon_start);
     cfg.learn.q.epsilon_decay_episodes = (episodes as f64 * 0.7) as usize;
@@ -58,7 +68,19 @@ fn learn(args: &[String]) {
     let k = envf("K", 200.0) as usize;
     let kb = envf("KB", 0.0) as usize;
     let bins = envf("BINS", 0.0) as usize;
-    if bins > 0 {
+    let ob: Vec<usize> = std::env::var("OB")
+        .ok()
+        .map(|v| v.split(',').map(|x| x.parse().unwrap()).collect())
+        .unwrap_or_default();
+    if !ob.is_empty() {
+        let od: Vec<usize> =
+            std::env::var("OD").unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+        cfg.learn.quantizer =
+            QuantizerKind::ObjectBins(cvasoccer_sim::experiment::quantize::ObjectBinsConfig {
+                bins: ob,
+                dims: od,
+            });
+    } else if bins > 0 {
         let lead = envf("LEAD", 0.0) as usize;
         cfg.learn.quantizer = QuantizerKind::Bins(cvasoccer_core::rl::BinConfig {
             bins_per_dim: bins,
@@ -80,7 +102,8 @@ fn learn(args: &[String]) {
         cfg.learn.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig::default());
     }
     cfg.search.max_lag = envf("MAXLAG", cfg.search.max_lag as f64) as usize;
-    cfg.learn.hold_until_state_changes = envf("HOLD", 1.0) > 0.0;
+    cfg.learn.hold_until_state_changes =
+        envf("HOLD", f64::from(u8::from(cfg.learn.hold_until_state_changes))) > 0.0;
     cfg.learn.max_hold = envf("MAXHOLD", cfg.learn.max_hold as f64) as u32;
     let seed = envf("SEED", 1.0) as u64;
     let t = Instant::now();
@@ -249,4 +272,271 @@ fn ident() {
             }
         }
     }
+}
+
+/// Ceilings of launch-timing policies: position-only thresholds vs velocity-aware timing.
+fn ceiling2() {
+    let n = envf("N", 100.0) as u64;
+    let tc = task_from_env();
+    let mut env = Task::new(SoccerConfig::default(), tc, 0).unwrap();
+    let steer = |e: &Task| {
+        let f = e.features();
+        if !f.ball_visible {
+            return Action::Forward;
+        }
+        let cx = f.ball[0];
+        if cx < 65.0 {
+            Action::ForwardLeft
+        } else if cx > 95.0 {
+            Action::ForwardRight
+        } else {
+            Action::Forward
+        }
+    };
+    let count = |env: &mut Task, p: &mut dyn FnMut(&Task, &mut bool) -> Action| {
+        (0..n)
+            .filter(|i| {
+                let mut launched = false;
+                run_policy(env, 1000 + i, |e, _| p(e, &mut launched)) == Outcome::Success
+            })
+            .count()
+    };
+    let fwd = count(&mut env, &mut |_, _| Action::Forward);
+    let pursuit = count(&mut env, &mut |e, _| steer(e));
+    let wait_pursuit = count(&mut env, &mut |e, _| {
+        if e.features().ball_visible { steer(e) } else { Action::Stop }
+    });
+    let mut pos_best = (0, 0.0);
+    for t in [5.0f32, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 50.0, 60.0, 80.0] {
+        let s = count(&mut env, &mut |e, l| {
+            let f = e.features();
+            if !*l && f.ball_visible && (f.ball[0] - 80.0).abs() < t {
+                *l = true;
+            }
+            if *l { steer(e) } else { Action::Stop }
+        });
+        if s > pos_best.0 {
+            pos_best = (s, t);
+        }
+    }
+    let mut vel_best = (0, 0.0);
+    for tau in [-0.3f32, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.5] {
+        let s = count(&mut env, &mut |e, l| {
+            let w = e.soccer().world();
+            let p = w.robot_pose(e.learner());
+            let [bx, by] = w.ball_position();
+            let [vx, vy] = w.ball_velocity();
+            let (c, sn) = (p.heading.cos(), p.heading.sin());
+            let ys = -(bx - p.x) * sn + (by - p.y) * c;
+            let vys = -vx * sn + vy * c;
+            let xs = (bx - p.x) * c + (by - p.y) * sn;
+            let vxs = vx * c + vy * sn;
+            let tcross = if ys * vys < 0.0 {
+                -ys / vys
+            } else if ys.abs() < 0.1 {
+                0.0
+            } else {
+                f32::INFINITY
+            };
+            let reach = ((xs + vxs * tcross.min(5.0)) - 0.3).max(0.0) / 0.5;
+            let still = vx.hypot(vy) < 0.05;
+            if !*l && (tcross <= reach + tau || still) {
+                *l = true;
+            }
+            if *l { steer(e) } else { Action::Stop }
+        });
+        if s > vel_best.0 {
+            vel_best = (s, tau);
+        }
+    }
+    println!(
+        "n={n} forward {fwd} pursuit {pursuit} wait+pursuit {wait_pursuit} position-launch {} (T={}) velocity-launch {} (tau={})",
+        pos_best.0, pos_best.1, vel_best.0, vel_best.1
+    );
+}
+
+/// Tabular Q on hand-made states (ground truth or chosen image features), to separate what the
+/// learner can do from what the state carries.
+fn oracle() {
+    use cvasoccer_core::rl::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    let which = std::env::var("STATE").unwrap_or_else(|_| "gt".into());
+    let episodes = envf("EPIS", 3000.0) as usize;
+    let rep = envf("REP", 6.0) as u32;
+    let bins = envf("BINS", 5.0) as usize;
+    let k = envf("K", 0.0) as usize;
+    let last = std::cell::Cell::new((0.0f32, false, 0u32));
+    let goal_bins = envf("GOAL", 0.0) > 0.0;
+    let indexed = which.starts_with("imgx");
+    let n_index: usize = (if which == "imgxv" { 21 } else { 6 }) * if goal_bins { 3 } else { 1 };
+    let state = |e: &Task| -> Vec<f64> {
+        if indexed {
+            let f = e.features();
+            let (pcx, pvis, pt) = last.get();
+            let t = e.steps();
+            let bin5 = |cx: f32| ((cx / 32.0).floor().clamp(0.0, 4.0)) as usize;
+            let mut idx = if !f.ball_visible {
+                0
+            } else if which == "imgxv" && pvis && t > pt {
+                let d = (f.ball[0] - pcx) / (t - pt) as f32;
+                let b3 = if d < -1.5 {
+                    0
+                } else if d > 1.5 {
+                    2
+                } else {
+                    1
+                };
+                1 + bin5(f.ball[0]) * 3 + b3
+            } else if which == "imgxv" {
+                16 + bin5(f.ball[0])
+            } else {
+                1 + bin5(f.ball[0])
+            };
+            if t == 0 || t > pt {
+                last.set((f.ball[0], f.ball_visible, t));
+            }
+            if goal_bins {
+                let g = if !f.goal_visible {
+                    1
+                } else if f.goal[8] < 60.0 {
+                    0
+                } else if f.goal[8] > 100.0 {
+                    2
+                } else {
+                    1
+                };
+                idx = idx * 3 + g;
+            }
+            return vec![idx as f64];
+        }
+        let w = e.soccer().world();
+        let p = w.robot_pose(e.learner());
+        let (c, s) = (p.heading.cos(), p.heading.sin());
+        let rel = |x: f32, y: f32| ((x - p.x) * c + (y - p.y) * s, -(x - p.x) * s + (y - p.y) * c);
+        let [bx, by] = w.ball_position();
+        let [vx, vy] = w.ball_velocity();
+        let (xs, ys) = rel(bx, by);
+        let (vxs, vys) = (vx * c + vy * s, -vx * s + vy * c);
+        let (gx, gy) = rel(2.0, 0.0);
+        let f = e.features();
+        let v = match which.as_str() {
+            "gt" => vec![xs, ys, vxs, vys, gy.atan2(gx)],
+            "gtpos" => vec![xs, ys, gy.atan2(gx)],
+            "img1" => vec![f.ball[0], f32::from(u8::from(f.ball_visible))],
+            "img" => vec![f.ball[0], f.ball[1], f32::from(u8::from(f.ball_visible)), f.goal[8]],
+            _ => panic!("STATE"),
+        };
+        v.into_iter().map(f64::from).collect()
+    };
+    let tc = task_from_env();
+    let mut env = Task::new(SoccerConfig::default(), tc, 0).unwrap();
+    // Fitting rows from random exploration.
+    let mut rw = RandomWalk::with_hold(5, 2, 8);
+    let mut rows = Vec::new();
+    for i in 0..150 {
+        env.reset(900_000 + i).unwrap();
+        loop {
+            rows.push(state(&env));
+            let a = rw.act(&AgentView::of(env.soccer().world(), env.learner()));
+            if env.step(a).unwrap().done() {
+                break;
+            }
+        }
+    }
+    if indexed {
+        rows = (0..n_index).map(|i| vec![i as f64]).collect();
+    }
+    let bins = if indexed { n_index } else { bins };
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut q = LearnConfig::default().q;
+    q.epsilon_decay_episodes = episodes * 7 / 10;
+    q.alpha = envf("ALPHA", q.alpha);
+    q.lambda = envf("LAMBDA", q.lambda);
+    q.cut_traces = envf("CUT", f64::from(u8::from(q.cut_traces))) > 0.0;
+    let mut learner: Box<dyn Learner> = if k > 0 {
+        let qz = KMeansQuantizer::fit_rows(
+            &KMeansConfig { k, max_iter: 50, leading_dims: None },
+            &rows,
+            &mut rng,
+        )
+        .unwrap();
+        Box::new(TabularQ::new(qz, 7, q).unwrap())
+    } else {
+        let qz =
+            BinQuantizer::fit_rows(&BinConfig { bins_per_dim: bins, leading_dims: None }, &rows)
+                .unwrap();
+        Box::new(TabularQ::new(qz, 7, q).unwrap())
+    };
+    let run = |env: &mut Task,
+               learner: &mut Box<dyn Learner>,
+               seed: u64,
+               learn: bool,
+               rng: &mut ChaCha8Rng| {
+        env.reset(seed).unwrap();
+        let mut x = state(env);
+        loop {
+            let a = if learn {
+                learner.act(&x, rng).unwrap()
+            } else {
+                let qv = learner.q_values(&x).unwrap();
+                let best = qv.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                argmax_with_random_ties(&qv, best, rng)
+            };
+            let action = Action::from_index(a).unwrap();
+            let mut r = 0.0;
+            let mut out = None;
+            for _ in 0..rep {
+                let t = env.step(action).unwrap();
+                r += t.reward;
+                if t.outcome.is_some() {
+                    out = t.outcome;
+                    break;
+                }
+            }
+            let xn = state(env);
+            if learn {
+                let term = out.is_some_and(|o| o != Outcome::Timeout);
+                learner.update(&x, a, r, if term { None } else { Some(&xn) }).unwrap();
+            }
+            if let Some(o) = out {
+                if learn {
+                    learner.end_episode();
+                }
+                return o == Outcome::Success;
+            }
+            x = xn;
+        }
+    };
+    let mut curve = Vec::new();
+    let mut wins = 0;
+    for e in 0..episodes {
+        wins += usize::from(run(&mut env, &mut learner, 1 << 41 | e as u64, true, &mut rng));
+        if (e + 1) % (episodes / 10) == 0 {
+            curve.push(wins * 1000 / episodes);
+            wins = 0;
+        }
+    }
+    let ev =
+        (0..300).filter(|&i| run(&mut env, &mut learner, 3 << 40 | i, false, &mut rng)).count();
+    println!("{which} bins {bins} k {k}: greedy {:.3} curve {curve:?}", ev as f64 / 300.0);
+}
+
+/// The shooting task with the ranges overridden from the environment (KA0/KA1 kick angle, KS0/KS1
+/// kick speed, CA0/CA1 crossing point ahead, PD0/PD1 passer distance, WS0/WS1 weak-kick shortfall,
+/// SD0/SD1 shooter distance, WEAK weak-kick fraction, MAXSTEPS).
+fn task_from_env() -> TaskConfig {
+    let mut tc = TaskConfig::of(TaskKind::Shoot);
+    let r2 = |a: &str, b: &str, d: [f32; 2]| {
+        [envf(a, f64::from(d[0])) as f32, envf(b, f64::from(d[1])) as f32]
+    };
+    tc.kick_angle = r2("KA0", "KA1", tc.kick_angle);
+    tc.kick_speed = r2("KS0", "KS1", tc.kick_speed);
+    tc.cross_ahead = r2("CA0", "CA1", tc.cross_ahead);
+    tc.passer_distance = r2("PD0", "PD1", tc.passer_distance);
+    tc.weak_kick_short = r2("WS0", "WS1", tc.weak_kick_short);
+    tc.shooter_distance = r2("SD0", "SD1", tc.shooter_distance);
+    tc.max_steps = envf("MAXSTEPS", f64::from(tc.max_steps)) as u32;
+    tc.weak_kick_fraction = envf("WEAK", f64::from(tc.weak_kick_fraction)) as f32;
+    tc
 }

@@ -39,7 +39,7 @@ use cvasoccer_core::rl::{
     BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Learner, LinearTileQ, QConfig,
     Quantizer, TabularQ, TileCoder, TileConfig, argmax_with_random_ties,
 };
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -137,6 +137,8 @@ pub enum QuantizerKind {
     Tiles(TileConfig),
     /// One k-means codebook per observed object; the state is the tuple of codewords.
     PerObject(quantize::ObjectKMeansConfig),
+    /// Per-object quantile bins on the leading dimensions of each object, plus "out of view".
+    ObjectBins(quantize::ObjectBinsConfig),
 }
 
 impl QuantizerKind {
@@ -148,6 +150,7 @@ impl QuantizerKind {
             QuantizerKind::KMeans(_) => "kmeans",
             QuantizerKind::Tiles(_) => "tiles",
             QuantizerKind::PerObject(_) => "per_object",
+            QuantizerKind::ObjectBins(_) => "object_bins",
         }
     }
 }
@@ -205,6 +208,11 @@ pub struct LearnConfig {
     pub hold_until_state_changes: bool,
     /// Longest hold (steps) when `hold_until_state_changes` is set.
     pub max_hold: u32,
+    /// Probability of a uniformly random action at each decision of the evaluation (0: the
+    /// greedy policy). On aliased states a deterministic policy can lock into a loop (standing
+    /// still while the ball is out of view never changes the state); a little randomness
+    /// breaks it. Reported with the results.
+    pub eval_epsilon: f64,
 }
 
 impl Default for LearnConfig {
@@ -215,25 +223,27 @@ impl Default for LearnConfig {
             q: QConfig {
                 alpha: 0.1,
                 gamma: 0.97,
-                lambda: 0.8,
+                lambda: 0.9,
                 initial_q: 0.3,
                 epsilon_start: 0.3,
                 epsilon_end: 0.02,
                 epsilon_decay_episodes: 2100,
+                cut_traces: false,
                 ..QConfig::default()
             },
             quantizer: QuantizerKind::default(),
             curve_points: 20,
             max_state_dims: 4,
-            action_repeat: 4,
+            action_repeat: 6,
             hold_until_state_changes: false,
             max_hold: 30,
+            eval_epsilon: 0.0,
         }
     }
 }
 
 /// Everything one learning run needs.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct RunConfig {
     /// World, cameras and vision.
@@ -244,18 +254,53 @@ pub struct RunConfig {
     pub search: SearchParams,
     /// Learning and evaluation.
     pub learn: LearnConfig,
+    /// The shooting task's settings (its `kind` is ignored).
+    pub shoot: TaskConfig,
+    /// The passing task's settings (its `kind` is ignored).
+    pub pass: TaskConfig,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            soccer: SoccerConfig::default(),
+            explore: ExploreConfig::default(),
+            search: SearchParams::default(),
+            learn: LearnConfig::default(),
+            shoot: TaskConfig::of(TaskKind::Shoot),
+            pass: TaskConfig::of(TaskKind::Pass),
+        }
+    }
 }
 
 impl RunConfig {
+    /// The settings of task `kind`.
+    #[must_use]
+    pub fn task(&self, kind: TaskKind) -> TaskConfig {
+        let base = match kind {
+            TaskKind::Shoot => &self.shoot,
+            TaskKind::Pass => &self.pass,
+        };
+        TaskConfig { kind, ..base.clone() }
+    }
+
     /// Checks every setting before anything runs.
     pub fn validate(&self) -> Result<()> {
         self.soccer.validate()?;
         self.search.validate()?;
         self.learn.q.validate()?;
+        self.shoot.validate()?;
+        self.pass.validate()?;
         if self.explore.episodes == 0 {
             return Err(Error::InvalidConfig {
                 field: "explore.episodes",
                 reason: "must be > 0".into(),
+            });
+        }
+        if !(0.0..=1.0).contains(&self.learn.eval_epsilon) {
+            return Err(Error::InvalidConfig {
+                field: "learn.eval_epsilon",
+                reason: format!("must be in [0, 1], got {}", self.learn.eval_epsilon),
             });
         }
         if self.learn.eval_trials == 0 {
@@ -576,6 +621,10 @@ pub fn fit_learner(
             let qz = quantize::ObjectQuantizer::fit(c, blocks, rows, &mut rng)?;
             (Box::new(TabularQ::new(qz.clone(), n, q)?), Some(Box::new(qz)))
         }
+        QuantizerKind::ObjectBins(c) => {
+            let qz = quantize::ObjectBinQuantizer::fit(c, blocks, rows)?;
+            (Box::new(TabularQ::new(qz.clone(), n, q)?), Some(Box::new(qz)))
+        }
     })
 }
 
@@ -631,6 +680,7 @@ fn episode(
     rng: &mut ChaCha8Rng,
     learn: bool,
     decisions: &Decisions<'_>,
+    eval_epsilon: f64,
     x: &mut Vec<f64>,
 ) -> Result<Outcome> {
     builder.reset();
@@ -639,7 +689,13 @@ fn episode(
     let repeat = decisions.repeat.max(1);
     let max_hold = decisions.max_hold.max(repeat);
     loop {
-        let a = if learn { learner.act(x, rng)? } else { greedy_action(learner, x, rng)? };
+        let a = if learn {
+            learner.act(x, rng)?
+        } else if eval_epsilon > 0.0 && rng.random_bool(eval_epsilon.min(1.0)) {
+            rng.random_range(0..Action::COUNT)
+        } else {
+            greedy_action(learner, x, rng)?
+        };
         let action = Action::from_index(a).unwrap_or(Action::Stop);
         let start = match decisions.key {
             Some(k) => Some(k.quantize(x)?),
@@ -711,7 +767,7 @@ pub fn train(
             cancelled(cancel)?;
         }
         env.reset(seed.wrapping_add(e as u64))?;
-        let outcome = episode(env, builder, learner, &mut rng, true, decisions, &mut x)?;
+        let outcome = episode(env, builder, learner, &mut rng, true, decisions, 0.0, &mut x)?;
         steps += u64::from(env.steps());
         wins += usize::from(outcome == Outcome::Success);
         if (e + 1) % block == 0 || e + 1 == episodes {
@@ -730,6 +786,7 @@ pub fn evaluate(
     learner: &mut dyn Learner,
     decisions: &Decisions<'_>,
     trials: usize,
+    eval_epsilon: f64,
     seed: u64,
     cancel: Option<&AtomicBool>,
 ) -> Result<f64> {
@@ -742,7 +799,8 @@ pub fn evaluate(
         }
         env.reset(seed.wrapping_add(i as u64))?;
         wins += usize::from(
-            episode(env, builder, learner, &mut rng, false, decisions, &mut x)? == Outcome::Success,
+            episode(env, builder, learner, &mut rng, false, decisions, eval_epsilon, &mut x)?
+                == Outcome::Success,
         );
     }
     Ok(wins as f64 / trials.max(1) as f64)
@@ -779,8 +837,7 @@ pub fn explore_and_identify(
     task: TaskKind,
     seed: u64,
 ) -> Result<(ExplorationLog, ObjectModels)> {
-    let log =
-        explore(&config.soccer, &TaskConfig::of(task), &config.explore, seed | EXPLORE_STREAM)?;
+    let log = explore(&config.soccer, &config.task(task), &config.explore, seed | EXPLORE_STREAM)?;
     let models = identify_objects(&log, &Object::observed_in(task), &config.search)?;
     Ok((log, models))
 }
@@ -803,7 +860,7 @@ pub fn learn_with(
         max_hold: config.learn.max_hold,
         key: if config.learn.hold_until_state_changes { key.as_deref() } else { None },
     };
-    let mut env = Task::new(config.soccer.clone(), TaskConfig::of(task), seed)?;
+    let mut env = Task::new(config.soccer.clone(), config.task(task), seed)?;
     let train = train(
         &mut env,
         &mut builder,
@@ -820,6 +877,7 @@ pub fn learn_with(
         learner.as_mut(),
         &decisions,
         config.learn.eval_trials,
+        config.learn.eval_epsilon,
         seed | EVAL_STREAM,
         cancel,
     )?;

@@ -65,6 +65,10 @@ fn bad_settings_fail_before_running() {
     let mut cfg = tiny();
     cfg.learn.q.alpha = 2.0;
     assert!(run(&cfg, TaskKind::Pass, StateKind::Current, 1, None).is_err());
+    let mut cfg = tiny();
+    cfg.learn.eval_epsilon = 1.5;
+    let e = run(&cfg, TaskKind::Shoot, StateKind::Cva, 1, None).unwrap_err();
+    assert!(e.to_string().contains("learn.eval_epsilon"), "{e}");
     let cfg = Table2Config { seeds: 0, ..Table2Config::default() };
     assert!(table2(&cfg, None, None).is_err());
 }

@@ -53,6 +53,12 @@ pub struct QConfig {
     pub random_ties: bool,
     /// Eligibility traces below this are dropped (in [0, 1); only used when `lambda > 0`).
     pub trace_threshold: f64,
+    /// Cut the eligibility traces after an exploratory action (Watkins' Q(λ), `true`), or keep
+    /// them (Peng's "naive" Q(λ), `false`). Keeping them lets a reward reach back over the
+    /// exploratory steps of a long episode; with states that alias several situations (a
+    /// memoryless policy on partial observations) the longer traces make the learning far more
+    /// stable (Loch and Singh, ICML 1998).
+    pub cut_traces: bool,
 }
 
 impl Default for QConfig {
@@ -71,6 +77,7 @@ impl Default for QConfig {
             temperature_decay_episodes: 500,
             random_ties: true,
             trace_threshold: 1e-4,
+            cut_traces: true,
         }
     }
 }

@@ -278,7 +278,7 @@ impl<Qz: Quantizer> Learner for TabularQ<Qz> {
         let s = self.state_cached(x)?;
         let row = &self.q[s * self.n_actions..(s + 1) * self.n_actions];
         let (a, greedy) = self.config.select(row, self.episode, rng);
-        if !greedy {
+        if !greedy && self.config.cut_traces {
             self.traces.clear();
         }
         Ok(a)
@@ -476,7 +476,7 @@ impl Learner for LinearTileQ {
         self.qbuf.resize(self.n_actions, 0.0);
         Self::values_into(&self.w, self.n_actions, cached(&self.cache, k), &mut self.qbuf);
         let (a, greedy) = self.config.select(&self.qbuf, self.episode, rng);
-        if !greedy {
+        if !greedy && self.config.cut_traces {
             self.traces.clear();
         }
         Ok(a)

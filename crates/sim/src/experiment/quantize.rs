@@ -6,7 +6,7 @@
 //! the task, and a few codewords on the goal, which mostly tells where the shooter faces). The
 //! state count is the product of the budgets.
 
-use cvasoccer_core::rl::{KMeansConfig, KMeansQuantizer, Quantizer};
+use cvasoccer_core::rl::{BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Quantizer};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -99,5 +99,206 @@ impl Quantizer for ObjectQuantizer {
             s = s * km.n_states() + km.quantize(&x[start..start + len])?;
         }
         Ok(s)
+    }
+}
+
+/// Settings of an [`ObjectBinQuantizer`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ObjectBinsConfig {
+    /// Bins per quantised dimension of each object, in the order of the learner's objects.
+    pub bins: Vec<usize>,
+    /// Leading dimensions quantised of each object (0: only whether it is in view).
+    pub dims: Vec<usize>,
+}
+
+impl Default for ObjectBinsConfig {
+    fn default() -> Self {
+        Self { bins: vec![6, 3], dims: vec![3, 1] }
+    }
+}
+
+/// Per-object quantile bins on the leading dimensions of each object's block, with one extra
+/// cell for "out of view"; the state is the mixed-radix index of the blocks' cells (the first
+/// block varies slowest).
+///
+/// Each block ends with the object's visibility flag (see
+/// [`StateBuilder::blocks`](super::StateBuilder::blocks)). The bin edges are quantiles of the
+/// in-view rows only, so no resolution is spent on the zeros that stand for "out of view", and
+/// a CVA state near zero is never confused with an object out of view. Taking the leading
+/// dimensions is the paper's priority of the state vectors: CVA states come ordered by
+/// canonical correlation, so a few carry most of what the past says about the future.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObjectBinQuantizer {
+    blocks: Vec<(usize, usize)>,
+    bins: Vec<Option<BinQuantizer>>,
+    input_dim: usize,
+    n_states: usize,
+}
+
+impl ObjectBinQuantizer {
+    /// Fits the bins of each block `(start, len)` of `rows` (the last entry of a block is its
+    /// visibility flag).
+    pub fn fit(
+        config: &ObjectBinsConfig,
+        blocks: &[(usize, usize)],
+        rows: &[Vec<f64>],
+    ) -> Result<Self> {
+        for (field, v) in [("quantizer.bins", &config.bins), ("quantizer.dims", &config.dims)] {
+            if v.len() != blocks.len() {
+                return Err(Error::InvalidConfig {
+                    field,
+                    reason: format!(
+                        "needs one entry per object ({}), got {}",
+                        blocks.len(),
+                        v.len()
+                    ),
+                });
+            }
+        }
+        let input_dim = blocks.iter().map(|b| b.0 + b.1).max().unwrap_or(0);
+        let mut bins = Vec::with_capacity(blocks.len());
+        let mut n_states = 1usize;
+        for ((&(start, len), &b), &d) in blocks.iter().zip(&config.bins).zip(&config.dims) {
+            if d + 1 > len {
+                return Err(Error::InvalidConfig {
+                    field: "quantizer.dims",
+                    reason: format!("an object block has {} states, asked for {d}", len - 1),
+                });
+            }
+            let flag = start + len - 1;
+            let quantizer = if d == 0 {
+                None
+            } else {
+                let seen: Vec<Vec<f64>> = rows
+                    .iter()
+                    .filter(|r| r.get(flag).is_some_and(|&f| f > 0.5))
+                    .map(|r| r[start..start + d].to_vec())
+                    .collect();
+                if seen.is_empty() {
+                    return Err(Error::Core(cvasoccer_core::Error::Empty(
+                        "an object was never in view in the quantiser's fitting data".into(),
+                    )));
+                }
+                Some(BinQuantizer::fit_rows(
+                    &BinConfig { bins_per_dim: b, leading_dims: None },
+                    &seen,
+                )?)
+            };
+            let cells = quantizer.as_ref().map_or(1, Quantizer::n_states) + 1;
+            n_states = n_states.checked_mul(cells).ok_or(Error::InvalidConfig {
+                field: "quantizer.bins",
+                reason: "the product of the cell counts overflows".into(),
+            })?;
+            bins.push(quantizer);
+        }
+        Ok(Self { blocks: blocks.to_vec(), bins, input_dim, n_states })
+    }
+}
+
+impl Quantizer for ObjectBinQuantizer {
+    fn input_dim(&self) -> usize {
+        self.input_dim
+    }
+
+    fn n_states(&self) -> usize {
+        self.n_states
+    }
+
+    fn quantize(&self, x: &[f64]) -> cvasoccer_core::Result<usize> {
+        if x.len() != self.input_dim {
+            return Err(cvasoccer_core::Error::DimensionMismatch {
+                what: "quantizer input",
+                expected: self.input_dim,
+                got: x.len(),
+            });
+        }
+        let mut s = 0usize;
+        for (&(start, len), q) in self.blocks.iter().zip(&self.bins) {
+            let cells = q.as_ref().map_or(1, Quantizer::n_states) + 1;
+            let cell = if x[start + len - 1] > 0.5 {
+                1 + match q {
+                    Some(q) => q.quantize(&x[start..start + q.input_dim()])?,
+                    None => 0,
+                }
+            } else {
+                0
+            };
+            s = s * cells + cell;
+        }
+        Ok(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two objects: a 2-state block and a 1-state block, each followed by its visibility flag.
+    fn rows() -> (Vec<(usize, usize)>, Vec<Vec<f64>>) {
+        let blocks = vec![(0, 3), (3, 2)];
+        let mut rows = Vec::new();
+        for i in 0..40 {
+            let a = f64::from(i);
+            // The first object is out of view in every fourth row (zeros, flag 0).
+            let first = if i % 4 == 0 { [0.0, 0.0, 0.0] } else { [a, -a, 1.0] };
+            rows.push(vec![first[0], first[1], first[2], 100.0 + a, 1.0]);
+        }
+        (blocks, rows)
+    }
+
+    #[test]
+    fn object_bins_count_cells_and_keep_out_of_view_apart() {
+        let (blocks, rows) = rows();
+        let config = ObjectBinsConfig { bins: vec![3, 2], dims: vec![1, 1] };
+        let q = ObjectBinQuantizer::fit(&config, &blocks, &rows).unwrap();
+        // (3 bins + out of view) × (2 bins + out of view).
+        assert_eq!(q.n_states(), 4 * 3);
+        assert_eq!(q.input_dim(), 5);
+        // Out of view is cell 0 of its block, whatever the (zero) states say; an in-view state
+        // of value 0 (below every in-view quantile) falls in bin 0, cell 1.
+        let out = q.quantize(&[0.0, 0.0, 0.0, 139.0, 1.0]).unwrap();
+        let low = q.quantize(&[0.0, 0.0, 1.0, 139.0, 1.0]).unwrap();
+        assert_eq!(out / 3, 0);
+        assert_eq!(low / 3, 1);
+        // The edges are quantiles of the in-view rows only: the three bins of the first object
+        // split its 30 in-view values into thirds.
+        let cells: Vec<usize> =
+            rows.iter().filter(|r| r[2] > 0.5).map(|r| q.quantize(r).unwrap() / 3).collect();
+        for cell in 1..=3 {
+            assert_eq!(cells.iter().filter(|&&c| c == cell).count(), 10, "cell {cell}");
+        }
+        // Only the leading dimension counts: the second state is ignored.
+        assert_eq!(
+            q.quantize(&[5.0, 1e9, 1.0, 139.0, 1.0]).unwrap(),
+            q.quantize(&[5.0, -1e9, 1.0, 139.0, 1.0]).unwrap()
+        );
+        // The second object's flag at 0 gives its cell 0.
+        assert_eq!(q.quantize(&[5.0, 0.0, 1.0, 0.0, 0.0]).unwrap() % 3, 0);
+    }
+
+    #[test]
+    fn object_bins_with_no_dims_see_only_the_flag() {
+        let (blocks, rows) = rows();
+        let config = ObjectBinsConfig { bins: vec![4, 4], dims: vec![0, 0] };
+        let q = ObjectBinQuantizer::fit(&config, &blocks, &rows).unwrap();
+        assert_eq!(q.n_states(), 4);
+        assert_eq!(q.quantize(&[7.0, 7.0, 1.0, 7.0, 1.0]).unwrap(), 3);
+        assert_eq!(q.quantize(&[7.0, 7.0, 0.0, 7.0, 1.0]).unwrap(), 1);
+    }
+
+    #[test]
+    fn object_bins_reject_bad_settings_and_inputs() {
+        let (blocks, rows) = rows();
+        let err = |c: ObjectBinsConfig| ObjectBinQuantizer::fit(&c, &blocks, &rows).unwrap_err();
+        let e = err(ObjectBinsConfig { bins: vec![3], dims: vec![1, 1] });
+        assert!(matches!(e, Error::InvalidConfig { field: "quantizer.bins", .. }), "{e:?}");
+        let e = err(ObjectBinsConfig { bins: vec![3, 3], dims: vec![3, 1] });
+        assert!(matches!(e, Error::InvalidConfig { field: "quantizer.dims", .. }), "{e:?}");
+        let never: Vec<Vec<f64>> = rows.iter().map(|r| vec![r[0], r[1], 0.0, r[3], r[4]]).collect();
+        let c = ObjectBinsConfig { bins: vec![3, 3], dims: vec![1, 1] };
+        assert!(ObjectBinQuantizer::fit(&c, &blocks, &never).is_err());
+        let q = ObjectBinQuantizer::fit(&c, &blocks, &rows).unwrap();
+        assert!(q.quantize(&[1.0, 2.0]).is_err());
     }
 }

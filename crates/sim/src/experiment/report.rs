@@ -656,28 +656,38 @@ Where ours differs and why:
 ";
 
 const TABLE2_NOTES: &str = "
-Settings (all in `config.json`): the learner decides every `action_repeat` = 4 camera frames and
-holds its action in between; Watkins' Q(λ) (α 0.1, γ 0.97, λ 0.8, ε 0.3 → 0.02, optimistic
-initial value 0.3); states are quantised by k-means (200 codewords) fitted on the exploration
-data, the same quantiser for both state kinds. CVA: the leading 4 canonical states of each
-object's model plus a visibility flag; baseline: the current ball features and the goal's centre
-and area (the other robot's features when passing), with visibility flags.
+Settings (all in `config.json`): the learner decides every `action_repeat` = 6 camera frames and
+holds its action in between; Peng's Q(λ), which keeps the eligibility traces over exploratory
+actions (`cut_traces` false; α 0.1, γ 0.97, λ 0.9, ε 0.3 → 0.02, optimistic initial value 0.3);
+states are quantised by k-means (200 codewords) fitted on the exploration data, the same
+quantiser for both state kinds; the evaluation is greedy (`eval_epsilon` 0). CVA: the leading 4
+canonical states of each object's model plus a visibility flag; baseline: the current ball
+features and the goal's centre and area (the other robot's features when passing), with
+visibility flags.
 
 Where ours differs and why. Neither learner reaches the paper's CVA figure, and the baseline is not
-below the CVA states. Measured while building the tasks (60–100 episodes each, shooting):
+below the CVA states. Measured while building the tasks (shooting; scripted policies over 100–200
+episodes, learners over 3 seeds of 3000 episodes):
 - Scripted policies bound what is reachable: driving at the ball with its true position scores
-  88–92 %; steering by the ball's current image x alone (stop while the ball is out of view)
-  scores 90 %; driving straight at once 50–60 %; random actions 8 %; standing still 0 %. A policy
+  92 %; steering by the ball's current image x alone (stop while the ball is out of view)
+  scores 90–92 %; driving straight at once 56 %; random actions 10 %; standing still 0 %. A policy
   on the current image position can thus nearly solve our shooting task: the ball's velocity,
   which only the CVA states carry, is not needed, so the baseline is not handicapped as in the
-  paper's. Passing: driving at the ball 43 %, straight on 45 %.
-- The learners stay well below that ceiling; what limits them is learning, not the state: one
-  decision per frame gives flat curves (15–30 %); holding actions for 4 frames lifts both kinds to
-  45–65 %; a discount closer to 1 (0.995, 0.999) or one-step Q-learning (λ = 0) does worse
-  (9–30 %); a per-object codebook (40 ball × 5 goal codewords), 300–400 codewords, or holding an
-  action until the discrete state changes do not do better; 4000 training episodes reach 60–67 %
-  on one seed. The ball is out of the shooter's view for most of its approach (67° field of
-  view), so the decisive part of an episode is short and the coarse cells alias it.
+  paper's. Closed-loop steering on the image makes up for not knowing the velocity: in every
+  variant of the kick we tried (kicks from ahead, wider speed ranges, balls that stop on the
+  path) steering at the ball's image stays within a few points of a launch timed from the true
+  velocity, except with fast kicks (1.2–2 m/s, faster than the robot), where no policy we tried
+  passes 56 %.
+- What limits the learners is the quantised state, not the information in it: tabular
+  Q-learning on ground-truth ball position and velocity (5 bins each) reaches 81 %, on the
+  ground-truth position alone 56 %, and on the ball's image x in three bins 81 %, while on the
+  k-means cells of the full feature or CVA vectors both kinds stay near 60 %. Per-object bins on
+  the leading states (`ObjectBins`) were no better (2–74 %, unstable across seeds).
+- Learning changes measured on 3 seeds: keeping the traces over exploratory actions (Peng's
+  instead of Watkins' Q(λ)), λ 0.9 and 6-frame decisions lifted both kinds from 43–52 % to
+  56–70 %; one decision per frame gives flat curves (15–30 %); a discount closer to 1 or λ = 0
+  does worse; a 5 % random action in the evaluation, 8-frame decisions or holding an action until
+  the discrete state changes are within the seed spread.
 ";
 
 const TABLE3_NOTES: &str = "
