@@ -43,7 +43,8 @@ fn bench(c: &mut Criterion) {
         let mut builder = StateBuilder::new(state, TaskKind::Shoot, &models, 4);
         let rows = builder.replay(&log).expect("replay");
         let mut learner =
-            make_learner(&LearnConfig::default(), &rows, &builder.blocks(), 1).expect("learner");
+            make_learner(&LearnConfig::default(), TaskKind::Shoot, &rows, &builder.blocks(), 1)
+                .expect("learner");
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         group.bench_function(format!("learning_step_{}", state.name()), |b| {
             let mut seed = 1000;

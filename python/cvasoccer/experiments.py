@@ -5,7 +5,7 @@ Every call releases the GIL and can be stopped with Ctrl-C (``KeyboardInterrupt`
 >>> import cvasoccer.experiments as ex
 >>> cfg = ex.default_run_config()
 >>> sorted(cfg)
-['explore', 'learn', 'search', 'soccer']
+['explore', 'learn', 'pass', 'search', 'shoot', 'soccer']
 >>> sorted(ex.default_table_config("table2"))
 ['first_seed', 'run', 'seeds', 'tasks']
 """

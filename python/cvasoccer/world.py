@@ -61,12 +61,26 @@ def default_task_config(kind: str = "shoot") -> dict[str, Any]:
     return cfg
 
 
+def _variant(v: Any) -> str | None:
+    """The variant name of a serialised Rust enum value (``{"KMeans": {...}}``), else None."""
+    if isinstance(v, dict) and len(v) == 1:
+        (name,) = v
+        if isinstance(name, str) and name[:1].isupper():
+            return name
+    return None
+
+
 def _merge(base: dict[str, Any], over: dict[str, Any], path: str = "") -> dict[str, Any]:
     out = copy.deepcopy(base)
     for k, v in over.items():
         if k not in out:
             raise InvalidInputError(f"unknown config field {path + k!r}")
-        if isinstance(out[k], dict) and isinstance(v, dict):
+        old, new = _variant(out[k]), _variant(v)
+        if old is not None and new is not None and old != new:
+            # Another variant of an enum setting (say k-means instead of bins) replaces the
+            # default whole; the native side checks its fields.
+            out[k] = copy.deepcopy(v)
+        elif isinstance(out[k], dict) and isinstance(v, dict):
             out[k] = _merge(out[k], v, f"{path}{k}.")
         else:
             out[k] = v

@@ -51,6 +51,24 @@ def test_bad_arguments() -> None:
         ex.run("shoot", "cva", config={"learn": {"eval_trials": 0}})
 
 
+def test_enum_settings_switch_variant_and_bad_ones_are_rejected() -> None:
+    # The default quantiser is per task; another scheme replaces it whole, and its fields are
+    # then checked like any other.
+    default = ex.default_run_config()["learn"]["quantizer"]
+    assert set(default) == {"ByTask"}
+    assert set(default["ByTask"]["shoot"]) == {"ObjectBins"}
+    cfg = tiny()
+    cfg["learn"]["quantizer"] = {"Bins": {"bins_per_dim": 3, "leading_dims": 2}}
+    r = ex.run("shoot", "current", seed=2, config=cfg)
+    assert 0.0 <= r["success_rate"] <= 1.0
+    cfg["learn"]["quantizer"] = {"Bins": {"bins_per_dim": 0, "leading_dims": None}}
+    with pytest.raises(cvasoccer.InvalidInputError, match="bins_per_dim"):
+        ex.run("shoot", "current", seed=2, config=cfg)
+    cfg["learn"]["quantizer"] = {"Octree": {}}
+    with pytest.raises(cvasoccer.CvaSoccerError, match="Octree"):
+        ex.run("shoot", "current", seed=2, config=cfg)
+
+
 def test_ctrl_c_cancels_a_long_run() -> None:
     timer = threading.Timer(1.0, _thread.interrupt_main)
     start = time.monotonic()

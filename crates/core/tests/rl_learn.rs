@@ -231,7 +231,33 @@ fn schedules_are_linear_over_episodes() {
     assert!((c.epsilon(100) - 0.1).abs() < 1e-15);
     assert!((c.epsilon(10_000) - 0.1).abs() < 1e-15);
     assert_eq!(c.temperature(5), 1.5);
-    assert_eq!(QConfig { epsilon_decay_episodes: 0, ..c }.epsilon(0), 0.1);
+    assert_eq!(QConfig { epsilon_decay_episodes: 0, ..c.clone() }.epsilon(0), 0.1);
+    // α is constant unless an end value is given.
+    assert_eq!(c.alpha(10_000), c.alpha);
+    let a = QConfig { alpha: 0.1, alpha_end: Some(0.01), alpha_decay_episodes: 90, ..c };
+    assert_eq!(a.alpha(0), 0.1);
+    assert!((a.alpha(45) - 0.055).abs() < 1e-15);
+    assert!((a.alpha(90) - 0.01).abs() < 1e-15);
+    assert!((a.alpha(1000) - 0.01).abs() < 1e-15);
+}
+
+/// The learning rate of an update is the scheduled one: a single-state problem with reward 1
+/// and no bootstrap moves Q by α(e)·(1 − Q) in episode e.
+#[test]
+fn updates_use_the_scheduled_learning_rate() {
+    let rows = vec![vec![0.0], vec![1.0]];
+    let q =
+        BinQuantizer::fit_rows(&BinConfig { bins_per_dim: 1, leading_dims: None }, &rows).unwrap();
+    let cfg =
+        QConfig { alpha: 0.5, alpha_end: Some(0.1), alpha_decay_episodes: 2, ..QConfig::default() };
+    let mut l = TabularQ::new(q, 1, cfg).unwrap();
+    let mut expected = 0.0;
+    for (e, alpha) in [0.5, 0.3, 0.1, 0.1].into_iter().enumerate() {
+        l.update(&[0.0], 0, 1.0, None).unwrap();
+        expected += alpha * (1.0 - expected);
+        assert!((l.table()[0] - expected).abs() < 1e-15, "episode {e}");
+        l.end_episode();
+    }
 }
 
 /// A single-action chain 0 → 1 → 2 → end with reward 1 at the end: the traces give the exact
@@ -470,6 +496,8 @@ fn config_validation_names_the_bad_field() {
         (QConfig { temperature_start: 0.0, ..d() }, "temperature_start"),
         (QConfig { temperature_end: -1.0, ..d() }, "temperature_end"),
         (QConfig { trace_threshold: 1.0, ..d() }, "trace_threshold"),
+        (QConfig { alpha_end: Some(0.0), ..d() }, "alpha_end"),
+        (QConfig { alpha_end: Some(f64::NAN), ..d() }, "alpha_end"),
     ] {
         let e = c.validate().unwrap_err();
         assert!(matches!(e, Error::InvalidParameter { name: n, .. } if n == name), "{e}");

@@ -8,7 +8,8 @@
 //! cargo run --release -p cvasoccer-sim --example probe -- ident        # identification variants
 //! cargo run --release -p cvasoccer-sim --example probe -- rewrite DIR  # report from results.json
 //! ```
-//! Learning settings come from environment variables: K (k-means codewords, 0 for tiles), KB/KG
+//! Learning settings come from environment variables (unset: the defaults): K (k-means
+//! codewords), TILES=1 (tile coding), AEND (final learning rate, 0: constant), KB/KG
 //! (per-object codewords), BINS/LEAD (quantile bins on the leading dims), ALPHA, LAMBDA, GAMMA, Q0, EPS, DIMS, REP (action repeat), HOLD,
 //! MAXHOLD, MAXLAG, EVAL, SEED, CUT (0: keep traces over exploration), EVEPS (evaluation ε),
 //! OB/OD (per-object bins and leading dims, comma-separated); the ceiling probes take N,
@@ -31,6 +32,7 @@ fn main() {
         Some("ceiling") => ceiling(),
         Some("ceiling2") => ceiling2(),
         Some("oracle") => oracle(),
+        Some("table2") => table2_probe(&args),
         Some("ident") => ident(),
         Some("rewrite") => {
             // Rewrites the report files of a finished reproduction from its results.json.
@@ -56,6 +58,9 @@ fn learn(args: &[String]) {
     cfg.shoot = task_from_env();
     cfg.learn.eval_trials = envf("EVAL", 300.0) as usize;
     cfg.learn.q.alpha = envf("ALPHA", cfg.learn.q.alpha);
+    let aend = envf("AEND", cfg.learn.q.alpha_end.unwrap_or(-1.0));
+    cfg.learn.q.alpha_end = (aend > 0.0).then_some(aend);
+    cfg.learn.q.alpha_decay_episodes = episodes;
     cfg.learn.q.lambda = envf("LAMBDA", cfg.learn.q.lambda);
     cfg.learn.q.gamma = envf("GAMMA", cfg.learn.q.gamma);
     cfg.learn.q.cut_traces = envf("CUT", f64::from(u8::from(cfg.learn.q.cut_traces))) > 0.0;
@@ -65,7 +70,7 @@ fn learn(args: &[String]) {
     cfg.learn.q.epsilon_decay_episodes = (episodes as f64 * 0.7) as usize;
     cfg.learn.action_repeat = envf("REP", cfg.learn.action_repeat as f64) as u32;
     cfg.learn.max_state_dims = envf("DIMS", cfg.learn.max_state_dims as f64) as usize;
-    let k = envf("K", 200.0) as usize;
+    let k = envf("K", 0.0) as usize;
     let kb = envf("KB", 0.0) as usize;
     let bins = envf("BINS", 0.0) as usize;
     let ob: Vec<usize> = std::env::var("OB")
@@ -98,7 +103,7 @@ fn learn(args: &[String]) {
             max_iter: 50,
             leading_dims: None,
         });
-    } else {
+    } else if envf("TILES", 0.0) > 0.0 {
         cfg.learn.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig::default());
     }
     cfg.search.max_lag = envf("MAXLAG", cfg.search.max_lag as f64) as usize;
@@ -448,7 +453,8 @@ fn oracle() {
         rows = (0..n_index).map(|i| vec![i as f64]).collect();
     }
     let bins = if indexed { n_index } else { bins };
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let seed = envf("SEED", 1.0) as u64;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut q = LearnConfig::default().q;
     q.epsilon_decay_episodes = episodes * 7 / 10;
     q.alpha = envf("ALPHA", q.alpha);
@@ -511,7 +517,13 @@ fn oracle() {
     let mut curve = Vec::new();
     let mut wins = 0;
     for e in 0..episodes {
-        wins += usize::from(run(&mut env, &mut learner, 1 << 41 | e as u64, true, &mut rng));
+        wins += usize::from(run(
+            &mut env,
+            &mut learner,
+            (seed << 20 | 1 << 41) + e as u64,
+            true,
+            &mut rng,
+        ));
         if (e + 1) % (episodes / 10) == 0 {
             curve.push(wins * 1000 / episodes);
             wins = 0;
@@ -539,4 +551,51 @@ fn task_from_env() -> TaskConfig {
     tc.max_steps = envf("MAXSTEPS", f64::from(tc.max_steps)) as u32;
     tc.weak_kick_fraction = envf("WEAK", f64::from(tc.weak_kick_fraction)) as f32;
     tc
+}
+
+/// Table 2 for one task over SEEDS seeds, with the learning settings of the environment.
+fn table2_probe(args: &[String]) {
+    use cvasoccer_sim::experiment::tables::{Table2Config, table2};
+    let task = if args.get(2).map(String::as_str) == Some("pass") {
+        TaskKind::Pass
+    } else {
+        TaskKind::Shoot
+    };
+    let mut cfg = Table2Config { tasks: vec![task], ..Table2Config::default() };
+    cfg.seeds = envf("SEEDS", 10.0) as usize;
+    let q = &mut cfg.run.learn.q;
+    q.alpha = envf("ALPHA", q.alpha);
+    let aend = envf("AEND", q.alpha_end.unwrap_or(-1.0));
+    q.alpha_end = (aend > 0.0).then_some(aend);
+    q.lambda = envf("LAMBDA", q.lambda);
+    cfg.run.learn.action_repeat = envf("REP", f64::from(cfg.run.learn.action_repeat)) as u32;
+    let k = envf("K", 0.0) as usize;
+    let bins = envf("BINS", 0.0) as usize;
+    if k > 0 {
+        cfg.run.learn.quantizer = QuantizerKind::KMeans(cvasoccer_core::rl::KMeansConfig {
+            k,
+            max_iter: 50,
+            leading_dims: None,
+        });
+    } else if bins > 0 {
+        cfg.run.learn.quantizer = QuantizerKind::Bins(cvasoccer_core::rl::BinConfig {
+            bins_per_dim: bins,
+            leading_dims: None,
+        });
+    } else if envf("TILES", 0.0) > 0.0 {
+        cfg.run.learn.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig::default());
+    }
+    let t = Instant::now();
+    let r = table2(&cfg, None, None).unwrap();
+    for c in &r.cells {
+        println!(
+            "{:?} {:?}: {:.1} ± {:.1}  {:?}",
+            c.task,
+            c.state,
+            c.mean * 100.0,
+            c.std * 100.0,
+            c.success.iter().map(|v| (v * 100.0).round()).collect::<Vec<_>>()
+        );
+    }
+    println!("{:.0} s", t.elapsed().as_secs_f64());
 }

@@ -139,6 +139,13 @@ pub enum QuantizerKind {
     PerObject(quantize::ObjectKMeansConfig),
     /// Per-object quantile bins on the leading dimensions of each object, plus "out of view".
     ObjectBins(quantize::ObjectBinsConfig),
+    /// One scheme per task.
+    ByTask {
+        /// The shooting task's scheme.
+        shoot: Box<QuantizerKind>,
+        /// The passing task's scheme.
+        pass: Box<QuantizerKind>,
+    },
 }
 
 impl QuantizerKind {
@@ -151,13 +158,37 @@ impl QuantizerKind {
             QuantizerKind::Tiles(_) => "tiles",
             QuantizerKind::PerObject(_) => "per_object",
             QuantizerKind::ObjectBins(_) => "object_bins",
+            QuantizerKind::ByTask { .. } => "by_task",
+        }
+    }
+
+    /// The scheme used for `task`.
+    #[must_use]
+    pub fn for_task(&self, task: TaskKind) -> &QuantizerKind {
+        match (self, task) {
+            (QuantizerKind::ByTask { shoot, .. }, TaskKind::Shoot) => shoot.for_task(task),
+            (QuantizerKind::ByTask { pass, .. }, TaskKind::Pass) => pass.for_task(task),
+            (q, _) => q,
         }
     }
 }
 
 impl Default for QuantizerKind {
+    /// Shooting: 5 quantile bins on the leading state of the ball (its leading canonical state,
+    /// or its image x for the baseline) plus "out of view", and whether the goal is in view.
+    /// Passing: 200 k-means codewords over the whole vector.
     fn default() -> Self {
-        QuantizerKind::KMeans(KMeansConfig { k: 200, max_iter: 50, leading_dims: None })
+        QuantizerKind::ByTask {
+            shoot: Box::new(QuantizerKind::ObjectBins(quantize::ObjectBinsConfig {
+                bins: vec![5, 1],
+                dims: vec![1, 0],
+            })),
+            pass: Box::new(QuantizerKind::KMeans(KMeansConfig {
+                k: 200,
+                max_iter: 50,
+                leading_dims: None,
+            })),
+        }
     }
 }
 
@@ -228,6 +259,8 @@ impl Default for LearnConfig {
                 epsilon_start: 0.3,
                 epsilon_end: 0.02,
                 epsilon_decay_episodes: 2100,
+                alpha_end: Some(0.01),
+                alpha_decay_episodes: 3000,
                 cut_traces: false,
                 ..QConfig::default()
             },
@@ -585,11 +618,12 @@ impl StateBuilder {
 /// `blocks` (see [`StateBuilder::blocks`]).
 pub fn make_learner(
     config: &LearnConfig,
+    task: TaskKind,
     rows: &[Vec<f64>],
     blocks: &[(usize, usize)],
     seed: u64,
 ) -> Result<Box<dyn Learner + Send>> {
-    Ok(fit_learner(config, rows, blocks, seed)?.0)
+    Ok(fit_learner(config, task, rows, blocks, seed)?.0)
 }
 
 /// A copy of a tabular learner's quantizer, to see when the discrete state changes.
@@ -598,6 +632,7 @@ pub type StateKey = Box<dyn Quantizer + Send + Sync>;
 /// As [`make_learner`], also returning a copy of the quantizer of a tabular learner.
 pub fn fit_learner(
     config: &LearnConfig,
+    task: TaskKind,
     rows: &[Vec<f64>],
     blocks: &[(usize, usize)],
     seed: u64,
@@ -605,7 +640,7 @@ pub fn fit_learner(
     let n = Action::COUNT;
     let q = config.q.clone();
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x4B4D);
-    Ok(match &config.quantizer {
+    Ok(match config.quantizer.for_task(task) {
         QuantizerKind::Bins(c) => {
             let qz = BinQuantizer::fit_rows(c, rows)?;
             (Box::new(TabularQ::new(qz.clone(), n, q)?), Some(Box::new(qz)))
@@ -624,6 +659,12 @@ pub fn fit_learner(
         QuantizerKind::ObjectBins(c) => {
             let qz = quantize::ObjectBinQuantizer::fit(c, blocks, rows)?;
             (Box::new(TabularQ::new(qz.clone(), n, q)?), Some(Box::new(qz)))
+        }
+        QuantizerKind::ByTask { .. } => {
+            return Err(Error::InvalidConfig {
+                field: "learn.quantizer",
+                reason: "for_task resolves every per-task scheme; none should remain".into(),
+            });
         }
     })
 }
@@ -854,7 +895,7 @@ pub fn learn_with(
 ) -> Result<RunResult> {
     let mut builder = StateBuilder::new(state, task, models, config.learn.max_state_dims);
     let rows = builder.replay(log)?;
-    let (mut learner, key) = fit_learner(&config.learn, &rows, &builder.blocks(), seed)?;
+    let (mut learner, key) = fit_learner(&config.learn, task, &rows, &builder.blocks(), seed)?;
     let decisions = Decisions {
         repeat: config.learn.action_repeat,
         max_hold: config.learn.max_hold,

@@ -1,8 +1,11 @@
 //! A learning run is a function of its seed: the same seed gives the same result bit for bit,
 //! whatever the number of threads, and settings are checked before anything runs.
 
+use cvasoccer_core::rl::KMeansConfig;
 use cvasoccer_sim::experiment::tables::{Table2Config, table2};
-use cvasoccer_sim::experiment::{RunConfig, StateKind, explore_and_identify, learn_with, run};
+use cvasoccer_sim::experiment::{
+    QuantizerKind, RunConfig, StateKind, explore_and_identify, learn_with, run,
+};
 use cvasoccer_sim::task::TaskKind;
 
 fn tiny() -> RunConfig {
@@ -11,11 +14,29 @@ fn tiny() -> RunConfig {
     c.learn.episodes = 40;
     c.learn.eval_trials = 10;
     c.learn.curve_points = 4;
-    if let cvasoccer_sim::experiment::QuantizerKind::KMeans(k) = &mut c.learn.quantizer {
-        k.k = 30;
-        k.max_iter = 10;
-    }
+    c.learn.quantizer =
+        QuantizerKind::KMeans(KMeansConfig { k: 30, max_iter: 10, leading_dims: None });
     c
+}
+
+#[test]
+fn the_default_quantiser_is_chosen_per_task() {
+    let q = QuantizerKind::default();
+    assert_eq!(q.name(), "by_task");
+    assert_eq!(q.for_task(TaskKind::Shoot).name(), "object_bins");
+    assert_eq!(q.for_task(TaskKind::Pass).name(), "kmeans");
+    let mut cfg = tiny();
+    cfg.learn.quantizer = QuantizerKind::ByTask {
+        shoot: Box::new(QuantizerKind::ByTask {
+            shoot: Box::new(q.clone()),
+            pass: Box::new(q.clone()),
+        }),
+        pass: Box::new(q),
+    };
+    // A nested per-task scheme resolves through to the scheme of the task.
+    assert_eq!(cfg.learn.quantizer.for_task(TaskKind::Shoot).name(), "object_bins");
+    let r = run(&cfg, TaskKind::Shoot, StateKind::Current, 2, None).unwrap();
+    assert_eq!(r.train.episodes, 40);
 }
 
 #[test]

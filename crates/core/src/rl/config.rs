@@ -23,9 +23,15 @@ pub enum Exploration {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct QConfig {
-    /// Learning rate α in (0, 1]. For [`LinearTileQ`](super::LinearTileQ) it is divided by the
-    /// number of tilings.
+    /// Learning rate α in (0, 1] at episode 0. For [`LinearTileQ`](super::LinearTileQ) it is
+    /// divided by the number of tilings.
     pub alpha: f64,
+    /// Learning rate after `alpha_decay_episodes` (`None`: α stays constant). A falling α lets
+    /// the values settle: with states that alias several situations, a constant α keeps them
+    /// moving as the policy changes, and the greedy policy with them.
+    pub alpha_end: Option<f64>,
+    /// Episodes over which α goes from `alpha` to `alpha_end`.
+    pub alpha_decay_episodes: usize,
     /// Discount factor γ in [0, 1].
     pub gamma: f64,
     /// Trace decay λ in [0, 1] of Watkins' Q(λ); 0 is one-step Q-learning.
@@ -65,6 +71,8 @@ impl Default for QConfig {
     fn default() -> Self {
         Self {
             alpha: 0.1,
+            alpha_end: None,
+            alpha_decay_episodes: 0,
             gamma: 0.95,
             lambda: 0.0,
             initial_q: 0.0,
@@ -102,6 +110,9 @@ impl QConfig {
     /// [`Error::InvalidParameter`] naming the first field out of range.
     pub fn validate(&self) -> Result<()> {
         in_range("alpha", self.alpha, 0.0, 1.0, true)?;
+        if let Some(end) = self.alpha_end {
+            in_range("alpha_end", end, 0.0, 1.0, true)?;
+        }
         in_range("gamma", self.gamma, 0.0, 1.0, false)?;
         in_range("lambda", self.lambda, 0.0, 1.0, false)?;
         if !self.initial_q.is_finite() {
@@ -122,6 +133,14 @@ impl QConfig {
             });
         }
         Ok(())
+    }
+
+    /// Learning rate after `episode` finished episodes.
+    pub fn alpha(&self, episode: usize) -> f64 {
+        match self.alpha_end {
+            Some(end) => schedule(self.alpha, end, self.alpha_decay_episodes, episode),
+            None => self.alpha,
+        }
     }
 
     /// ε after `episode` finished episodes.

@@ -307,7 +307,7 @@ impl<Qz: Quantizer> Learner for TabularQ<Qz> {
         let delta = r + self.config.gamma * bootstrap - self.q[idx];
         self.visits[idx] += 1;
         if self.config.lambda == 0.0 {
-            self.q[idx] += self.config.alpha * delta;
+            self.q[idx] += self.config.alpha(self.episode) * delta;
             return Ok(());
         }
         if self.traces.len() != self.q.len() {
@@ -322,7 +322,7 @@ impl<Qz: Quantizer> Learner for TabularQ<Qz> {
         let decay = self.config.gamma * self.config.lambda;
         self.traces.apply_and_decay(
             &mut self.q,
-            self.config.alpha * delta,
+            self.config.alpha(self.episode) * delta,
             decay,
             self.config.trace_threshold,
         );
@@ -511,7 +511,7 @@ impl Learner for LinearTileQ {
         let feats = self.cache.values[k].take().unwrap_or_default();
         let q_sa: f64 = feats.iter().map(|&f| self.w[f * na + a]).sum();
         let delta = r + self.config.gamma * bootstrap - q_sa;
-        let step = self.config.alpha / self.coder.n_tilings() as f64 * delta;
+        let step = self.config.alpha(self.episode) / self.coder.n_tilings() as f64 * delta;
         if self.config.lambda == 0.0 {
             for &f in &feats {
                 self.w[f * na + a] += step;

@@ -312,6 +312,7 @@ impl ReproduceConfig {
         run.learn.episodes = 1000;
         run.learn.eval_trials = 120;
         run.learn.q.epsilon_decay_episodes = 700;
+        run.learn.q.alpha_decay_episodes = 1000;
         let mut c = Self::default();
         c.table1.run = run.clone();
         c.table1.agents.episodes = 40;
@@ -332,7 +333,10 @@ impl ReproduceConfig {
         run.learn.eval_trials = 30;
         run.learn.curve_points = 5;
         run.learn.q.epsilon_decay_episodes = 100;
-        if let super::QuantizerKind::KMeans(k) = &mut run.learn.quantizer {
+        run.learn.q.alpha_decay_episodes = 150;
+        if let super::QuantizerKind::ByTask { pass, .. } = &mut run.learn.quantizer
+            && let super::QuantizerKind::KMeans(k) = pass.as_mut()
+        {
             k.k = 60;
             k.max_iter = 20;
         }
@@ -657,37 +661,54 @@ Where ours differs and why:
 
 const TABLE2_NOTES: &str = "
 Settings (all in `config.json`): the learner decides every `action_repeat` = 6 camera frames and
-holds its action in between; Peng's Q(λ), which keeps the eligibility traces over exploratory
-actions (`cut_traces` false; α 0.1, γ 0.97, λ 0.9, ε 0.3 → 0.02, optimistic initial value 0.3);
-states are quantised by k-means (200 codewords) fitted on the exploration data, the same
-quantiser for both state kinds; the evaluation is greedy (`eval_epsilon` 0). CVA: the leading 4
-canonical states of each object's model plus a visibility flag; baseline: the current ball
-features and the goal's centre and area (the other robot's features when passing), with
-visibility flags.
+holds its action in between. Peng's Q(λ), which keeps the eligibility traces over exploratory
+actions (`cut_traces` false): α 0.1 falling linearly to 0.01 over the training episodes, γ 0.97,
+λ 0.9, ε 0.3 → 0.02, optimistic initial value 0.3. The evaluation is greedy (`eval_epsilon` 0).
+The quantiser depends on the task and is the same for both state kinds. Shooting: 5 quantile
+bins on the ball's leading state (the leading canonical state of its CVA model, or its image x
+for the baseline) plus an out-of-view cell, times whether the goal is in view: 12 states.
+Passing: 200 k-means codewords over the whole vector. CVA: the leading 4 canonical states of each
+object's model plus a visibility flag; baseline: the current ball features and the goal's centre
+and area (the other robot's features when passing), with visibility flags.
 
-Where ours differs and why. Neither learner reaches the paper's CVA figure, and the baseline is not
-below the CVA states. Measured while building the tasks (shooting; scripted policies over 100–200
-episodes, learners over 3 seeds of 3000 episodes):
-- Scripted policies bound what is reachable: driving at the ball with its true position scores
-  92 %; steering by the ball's current image x alone (stop while the ball is out of view)
-  scores 90–92 %; driving straight at once 56 %; random actions 10 %; standing still 0 %. A policy
-  on the current image position can thus nearly solve our shooting task: the ball's velocity,
-  which only the CVA states carry, is not needed, so the baseline is not handicapped as in the
-  paper's. Closed-loop steering on the image makes up for not knowing the velocity: in every
-  variant of the kick we tried (kicks from ahead, wider speed ranges, balls that stop on the
-  path) steering at the ball's image stays within a few points of a launch timed from the true
-  velocity, except with fast kicks (1.2–2 m/s, faster than the robot), where no policy we tried
+Where ours differs and why. The CVA states come close to the paper's shooting figure but not to
+its passing figure, and the current-features baseline is not below them. Measured while building the tasks (shooting; scripted policies over
+100–200 episodes, learners over 3–6 seeds of 3000 episodes):
+- The ball's velocity is not needed in our shooting task. Scripted policies: driving at the ball
+  with its true position 92 %; steering by the ball's current image x alone (stop while it is
+  out of view) 90–92 %; driving straight at once 56 %; random actions 10 %; standing still 0 %.
+  Closed-loop steering on the image makes up for not knowing the velocity. In every kick variant
+  we tried, steering at the ball's image stays within a few points of a launch timed from the
+  true velocity: kicks from ahead, wider speed ranges, balls that stop on the path. The one
+  exception is fast kicks (1.2–2 m/s, faster than the robot), where no scripted policy we tried
   passes 56 %.
-- What limits the learners is the quantised state, not the information in it: tabular
-  Q-learning on ground-truth ball position and velocity (5 bins each) reaches 81 %, on the
-  ground-truth position alone 56 %, and on the ball's image x in three bins 81 %, while on the
-  k-means cells of the full feature or CVA vectors both kinds stay near 60 %. Per-object bins on
-  the leading states (`ObjectBins`) were no better (2–74 %, unstable across seeds).
-- Learning changes measured on 3 seeds: keeping the traces over exploratory actions (Peng's
-  instead of Watkins' Q(λ)), λ 0.9 and 6-frame decisions lifted both kinds from 43–52 % to
-  56–70 %; one decision per frame gives flat curves (15–30 %); a discount closer to 1 or λ = 0
-  does worse; a 5 % random action in the evaluation, 8-frame decisions or holding an action until
-  the discrete state changes are within the seed spread.
+- Learning confirms this. Tabular Q on the ball's image x in 5 bins scores 63–88 %. Adding the
+  sign of its image velocity scores 56–82 %. In the two variants (speeds 0.3–1.5 m/s; fast
+  kicks), the two score 36–42 vs 39–46 % and 61–67 vs 56–68 %. With ground-truth ball positions,
+  which the learner also has out of view, velocity does help: 81 % against 56 %.
+- What limits the learners is the quantisation. Shooting, seeds 1–3, current / CVA (%), with
+  the default learner:
+
+  | quantiser | current | CVA |
+  |---|---|---|
+  | per-dimension quantile bins, 3 per dimension (the baseline scheme) | 61.6 | 52.0 |
+  | k-means, 200 codewords over the whole vector | 54.2 | 58.7 |
+  | tile coding (8 tilings of 8 tiles per dimension) with linear Q | 70.7 | 70.8 |
+  | per-object bins: 5 on the leading ball state (the default) | 72.3 | 83.0 |
+
+  The falling learning rate removed the collapse of single seeds (10–22 %) of the per-object
+  bins once ε reaches its floor. More bins (8), a second ball dimension, or goal bins are no
+  better. The falling rate costs the passing task about 5 points (constant α: 48.4 / 53.0 %;
+  falling to 0.03: 45.2 / 51.8 %); one schedule serves both tasks.
+- Learner changes, measured on 3 seeds with k-means:
+  - Peng's instead of Watkins' Q(λ), λ 0.9 and 6-frame decisions lifted both kinds from 43–52 %
+    to 56–70 %.
+  - One decision per frame gives flat curves (15–30 %).
+  - A discount closer to 1, or λ = 0, does worse.
+  - A 5 % random action in the evaluation, 8-frame decisions, or holding an action until the
+    discrete state changes are within the seed spread.
+- Passing: per-object bins do badly (1–53 %; the receiver's position needs more than one
+  dimension), so passing keeps k-means. Scripted passers score 43–45 %.
 ";
 
 const TABLE3_NOTES: &str = "
