@@ -87,6 +87,21 @@ fn bad_settings_fail_before_running() {
     cfg.learn.q.alpha = 2.0;
     assert!(run(&cfg, TaskKind::Pass, StateKind::Current, 1, None).is_err());
     let mut cfg = tiny();
+    cfg.pass.kick_speed = [2.0, 1.0];
+    let e = run(&cfg, TaskKind::Shoot, StateKind::Cva, 1, None).unwrap_err();
+    assert!(e.to_string().contains("task.kick_speed"), "{e}");
+    // The task settings reach the episodes: a run's kind is the one asked for, and the time
+    // limit bounds the training steps.
+    let mut cfg = tiny();
+    assert_eq!(cfg.task(TaskKind::Pass).kind, TaskKind::Pass);
+    assert_eq!(cfg.task(TaskKind::Shoot), cvasoccer_sim::task::TaskConfig::default());
+    cfg.shoot.max_steps = 5;
+    let e = run(&cfg, TaskKind::Shoot, StateKind::Current, 1, None).unwrap_err();
+    assert!(e.to_string().contains("never in view for 12 consecutive steps"), "{e}");
+    cfg.shoot.max_steps = 40;
+    let r = run(&cfg, TaskKind::Shoot, StateKind::Current, 1, None).unwrap();
+    assert!(r.train.steps <= 40 * 40, "{} steps", r.train.steps);
+    let mut cfg = tiny();
     cfg.learn.eval_epsilon = 1.5;
     let e = run(&cfg, TaskKind::Shoot, StateKind::Cva, 1, None).unwrap_err();
     assert!(e.to_string().contains("learn.eval_epsilon"), "{e}");

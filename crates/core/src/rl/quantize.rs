@@ -111,6 +111,17 @@ pub(crate) fn check_input(x: &[f64], dim: usize) -> Result<()> {
 }
 
 /// Resolves an optional "use only the leading dims" setting against the data dimension.
+/// The settings check shared by every scheme with a `leading_dims` field: `Some(0)` is an error.
+pub(crate) fn check_leading_dims(leading_dims: Option<usize>) -> Result<()> {
+    if leading_dims == Some(0) {
+        return Err(Error::InvalidParameter {
+            name: "leading_dims",
+            reason: "must be at least 1".into(),
+        });
+    }
+    Ok(())
+}
+
 pub(crate) fn leading(leading_dims: Option<usize>, d: usize) -> Result<usize> {
     match leading_dims {
         None => Ok(d),
@@ -197,13 +208,7 @@ impl BinConfig {
                 reason: "must be at least 1".into(),
             });
         }
-        if self.leading_dims == Some(0) {
-            return Err(Error::InvalidParameter {
-                name: "leading_dims",
-                reason: "must be at least 1".into(),
-            });
-        }
-        Ok(())
+        check_leading_dims(self.leading_dims)
     }
 }
 
@@ -353,13 +358,7 @@ impl KMeansConfig {
                 reason: "must be at least 1".into(),
             });
         }
-        if self.leading_dims == Some(0) {
-            return Err(Error::InvalidParameter {
-                name: "leading_dims",
-                reason: "must be at least 1".into(),
-            });
-        }
-        Ok(())
+        check_leading_dims(self.leading_dims)
     }
 }
 

@@ -3,7 +3,7 @@
 use faer::MatRef;
 use serde::{Deserialize, Serialize};
 
-use super::quantize::{Rows, Standardizer, check_input, leading};
+use super::quantize::{Rows, Standardizer, check_input, check_leading_dims, leading};
 use crate::error::{Error, Result};
 
 /// Settings of a [`TileCoder`].
@@ -44,10 +44,7 @@ impl TileConfig {
         if self.memory_size == 0 || self.memory_size > super::MAX_STATES {
             return bad("memory_size", "must be in 1..=MAX_STATES");
         }
-        if self.leading_dims == Some(0) {
-            return bad("leading_dims", "must be at least 1");
-        }
-        Ok(())
+        check_leading_dims(self.leading_dims)
     }
 }
 
