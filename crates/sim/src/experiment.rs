@@ -176,18 +176,14 @@ impl QuantizerKind {
 impl Default for QuantizerKind {
     /// Shooting: 5 quantile bins on the leading state of the ball (its leading canonical state,
     /// or its image x for the baseline) plus "out of view", and whether the goal is in view.
-    /// Passing: 200 k-means codewords over the whole vector.
+    /// Passing: tile coding with a linear Q function (8 tilings of 8 tiles per dimension).
     fn default() -> Self {
         QuantizerKind::ByTask {
             shoot: Box::new(QuantizerKind::ObjectBins(quantize::ObjectBinsConfig {
                 bins: vec![5, 1],
                 dims: vec![1, 0],
             })),
-            pass: Box::new(QuantizerKind::KMeans(KMeansConfig {
-                k: 200,
-                max_iter: 50,
-                leading_dims: None,
-            })),
+            pass: Box::new(QuantizerKind::Tiles(TileConfig::default())),
         }
     }
 }

@@ -24,7 +24,7 @@ fn the_default_quantiser_is_chosen_per_task() {
     let q = QuantizerKind::default();
     assert_eq!(q.name(), "by_task");
     assert_eq!(q.for_task(TaskKind::Shoot).name(), "object_bins");
-    assert_eq!(q.for_task(TaskKind::Pass).name(), "kmeans");
+    assert_eq!(q.for_task(TaskKind::Pass).name(), "tiles");
     let mut cfg = tiny();
     cfg.learn.quantizer = QuantizerKind::ByTask {
         shoot: Box::new(QuantizerKind::ByTask {

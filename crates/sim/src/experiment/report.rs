@@ -334,12 +334,6 @@ impl ReproduceConfig {
         run.learn.curve_points = 5;
         run.learn.q.epsilon_decay_episodes = 100;
         run.learn.q.alpha_decay_episodes = 150;
-        if let super::QuantizerKind::ByTask { pass, .. } = &mut run.learn.quantizer
-            && let super::QuantizerKind::KMeans(k) = pass.as_mut()
-        {
-            k.k = 60;
-            k.max_iter = 20;
-        }
         let mut c = Self::default();
         c.table1.run = run.clone();
         c.table1.agents.episodes = 15;
@@ -667,12 +661,14 @@ actions (`cut_traces` false): α 0.1 falling linearly to 0.01 over the training 
 The quantiser depends on the task and is the same for both state kinds. Shooting: 5 quantile
 bins on the ball's leading state (the leading canonical state of its CVA model, or its image x
 for the baseline) plus an out-of-view cell, times whether the goal is in view: 12 states.
-Passing: 200 k-means codewords over the whole vector. CVA: the leading 4 canonical states of each
+Passing: tile coding with a linear Q function (8 tilings of 8 tiles per dimension over the whole
+vector, hashed into 65,536 weights per action). CVA: the leading 4 canonical states of each
 object's model plus a visibility flag; baseline: the current ball features and the goal's centre
 and area (the other robot's features when passing), with visibility flags.
 
-Where ours differs and why. The CVA states come close to the paper's shooting figure but not to
-its passing figure, and the current-features baseline is not below them. Measured while building the tasks (shooting; scripted policies over
+Where ours differs and why. The CVA states come close to the paper's shooting figure and pass
+its passing figure. When passing, they beat the current features by about 5 points, where the
+paper found 43; when shooting, the current features do as well. Measured while building the tasks (shooting; scripted policies over
 100–200 episodes, learners over 3–6 seeds of 3000 episodes):
 - The ball's velocity is not needed in our shooting task. Scripted policies: driving at the ball
   with its true position 92 %; steering by the ball's current image x alone (stop while it is
@@ -698,8 +694,9 @@ its passing figure, and the current-features baseline is not below them. Measure
 
   The falling learning rate removed the collapse of single seeds (10–22 %) of the per-object
   bins once ε reaches its floor. More bins (8), a second ball dimension, or goal bins are no
-  better. The falling rate costs the passing task about 5 points (constant α: 48.4 / 53.0 %;
-  falling to 0.03: 45.2 / 51.8 %); one schedule serves both tasks.
+  better. With k-means on the passing task the falling rate cost about 5 points (10 seeds,
+  current / CVA: constant α 48.4 / 53.0 %, falling to 0.03 45.2 / 51.8 %, to 0.01
+  43.7 / 46.9 %); one schedule serves both tasks.
 - Learner changes, measured on 3 seeds with k-means:
   - Peng's instead of Watkins' Q(λ), λ 0.9 and 6-frame decisions lifted both kinds from 43–52 %
     to 56–70 %.
@@ -707,8 +704,10 @@ its passing figure, and the current-features baseline is not below them. Measure
   - A discount closer to 1, or λ = 0, does worse.
   - A 5 % random action in the evaluation, 8-frame decisions, or holding an action until the
     discrete state changes are within the seed spread.
-- Passing: per-object bins do badly (1–53 %; the receiver's position needs more than one
-  dimension), so passing keeps k-means. Scripted passers score 43–45 %.
+- Passing, 10 seeds, current / CVA: k-means (200 codewords) 43.7 / 46.9 %; tile coding with
+  linear Q 53.9 / 59.2 %, the CVA states ahead on 9 of the 10 seeds (the default). Per-object
+  bins do badly (1–53 % on single seeds; the receiver's position needs more than one
+  dimension). Scripted passers score 43–45 %.
 ";
 
 const TABLE3_NOTES: &str = "
