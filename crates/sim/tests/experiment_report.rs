@@ -107,3 +107,22 @@ fn line_plot_draws_its_series() {
     let at = |x: usize, y: usize| &img[(y * 100 + x) * 3..(y * 100 + x) * 3 + 3];
     assert_eq!(at(88, 12), &red[..]);
 }
+
+/// The `--quick` Table 2 of the passing task, where our CVA states beat the current features:
+/// the advantage must hold on every seed, by at least 5 points on average (measured: 42.1 vs
+/// 51.7 %). A change to the pipeline that loses what the CVA states add fails here.
+#[test]
+fn quick_passing_cva_states_beat_the_current_features() {
+    use cvasoccer_sim::experiment::StateKind;
+    use cvasoccer_sim::task::TaskKind;
+    let mut config = ReproduceConfig::quick().table2;
+    config.tasks = vec![TaskKind::Pass];
+    let t = cvasoccer_sim::experiment::tables::table2(&config, None, None).unwrap();
+    let cell = |state| t.cells.iter().find(|c| c.state == state).unwrap();
+    let (current, cva) = (cell(StateKind::Current), cell(StateKind::Cva));
+    assert_eq!(current.success.len(), 2);
+    for (a, b) in current.success.iter().zip(&cva.success) {
+        assert!(b > a, "CVA {b} not above current {a}");
+    }
+    assert!(cva.mean > current.mean + 0.05, "CVA {} vs current {}", cva.mean, current.mean);
+}
