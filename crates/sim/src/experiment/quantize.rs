@@ -1,5 +1,5 @@
-//! Per-object vector quantisation: one k-means codebook per observed object, the state being the
-//! tuple of codewords.
+//! Per-object quantisation: one quantiser per observed object (a k-means codebook, or quantile
+//! bins with an out-of-view cell), the state being the tuple of the objects' cells.
 //!
 //! A single codebook over the concatenated vector spends its codewords on every object alike;
 //! here each object gets its own budget (for example most of it on the ball, whose motion decides
@@ -28,14 +28,69 @@ impl Default for ObjectKMeansConfig {
     }
 }
 
+/// How the input vector splits into object blocks, and how the blocks' cells combine into one
+/// state: the mixed-radix index, the first block varying slowest. Shared by the per-object
+/// quantisers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct BlockCells {
+    blocks: Vec<(usize, usize)>,
+    cells: Vec<usize>,
+    input_dim: usize,
+    n_states: usize,
+}
+
+impl BlockCells {
+    /// Checks that `config` gives one entry per block (`field`, `len`).
+    fn check_per_object(field: &'static str, len: usize, blocks: &[(usize, usize)]) -> Result<()> {
+        if len == blocks.len() {
+            return Ok(());
+        }
+        Err(Error::InvalidConfig {
+            field,
+            reason: format!("needs one entry per object ({}), got {len}", blocks.len()),
+        })
+    }
+
+    /// The layout of `blocks` with `cells[i]` cells in block `i`; `field` names the setting
+    /// blamed if the product overflows.
+    fn new(blocks: &[(usize, usize)], cells: Vec<usize>, field: &'static str) -> Result<Self> {
+        let input_dim = blocks.iter().map(|b| b.0 + b.1).max().unwrap_or(0);
+        let n_states = cells.iter().try_fold(1usize, |n, &c| n.checked_mul(c)).ok_or(
+            Error::InvalidConfig {
+                field,
+                reason: "the product of the cell counts overflows".into(),
+            },
+        )?;
+        Ok(Self { blocks: blocks.to_vec(), cells, input_dim, n_states })
+    }
+
+    /// The state of `x`, with `cell(i, block)` the cell of block `i`.
+    fn state(
+        &self,
+        x: &[f64],
+        mut cell: impl FnMut(usize, &[f64]) -> cvasoccer_core::Result<usize>,
+    ) -> cvasoccer_core::Result<usize> {
+        if x.len() != self.input_dim {
+            return Err(cvasoccer_core::Error::DimensionMismatch {
+                what: "quantizer input",
+                expected: self.input_dim,
+                got: x.len(),
+            });
+        }
+        let mut s = 0usize;
+        for (i, (&(start, len), &cells)) in self.blocks.iter().zip(&self.cells).enumerate() {
+            s = s * cells + cell(i, &x[start..start + len])?;
+        }
+        Ok(s)
+    }
+}
+
 /// One k-means codebook per block of the input vector; the state is the mixed-radix index of the
 /// blocks' codewords (the first block varies slowest).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObjectQuantizer {
-    blocks: Vec<(usize, usize)>,
+    layout: BlockCells,
     codebooks: Vec<KMeansQuantizer>,
-    input_dim: usize,
-    n_states: usize,
 }
 
 impl ObjectQuantizer {
@@ -46,59 +101,33 @@ impl ObjectQuantizer {
         rows: &[Vec<f64>],
         rng: &mut ChaCha8Rng,
     ) -> Result<Self> {
-        if config.k.len() != blocks.len() {
-            return Err(Error::InvalidConfig {
-                field: "quantizer.k",
-                reason: format!(
-                    "needs one budget per object ({}), got {}",
-                    blocks.len(),
-                    config.k.len()
-                ),
-            });
-        }
-        let input_dim = blocks.iter().map(|b| b.0 + b.1).max().unwrap_or(0);
+        BlockCells::check_per_object("quantizer.k", config.k.len(), blocks)?;
         let mut codebooks = Vec::with_capacity(blocks.len());
-        let mut n_states = 1usize;
         for (&(start, len), &k) in blocks.iter().zip(&config.k) {
             let sub: Vec<Vec<f64>> =
                 rows.iter().map(|r| r.get(start..start + len).unwrap_or(&[]).to_vec()).collect();
-            let km = KMeansQuantizer::fit_rows(
+            codebooks.push(KMeansQuantizer::fit_rows(
                 &KMeansConfig { k, max_iter: config.max_iter, leading_dims: None },
                 &sub,
                 rng,
-            )?;
-            n_states = n_states.checked_mul(km.n_states()).ok_or(Error::InvalidConfig {
-                field: "quantizer.k",
-                reason: "the product of the budgets overflows".into(),
-            })?;
-            codebooks.push(km);
+            )?);
         }
-        Ok(Self { blocks: blocks.to_vec(), codebooks, input_dim, n_states })
+        let cells = codebooks.iter().map(Quantizer::n_states).collect();
+        Ok(Self { layout: BlockCells::new(blocks, cells, "quantizer.k")?, codebooks })
     }
 }
 
 impl Quantizer for ObjectQuantizer {
     fn input_dim(&self) -> usize {
-        self.input_dim
+        self.layout.input_dim
     }
 
     fn n_states(&self) -> usize {
-        self.n_states
+        self.layout.n_states
     }
 
     fn quantize(&self, x: &[f64]) -> cvasoccer_core::Result<usize> {
-        if x.len() != self.input_dim {
-            return Err(cvasoccer_core::Error::DimensionMismatch {
-                what: "quantizer input",
-                expected: self.input_dim,
-                got: x.len(),
-            });
-        }
-        let mut s = 0usize;
-        for (&(start, len), km) in self.blocks.iter().zip(&self.codebooks) {
-            s = s * km.n_states() + km.quantize(&x[start..start + len])?;
-        }
-        Ok(s)
+        self.layout.state(x, |i, block| self.codebooks[i].quantize(block))
     }
 }
 
@@ -130,10 +159,8 @@ impl Default for ObjectBinsConfig {
 /// canonical correlation, so a few carry most of what the past says about the future.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObjectBinQuantizer {
-    blocks: Vec<(usize, usize)>,
+    layout: BlockCells,
     bins: Vec<Option<BinQuantizer>>,
-    input_dim: usize,
-    n_states: usize,
 }
 
 impl ObjectBinQuantizer {
@@ -144,21 +171,9 @@ impl ObjectBinQuantizer {
         blocks: &[(usize, usize)],
         rows: &[Vec<f64>],
     ) -> Result<Self> {
-        for (field, v) in [("quantizer.bins", &config.bins), ("quantizer.dims", &config.dims)] {
-            if v.len() != blocks.len() {
-                return Err(Error::InvalidConfig {
-                    field,
-                    reason: format!(
-                        "needs one entry per object ({}), got {}",
-                        blocks.len(),
-                        v.len()
-                    ),
-                });
-            }
-        }
-        let input_dim = blocks.iter().map(|b| b.0 + b.1).max().unwrap_or(0);
+        BlockCells::check_per_object("quantizer.bins", config.bins.len(), blocks)?;
+        BlockCells::check_per_object("quantizer.dims", config.dims.len(), blocks)?;
         let mut bins = Vec::with_capacity(blocks.len());
-        let mut n_states = 1usize;
         for ((&(start, len), &b), &d) in blocks.iter().zip(&config.bins).zip(&config.dims) {
             if d + 1 > len {
                 return Err(Error::InvalidConfig {
@@ -185,48 +200,34 @@ impl ObjectBinQuantizer {
                     &seen,
                 )?)
             };
-            let cells = quantizer.as_ref().map_or(1, Quantizer::n_states) + 1;
-            n_states = n_states.checked_mul(cells).ok_or(Error::InvalidConfig {
-                field: "quantizer.bins",
-                reason: "the product of the cell counts overflows".into(),
-            })?;
             bins.push(quantizer);
         }
-        Ok(Self { blocks: blocks.to_vec(), bins, input_dim, n_states })
+        // Cell 0 of a block is "out of view"; an object with no quantised dimensions has one
+        // in-view cell.
+        let cells = bins.iter().map(|q| q.as_ref().map_or(1, Quantizer::n_states) + 1).collect();
+        Ok(Self { layout: BlockCells::new(blocks, cells, "quantizer.bins")?, bins })
     }
 }
 
 impl Quantizer for ObjectBinQuantizer {
     fn input_dim(&self) -> usize {
-        self.input_dim
+        self.layout.input_dim
     }
 
     fn n_states(&self) -> usize {
-        self.n_states
+        self.layout.n_states
     }
 
     fn quantize(&self, x: &[f64]) -> cvasoccer_core::Result<usize> {
-        if x.len() != self.input_dim {
-            return Err(cvasoccer_core::Error::DimensionMismatch {
-                what: "quantizer input",
-                expected: self.input_dim,
-                got: x.len(),
-            });
-        }
-        let mut s = 0usize;
-        for (&(start, len), q) in self.blocks.iter().zip(&self.bins) {
-            let cells = q.as_ref().map_or(1, Quantizer::n_states) + 1;
-            let cell = if x[start + len - 1] > 0.5 {
-                1 + match q {
-                    Some(q) => q.quantize(&x[start..start + q.input_dim()])?,
-                    None => 0,
-                }
-            } else {
-                0
-            };
-            s = s * cells + cell;
-        }
-        Ok(s)
+        self.layout.state(x, |i, block| {
+            if block[block.len() - 1] <= 0.5 {
+                return Ok(0);
+            }
+            Ok(1 + match &self.bins[i] {
+                Some(q) => q.quantize(&block[..q.input_dim()])?,
+                None => 0,
+            })
+        })
     }
 }
 
