@@ -285,67 +285,55 @@ fn eligibility_traces_assign_exact_credit() {
     }
 }
 
-/// Watkins' Q(λ): an exploratory action cuts the traces, so earlier pairs get no credit for what
-/// follows it.
-#[test]
-fn exploratory_action_cuts_the_traces() {
+/// Two states, two actions, ε = 1 (every action drawn at random), α = 0.5, γ = λ = 0.9. Makes
+/// action 0 the greedy one in state 1 (Q(1, 0) = 0.9), takes a random action `a0` in state 0
+/// towards state 1, then draws until the exploratory action 1 comes up in state 1 and ends with
+/// reward 1. Returns `(Q(0, a0) after its own update, Q(0, a0) at the end, Q(1, 1) at the end)`.
+fn reward_after_an_exploratory_action(cut_traces: bool) -> (f64, f64, f64) {
     let data: Vec<Vec<f64>> = (0..2).map(|i| vec![f64::from(i)]).collect();
     let q =
         BinQuantizer::fit_rows(&BinConfig { bins_per_dim: 2, leading_dims: None }, &data).unwrap();
-    let alpha = 0.5;
     let cfg = QConfig {
-        alpha,
+        alpha: 0.5,
         gamma: 0.9,
         lambda: 0.9,
         epsilon_start: 1.0,
         epsilon_end: 1.0,
+        cut_traces,
         ..QConfig::default()
     };
     let mut l = TabularQ::new(q, 2, cfg).unwrap();
-    // Make action 0 the greedy one in state 1: Q(1, 0) = 0.9.
     l.update(&[1.0], 0, 1.8, None).unwrap();
     l.end_episode();
     let mut r = rng(5);
     let a0 = l.act(&[0.0], &mut r).unwrap();
     l.update(&[0.0], a0, 0.0, Some(&[1.0])).unwrap();
     let after_first = l.q_row(&[0.0]).unwrap()[a0];
-    assert!((after_first - alpha * 0.9 * 0.9).abs() < 1e-15);
-    // Draw until the exploratory action 1 comes up in state 1, then end with reward 1.
     while l.act(&[1.0], &mut r).unwrap() != 1 {}
     l.update(&[1.0], 1, 1.0, None).unwrap();
-    assert_eq!(l.q_row(&[1.0]).unwrap()[1], alpha);
-    assert_eq!(l.q_row(&[0.0]).unwrap()[a0], after_first, "trace was not cut");
+    (after_first, l.q_row(&[0.0]).unwrap()[a0], l.q_row(&[1.0]).unwrap()[1])
+}
+
+/// Watkins' Q(λ): an exploratory action cuts the traces, so earlier pairs get no credit for what
+/// follows it.
+#[test]
+fn exploratory_action_cuts_the_traces() {
+    let alpha = 0.5;
+    let (after_first, last, q11) = reward_after_an_exploratory_action(true);
+    assert!((after_first - alpha * 0.9 * 0.9).abs() < 1e-15);
+    assert_eq!(q11, alpha);
+    assert_eq!(last, after_first, "trace was not cut");
 }
 
 /// Peng's "naive" Q(λ) (`cut_traces: false`): the same exploratory action leaves the traces, so
 /// the earlier pair gets its discounted share α·δ·γλ of the reward.
 #[test]
 fn naive_q_lambda_keeps_the_traces_over_exploration() {
-    let data: Vec<Vec<f64>> = (0..2).map(|i| vec![f64::from(i)]).collect();
-    let q =
-        BinQuantizer::fit_rows(&BinConfig { bins_per_dim: 2, leading_dims: None }, &data).unwrap();
     let alpha = 0.5;
-    let cfg = QConfig {
-        alpha,
-        gamma: 0.9,
-        lambda: 0.9,
-        epsilon_start: 1.0,
-        epsilon_end: 1.0,
-        cut_traces: false,
-        ..QConfig::default()
-    };
-    let mut l = TabularQ::new(q, 2, cfg).unwrap();
-    l.update(&[1.0], 0, 1.8, None).unwrap();
-    l.end_episode();
-    let mut r = rng(5);
-    let a0 = l.act(&[0.0], &mut r).unwrap();
-    l.update(&[0.0], a0, 0.0, Some(&[1.0])).unwrap();
-    let after_first = l.q_row(&[0.0]).unwrap()[a0];
-    while l.act(&[1.0], &mut r).unwrap() != 1 {}
-    l.update(&[1.0], 1, 1.0, None).unwrap();
-    assert_eq!(l.q_row(&[1.0]).unwrap()[1], alpha);
+    let (after_first, last, q11) = reward_after_an_exploratory_action(false);
+    assert_eq!(q11, alpha);
     let expected = after_first + alpha * 1.0 * 0.9 * 0.9;
-    assert!((l.q_row(&[0.0]).unwrap()[a0] - expected).abs() < 1e-12, "trace was cut");
+    assert!((last - expected).abs() < 1e-12, "trace was cut");
 }
 
 #[test]

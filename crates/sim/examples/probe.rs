@@ -46,6 +46,60 @@ fn main() {
     }
 }
 
+/// The learning settings of the environment variables over `l` (unset: left as they are).
+fn learning_from_env(l: &mut LearnConfig) {
+    l.q.alpha = envf("ALPHA", l.q.alpha);
+    let aend = envf("AEND", l.q.alpha_end.unwrap_or(-1.0));
+    l.q.alpha_end = (aend > 0.0).then_some(aend);
+    l.q.lambda = envf("LAMBDA", l.q.lambda);
+    l.q.gamma = envf("GAMMA", l.q.gamma);
+    l.q.cut_traces = envf("CUT", f64::from(u8::from(l.q.cut_traces))) > 0.0;
+    l.q.initial_q = envf("Q0", l.q.initial_q);
+    l.q.epsilon_start = envf("EPS", l.q.epsilon_start);
+    l.eval_epsilon = envf("EVEPS", l.eval_epsilon);
+    l.action_repeat = envf("REP", f64::from(l.action_repeat)) as u32;
+    l.max_state_dims = envf("DIMS", l.max_state_dims as f64) as usize;
+    l.hold_until_state_changes =
+        envf("HOLD", f64::from(u8::from(l.hold_until_state_changes))) > 0.0;
+    l.max_hold = envf("MAXHOLD", f64::from(l.max_hold)) as u32;
+    let k = envf("K", 0.0) as usize;
+    let kb = envf("KB", 0.0) as usize;
+    let bins = envf("BINS", 0.0) as usize;
+    let ob: Vec<usize> = std::env::var("OB")
+        .ok()
+        .map(|v| v.split(',').map(|x| x.parse().unwrap()).collect())
+        .unwrap_or_default();
+    if !ob.is_empty() {
+        let od: Vec<usize> =
+            std::env::var("OD").unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+        l.quantizer =
+            QuantizerKind::ObjectBins(cvasoccer_sim::experiment::quantize::ObjectBinsConfig {
+                bins: ob,
+                dims: od,
+            });
+    } else if bins > 0 {
+        let lead = envf("LEAD", 0.0) as usize;
+        l.quantizer = QuantizerKind::Bins(cvasoccer_core::rl::BinConfig {
+            bins_per_dim: bins,
+            leading_dims: (lead > 0).then_some(lead),
+        });
+    } else if kb > 0 {
+        l.quantizer =
+            QuantizerKind::PerObject(cvasoccer_sim::experiment::quantize::ObjectKMeansConfig {
+                k: vec![kb, envf("KG", 5.0) as usize],
+                max_iter: 50,
+            });
+    } else if k > 0 {
+        l.quantizer = QuantizerKind::KMeans(cvasoccer_core::rl::KMeansConfig {
+            k,
+            max_iter: 50,
+            leading_dims: None,
+        });
+    } else if envf("TILES", 0.0) > 0.0 {
+        l.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig::default());
+    }
+}
+
 fn learn(args: &[String]) {
     let task = if args.get(1).map(|s| s.as_str()) == Some("pass") {
         TaskKind::Pass
@@ -57,59 +111,10 @@ fn learn(args: &[String]) {
     cfg.learn.episodes = episodes;
     cfg.shoot = task_from_env();
     cfg.learn.eval_trials = envf("EVAL", 300.0) as usize;
-    cfg.learn.q.alpha = envf("ALPHA", cfg.learn.q.alpha);
-    let aend = envf("AEND", cfg.learn.q.alpha_end.unwrap_or(-1.0));
-    cfg.learn.q.alpha_end = (aend > 0.0).then_some(aend);
     cfg.learn.q.alpha_decay_episodes = episodes;
-    cfg.learn.q.lambda = envf("LAMBDA", cfg.learn.q.lambda);
-    cfg.learn.q.gamma = envf("GAMMA", cfg.learn.q.gamma);
-    cfg.learn.q.cut_traces = envf("CUT", f64::from(u8::from(cfg.learn.q.cut_traces))) > 0.0;
-    cfg.learn.eval_epsilon = envf("EVEPS", 0.0);
-    cfg.learn.q.initial_q = envf("Q0", cfg.learn.q.initial_q);
-    cfg.learn.q.epsilon_start = envf("EPS", cfg.learn.q.epsilon_start);
     cfg.learn.q.epsilon_decay_episodes = (episodes as f64 * 0.7) as usize;
-    cfg.learn.action_repeat = envf("REP", cfg.learn.action_repeat as f64) as u32;
-    cfg.learn.max_state_dims = envf("DIMS", cfg.learn.max_state_dims as f64) as usize;
-    let k = envf("K", 0.0) as usize;
-    let kb = envf("KB", 0.0) as usize;
-    let bins = envf("BINS", 0.0) as usize;
-    let ob: Vec<usize> = std::env::var("OB")
-        .ok()
-        .map(|v| v.split(',').map(|x| x.parse().unwrap()).collect())
-        .unwrap_or_default();
-    if !ob.is_empty() {
-        let od: Vec<usize> =
-            std::env::var("OD").unwrap().split(',').map(|x| x.parse().unwrap()).collect();
-        cfg.learn.quantizer =
-            QuantizerKind::ObjectBins(cvasoccer_sim::experiment::quantize::ObjectBinsConfig {
-                bins: ob,
-                dims: od,
-            });
-    } else if bins > 0 {
-        let lead = envf("LEAD", 0.0) as usize;
-        cfg.learn.quantizer = QuantizerKind::Bins(cvasoccer_core::rl::BinConfig {
-            bins_per_dim: bins,
-            leading_dims: (lead > 0).then_some(lead),
-        });
-    } else if kb > 0 {
-        cfg.learn.quantizer =
-            QuantizerKind::PerObject(cvasoccer_sim::experiment::quantize::ObjectKMeansConfig {
-                k: vec![kb, envf("KG", 5.0) as usize],
-                max_iter: 50,
-            });
-    } else if k > 0 {
-        cfg.learn.quantizer = QuantizerKind::KMeans(cvasoccer_core::rl::KMeansConfig {
-            k,
-            max_iter: 50,
-            leading_dims: None,
-        });
-    } else if envf("TILES", 0.0) > 0.0 {
-        cfg.learn.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig::default());
-    }
+    learning_from_env(&mut cfg.learn);
     cfg.search.max_lag = envf("MAXLAG", cfg.search.max_lag as f64) as usize;
-    cfg.learn.hold_until_state_changes =
-        envf("HOLD", f64::from(u8::from(cfg.learn.hold_until_state_changes))) > 0.0;
-    cfg.learn.max_hold = envf("MAXHOLD", cfg.learn.max_hold as f64) as u32;
     let seed = envf("SEED", 1.0) as u64;
     let t = Instant::now();
     let (log, models) = explore_and_identify(&cfg, task, seed).unwrap();
@@ -148,6 +153,23 @@ fn run_policy(env: &mut Task, seed: u64, mut policy: impl FnMut(&Task, u32) -> A
         if let Some(o) = t.outcome {
             return o;
         }
+    }
+}
+
+/// Drives at the ball by its current image x (forward, turning when it is off centre by more
+/// than 15 px); `out_of_view` while the ball is not seen.
+fn image_steer(e: &Task, out_of_view: Action) -> Action {
+    let f = e.features();
+    if !f.ball_visible {
+        return out_of_view;
+    }
+    let cx = f.ball[0];
+    if cx < 65.0 {
+        Action::ForwardLeft
+    } else if cx > 95.0 {
+        Action::ForwardRight
+    } else {
+        Action::Forward
     }
 }
 
@@ -209,18 +231,7 @@ fn ceiling() {
             }
             best_wait += usize::from(any);
             let img = |e: &Task, wait: bool| {
-                let f = e.features();
-                if !f.ball_visible {
-                    return if wait { Action::Stop } else { Action::Forward };
-                }
-                let cx = f.ball[0];
-                if cx < 65.0 {
-                    Action::ForwardLeft
-                } else if cx > 95.0 {
-                    Action::ForwardRight
-                } else {
-                    Action::Forward
-                }
+                image_steer(e, if wait { Action::Stop } else { Action::Forward })
             };
             img_wait +=
                 usize::from(run_policy(&mut env, s, |e, _| img(e, true)) == Outcome::Success);
@@ -284,20 +295,7 @@ fn ceiling2() {
     let n = envf("N", 100.0) as u64;
     let tc = task_from_env();
     let mut env = Task::new(SoccerConfig::default(), tc, 0).unwrap();
-    let steer = |e: &Task| {
-        let f = e.features();
-        if !f.ball_visible {
-            return Action::Forward;
-        }
-        let cx = f.ball[0];
-        if cx < 65.0 {
-            Action::ForwardLeft
-        } else if cx > 95.0 {
-            Action::ForwardRight
-        } else {
-            Action::Forward
-        }
-    };
+    let steer = |e: &Task| image_steer(e, Action::Forward);
     let count = |env: &mut Task, p: &mut dyn FnMut(&Task, &mut bool) -> Action| {
         (0..n)
             .filter(|i| {
@@ -563,28 +561,7 @@ fn table2_probe(args: &[String]) {
     };
     let mut cfg = Table2Config { tasks: vec![task], ..Table2Config::default() };
     cfg.seeds = envf("SEEDS", 10.0) as usize;
-    let q = &mut cfg.run.learn.q;
-    q.alpha = envf("ALPHA", q.alpha);
-    let aend = envf("AEND", q.alpha_end.unwrap_or(-1.0));
-    q.alpha_end = (aend > 0.0).then_some(aend);
-    q.lambda = envf("LAMBDA", q.lambda);
-    cfg.run.learn.action_repeat = envf("REP", f64::from(cfg.run.learn.action_repeat)) as u32;
-    let k = envf("K", 0.0) as usize;
-    let bins = envf("BINS", 0.0) as usize;
-    if k > 0 {
-        cfg.run.learn.quantizer = QuantizerKind::KMeans(cvasoccer_core::rl::KMeansConfig {
-            k,
-            max_iter: 50,
-            leading_dims: None,
-        });
-    } else if bins > 0 {
-        cfg.run.learn.quantizer = QuantizerKind::Bins(cvasoccer_core::rl::BinConfig {
-            bins_per_dim: bins,
-            leading_dims: None,
-        });
-    } else if envf("TILES", 0.0) > 0.0 {
-        cfg.run.learn.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig::default());
-    }
+    learning_from_env(&mut cfg.run.learn);
     let t = Instant::now();
     let r = table2(&cfg, None, None).unwrap();
     for c in &r.cells {
