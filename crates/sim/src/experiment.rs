@@ -13,7 +13,7 @@
 //!    [`Decisions`]).
 //!
 //! The paper's experiments (Tables 1–3, Fig. 5) are in [`tables`]; [`report`] runs them all and
-//! writes the report; [`quantize`] holds the per-object vector quantiser.
+//! writes the report; [`quantize`] holds the per-object quantisers (codebooks and bins).
 //!
 //! ## The input convention
 //! The input logged with observation y(t) is the command executed during the step that produced
