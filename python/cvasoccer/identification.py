@@ -72,6 +72,15 @@ class Estimator:
         """Consumes u(t) (length m) and y(t) (length q); returns μ(t+1)."""
         return self._native.push(as_vector("u", u, self._m), as_vector("y", y, self._q))
 
+    def coast(self, u: Any) -> npt.NDArray[np.float64]:
+        """Consumes u(t) for a step whose y(t) is missing (say, the object is out of view) and
+        returns μ(t+1); the model's prediction :meth:`predict_output` stands in for y(t)."""
+        return self._native.coast(as_vector("u", u, self._m))
+
+    def predict_output(self, u: Any) -> npt.NDArray[np.float64]:
+        """The model's prediction ŷ(t) = C μ(t) + D u(t) of the next output, given u(t)."""
+        return self._native.predict_output(as_vector("u", u, self._m))
+
     @property
     def state(self) -> npt.NDArray[np.float64]:
         """The current state estimate."""

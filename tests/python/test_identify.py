@@ -73,6 +73,26 @@ def test_segments_and_estimator_match_batch_states() -> None:
     assert est.is_ready
 
 
+def test_coasting_follows_the_one_step_prediction_and_checks_input() -> None:
+    u, y = simulate_system(2000, seed=6)
+    model = cvasoccer.identify(u, y, max_lag=3)
+    pred = model.predict(u[:300], y[:300])
+    est = model.estimator()
+    for t in range(250):
+        est.push(u[t], y[t])
+    # The first missing sample is predicted exactly as the batch one-step prediction.
+    np.testing.assert_allclose(est.predict_output(u[250]), pred[250], rtol=1e-9, atol=1e-9)
+    mu = est.coast(u[250])
+    assert mu.shape == (est.state_dim,)
+    # Back on real data, a full window later the estimator is on the batch states again.
+    states = model.states(u[:300], y[:300])
+    for t in range(251, 251 + model.lag):
+        mu = est.push(u[t], y[t])
+    np.testing.assert_allclose(mu, states[251 + model.lag], rtol=1e-9, atol=1e-9)
+    with pytest.raises(ValueError, match="u"):
+        est.coast(np.array([np.nan, 0.0]))
+
+
 def test_pickle_round_trip_and_determinism() -> None:
     u, y = simulate_system(1500, seed=7)
     model = cvasoccer.identify(u, y, max_lag=3)

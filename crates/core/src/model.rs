@@ -484,6 +484,12 @@ pub struct StateEstimator {
     u_std: Vec<f64>,
     y_mean: Vec<f64>,
     y_std: Vec<f64>,
+    /// C (kept outputs × n) and D (kept outputs × kept inputs), row-major, standardised: the
+    /// output prediction used by [`StateEstimator::coast`].
+    c: Vec<f64>,
+    d: Vec<f64>,
+    /// Standardised kept input of the sample being pushed (scratch).
+    u_std_buf: Vec<f64>,
     /// Ring of l standardised samples [ũ; ỹ] (kept channels).
     ring: Vec<f64>,
     /// Slot of the most recent sample.
@@ -516,6 +522,9 @@ impl StateEstimator {
             u_std: s.u_std.clone(),
             y_mean: s.y_mean.clone(),
             y_std: s.y_std.clone(),
+            c: model.c.data.clone(),
+            d: model.d.data.clone(),
+            u_std_buf: vec![0.0; s.kept_inputs.len()],
             ring: vec![0.0; model.lag * d],
             latest: model.lag - 1,
             count: 0,
@@ -555,13 +564,7 @@ impl StateEstimator {
     /// [`Error::DimensionMismatch`] for wrong slice lengths, [`Error::NonFinite`] for a NaN or
     /// infinite value (row = number of samples pushed so far); the estimator is unchanged then.
     pub fn push(&mut self, u: &[f64], y: &[f64]) -> Result<&[f64]> {
-        if u.len() != self.m_full {
-            return Err(Error::DimensionMismatch {
-                what: "u",
-                expected: self.m_full,
-                got: u.len(),
-            });
-        }
+        self.check_u(u)?;
         if y.len() != self.q_full {
             return Err(Error::DimensionMismatch {
                 what: "y",
@@ -569,22 +572,99 @@ impl StateEstimator {
                 got: y.len(),
             });
         }
-        for (what, v) in [("u", u), ("y", y)] {
-            if let Some((col, &value)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(Error::NonFinite { what, segment: 0, row: self.count, col, value });
-            }
+        if let Some((col, &value)) = y.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(Error::NonFinite { what: "y", segment: 0, row: self.count, col, value });
         }
-        let (m, q, l, n) = (self.kept_u.len(), self.kept_y.len(), self.lag, self.n);
-        let d = m + q;
-        self.latest = (self.latest + 1) % l;
-        let base = self.latest * d;
-        for (i, &c) in self.kept_u.iter().enumerate() {
-            self.ring[base + i] = (u[c] - self.u_mean[c]) / self.u_std[c];
-        }
+        let m = self.kept_u.len();
+        let base = self.advance(u);
         for (i, &c) in self.kept_y.iter().enumerate() {
             self.ring[base + m + i] = (y[c] - self.y_mean[c]) / self.y_std[c];
         }
+        self.update_state();
+        Ok(&self.state)
+    }
+
+    /// Consumes u(t) for a step whose y(t) was not observed (the object is out of view), and
+    /// returns μ(t+1). The missing y(t) is replaced by the model's prediction
+    /// ŷ(t) = C μ(t) + D u(t), so the state moves on as the model expects (an object that rolled
+    /// out of view keeps rolling, one the robot turned away from keeps its place relative to the
+    /// robot's motion), and when the object comes back the past window holds predicted samples
+    /// for the missing ones.
+    ///
+    /// # Errors
+    /// As [`StateEstimator::push`] for `u`; the estimator is unchanged then.
+    pub fn coast(&mut self, u: &[f64]) -> Result<&[f64]> {
+        self.check_u(u)?;
+        let (m, n) = (self.kept_u.len(), self.n);
+        let base = self.advance(u);
+        for i in 0..self.kept_y.len() {
+            let ci = &self.c[i * n..(i + 1) * n];
+            let di = &self.d[i * m..(i + 1) * m];
+            let y: f64 = ci.iter().zip(&self.state).map(|(c, x)| c * x).sum::<f64>()
+                + di.iter().zip(&self.u_std_buf).map(|(d, u)| d * u).sum::<f64>();
+            self.ring[base + m + i] = y;
+        }
+        self.update_state();
+        Ok(&self.state)
+    }
+
+    /// The model's prediction ŷ(t) = C μ(t) + D u(t) of the next output, in original units and
+    /// all channels (dropped outputs as their mean), given the next input `u` = u(t); μ(t) is
+    /// [`StateEstimator::state`]. It is the value [`StateEstimator::coast`] puts in for a
+    /// missing observation.
+    ///
+    /// # Errors
+    /// As [`StateEstimator::push`] for `u`.
+    pub fn predict_output(&self, u: &[f64]) -> Result<Vec<f64>> {
+        self.check_u(u)?;
+        let (m, n) = (self.kept_u.len(), self.n);
+        let mut y = self.y_mean.clone();
+        for (i, &c) in self.kept_y.iter().enumerate() {
+            let ci = &self.c[i * n..(i + 1) * n];
+            let di = &self.d[i * m..(i + 1) * m];
+            let v: f64 = ci.iter().zip(&self.state).map(|(c, x)| c * x).sum::<f64>()
+                + di.iter()
+                    .zip(&self.kept_u)
+                    .map(|(d, &k)| d * (u[k] - self.u_mean[k]) / self.u_std[k])
+                    .sum::<f64>();
+            y[c] = self.y_mean[c] + self.y_std[c] * v;
+        }
+        Ok(y)
+    }
+
+    fn check_u(&self, u: &[f64]) -> Result<()> {
+        if u.len() != self.m_full {
+            return Err(Error::DimensionMismatch {
+                what: "u",
+                expected: self.m_full,
+                got: u.len(),
+            });
+        }
+        if let Some((col, &value)) = u.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(Error::NonFinite { what: "u", segment: 0, row: self.count, col, value });
+        }
+        Ok(())
+    }
+
+    /// Moves the ring on by one slot, writes the standardised kept inputs of `u` into it (and
+    /// into `u_std_buf`) and returns the slot's offset.
+    fn advance(&mut self, u: &[f64]) -> usize {
+        let d = self.kept_u.len() + self.kept_y.len();
+        self.latest = (self.latest + 1) % self.lag;
+        let base = self.latest * d;
+        for (i, &c) in self.kept_u.iter().enumerate() {
+            let v = (u[c] - self.u_mean[c]) / self.u_std[c];
+            self.u_std_buf[i] = v;
+            self.ring[base + i] = v;
+        }
         self.count += 1;
+        base
+    }
+
+    /// μ = K p from the ring.
+    fn update_state(&mut self) {
+        let (m, q, l, n) = (self.kept_u.len(), self.kept_y.len(), self.lag, self.n);
+        let d = m + q;
         self.state.iter_mut().for_each(|x| *x = 0.0);
         // p(t+1) = [ũ(t), …, ũ(t−l+1); ỹ(t), …, ỹ(t−l+1)]: lag i ↔ i−1 samples back.
         for i in 1..=l {
@@ -607,6 +687,5 @@ impl StateEstimator {
                 }
             }
         }
-        Ok(&self.state)
     }
 }

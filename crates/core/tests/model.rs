@@ -230,3 +230,82 @@ fn multi_step_prediction_degrades_gracefully() {
     let wrong = IoData::single(Mat::zeros(50, 2), Mat::zeros(50, 3)).expect("data");
     assert!(matches!(model.states(&wrong).unwrap_err(), Error::DimensionMismatch { .. }));
 }
+
+/// A point that rolls and is pushed: p⁺ = p + v, v⁺ = 0.97 v + 0.05 u, y = p + noise.
+fn rolling_point(n: usize, seed: u64) -> (Mat<f64>, Mat<f64>) {
+    use rand::Rng;
+    let mut r = rng(seed);
+    let (mut p, mut v) = (0.0_f64, 0.0_f64);
+    let mut u = Mat::<f64>::zeros(n, 1);
+    let mut y = Mat::<f64>::zeros(n, 1);
+    let mut hold = 0;
+    let mut cmd = 0.0;
+    for t in 0..n {
+        if hold == 0 {
+            cmd = f64::from(r.random_range(-1_i32..=1));
+            hold = r.random_range(3..10);
+        }
+        hold -= 1;
+        u[(t, 0)] = cmd;
+        y[(t, 0)] = p + 0.01 * r.random_range(-1.0..1.0);
+        p = 0.98 * p + v;
+        v = 0.97 * v + 0.05 * cmd;
+    }
+    (u, y)
+}
+
+#[test]
+fn coasting_carries_the_motion_through_missing_observations() {
+    let (u, y) = rolling_point(3000, 11);
+    let model = fit(&io(&u, &y), 2, 4, &CvaParams::default()).expect("fit");
+    let one_step = &model.predict(&io(&u, &y), 1).expect("predict")[0];
+    let (mut coast_err, mut hold_err, mut moved) = (0.0, 0.0, 0.0);
+    let gaps = 20;
+    for g in 0..gaps {
+        let start = 200 + 130 * g;
+        let mut est = model.estimator();
+        for t in start - 30..start {
+            est.push(&row(&u, t), &row(&y, t)).expect("push");
+        }
+        // The first missing sample gets exactly the model's one-step prediction.
+        let first = est.predict_output(&row(&u, start)).expect("predict")[0];
+        assert!((first - one_step[(start, 0)]).abs() < 1e-9 * (1.0 + first.abs()));
+        let last_seen = y[(start - 1, 0)];
+        for t in start..start + 10 {
+            let yhat = est.predict_output(&row(&u, t)).expect("predict")[0];
+            est.coast(&row(&u, t)).expect("coast");
+            coast_err += (yhat - y[(t, 0)]).powi(2);
+            hold_err += (last_seen - y[(t, 0)]).powi(2);
+            moved += 1.0;
+        }
+    }
+    let (coast_rms, hold_rms) = ((coast_err / moved).sqrt(), (hold_err / moved).sqrt());
+    // Coasting follows the motion over 10 unseen steps; holding the last value does not.
+    assert!(coast_rms < 0.25 * hold_rms, "coast rms {coast_rms} vs hold rms {hold_rms}");
+    // After coasting, real observations take over again: the estimator is back on the batch
+    // states once a full past window of real samples has been pushed.
+    let mut est = model.estimator();
+    for t in 0..40 {
+        est.push(&row(&u, t), &row(&y, t)).expect("push");
+    }
+    for t in 40..50 {
+        est.coast(&row(&u, t)).expect("coast");
+    }
+    let states = &model.states(&io(&u, &y)).expect("states")[0];
+    let mut mu = Vec::new();
+    for t in 50..50 + model.lag() {
+        mu = est.push(&row(&u, t), &row(&y, t)).expect("push").to_vec();
+    }
+    let t = 50 + model.lag();
+    for (i, m) in mu.iter().enumerate() {
+        assert!((m - states[(t, i)]).abs() < 1e-9 * (1.0 + m.abs()));
+    }
+    assert!(matches!(
+        est.coast(&[f64::NAN]).unwrap_err(),
+        Error::NonFinite { what: "u", col: 0, .. }
+    ));
+    assert_eq!(
+        est.predict_output(&[0.0, 1.0]).unwrap_err(),
+        Error::DimensionMismatch { what: "u", expected: 1, got: 2 }
+    );
+}

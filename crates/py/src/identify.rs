@@ -327,6 +327,27 @@ impl Estimator {
         let mu = guard(|| self.inner.push(&u, &y).map(<[f64]>::to_vec).map_err(core_err))?;
         Ok(mu.into_pyarray(py))
     }
+    /// Consumes u(t) for a step whose y(t) is missing and returns μ(t+1); the model's
+    /// prediction stands in for y(t).
+    fn coast<'py>(
+        &mut self,
+        py: Python<'py>,
+        u: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let u = u.as_array().to_vec();
+        let mu = guard(|| self.inner.coast(&u).map(<[f64]>::to_vec).map_err(core_err))?;
+        Ok(mu.into_pyarray(py))
+    }
+    /// The model's prediction of y(t) given the next input u(t) (original units).
+    fn predict_output<'py>(
+        &self,
+        py: Python<'py>,
+        u: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let u = u.as_array().to_vec();
+        let y = guard(|| self.inner.predict_output(&u).map_err(core_err))?;
+        Ok(y.into_pyarray(py))
+    }
     /// The current state.
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

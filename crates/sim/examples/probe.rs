@@ -62,6 +62,7 @@ fn learning_from_env(l: &mut LearnConfig) {
     l.hold_until_state_changes =
         envf("HOLD", f64::from(u8::from(l.hold_until_state_changes))) > 0.0;
     l.max_hold = envf("MAXHOLD", f64::from(l.max_hold)) as u32;
+    l.coast_steps = envf("COAST", f64::from(l.coast_steps)) as u32;
     let k = envf("K", 0.0) as usize;
     let kb = envf("KB", 0.0) as usize;
     let bins = envf("BINS", 0.0) as usize;

@@ -22,9 +22,14 @@
 //! carries the immediate effect of the last motion on the image.
 //!
 //! ## Out of view
-//! An object out of view contributes zeros and its flag 0; its estimator restarts when it comes
-//! back (the missing past is the mean, see [`cvasoccer_core::model::StateEstimator`]).
-//! Identification uses only in-view segments.
+//! Each object's block ends with a visibility flag. An object in view has flag 1. When it leaves
+//! the view, its CVA estimator coasts for up to [`LearnConfig::coast_steps`] steps: the model
+//! predicts the missing observations ([`StateEstimator::coast`]), so a ball that rolled out of
+//! view keeps rolling in the state and the goal keeps its place relative to the robot's turns;
+//! the flag is ½. After that the block is zeros with flag 0, and the estimator restarts when the
+//! object comes back (the missing past is the mean). With `coast_steps = 0` (the paper's reading)
+//! the restart is immediate. The baseline's current features of an object out of view are zeros
+//! with flag 0. Identification uses only in-view segments.
 
 pub mod quantize;
 pub mod report;
@@ -240,6 +245,10 @@ pub struct LearnConfig {
     /// still while the ball is out of view never changes the state); a little randomness
     /// breaks it. Reported with the results.
     pub eval_epsilon: f64,
+    /// With CVA states, each object's estimator coasts through up to this many consecutive
+    /// steps out of view, on the model's own predictions (see [`StateBuilder::coasting`]); 0
+    /// restarts it as soon as the object is lost, the paper's reading.
+    pub coast_steps: u32,
 }
 
 impl Default for LearnConfig {
@@ -267,6 +276,7 @@ impl Default for LearnConfig {
             hold_until_state_changes: false,
             max_hold: 30,
             eval_epsilon: 0.0,
+            coast_steps: 0,
         }
     }
 }
@@ -465,9 +475,20 @@ pub struct StateBuilder {
     objects: Vec<Object>,
     estimators: Vec<StateEstimator>,
     max_dims: usize,
+    /// Longest run of missing observations an estimator coasts through (0: reset at once).
+    coast_steps: u32,
+    /// Consecutive steps each object has been out of view.
+    unseen: Vec<u32>,
     y: Vec<f64>,
     out: Vec<f64>,
 }
+
+/// Visibility flag of an object in view.
+pub const FLAG_SEEN: f64 = 1.0;
+/// Visibility flag of an object out of view whose state the model predicts (coasting).
+pub const FLAG_PREDICTED: f64 = 0.5;
+/// Visibility flag of an object out of view with no state.
+pub const FLAG_LOST: f64 = 0.0;
 
 /// Goal features kept by the baseline: centre and area (the corners add no information a
 /// 3-parameter view of a fixed panel does not have, and would outweigh the ball in the quantiser).
@@ -482,6 +503,8 @@ impl StateBuilder {
             objects: objects.to_vec(),
             estimators: Vec::new(),
             max_dims: usize::MAX,
+            coast_steps: 0,
+            unseen: vec![0; objects.len()],
             y: Vec::new(),
             out: Vec::new(),
         };
@@ -497,6 +520,8 @@ impl StateBuilder {
             objects: models.models.iter().map(|(o, _)| *o).collect(),
             estimators: models.models.iter().map(|(_, id)| id.model.estimator()).collect(),
             max_dims: max_dims.max(1),
+            coast_steps: 0,
+            unseen: vec![0; models.models.len()],
             y: Vec::with_capacity(GOAL_DIM),
             out: Vec::new(),
         };
@@ -512,6 +537,17 @@ impl StateBuilder {
             StateKind::Current => Self::current(&Object::observed_in(task)),
             StateKind::Cva => Self::cva(models, max_dims),
         }
+    }
+
+    /// Lets each CVA estimator coast through up to `steps` consecutive missing observations
+    /// ([`StateEstimator::coast`]): the object's block then holds the model's predicted state
+    /// and the flag [`FLAG_PREDICTED`]. After that, or with `steps` = 0 (the default, the
+    /// paper's reading), the estimator restarts and the block is zeros with [`FLAG_LOST`]. The
+    /// baseline has no model and ignores this.
+    #[must_use]
+    pub fn coasting(mut self, steps: u32) -> Self {
+        self.coast_steps = steps;
+        self
     }
 
     fn block_dim(&self, k: usize) -> usize {
@@ -552,6 +588,7 @@ impl StateBuilder {
     /// Forgets the past (start of an episode).
     pub fn reset(&mut self) {
         self.estimators.iter_mut().for_each(StateEstimator::reset);
+        self.unseen.iter_mut().for_each(|c| *c = 0);
     }
 
     /// The learner's vector after observing `features`, with `u` the command that led to them.
@@ -576,14 +613,26 @@ impl StateBuilder {
                             }
                         }
                     }
-                    self.out[at + d] = 1.0;
+                    self.out[at + d] = FLAG_SEEN;
+                    self.unseen[k] = 0;
                 }
                 None => {
-                    if let Some(e) = self.estimators.get_mut(k) {
-                        e.reset();
+                    self.unseen[k] = self.unseen[k].saturating_add(1);
+                    let coast = self.unseen[k] <= self.coast_steps;
+                    match self.estimators.get_mut(k) {
+                        Some(e) if coast && e.is_ready() => {
+                            let mu = e.coast(u)?;
+                            self.out[at..at + d].copy_from_slice(&mu[..d]);
+                            self.out[at + d] = FLAG_PREDICTED;
+                        }
+                        other => {
+                            if let Some(e) = other {
+                                e.reset();
+                            }
+                            self.out[at..at + d].iter_mut().for_each(|v| *v = 0.0);
+                            self.out[at + d] = FLAG_LOST;
+                        }
                     }
-                    self.out[at..at + d].iter_mut().for_each(|v| *v = 0.0);
-                    self.out[at + d] = 0.0;
                 }
             }
             at += d + 1;
@@ -889,7 +938,8 @@ pub fn learn_with(
     models: &ObjectModels,
     cancel: Option<&AtomicBool>,
 ) -> Result<RunResult> {
-    let mut builder = StateBuilder::new(state, task, models, config.learn.max_state_dims);
+    let mut builder = StateBuilder::new(state, task, models, config.learn.max_state_dims)
+        .coasting(config.learn.coast_steps);
     let rows = builder.replay(log)?;
     let (mut learner, key) = fit_learner(&config.learn, task, &rows, &builder.blocks(), seed)?;
     let decisions = Decisions {

@@ -154,13 +154,37 @@ impl Default for ObjectBinsConfig {
 /// Each block ends with the object's visibility flag (see
 /// [`StateBuilder::blocks`](super::StateBuilder::blocks)). The bin edges are quantiles of the
 /// in-view rows only, so no resolution is spent on the zeros that stand for "out of view", and
-/// a CVA state near zero is never confused with an object out of view. Taking the leading
+/// a CVA state near zero is never confused with an object out of view. If the fitting rows hold
+/// predicted states of an object (flag ½, see [`StateBuilder::coasting`](super::StateBuilder::coasting)),
+/// its block gets a second set of cells with the same edges for them: "predicted to be there"
+/// stays apart from "seen there". Taking the leading
 /// dimensions is the paper's priority of the state vectors: CVA states come ordered by
 /// canonical correlation, so a few carry most of what the past says about the future.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObjectBinQuantizer {
     layout: BlockCells,
     bins: Vec<Option<BinQuantizer>>,
+    /// Per block: whether predicted states get their own cells.
+    #[serde(default)]
+    predicted: Vec<bool>,
+}
+
+/// The kind of a block's visibility flag (1 seen, ½ predicted, 0 lost).
+fn flag_kind(flag: f64) -> FlagKind {
+    if flag > 0.75 {
+        FlagKind::Seen
+    } else if flag > 0.25 {
+        FlagKind::Predicted
+    } else {
+        FlagKind::Lost
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FlagKind {
+    Seen,
+    Predicted,
+    Lost,
 }
 
 impl ObjectBinQuantizer {
@@ -174,6 +198,7 @@ impl ObjectBinQuantizer {
         BlockCells::check_per_object("quantizer.bins", config.bins.len(), blocks)?;
         BlockCells::check_per_object("quantizer.dims", config.dims.len(), blocks)?;
         let mut bins = Vec::with_capacity(blocks.len());
+        let mut predicted = Vec::with_capacity(blocks.len());
         for ((&(start, len), &b), &d) in blocks.iter().zip(&config.bins).zip(&config.dims) {
             if d + 1 > len {
                 return Err(Error::InvalidConfig {
@@ -182,12 +207,14 @@ impl ObjectBinQuantizer {
                 });
             }
             let flag = start + len - 1;
+            let kind = |r: &Vec<f64>| r.get(flag).map_or(FlagKind::Lost, |&f| flag_kind(f));
+            predicted.push(rows.iter().any(|r| kind(r) == FlagKind::Predicted));
             let quantizer = if d == 0 {
                 None
             } else {
                 let seen: Vec<Vec<f64>> = rows
                     .iter()
-                    .filter(|r| r.get(flag).is_some_and(|&f| f > 0.5))
+                    .filter(|r| kind(r) == FlagKind::Seen)
                     .map(|r| r[start..start + d].to_vec())
                     .collect();
                 if seen.is_empty() {
@@ -203,9 +230,13 @@ impl ObjectBinQuantizer {
             bins.push(quantizer);
         }
         // Cell 0 of a block is "out of view"; an object with no quantised dimensions has one
-        // in-view cell.
-        let cells = bins.iter().map(|q| q.as_ref().map_or(1, Quantizer::n_states) + 1).collect();
-        Ok(Self { layout: BlockCells::new(blocks, cells, "quantizer.bins")?, bins })
+        // in-view cell (and one predicted cell).
+        let cells = bins
+            .iter()
+            .zip(&predicted)
+            .map(|(q, &p)| q.as_ref().map_or(1, Quantizer::n_states) * (1 + usize::from(p)) + 1)
+            .collect();
+        Ok(Self { layout: BlockCells::new(blocks, cells, "quantizer.bins")?, bins, predicted })
     }
 }
 
@@ -220,13 +251,18 @@ impl Quantizer for ObjectBinQuantizer {
 
     fn quantize(&self, x: &[f64]) -> cvasoccer_core::Result<usize> {
         self.layout.state(x, |i, block| {
-            if block[block.len() - 1] <= 0.5 {
-                return Ok(0);
-            }
-            Ok(1 + match &self.bins[i] {
-                Some(q) => q.quantize(&block[..q.input_dim()])?,
-                None => 0,
-            })
+            let offset = match flag_kind(block[block.len() - 1]) {
+                FlagKind::Seen => 1,
+                FlagKind::Predicted if self.predicted[i] => {
+                    1 + self.bins[i].as_ref().map_or(1, Quantizer::n_states)
+                }
+                _ => return Ok(0),
+            };
+            Ok(offset
+                + match &self.bins[i] {
+                    Some(q) => q.quantize(&block[..q.input_dim()])?,
+                    None => 0,
+                })
         })
     }
 }
@@ -276,6 +312,33 @@ mod tests {
         );
         // The second object's flag at 0 gives its cell 0.
         assert_eq!(q.quantize(&[5.0, 0.0, 1.0, 0.0, 0.0]).unwrap() % 3, 0);
+    }
+
+    #[test]
+    fn predicted_states_get_their_own_cells_with_the_seen_edges() {
+        let (blocks, mut rows) = rows();
+        // Every fourth row of the first object is now a predicted state (flag ½) rather than
+        // out of view, with values that would fall in the top in-view bin.
+        for r in rows.iter_mut().step_by(4) {
+            r[..3].copy_from_slice(&[1000.0, 0.0, 0.5]);
+        }
+        rows.push(vec![0.0, 0.0, 0.0, 100.0, 1.0]);
+        let config = ObjectBinsConfig { bins: vec![3, 2], dims: vec![1, 1] };
+        let q = ObjectBinQuantizer::fit(&config, &blocks, &rows).unwrap();
+        // (out of view + 3 seen + 3 predicted) × (out of view + 2 seen): the second object was
+        // never predicted, so it gets no predicted cells.
+        assert_eq!(q.n_states(), 7 * 3);
+        let cell = |x: [f64; 3]| q.quantize(&[x[0], x[1], x[2], 139.0, 1.0]).unwrap() / 3;
+        // The edges are still the thirds of the 30 seen values (1..39 without multiples of 4):
+        // the predicted rows did not move them.
+        assert_eq!(cell([1.0, 0.0, 1.0]), 1);
+        assert_eq!(cell([38.0, 0.0, 1.0]), 3);
+        assert_eq!(cell([1.0, 0.0, 0.5]), 4);
+        assert_eq!(cell([38.0, 0.0, 0.5]), 6);
+        assert_eq!(cell([1000.0, 0.0, 0.5]), 6);
+        assert_eq!(cell([38.0, 0.0, 0.0]), 0);
+        // A predicted flag on a block fitted without predictions counts as out of view.
+        assert_eq!(q.quantize(&[1.0, 0.0, 1.0, 139.0, 0.5]).unwrap() % 3, 0);
     }
 
     #[test]

@@ -1,0 +1,116 @@
+//! The learner's state vectors: visibility flags, and the CVA estimators coasting through
+//! observations that are missing.
+
+use cvasoccer_sim::experiment::{
+    FLAG_LOST, FLAG_PREDICTED, FLAG_SEEN, RunConfig, StateBuilder, StateKind, explore_and_identify,
+};
+use cvasoccer_sim::task::TaskKind;
+
+fn norm(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt()
+}
+
+#[test]
+fn coasting_predicts_the_goal_through_gaps_and_then_gives_up() {
+    let mut cfg = RunConfig::default();
+    cfg.explore.episodes = 40;
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 3).unwrap();
+    let coast = 8;
+    let mut full = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4);
+    let mut gapped = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4).coasting(coast);
+    let blocks = full.blocks();
+    // The goal is the second object of the shooting task.
+    let (start, len) = blocks[1];
+    let flag = start + len - 1;
+    let (gap_at, gap_len) = (15, 4);
+    let (mut coast_err, mut hold_err, mut zero_err, mut gaps) = (0.0, 0.0, 0.0, 0);
+    for episode in &log.episodes {
+        // Runs of at least 30 steps with the goal in view get a gap of 4 blanked steps.
+        let seen: Vec<bool> = episode.iter().map(|s| s.features.goal_visible).collect();
+        let mut blank = vec![false; episode.len()];
+        let mut run_start = 0;
+        for t in 0..=episode.len() {
+            if t == episode.len() || !seen[t] {
+                if t - run_start >= 30 {
+                    blank[run_start + gap_at..run_start + gap_at + gap_len].fill(true);
+                }
+                run_start = t + 1;
+            }
+        }
+        full.reset();
+        gapped.reset();
+        let mut last_seen = vec![0.0; len - 1];
+        for (t, step) in episode.iter().enumerate() {
+            let truth = full.push(&step.u, &step.features).unwrap()[start..flag].to_vec();
+            let mut f = step.features;
+            if blank[t] {
+                f.goal_visible = false;
+            }
+            let x = gapped.push(&step.u, &f).unwrap();
+            if blank[t] {
+                assert_eq!(x[flag], FLAG_PREDICTED, "a blanked step within {coast} steps coasts");
+                coast_err += norm(&x[start..flag], &truth);
+                hold_err += norm(&last_seen, &truth);
+                zero_err += norm(&vec![0.0; truth.len()], &truth);
+                gaps += 1;
+            } else if f.goal_visible {
+                assert_eq!(x[flag], FLAG_SEEN);
+                last_seen.copy_from_slice(&x[start..flag]);
+            }
+        }
+    }
+    assert!(gaps >= 60, "only {gaps} blanked steps");
+    // The coasted state stays near the state the estimator would have had with the
+    // observations: far nearer than the zeros of a restart (the paper's reading), and nearer
+    // than holding the last seen state, as the model moves the goal with the robot's own
+    // actions. Most of the remaining distance is the innovation of the unseen (noisy)
+    // observations, which nothing can predict.
+    assert!(coast_err < 0.5 * zero_err, "coast {coast_err:.2} vs zeros {zero_err:.2}");
+    assert!(coast_err < hold_err, "coast {coast_err:.2} vs hold {hold_err:.2}");
+
+    // Past the coasting limit the block is lost: zeros and flag 0.
+    let episode = log.episodes.iter().max_by_key(|e| e.len()).unwrap();
+    gapped.reset();
+    let mut unseen = 0;
+    let mut was_ready = false;
+    for (t, step) in episode.iter().enumerate() {
+        let mut f = step.features;
+        if t >= 20 {
+            f.goal_visible = false;
+        }
+        let x = gapped.push(&step.u, &f).unwrap().to_vec();
+        if t < 20 {
+            was_ready |= f.goal_visible;
+            continue;
+        }
+        unseen += 1;
+        if unseen > coast || !was_ready {
+            assert_eq!(x[flag], FLAG_LOST);
+            assert!(x[start..flag].iter().all(|&v| v == 0.0));
+        }
+    }
+}
+
+#[test]
+fn without_coasting_and_for_the_baseline_an_object_out_of_view_is_lost_at_once() {
+    let mut cfg = RunConfig::default();
+    cfg.explore.episodes = 20;
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 4).unwrap();
+    for kind in [StateKind::Cva, StateKind::Current] {
+        let mut b = StateBuilder::new(kind, TaskKind::Shoot, &models, 4)
+            .coasting(if kind == StateKind::Current { 50 } else { 0 });
+        let blocks = b.blocks();
+        let mut flags = Vec::new();
+        for episode in &log.episodes {
+            b.reset();
+            for step in episode {
+                let x = b.push(&step.u, &step.features).unwrap();
+                for &(s, l) in &blocks {
+                    flags.push(x[s + l - 1]);
+                }
+            }
+        }
+        assert!(flags.iter().all(|&f| f == FLAG_SEEN || f == FLAG_LOST), "{kind:?}");
+        assert!(flags.contains(&FLAG_LOST) && flags.contains(&FLAG_SEEN));
+    }
+}
