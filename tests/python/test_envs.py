@@ -14,6 +14,7 @@ from gymnasium.vector import SyncVectorEnv
 from pettingzoo.test import parallel_api_test  # type: ignore[import-untyped]
 
 import cvasoccer
+import cvasoccer.experiments
 from cvasoccer.envs import (
     OBJECTS,
     SoccerEnv,
@@ -221,37 +222,50 @@ def test_bad_arguments_raise_clear_errors() -> None:
 # The CVA state observation -------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("coast", [0, 6])
 @pytest.mark.parametrize("task", ["shoot", "pass"])
 def test_state_matches_estimators_fed_by_hand(
-    task: str, models: dict[str, dict[str, cvasoccer.Model]]
+    task: str, coast: int, models: dict[str, dict[str, cvasoccer.Model]]
 ) -> None:
     m = models[task]
-    state = SoccerEnv(task, "state", models=m, max_state_dims=3)
+    state = SoccerEnv(task, "state", models=m, max_state_dims=3, coast_steps=coast)
     feats = SoccerEnv(task, "features")
-    tracker = StateTracker(OBJECTS[task], m, max_state_dims=3)
+    tracker = StateTracker(OBJECTS[task], m, max_state_dims=3, coast_steps=coast)
     dims = [min(m[o].order, 3) for o in OBJECTS[task]]
     assert tracker.dims == tuple(dims)
     assert state.observation_space.shape == (sum(dims) + len(dims),)
     assert state.models is not None and set(state.models) == set(OBJECTS[task])
 
-    # Hand-fed estimators with the input convention u(t) = previous action, (0, 0) at reset.
+    # Hand-fed estimators with the input convention u(t) = previous action, (0, 0) at reset;
+    # out of view, an estimator with a full past coasts for `coast` steps, then restarts.
     ests = {o: m[o].estimator() for o in OBJECTS[task]}
     s, _ = state.reset(seed=4)
     f, _ = feats.reset(seed=4)
     prev = 0
     seen = {o: 0 for o in OBJECTS[task]}
-    for a in [*actions(60, 1), None]:
+    unseen = {o: 0 for o in OBJECTS[task]}
+    coasted = 0
+    for a in [*actions(120, 1), None]:
         at = 0
         for o, d in zip(OBJECTS[task], dims, strict=True):
             block, flag = s[at : at + d], s[at + d]
+            u = ACTION_INPUTS[prev]
             if f[OBJECT_FLAGS[o]] > 0.5:
-                mu = ests[o].push(ACTION_INPUTS[prev], f[OBJECT_SLICES[o]])
+                mu = ests[o].push(u, f[OBJECT_SLICES[o]])
                 assert flag == 1.0
                 np.testing.assert_array_equal(block, mu[:d].astype(np.float32))
                 seen[o] += 1
+                unseen[o] = 0
             else:
-                ests[o].reset()
-                assert flag == 0.0 and not block.any()
+                unseen[o] += 1
+                if unseen[o] <= coast and ests[o].is_ready:
+                    mu = ests[o].coast(u)
+                    assert flag == 0.5
+                    np.testing.assert_array_equal(block, mu[:d].astype(np.float32))
+                    coasted += 1
+                else:
+                    ests[o].reset()
+                    assert flag == 0.0 and not block.any()
             at += d + 1
         if a is None:
             break
@@ -262,6 +276,18 @@ def test_state_matches_estimators_fed_by_hand(
         if te or tr:
             break
     assert seen[OBJECTS[task][1]] > 10  # the goal / the other robot was in view
+    # The run has steps out of view after a full past, so coasting is exercised.
+    assert (coasted > 0) == (coast > 0)
+
+
+def test_tracker_takes_the_experiments_coasting_default_and_checks_it(
+    models: dict[str, dict[str, cvasoccer.Model]],
+) -> None:
+    default = cvasoccer.experiments.default_run_config()["learn"]["coast_steps"]
+    assert StateTracker(OBJECTS["shoot"], models["shoot"]).coast_steps == default
+    for bad in (-1, 2.5):
+        with pytest.raises(cvasoccer.InvalidInputError, match="coast_steps"):
+            StateTracker(OBJECTS["shoot"], models["shoot"], coast_steps=bad)  # type: ignore[arg-type]
 
 
 def test_state_mode_identifies_its_own_models() -> None:

@@ -63,6 +63,7 @@ fn learning_from_env(l: &mut LearnConfig) {
         envf("HOLD", f64::from(u8::from(l.hold_until_state_changes))) > 0.0;
     l.max_hold = envf("MAXHOLD", f64::from(l.max_hold)) as u32;
     l.coast_steps = envf("COAST", f64::from(l.coast_steps)) as u32;
+    l.hold_steps = envf("HOLDLAST", f64::from(l.hold_steps)) as u32;
     let k = envf("K", 0.0) as usize;
     let kb = envf("KB", 0.0) as usize;
     let bins = envf("BINS", 0.0) as usize;
@@ -562,6 +563,7 @@ fn table2_probe(args: &[String]) {
     };
     let mut cfg = Table2Config { tasks: vec![task], ..Table2Config::default() };
     cfg.seeds = envf("SEEDS", 10.0) as usize;
+    cfg.first_seed = envf("FIRST", 1.0) as u64;
     learning_from_env(&mut cfg.run.learn);
     let t = Instant::now();
     let r = table2(&cfg, None, None).unwrap();

@@ -29,7 +29,9 @@
 //! the flag is ½. After that the block is zeros with flag 0, and the estimator restarts when the
 //! object comes back (the missing past is the mean). With `coast_steps = 0` (the paper's reading)
 //! the restart is immediate. The baseline's current features of an object out of view are zeros
-//! with flag 0. Identification uses only in-view segments.
+//! with flag 0. [`LearnConfig::hold_steps`] instead holds the last seen block, for either state
+//! kind (memory without a model, to tell what coasting owes to the model). Identification uses
+//! only in-view segments.
 
 pub mod quantize;
 pub mod report;
@@ -234,7 +236,7 @@ pub struct LearnConfig {
     pub action_repeat: u32,
     /// With a tabular learner, hold each action (after the first `action_repeat` steps) until the
     /// discrete state changes, at most `max_hold` steps: one decision per state transition, the
-    /// action-based state space of Asada et al.'s vision-based learning (the paper's ref. [6]).
+    /// action-based state space of Asada et al.'s vision-based learning (the paper's ref. \[6\]).
     /// A frame-rate decision in a coarse state repeats the same state many times, which smears
     /// its values over the actions and makes waiting look costly.
     pub hold_until_state_changes: bool,
@@ -249,6 +251,10 @@ pub struct LearnConfig {
     /// steps out of view, on the model's own predictions (see [`StateBuilder::coasting`]); 0
     /// restarts it as soon as the object is lost, the paper's reading.
     pub coast_steps: u32,
+    /// Both state kinds hold an object's last seen block through up to this many consecutive
+    /// steps out of view (see [`StateBuilder::holding`]): memory without a model, an ablation of
+    /// `coast_steps`, which takes precedence for CVA states. 0 (the default) holds nothing.
+    pub hold_steps: u32,
 }
 
 impl Default for LearnConfig {
@@ -277,6 +283,7 @@ impl Default for LearnConfig {
             max_hold: 30,
             eval_epsilon: 0.0,
             coast_steps: 0,
+            hold_steps: 0,
         }
     }
 }
@@ -477,6 +484,8 @@ pub struct StateBuilder {
     max_dims: usize,
     /// Longest run of missing observations an estimator coasts through (0: reset at once).
     coast_steps: u32,
+    /// Longest run of missing observations through which the last seen block is held.
+    hold_steps: u32,
     /// Consecutive steps each object has been out of view.
     unseen: Vec<u32>,
     y: Vec<f64>,
@@ -504,6 +513,7 @@ impl StateBuilder {
             estimators: Vec::new(),
             max_dims: usize::MAX,
             coast_steps: 0,
+            hold_steps: 0,
             unseen: vec![0; objects.len()],
             y: Vec::new(),
             out: Vec::new(),
@@ -521,6 +531,7 @@ impl StateBuilder {
             estimators: models.models.iter().map(|(_, id)| id.model.estimator()).collect(),
             max_dims: max_dims.max(1),
             coast_steps: 0,
+            hold_steps: 0,
             unseen: vec![0; models.models.len()],
             y: Vec::with_capacity(GOAL_DIM),
             out: Vec::new(),
@@ -547,6 +558,16 @@ impl StateBuilder {
     #[must_use]
     pub fn coasting(mut self, steps: u32) -> Self {
         self.coast_steps = steps;
+        self
+    }
+
+    /// Holds an object's last seen block (with the flag [`FLAG_PREDICTED`]) through up to
+    /// `steps` consecutive missing observations, for either state kind: memory without a model.
+    /// An ablation of [`StateBuilder::coasting`], which takes precedence for CVA states; with it
+    /// the baseline's current features become "the last features seen".
+    #[must_use]
+    pub fn holding(mut self, steps: u32) -> Self {
+        self.hold_steps = steps;
         self
     }
 
@@ -589,6 +610,7 @@ impl StateBuilder {
     pub fn reset(&mut self) {
         self.estimators.iter_mut().for_each(StateEstimator::reset);
         self.unseen.iter_mut().for_each(|c| *c = 0);
+        self.out.iter_mut().for_each(|v| *v = 0.0);
     }
 
     /// The learner's vector after observing `features`, with `u` the command that led to them.
@@ -619,10 +641,19 @@ impl StateBuilder {
                 None => {
                     self.unseen[k] = self.unseen[k].saturating_add(1);
                     let coast = self.unseen[k] <= self.coast_steps;
+                    let hold = self.unseen[k] <= self.hold_steps && self.out[at + d] > 0.25;
                     match self.estimators.get_mut(k) {
                         Some(e) if coast && e.is_ready() => {
                             let mu = e.coast(u)?;
                             self.out[at..at + d].copy_from_slice(&mu[..d]);
+                            self.out[at + d] = FLAG_PREDICTED;
+                        }
+                        // The block still holds the last seen values; the estimator restarts
+                        // when the object comes back, as without memory.
+                        other if hold => {
+                            if let Some(e) = other {
+                                e.reset();
+                            }
                             self.out[at + d] = FLAG_PREDICTED;
                         }
                         other => {
@@ -939,7 +970,8 @@ pub fn learn_with(
     cancel: Option<&AtomicBool>,
 ) -> Result<RunResult> {
     let mut builder = StateBuilder::new(state, task, models, config.learn.max_state_dims)
-        .coasting(config.learn.coast_steps);
+        .coasting(config.learn.coast_steps)
+        .holding(config.learn.hold_steps);
     let rows = builder.replay(log)?;
     let (mut learner, key) = fit_learner(&config.learn, task, &rows, &builder.blocks(), seed)?;
     let decisions = Decisions {

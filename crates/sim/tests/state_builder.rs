@@ -114,3 +114,44 @@ fn without_coasting_and_for_the_baseline_an_object_out_of_view_is_lost_at_once()
         assert!(flags.contains(&FLAG_LOST) && flags.contains(&FLAG_SEEN));
     }
 }
+
+#[test]
+fn holding_keeps_the_last_seen_features_for_a_while() {
+    let mut cfg = RunConfig::default();
+    cfg.explore.episodes = 20;
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 5).unwrap();
+    let hold = 5;
+    let mut b = StateBuilder::new(StateKind::Current, TaskKind::Shoot, &models, 4).holding(hold);
+    let (start, len) = b.blocks()[1];
+    let flag = start + len - 1;
+    let (mut held, mut lost) = (0, 0);
+    for episode in &log.episodes {
+        b.reset();
+        let mut last_seen: Option<Vec<f64>> = None;
+        let mut unseen = 0;
+        for step in episode {
+            let x = b.push(&step.u, &step.features).unwrap().to_vec();
+            if step.features.goal_visible {
+                assert_eq!(x[flag], FLAG_SEEN);
+                last_seen = Some(x[start..flag].to_vec());
+                unseen = 0;
+                continue;
+            }
+            unseen += 1;
+            match &last_seen {
+                Some(seen) if unseen <= hold => {
+                    assert_eq!(x[flag], FLAG_PREDICTED);
+                    assert_eq!(&x[start..flag], &seen[..]);
+                    held += 1;
+                }
+                _ => {
+                    assert_eq!(x[flag], FLAG_LOST);
+                    assert!(x[start..flag].iter().all(|&v| v == 0.0));
+                    last_seen = None;
+                    lost += 1;
+                }
+            }
+        }
+    }
+    assert!(held > 0 && lost > 0, "held {held}, lost {lost}");
+}

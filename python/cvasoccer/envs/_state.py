@@ -9,9 +9,11 @@ objects' estimators and returns the concatenated state estimates with one visibi
 Input convention: the input logged with observation y(t) is the command executed during the step
 that produced it, u(t) = a(t−1) as (v, φ); (0, 0) at the start of an episode.
 
-Out of view: an object that is not visible contributes zeros and its flag 0, and its estimator
-restarts (the missing past is the mean) when it comes back. Identification never uses a window that
-straddles a gap.
+Out of view: an object that is not visible coasts for up to ``coast_steps`` steps (its estimator
+runs on the model's own predictions, :meth:`cvasoccer.Estimator.coast`, and the flag is 0.5); after
+that, or with ``coast_steps=0`` (the paper's reading), it contributes zeros and its flag 0, and its
+estimator restarts (the missing past is the mean) when it comes back. Identification never uses a
+window that straddles a gap.
 
 >>> import cvasoccer.envs as E
 >>> log = E.explore("shoot", episodes=2, seed=0)
@@ -21,6 +23,7 @@ straddles a gap.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -40,10 +43,14 @@ __all__ = [
     "OBJECT_FLAGS",
     "MIN_SEGMENT",
     "ExplorationLog",
+    "FLAG_PREDICTED",
+    "FLAG_SEEN",
     "StateTracker",
+    "default_coast_steps",
     "explore",
     "identify_objects",
     "native_task",
+    "state_models",
 ]
 
 TaskName = Literal["shoot", "pass"]
@@ -213,18 +220,67 @@ def check_models(task: str, models: Mapping[str, Model]) -> dict[str, Model]:
     return out
 
 
+def state_models(
+    task: str,
+    models: Mapping[str, Model] | None,
+    *,
+    explore_episodes: int,
+    explore_hold: tuple[int, int],
+    explore_seed: int,
+    max_lag: int,
+    world_config: dict[str, Any] | None,
+    task_config: dict[str, Any] | None,
+) -> dict[str, Model]:
+    """The checked models of a ``"state"`` observation: ``models`` if given, or else explored and
+    identified (the environments' shared set-up)."""
+    if models is None:
+        log = explore(
+            task,
+            episodes=explore_episodes,
+            hold=explore_hold,
+            seed=explore_seed,
+            world_config=world_config,
+            task_config=task_config,
+        )
+        models = identify_objects(log, max_lag=max_lag)
+    return check_models(task, models)
+
+
+#: Visibility flag of an object in view.
+FLAG_SEEN = 1.0
+#: Visibility flag of an object out of view whose state the model predicts.
+FLAG_PREDICTED = 0.5
+
+
+def default_coast_steps() -> int:
+    """The experiments' default ``learn.coast_steps``."""
+    return int(json.loads(_cvasoccer.default_run_config())["learn"]["coast_steps"])
+
+
 class StateTracker:
     """The learner's CVA state online: per object, the leading state estimates and a flag.
 
     The vector is, for each object in turn, ``min(order, max_state_dims)`` state values followed
-    by the object's visibility flag (1 in view, 0 out of view with zeros for the state).
+    by the object's visibility flag: 1 in view; 0.5 out of view for at most ``coast_steps``
+    consecutive steps, with the state the model predicts; 0 after that, with zeros for the state.
+    ``coast_steps=None`` takes the default of the experiments (``learn.coast_steps`` of
+    :func:`cvasoccer.experiments.default_run_config`), so that the state matches the one the
+    paper's experiments learn on.
     """
 
     def __init__(
-        self, objects: Sequence[str], models: Mapping[str, Model], max_state_dims: int | None = None
+        self,
+        objects: Sequence[str],
+        models: Mapping[str, Model],
+        max_state_dims: int | None = None,
+        coast_steps: int | None = None,
     ) -> None:
         if max_state_dims is not None and max_state_dims < 1:
             raise InvalidInputError(f"max_state_dims must be >= 1 or None, got {max_state_dims}")
+        self.coast_steps = default_coast_steps() if coast_steps is None else coast_steps
+        if int(self.coast_steps) != self.coast_steps or self.coast_steps < 0:
+            raise InvalidInputError(f"coast_steps must be an integer >= 0 or None, got {coast_steps!r}")
+        self.coast_steps = int(self.coast_steps)
         self.objects = tuple(objects)
         self._estimators: list[Estimator] = [models[o].estimator() for o in self.objects]
         self._dims = [
@@ -233,6 +289,7 @@ class StateTracker:
         ]
         self._slices = [OBJECT_SLICES[o] for o in self.objects]
         self._flags = [OBJECT_FLAGS[o] for o in self.objects]
+        self._unseen = [0] * len(self.objects)
 
     @property
     def dim(self) -> int:
@@ -248,17 +305,27 @@ class StateTracker:
         """Forgets the past (start of an episode)."""
         for e in self._estimators:
             e.reset()
+        self._unseen = [0] * len(self.objects)
 
     def push(self, u: npt.NDArray[np.float64], features: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
         """The state after observing ``features``, with ``u`` the input that led to them."""
         out = np.zeros(self.dim, dtype=np.float32)
         at = 0
-        for est, d, sl, flag in zip(self._estimators, self._dims, self._slices, self._flags, strict=True):
+        for k, (est, d, sl, flag) in enumerate(
+            zip(self._estimators, self._dims, self._slices, self._flags, strict=True)
+        ):
             if features[flag] > 0.5:
                 mu = est.push(u, features[sl])
                 out[at : at + d] = mu[:d]
-                out[at + d] = 1.0
+                out[at + d] = FLAG_SEEN
+                self._unseen[k] = 0
             else:
-                est.reset()
+                self._unseen[k] += 1
+                if self._unseen[k] <= self.coast_steps and est.is_ready:
+                    mu = est.coast(u)
+                    out[at : at + d] = mu[:d]
+                    out[at + d] = FLAG_PREDICTED
+                else:
+                    est.reset()
             at += d + 1
         return out

@@ -36,11 +36,9 @@ from cvasoccer.envs._state import (
     ACTION_INPUTS,
     OBJECTS,
     StateTracker,
-    check_models,
     check_task,
-    explore,
-    identify_objects,
     native_task,
+    state_models,
 )
 from cvasoccer.errors import InvalidInputError
 from cvasoccer.identification import Model
@@ -126,7 +124,9 @@ class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
     ``"goal"`` when shooting, ``"ball"`` and ``"robot"`` when passing — to :class:`cvasoccer.Model`)
     or let the environment explore ``explore_episodes`` episodes (actions held
     ``explore_hold`` steps, seed ``explore_seed``) and identify them with lags up to ``max_lag``.
-    ``max_state_dims`` keeps at most that many leading states per object.
+    ``max_state_dims`` keeps at most that many leading states per object; ``coast_steps`` is the
+    longest run of steps out of view through which an object's state is predicted by its model
+    (see :class:`cvasoccer.envs.StateTracker`; ``None``: the experiments' default).
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -141,6 +141,7 @@ class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
         task_config: dict[str, Any] | None = None,
         models: Mapping[str, Model] | None = None,
         max_state_dims: int | None = None,
+        coast_steps: int | None = None,
         explore_episodes: int = 30,
         explore_hold: tuple[int, int] = (2, 8),
         explore_seed: int = 0,
@@ -167,18 +168,18 @@ class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
         elif observation == "image":
             self.observation_space = image_space(width, height)
         else:
-            if models is None:
-                log = explore(
-                    task,
-                    episodes=explore_episodes,
-                    hold=explore_hold,
-                    seed=explore_seed,
-                    world_config=world_config,
-                    task_config=task_config,
-                )
-                models = identify_objects(log, max_lag=max_lag)
-            self._models = check_models(task, models)
-            self._tracker = StateTracker(OBJECTS[task], self._models, max_state_dims)
+            checked = state_models(
+                task,
+                models,
+                explore_episodes=explore_episodes,
+                explore_hold=explore_hold,
+                explore_seed=explore_seed,
+                max_lag=max_lag,
+                world_config=world_config,
+                task_config=task_config,
+            )
+            self._models = checked
+            self._tracker = StateTracker(OBJECTS[task], checked, max_state_dims, coast_steps)
             self.observation_space = spaces.Box(
                 low=-_F32_MAX, high=_F32_MAX, shape=(self._tracker.dim,), dtype=np.float32
             )

@@ -31,11 +31,9 @@ from cvasoccer.envs._state import (
     ACTION_INPUTS,
     OBJECTS,
     StateTracker,
-    check_models,
     check_task,
-    explore,
-    identify_objects,
     native_task,
+    state_models,
 )
 from cvasoccer.envs.single import (
     _F32_MAX,
@@ -75,6 +73,7 @@ class SoccerVectorEnv(VectorEnv[npt.NDArray[Any], npt.NDArray[np.int64], npt.NDA
         task_config: dict[str, Any] | None = None,
         models: Mapping[str, Model] | None = None,
         max_state_dims: int | None = None,
+        coast_steps: int | None = None,
         explore_episodes: int = 30,
         explore_hold: tuple[int, int] = (2, 8),
         explore_seed: int = 0,
@@ -101,19 +100,19 @@ class SoccerVectorEnv(VectorEnv[npt.NDArray[Any], npt.NDArray[np.int64], npt.NDA
         elif observation == "image":
             single = image_space(width, height)
         else:
-            if models is None:
-                log = explore(
-                    task,
-                    episodes=explore_episodes,
-                    hold=explore_hold,
-                    seed=explore_seed,
-                    world_config=world_config,
-                    task_config=task_config,
-                )
-                models = identify_objects(log, max_lag=max_lag)
-            checked = check_models(task, models)
+            checked = state_models(
+                task,
+                models,
+                explore_episodes=explore_episodes,
+                explore_hold=explore_hold,
+                explore_seed=explore_seed,
+                max_lag=max_lag,
+                world_config=world_config,
+                task_config=task_config,
+            )
             self._trackers = [
-                StateTracker(OBJECTS[task], checked, max_state_dims) for _ in range(self.num_envs)
+                StateTracker(OBJECTS[task], checked, max_state_dims, coast_steps)
+                for _ in range(self.num_envs)
             ]
             single = spaces.Box(
                 low=-_F32_MAX, high=_F32_MAX, shape=(self._trackers[0].dim,), dtype=np.float32

@@ -157,7 +157,7 @@ pub struct AgentExploreConfig {
     /// The observer's random actions are held for `hold[0]..=hold[1]` steps.
     pub hold: [u32; 2],
     /// Measurement noise (pixels) on the observer's features, see
-    /// [`add_feature_noise`](crate::task::add_feature_noise).
+    /// [`crate::task::add_feature_noise`].
     pub feature_noise: f32,
 }
 
