@@ -1,5 +1,6 @@
 //! Identification benchmarks: covariance formation, one (l, n) fit and the full lag + order
-//! search on q = 11 outputs, m = 2 inputs, l ≤ 5.
+//! search on q = 11 outputs, m = 2 inputs, l ≤ 5; and one step of the online estimator, with an
+//! observation (`push`) and without (`coast`, on the model's prediction).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use cvasoccer_benches::bench_data;
@@ -27,5 +28,38 @@ fn identification(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, identification);
+fn estimator(c: &mut Criterion) {
+    let mut group = c.benchmark_group("estimator");
+    let (u, y) = bench_data(5_000, 11, 2, 7);
+    let data = IoData::single(u.clone(), y.clone()).expect("valid data");
+    let model = fit(&data, 5, 10, &CvaParams::default()).expect("fit");
+    let rows: Vec<(Vec<f64>, Vec<f64>)> = (0..u.nrows())
+        .map(|t| ((0..2).map(|j| u[(t, j)]).collect(), (0..11).map(|j| y[(t, j)]).collect()))
+        .collect();
+    // One iteration: a fresh estimator sees 5 samples (a full past), then 20 more samples, with
+    // observations (`push`) or without (`coast`); per-step time = iteration time / 25.
+    group.throughput(Throughput::Elements(25));
+    let mut est = model.estimator();
+    let mut start = 0;
+    let mut run = |coast: bool| {
+        start = (start + 25) % (rows.len() - 25);
+        est.reset();
+        for (u, y) in &rows[start..start + 5] {
+            est.push(u, y).expect("push");
+        }
+        for (u, y) in &rows[start + 5..start + 25] {
+            if coast {
+                est.coast(u).expect("coast");
+            } else {
+                est.push(u, y).expect("push");
+            }
+        }
+        black_box(est.state()[0])
+    };
+    group.bench_function("push_l5_n10_q11", |b| b.iter(|| run(false)));
+    group.bench_function("coast_l5_n10_q11", |b| b.iter(|| run(true)));
+    group.finish();
+}
+
+criterion_group!(benches, identification, estimator);
 criterion_main!(benches);
