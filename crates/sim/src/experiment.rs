@@ -249,7 +249,9 @@ pub struct LearnConfig {
     pub eval_epsilon: f64,
     /// With CVA states, each object's estimator coasts through up to this many consecutive
     /// steps out of view, on the model's own predictions (see [`StateBuilder::coasting`]); 0
-    /// restarts it as soon as the object is lost, the paper's reading.
+    /// restarts it as soon as the object is lost, the paper's reading. Default 60 (2 s): it
+    /// lifts passing from 59 to 67 %, where the receiver is out of view while the passer turns
+    /// to the ball; 30 or 150 steps gave 63 %.
     pub coast_steps: u32,
     /// Both state kinds hold an object's last seen block through up to this many consecutive
     /// steps out of view (see [`StateBuilder::holding`]): memory without a model, an ablation of
@@ -282,7 +284,7 @@ impl Default for LearnConfig {
             hold_until_state_changes: false,
             max_hold: 30,
             eval_epsilon: 0.0,
-            coast_steps: 0,
+            coast_steps: 60,
             hold_steps: 0,
         }
     }

@@ -110,7 +110,7 @@ fn line_plot_draws_its_series() {
 
 /// The `--quick` Table 2 of the passing task, where our CVA states beat the current features:
 /// the advantage must hold on every seed, by at least 5 points on average (measured: 42.1 vs
-/// 51.7 %). A change to the pipeline that loses what the CVA states add fails here.
+/// 57.9 %). A change to the pipeline that loses what the CVA states add fails here.
 #[test]
 fn quick_passing_cva_states_beat_the_current_features() {
     use cvasoccer_sim::experiment::StateKind;

@@ -253,7 +253,7 @@ impl Quantizer for ObjectBinQuantizer {
         self.layout.state(x, |i, block| {
             let offset = match flag_kind(block[block.len() - 1]) {
                 FlagKind::Seen => 1,
-                FlagKind::Predicted if self.predicted[i] => {
+                FlagKind::Predicted if self.predicted.get(i).copied().unwrap_or(false) => {
                     1 + self.bins[i].as_ref().map_or(1, Quantizer::n_states)
                 }
                 _ => return Ok(0),

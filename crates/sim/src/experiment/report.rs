@@ -664,11 +664,14 @@ for the baseline) plus an out-of-view cell, times whether the goal is in view: 1
 Passing: tile coding with a linear Q function (8 tilings of 8 tiles per dimension over the whole
 vector, hashed into 65,536 weights per action). CVA: the leading 4 canonical states of each
 object's model plus a visibility flag; baseline: the current ball features and the goal's centre
-and area (the other robot's features when passing), with visibility flags.
+and area (the other robot's features when passing), with visibility flags. Out of view, each CVA
+estimator coasts for up to `coast_steps` = 60 steps (2 s) on its model's own predictions, with
+the flag ½ (the per-object bins give predicted states their own cells); then the object is lost
+(zeros, flag 0). The baseline has no model: an object out of view is lost at once.
 
 Where ours differs and why. The CVA states come close to the paper's shooting figure and pass
-its passing figure. When passing, they beat the current features by about 5 points, where the
-paper found 43; when shooting, the current features do as well. Measured while building the tasks (shooting; scripted policies over
+its passing figure. When passing, they beat the current features on every seed, by about 13
+points, where the paper found 43; when shooting, the current features do as well. Measured while building the tasks (shooting; scripted policies over
 100–200 episodes, learners over 3–6 seeds of 3000 episodes):
 - The ball's velocity is not needed in our shooting task. Scripted policies: driving at the ball
   with its true position 92 %; steering by the ball's current image x alone (stop while it is
@@ -704,10 +707,18 @@ paper found 43; when shooting, the current features do as well. Measured while b
   - A discount closer to 1, or λ = 0, does worse.
   - A 5 % random action in the evaluation, 8-frame decisions, or holding an action until the
     discrete state changes are within the seed spread.
-- Passing, 10 seeds, current / CVA: k-means (200 codewords) 43.7 / 46.9 %; tile coding with
-  linear Q 53.9 / 59.2 %, the CVA states ahead on 9 of the 10 seeds (the default). Per-object
-  bins do badly (1–53 % on single seeds; the receiver's position needs more than one
-  dimension). Scripted passers score 43–45 %.
+- Passing, 10 seeds, current / CVA, without coasting: k-means (200 codewords) 43.7 / 46.9 %;
+  tile coding with linear Q 53.9 / 59.2 % (the default quantiser). Per-object bins do badly
+  (1–53 % on single seeds; the receiver's position needs more than one dimension). Scripted
+  passers score 43–45 %.
+- Coasting is what the CVA states gain most from when passing: the receiver is often out of
+  view while the passer turns to the ball. CVA, seeds 1–10, by `coast_steps`: 0 (the paper's
+  restart) 59.2 %, 10: 60.5 %, 30: 63.3 %, 60: 67.4 %, 90: 67.8 %, 150: 63.3 %. On seeds 11–20
+  (not used to choose): 60: 67.7 %, 90: 66.5 %, against 55.7 % for the current
+  features. Part of the gain is memory alone: holding each object's last seen block for 90
+  steps instead (`hold_steps`, no model) gives 63.1 % for the CVA states and 57.4 % for the
+  current features. When shooting, coasting neither helps nor hurts: CVA 77.0 % (0),
+  71.8 % (15), 75.5 % (60), 75.3 % (90), within the seed spread.
 ";
 
 const TABLE3_NOTES: &str = "
