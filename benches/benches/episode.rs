@@ -40,11 +40,13 @@ fn bench(c: &mut Criterion) {
     });
 
     for state in StateKind::ALL {
-        let mut builder = StateBuilder::new(state, TaskKind::Shoot, &models, 4);
+        let learn = LearnConfig::default();
+        let mut builder = StateBuilder::new(state, TaskKind::Shoot, &models, learn.max_state_dims)
+            .coasting(learn.coast_steps)
+            .holding(learn.hold_steps);
         let rows = builder.replay(&log).expect("replay");
         let mut learner =
-            make_learner(&LearnConfig::default(), TaskKind::Shoot, &rows, &builder.blocks(), 1)
-                .expect("learner");
+            make_learner(&learn, TaskKind::Shoot, &rows, &builder.blocks(), 1).expect("learner");
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         group.bench_function(format!("learning_step_{}", state.name()), |b| {
             let mut seed = 1000;

@@ -285,7 +285,7 @@ def test_tracker_takes_the_experiments_coasting_default_and_checks_it(
 ) -> None:
     default = cvasoccer.experiments.default_run_config()["learn"]["coast_steps"]
     assert StateTracker(OBJECTS["shoot"], models["shoot"]).coast_steps == default
-    for bad in (-1, 2.5):
+    for bad in (-1, 2.5, True, "3", float("nan")):
         with pytest.raises(cvasoccer.InvalidInputError, match="coast_steps"):
             StateTracker(OBJECTS["shoot"], models["shoot"], coast_steps=bad)  # type: ignore[arg-type]
 

@@ -89,7 +89,15 @@ def test_coasting_follows_the_one_step_prediction_and_checks_input() -> None:
     for t in range(251, 251 + model.lag):
         mu = est.push(u[t], y[t])
     np.testing.assert_allclose(mu, states[251 + model.lag], rtol=1e-9, atol=1e-9)
-    with pytest.raises(ValueError, match="u"):
+    # A coasted step is a push of the predicted output.
+    twin = model.estimator()
+    for t in range(251, 260):
+        twin.push(u[t], y[t])
+        est.push(u[t], y[t])
+    for t in range(260, 270):
+        y_hat = twin.predict_output(u[t])
+        np.testing.assert_allclose(est.coast(u[t]), twin.push(u[t], y_hat), rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="non-finite value NaN in u"):
         est.coast(np.array([np.nan, 0.0]))
 
 
@@ -156,3 +164,16 @@ def test_invalid_options() -> None:
         model.predict(u[:, :1], y)
     with pytest.raises(ValueError, match="steps"):
         model.predict(u, y, steps=0)
+
+
+def test_from_json_rejects_a_model_whose_parts_do_not_fit() -> None:
+    import json
+
+    u, y = simulate_system(1500, seed=7)
+    model = cvasoccer.identify(u, y, max_lag=3)
+    back = cvasoccer.Model.from_json(model.to_json())
+    np.testing.assert_array_equal(back.A, model.A)
+    doc = json.loads(model.to_json())
+    doc["model"]["d"]["cols"] += 1
+    with pytest.raises(ValueError, match="not a consistent model.*d"):
+        cvasoccer.Model.from_json(json.dumps(doc))

@@ -117,6 +117,53 @@ impl StateSpaceModel {
         }
     }
 
+    /// Checks that the parts fit together (matrix shapes, scaling lengths, channel indices):
+    /// a model from [`crate::cva::fit`] always does; one read from an edited or foreign file may
+    /// not, and would otherwise fail later, when its matrices are sliced.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the first part that does not fit.
+    pub fn validate(&self) -> Result<()> {
+        let s = &self.scaling;
+        let bad =
+            |name: &'static str, reason: String| Err(Error::InvalidParameter { name, reason });
+        let (n, m, q) = (self.order, s.kept_inputs.len(), s.kept_outputs.len());
+        let (mf, qf) = (s.u_mean.len(), s.y_mean.len());
+        if s.u_std.len() != mf || s.y_std.len() != qf {
+            return bad("scaling", "means and standard deviations differ in length".into());
+        }
+        if s.kept_inputs.iter().any(|&c| c >= mf) || s.kept_outputs.iter().any(|&c| c >= qf) {
+            return bad("scaling", "a kept channel index is out of range".into());
+        }
+        if q == 0 || self.lag == 0 {
+            return bad("model", "needs a kept output and a lag of at least 1".into());
+        }
+        let shapes = [
+            ("a", &self.a, n, n),
+            ("b", &self.b, n, m),
+            ("c", &self.c, q, n),
+            ("d", &self.d, q, m),
+            ("r", &self.r, q, q),
+            ("estimator", &self.estimator, n, self.lag * (m + q)),
+        ];
+        for (name, mat, rows, cols) in shapes {
+            if mat.rows != rows || mat.cols != cols || mat.data.len() != rows * cols {
+                return bad(
+                    name,
+                    format!(
+                        "must be {rows}×{cols} for order {n}, lag {}, {m} inputs and {q} outputs \
+                         kept; got {}×{} with {} entries",
+                        self.lag,
+                        mat.rows,
+                        mat.cols,
+                        mat.data.len()
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// State dimension n.
     pub fn order(&self) -> usize {
         self.order

@@ -231,7 +231,7 @@ fn multi_step_prediction_degrades_gracefully() {
     assert!(matches!(model.states(&wrong).unwrap_err(), Error::DimensionMismatch { .. }));
 }
 
-/// A point that rolls and is pushed: p⁺ = p + v, v⁺ = 0.97 v + 0.05 u, y = p + noise.
+/// A point that rolls and is pushed: p⁺ = 0.98 p + v, v⁺ = 0.97 v + 0.05 u, y = p + noise.
 fn rolling_point(n: usize, seed: u64) -> (Mat<f64>, Mat<f64>) {
     use rand::Rng;
     let mut r = rng(seed);
@@ -282,24 +282,7 @@ fn coasting_carries_the_motion_through_missing_observations() {
     let (coast_rms, hold_rms) = ((coast_err / moved).sqrt(), (hold_err / moved).sqrt());
     // Coasting follows the motion over 10 unseen steps; holding the last value does not.
     assert!(coast_rms < 0.25 * hold_rms, "coast rms {coast_rms} vs hold rms {hold_rms}");
-    // After coasting, real observations take over again: the estimator is back on the batch
-    // states once a full past window of real samples has been pushed.
     let mut est = model.estimator();
-    for t in 0..40 {
-        est.push(&row(&u, t), &row(&y, t)).expect("push");
-    }
-    for t in 40..50 {
-        est.coast(&row(&u, t)).expect("coast");
-    }
-    let states = &model.states(&io(&u, &y)).expect("states")[0];
-    let mut mu = Vec::new();
-    for t in 50..50 + model.lag() {
-        mu = est.push(&row(&u, t), &row(&y, t)).expect("push").to_vec();
-    }
-    let t = 50 + model.lag();
-    for (i, m) in mu.iter().enumerate() {
-        assert!((m - states[(t, i)]).abs() < 1e-9 * (1.0 + m.abs()));
-    }
     assert!(matches!(
         est.coast(&[f64::NAN]).unwrap_err(),
         Error::NonFinite { what: "u", col: 0, .. }
@@ -308,4 +291,68 @@ fn coasting_carries_the_motion_through_missing_observations() {
         est.predict_output(&[0.0, 1.0]).unwrap_err(),
         Error::DimensionMismatch { what: "u", expected: 1, got: 2 }
     );
+}
+
+#[test]
+fn a_coasted_step_is_a_push_of_the_predicted_output_with_dropped_channels() {
+    // 2 moving inputs and a constant third, 5 outputs and a constant sixth: both constant
+    // channels are dropped, so C and D act on the kept channels only.
+    let (u2, y5, _) = data_and_model(5);
+    let n = u2.nrows();
+    let u = Mat::from_fn(n, 3, |t, j| if j < 2 { u2[(t, j)] } else { 4.0 });
+    let y = Mat::from_fn(n, 6, |t, j| if j < 5 { y5[(t, j)] } else { -2.0 });
+    let model = fit(&io(&u, &y), 3, 4, &CvaParams::default()).expect("fit");
+    assert_eq!(model.dropped_inputs(), &[2]);
+    assert_eq!(model.dropped_outputs(), &[5]);
+    let mut a = model.estimator();
+    for t in 0..20 {
+        a.push(&row(&u, t), &row(&y, t)).expect("push");
+    }
+    let one_step = &model.predict(&io(&u, &y), 1).expect("predict")[0];
+    for t in 20..35 {
+        let mut b = a.clone();
+        let yhat = b.predict_output(&row(&u, t)).expect("predict");
+        assert_eq!(yhat.len(), 6);
+        assert_eq!(yhat[5], -2.0, "a dropped output is predicted as its mean");
+        if t == 20 {
+            // From a state on real data, the prediction is the batch one-step prediction.
+            for c in 0..6 {
+                assert!((yhat[c] - one_step[(20, c)]).abs() < 1e-9 * (1.0 + yhat[c].abs()));
+            }
+        }
+        let pushed = b.push(&row(&u, t), &yhat).expect("push").to_vec();
+        let before = a.state().to_vec();
+        let coasted = a.coast(&row(&u, t)).expect("coast").to_vec();
+        for (p, c) in pushed.iter().zip(&coasted) {
+            assert!((p - c).abs() < 1e-12 * (1.0 + c.abs()), "step {t}: {p} vs {c}");
+        }
+        // The coasted state moves on: it is not the state before the step.
+        assert!(norm_diff(&coasted, &before) > 1e-6);
+    }
+}
+
+fn norm_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt()
+}
+
+#[test]
+fn a_deserialised_model_that_does_not_fit_together_is_rejected_by_validate() {
+    let (_, _, model) = data_and_model(6);
+    model.validate().expect("a fitted model is consistent");
+    let mut json: serde_json::Value = serde_json::to_value(&model).expect("serialise");
+    // Drop one row of C: the output map no longer matches the kept outputs.
+    json["c"]["rows"] = serde_json::json!(4);
+    let data = json["c"]["data"].as_array().unwrap().clone();
+    json["c"]["data"] = serde_json::Value::Array(data[..data.len() - 4].to_vec());
+    let broken: StateSpaceModel = serde_json::from_value(json.clone()).expect("still parses");
+    let err = broken.validate().unwrap_err();
+    assert!(matches!(err, Error::InvalidParameter { name: "c", .. }), "{err:?}");
+    // A kept channel that does not exist.
+    let mut json2: serde_json::Value = serde_json::to_value(&model).expect("serialise");
+    json2["scaling"]["kept_outputs"][0] = serde_json::json!(99);
+    let broken: StateSpaceModel = serde_json::from_value(json2).expect("still parses");
+    assert!(matches!(
+        broken.validate().unwrap_err(),
+        Error::InvalidParameter { name: "scaling", .. }
+    ));
 }

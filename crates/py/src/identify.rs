@@ -285,9 +285,10 @@ impl Model {
     /// A model from [`Model::to_json`].
     #[staticmethod]
     fn from_json(s: &str) -> PyResult<Model> {
-        serde_json::from_str(s)
-            .map(|id| Model { id })
-            .map_err(|e| value_err(format!("not a serialised model: {e}")))
+        let id: Identification = serde_json::from_str(s)
+            .map_err(|e| value_err(format!("not a serialised model: {e}")))?;
+        id.model.validate().map_err(|e| value_err(format!("not a consistent model: {e}")))?;
+        Ok(Model { id })
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
         let cls = slf.get_type().getattr("from_json")?;

@@ -488,6 +488,9 @@ pub struct StateBuilder {
     coast_steps: u32,
     /// Longest run of missing observations through which the last seen block is held.
     hold_steps: u32,
+    /// The last block built while each object was in view, and whether it is still to be held.
+    last_seen: Vec<f64>,
+    holdable: Vec<bool>,
     /// Consecutive steps each object has been out of view.
     unseen: Vec<u32>,
     y: Vec<f64>,
@@ -500,6 +503,27 @@ pub const FLAG_SEEN: f64 = 1.0;
 pub const FLAG_PREDICTED: f64 = 0.5;
 /// Visibility flag of an object out of view with no state.
 pub const FLAG_LOST: f64 = 0.0;
+
+/// What a visibility flag says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum FlagKind {
+    Seen,
+    Predicted,
+    Lost,
+}
+
+impl FlagKind {
+    /// The kind of `flag` (nearest of [`FLAG_SEEN`], [`FLAG_PREDICTED`], [`FLAG_LOST`]).
+    pub(crate) fn of(flag: f64) -> Self {
+        if flag > 0.5 * (FLAG_SEEN + FLAG_PREDICTED) {
+            FlagKind::Seen
+        } else if flag > 0.5 * (FLAG_PREDICTED + FLAG_LOST) {
+            FlagKind::Predicted
+        } else {
+            FlagKind::Lost
+        }
+    }
+}
 
 /// Goal features kept by the baseline: centre and area (the corners add no information a
 /// 3-parameter view of a fixed panel does not have, and would outweigh the ball in the quantiser).
@@ -516,11 +540,14 @@ impl StateBuilder {
             max_dims: usize::MAX,
             coast_steps: 0,
             hold_steps: 0,
+            last_seen: Vec::new(),
+            holdable: vec![false; objects.len()],
             unseen: vec![0; objects.len()],
             y: Vec::new(),
             out: Vec::new(),
         };
         b.out = vec![0.0; b.dim()];
+        b.last_seen = b.out.clone();
         b
     }
 
@@ -534,11 +561,14 @@ impl StateBuilder {
             max_dims: max_dims.max(1),
             coast_steps: 0,
             hold_steps: 0,
+            last_seen: Vec::new(),
+            holdable: vec![false; models.models.len()],
             unseen: vec![0; models.models.len()],
             y: Vec::with_capacity(GOAL_DIM),
             out: Vec::new(),
         };
         b.out = vec![0.0; b.dim()];
+        b.last_seen = b.out.clone();
         b
     }
 
@@ -554,9 +584,10 @@ impl StateBuilder {
 
     /// Lets each CVA estimator coast through up to `steps` consecutive missing observations
     /// ([`StateEstimator::coast`]): the object's block then holds the model's predicted state
-    /// and the flag [`FLAG_PREDICTED`]. After that, or with `steps` = 0 (the default, the
-    /// paper's reading), the estimator restarts and the block is zeros with [`FLAG_LOST`]. The
-    /// baseline has no model and ignores this.
+    /// and the flag [`FLAG_PREDICTED`]. After that, or with `steps` = 0 (the paper's reading),
+    /// the estimator restarts and the block is zeros with [`FLAG_LOST`]. The baseline has no
+    /// model and ignores this. A new builder does not coast; the experiments set
+    /// [`LearnConfig::coast_steps`] (default 60).
     #[must_use]
     pub fn coasting(mut self, steps: u32) -> Self {
         self.coast_steps = steps;
@@ -565,8 +596,10 @@ impl StateBuilder {
 
     /// Holds an object's last seen block (with the flag [`FLAG_PREDICTED`]) through up to
     /// `steps` consecutive missing observations, for either state kind: memory without a model.
-    /// An ablation of [`StateBuilder::coasting`], which takes precedence for CVA states; with it
-    /// the baseline's current features become "the last features seen".
+    /// An ablation of [`StateBuilder::coasting`], which takes precedence for CVA states (a
+    /// longer hold then holds the last seen block once coasting ends); with it the baseline's
+    /// current features become "the last features seen". The CVA estimator restarts when the
+    /// object comes back.
     #[must_use]
     pub fn holding(mut self, steps: u32) -> Self {
         self.hold_steps = steps;
@@ -612,6 +645,7 @@ impl StateBuilder {
     pub fn reset(&mut self) {
         self.estimators.iter_mut().for_each(StateEstimator::reset);
         self.unseen.iter_mut().for_each(|c| *c = 0);
+        self.holdable.iter_mut().for_each(|h| *h = false);
         self.out.iter_mut().for_each(|v| *v = 0.0);
     }
 
@@ -639,31 +673,34 @@ impl StateBuilder {
                     }
                     self.out[at + d] = FLAG_SEEN;
                     self.unseen[k] = 0;
+                    if self.hold_steps > 0 {
+                        self.last_seen[at..at + d].copy_from_slice(&self.out[at..at + d]);
+                        self.holdable[k] = true;
+                    }
                 }
                 None => {
                     self.unseen[k] = self.unseen[k].saturating_add(1);
                     let coast = self.unseen[k] <= self.coast_steps;
-                    let hold = self.unseen[k] <= self.hold_steps && self.out[at + d] > 0.25;
+                    let hold = self.holdable[k] && self.unseen[k] <= self.hold_steps;
                     match self.estimators.get_mut(k) {
                         Some(e) if coast && e.is_ready() => {
                             let mu = e.coast(u)?;
                             self.out[at..at + d].copy_from_slice(&mu[..d]);
                             self.out[at + d] = FLAG_PREDICTED;
                         }
-                        // The block still holds the last seen values; the estimator restarts
-                        // when the object comes back, as without memory.
-                        other if hold => {
-                            if let Some(e) = other {
-                                e.reset();
-                            }
-                            self.out[at + d] = FLAG_PREDICTED;
-                        }
                         other => {
+                            // The estimator restarts when the object comes back.
                             if let Some(e) = other {
                                 e.reset();
                             }
-                            self.out[at..at + d].iter_mut().for_each(|v| *v = 0.0);
-                            self.out[at + d] = FLAG_LOST;
+                            if hold {
+                                self.out[at..at + d].copy_from_slice(&self.last_seen[at..at + d]);
+                                self.out[at + d] = FLAG_PREDICTED;
+                            } else {
+                                self.holdable[k] = false;
+                                self.out[at..at + d].iter_mut().for_each(|v| *v = 0.0);
+                                self.out[at + d] = FLAG_LOST;
+                            }
                         }
                     }
                 }

@@ -15,7 +15,7 @@ fn coasting_predicts_the_goal_through_gaps_and_then_gives_up() {
     let mut cfg = RunConfig::default();
     cfg.explore.episodes = 40;
     let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 3).unwrap();
-    let coast = 8;
+    let coast: u32 = 8;
     let mut full = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4);
     let mut gapped = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4).coasting(coast);
     let blocks = full.blocks();
@@ -68,27 +68,35 @@ fn coasting_predicts_the_goal_through_gaps_and_then_gives_up() {
     assert!(coast_err < 0.5 * zero_err, "coast {coast_err:.2} vs zeros {zero_err:.2}");
     assert!(coast_err < hold_err, "coast {coast_err:.2} vs hold {hold_err:.2}");
 
-    // Past the coasting limit the block is lost: zeros and flag 0.
-    let episode = log.episodes.iter().max_by_key(|e| e.len()).unwrap();
+    // An episode whose first 20 steps all see the goal, then it is hidden for good: the
+    // estimator (with a full past) coasts for `coast` steps, then the block is lost.
+    let episode = log
+        .episodes
+        .iter()
+        .find(|e| {
+            e.len() >= 20 + coast as usize + 5 && e[..20].iter().all(|s| s.features.goal_visible)
+        })
+        .expect("an episode that starts facing the goal");
     gapped.reset();
-    let mut unseen = 0;
-    let mut was_ready = false;
+    let (mut predicted, mut lost) = (0, 0);
     for (t, step) in episode.iter().enumerate() {
         let mut f = step.features;
-        if t >= 20 {
-            f.goal_visible = false;
-        }
+        f.goal_visible &= t < 20;
         let x = gapped.push(&step.u, &f).unwrap().to_vec();
         if t < 20 {
-            was_ready |= f.goal_visible;
-            continue;
-        }
-        unseen += 1;
-        if unseen > coast || !was_ready {
-            assert_eq!(x[flag], FLAG_LOST);
+            assert_eq!(x[flag], FLAG_SEEN);
+        } else if t < 20 + coast as usize {
+            assert_eq!(x[flag], FLAG_PREDICTED, "step {t}");
+            assert!(x[start..flag].iter().any(|&v| v != 0.0));
+            predicted += 1;
+        } else {
+            assert_eq!(x[flag], FLAG_LOST, "step {t}");
             assert!(x[start..flag].iter().all(|&v| v == 0.0));
+            lost += 1;
         }
     }
+    assert_eq!(predicted, coast);
+    assert!(lost >= 5);
 }
 
 #[test]
@@ -154,4 +162,47 @@ fn holding_keeps_the_last_seen_features_for_a_while() {
         }
     }
     assert!(held > 0 && lost > 0, "held {held}, lost {lost}");
+}
+
+#[test]
+fn a_longer_hold_after_coasting_holds_the_last_seen_state() {
+    let mut cfg = RunConfig::default();
+    cfg.explore.episodes = 20;
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 6).unwrap();
+    let (coast, hold) = (3, 7);
+    let mut b = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4)
+        .coasting(coast)
+        .holding(hold);
+    let (start, len) = b.blocks()[1];
+    let flag = start + len - 1;
+    let episode = log
+        .episodes
+        .iter()
+        .find(|e| e.len() >= 40 && e[..20].iter().all(|s| s.features.goal_visible))
+        .expect("an episode that starts facing the goal");
+    let mut last_seen = Vec::new();
+    let mut coasted = Vec::new();
+    for (t, step) in episode.iter().enumerate() {
+        let mut f = step.features;
+        f.goal_visible &= t < 20;
+        let x = b.push(&step.u, &f).unwrap().to_vec();
+        let block = x[start..flag].to_vec();
+        match t {
+            0..20 => last_seen = block,
+            20..23 => {
+                assert_eq!(x[flag], FLAG_PREDICTED);
+                coasted.push(block);
+            }
+            23..27 => {
+                // Held: the last block seen, not the last coasted one.
+                assert_eq!(x[flag], FLAG_PREDICTED);
+                assert_eq!(block, last_seen);
+            }
+            _ => {
+                assert_eq!(x[flag], FLAG_LOST);
+                assert!(block.iter().all(|&v| v == 0.0));
+            }
+        }
+    }
+    assert!(coasted.iter().all(|c| *c != last_seen));
 }

@@ -18,6 +18,9 @@ from __future__ import annotations
 import gymnasium as gym
 
 from cvasoccer.envs._state import (
+    FLAG_LOST,
+    FLAG_PREDICTED,
+    FLAG_SEEN,
     MIN_SEGMENT,
     OBJECT_FLAGS,
     OBJECT_SLICES,
@@ -36,6 +39,9 @@ except ImportError:  # pragma: no cover - pettingzoo is not installed
     pass
 
 __all__ = [
+    "FLAG_LOST",
+    "FLAG_PREDICTED",
+    "FLAG_SEEN",
     "MIN_SEGMENT",
     "OBJECTS",
     "OBJECT_FLAGS",

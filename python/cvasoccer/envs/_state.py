@@ -23,6 +23,7 @@ window that straddles a gap.
 
 from __future__ import annotations
 
+import functools
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -43,6 +44,7 @@ __all__ = [
     "OBJECT_FLAGS",
     "MIN_SEGMENT",
     "ExplorationLog",
+    "FLAG_LOST",
     "FLAG_PREDICTED",
     "FLAG_SEEN",
     "StateTracker",
@@ -250,8 +252,11 @@ def state_models(
 FLAG_SEEN = 1.0
 #: Visibility flag of an object out of view whose state the model predicts.
 FLAG_PREDICTED = 0.5
+#: Visibility flag of an object out of view with no state (zeros).
+FLAG_LOST = 0.0
 
 
+@functools.cache
 def default_coast_steps() -> int:
     """The experiments' default ``learn.coast_steps``."""
     return int(json.loads(_cvasoccer.default_run_config())["learn"]["coast_steps"])
@@ -277,10 +282,12 @@ class StateTracker:
     ) -> None:
         if max_state_dims is not None and max_state_dims < 1:
             raise InvalidInputError(f"max_state_dims must be >= 1 or None, got {max_state_dims}")
-        self.coast_steps = default_coast_steps() if coast_steps is None else coast_steps
-        if int(self.coast_steps) != self.coast_steps or self.coast_steps < 0:
+        if coast_steps is None:
+            coast_steps = default_coast_steps()
+        integral = isinstance(coast_steps, (int, np.integer)) and not isinstance(coast_steps, bool)
+        if not integral or coast_steps < 0:
             raise InvalidInputError(f"coast_steps must be an integer >= 0 or None, got {coast_steps!r}")
-        self.coast_steps = int(self.coast_steps)
+        self.coast_steps: int = int(coast_steps)
         self.objects = tuple(objects)
         self._estimators: list[Estimator] = [models[o].estimator() for o in self.objects]
         self._dims = [
@@ -327,5 +334,6 @@ class StateTracker:
                     out[at + d] = FLAG_PREDICTED
                 else:
                     est.reset()
+                    out[at + d] = FLAG_LOST
             at += d + 1
         return out

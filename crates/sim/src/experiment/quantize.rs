@@ -10,6 +10,7 @@ use cvasoccer_core::rl::{BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer,
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::FlagKind;
 use crate::error::{Error, Result};
 
 /// Settings of an [`ObjectQuantizer`].
@@ -169,24 +170,6 @@ pub struct ObjectBinQuantizer {
     predicted: Vec<bool>,
 }
 
-/// The kind of a block's visibility flag (1 seen, ½ predicted, 0 lost).
-fn flag_kind(flag: f64) -> FlagKind {
-    if flag > 0.75 {
-        FlagKind::Seen
-    } else if flag > 0.25 {
-        FlagKind::Predicted
-    } else {
-        FlagKind::Lost
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum FlagKind {
-    Seen,
-    Predicted,
-    Lost,
-}
-
 impl ObjectBinQuantizer {
     /// Fits the bins of each block `(start, len)` of `rows` (the last entry of a block is its
     /// visibility flag).
@@ -207,7 +190,7 @@ impl ObjectBinQuantizer {
                 });
             }
             let flag = start + len - 1;
-            let kind = |r: &Vec<f64>| r.get(flag).map_or(FlagKind::Lost, |&f| flag_kind(f));
+            let kind = |r: &Vec<f64>| r.get(flag).map_or(FlagKind::Lost, |&f| FlagKind::of(f));
             predicted.push(rows.iter().any(|r| kind(r) == FlagKind::Predicted));
             let quantizer = if d == 0 {
                 None
@@ -251,7 +234,7 @@ impl Quantizer for ObjectBinQuantizer {
 
     fn quantize(&self, x: &[f64]) -> cvasoccer_core::Result<usize> {
         self.layout.state(x, |i, block| {
-            let offset = match flag_kind(block[block.len() - 1]) {
+            let offset = match FlagKind::of(block[block.len() - 1]) {
                 FlagKind::Seen => 1,
                 FlagKind::Predicted if self.predicted.get(i).copied().unwrap_or(false) => {
                     1 + self.bins[i].as_ref().map_or(1, Quantizer::n_states)

@@ -660,7 +660,8 @@ actions (`cut_traces` false): α 0.1 falling linearly to 0.01 over the training 
 λ 0.9, ε 0.3 → 0.02, optimistic initial value 0.3. The evaluation is greedy (`eval_epsilon` 0).
 The quantiser depends on the task and is the same for both state kinds. Shooting: 5 quantile
 bins on the ball's leading state (the leading canonical state of its CVA model, or its image x
-for the baseline) plus an out-of-view cell, times whether the goal is in view: 12 states.
+for the baseline) plus an out-of-view cell, times whether the goal is in view: 12 states for the
+baseline; 33 for CVA, whose ball and goal also have cells for a state predicted out of view.
 Passing: tile coding with a linear Q function (8 tilings of 8 tiles per dimension over the whole
 vector, hashed into 65,536 weights per action). CVA: the leading 4 canonical states of each
 object's model plus a visibility flag; baseline: the current ball features and the goal's centre
@@ -686,7 +687,7 @@ points, where the paper found 43; when shooting, the current features do as well
   kicks), the two score 36–42 vs 39–46 % and 61–67 vs 56–68 %. With ground-truth ball positions,
   which the learner also has out of view, velocity does help: 81 % against 56 %.
 - What limits the learners is the quantisation. Shooting, seeds 1–3, current / CVA (%), with
-  the default learner:
+  the default learner before coasting:
 
   | quantiser | current | CVA |
   |---|---|---|
