@@ -6,8 +6,10 @@ Observation modes:
 - ``"features"``: the learner's 23 image features (float32; see :data:`cvasoccer.FEATURE_NAMES`),
 - ``"image"``: the learner's camera frame (H × W × 3 ``uint8``),
 - ``"state"``: the CVA-estimated state (float32): per observed object, its leading state
-  estimates followed by its visibility flag. The models come from ``models=`` or, if not given,
-  from an exploration with random held actions run when the environment is built.
+  estimates followed by its visibility flag (1 seen, 0.5 predicted by the model while out of
+  view for up to ``coast_steps`` steps, 0 lost; see :class:`cvasoccer.envs.StateTracker`). The
+  models come from ``models=`` or, if not given, from an exploration with random held actions
+  run when the environment is built.
 
 Reward 1 on success; ``terminated`` on success or when the ball leaves play, ``truncated`` at the
 task's step limit.
