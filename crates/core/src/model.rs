@@ -642,14 +642,10 @@ impl StateEstimator {
     /// As [`StateEstimator::push`] for `u`; the estimator is unchanged then.
     pub fn coast(&mut self, u: &[f64]) -> Result<&[f64]> {
         self.check_u(u)?;
-        let (m, n) = (self.kept_u.len(), self.n);
+        let m = self.kept_u.len();
         let base = self.advance(u);
         for i in 0..self.kept_y.len() {
-            let ci = &self.c[i * n..(i + 1) * n];
-            let di = &self.d[i * m..(i + 1) * m];
-            let y: f64 = ci.iter().zip(&self.state).map(|(c, x)| c * x).sum::<f64>()
-                + di.iter().zip(&self.u_std_buf).map(|(d, u)| d * u).sum::<f64>();
-            self.ring[base + m + i] = y;
+            self.ring[base + m + i] = self.output_std(i, &self.u_std_buf);
         }
         self.update_state();
         Ok(&self.state)
@@ -664,19 +660,23 @@ impl StateEstimator {
     /// As [`StateEstimator::push`] for `u`.
     pub fn predict_output(&self, u: &[f64]) -> Result<Vec<f64>> {
         self.check_u(u)?;
-        let (m, n) = (self.kept_u.len(), self.n);
+        let ut: Vec<f64> =
+            self.kept_u.iter().map(|&k| (u[k] - self.u_mean[k]) / self.u_std[k]).collect();
         let mut y = self.y_mean.clone();
         for (i, &c) in self.kept_y.iter().enumerate() {
-            let ci = &self.c[i * n..(i + 1) * n];
-            let di = &self.d[i * m..(i + 1) * m];
-            let v: f64 = ci.iter().zip(&self.state).map(|(c, x)| c * x).sum::<f64>()
-                + di.iter()
-                    .zip(&self.kept_u)
-                    .map(|(d, &k)| d * (u[k] - self.u_mean[k]) / self.u_std[k])
-                    .sum::<f64>();
-            y[c] = self.y_mean[c] + self.y_std[c] * v;
+            y[c] = self.y_mean[c] + self.y_std[c] * self.output_std(i, &ut);
         }
         Ok(y)
+    }
+
+    /// Kept output `i` of ỹ = C μ + D ũ (standardised), for the current state μ and the
+    /// standardised kept inputs `ut`.
+    fn output_std(&self, i: usize, ut: &[f64]) -> f64 {
+        let (m, n) = (self.kept_u.len(), self.n);
+        let ci = &self.c[i * n..(i + 1) * n];
+        let di = &self.d[i * m..(i + 1) * m];
+        ci.iter().zip(&self.state).map(|(c, x)| c * x).sum::<f64>()
+            + di.iter().zip(ut).map(|(d, u)| d * u).sum::<f64>()
     }
 
     fn check_u(&self, u: &[f64]) -> Result<()> {

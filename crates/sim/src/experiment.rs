@@ -488,9 +488,9 @@ pub struct StateBuilder {
     coast_steps: u32,
     /// Longest run of missing observations through which the last seen block is held.
     hold_steps: u32,
-    /// The last block built while each object was in view, and whether it is still to be held.
+    /// The last block built while each object was in view (held only while the object's flag
+    /// has not fallen to [`FLAG_LOST`] since).
     last_seen: Vec<f64>,
-    holdable: Vec<bool>,
     /// Consecutive steps each object has been out of view.
     unseen: Vec<u32>,
     y: Vec<f64>,
@@ -533,37 +533,36 @@ impl StateBuilder {
     /// The baseline: current features of `objects`.
     #[must_use]
     pub fn current(objects: &[Object]) -> Self {
-        let mut b = Self {
-            kind: StateKind::Current,
-            objects: objects.to_vec(),
-            estimators: Vec::new(),
-            max_dims: usize::MAX,
-            coast_steps: 0,
-            hold_steps: 0,
-            last_seen: Vec::new(),
-            holdable: vec![false; objects.len()],
-            unseen: vec![0; objects.len()],
-            y: Vec::new(),
-            out: Vec::new(),
-        };
-        b.out = vec![0.0; b.dim()];
-        b.last_seen = b.out.clone();
-        b
+        Self::with(StateKind::Current, objects.to_vec(), Vec::new(), usize::MAX)
     }
 
     /// The paper's method: the leading `max_dims` CVA states of every identified object.
     #[must_use]
     pub fn cva(models: &ObjectModels, max_dims: usize) -> Self {
+        Self::with(
+            StateKind::Cva,
+            models.models.iter().map(|(o, _)| *o).collect(),
+            models.models.iter().map(|(_, id)| id.model.estimator()).collect(),
+            max_dims.max(1),
+        )
+    }
+
+    fn with(
+        kind: StateKind,
+        objects: Vec<Object>,
+        estimators: Vec<StateEstimator>,
+        max_dims: usize,
+    ) -> Self {
+        let n = objects.len();
         let mut b = Self {
-            kind: StateKind::Cva,
-            objects: models.models.iter().map(|(o, _)| *o).collect(),
-            estimators: models.models.iter().map(|(_, id)| id.model.estimator()).collect(),
-            max_dims: max_dims.max(1),
+            kind,
+            objects,
+            estimators,
+            max_dims,
             coast_steps: 0,
             hold_steps: 0,
             last_seen: Vec::new(),
-            holdable: vec![false; models.models.len()],
-            unseen: vec![0; models.models.len()],
+            unseen: vec![0; n],
             y: Vec::with_capacity(GOAL_DIM),
             out: Vec::new(),
         };
@@ -645,7 +644,6 @@ impl StateBuilder {
     pub fn reset(&mut self) {
         self.estimators.iter_mut().for_each(StateEstimator::reset);
         self.unseen.iter_mut().for_each(|c| *c = 0);
-        self.holdable.iter_mut().for_each(|h| *h = false);
         self.out.iter_mut().for_each(|v| *v = 0.0);
     }
 
@@ -675,13 +673,14 @@ impl StateBuilder {
                     self.unseen[k] = 0;
                     if self.hold_steps > 0 {
                         self.last_seen[at..at + d].copy_from_slice(&self.out[at..at + d]);
-                        self.holdable[k] = true;
                     }
                 }
                 None => {
                     self.unseen[k] = self.unseen[k].saturating_add(1);
                     let coast = self.unseen[k] <= self.coast_steps;
-                    let hold = self.holdable[k] && self.unseen[k] <= self.hold_steps;
+                    // The previous step's flag: lost since the object was last seen, or not.
+                    let held = FlagKind::of(self.out[at + d]) != FlagKind::Lost;
+                    let hold = held && self.unseen[k] <= self.hold_steps;
                     match self.estimators.get_mut(k) {
                         Some(e) if coast && e.is_ready() => {
                             let mu = e.coast(u)?;
@@ -697,7 +696,6 @@ impl StateBuilder {
                                 self.out[at..at + d].copy_from_slice(&self.last_seen[at..at + d]);
                                 self.out[at + d] = FLAG_PREDICTED;
                             } else {
-                                self.holdable[k] = false;
                                 self.out[at..at + d].iter_mut().for_each(|v| *v = 0.0);
                                 self.out[at + d] = FLAG_LOST;
                             }
