@@ -34,7 +34,8 @@ pub struct QConfig {
     pub alpha_decay_episodes: usize,
     /// Discount factor γ in [0, 1].
     pub gamma: f64,
-    /// Trace decay λ in [0, 1] of Watkins' Q(λ); 0 is one-step Q-learning.
+    /// Trace decay λ in [0, 1] of Q(λ) (Watkins' or Peng's, see `cut_traces`); 0 is one-step
+    /// Q-learning.
     pub lambda: f64,
     /// Initial action value (a value above the reachable returns is optimistic and drives
     /// exploration of unvisited states).

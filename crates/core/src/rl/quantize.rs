@@ -110,7 +110,6 @@ pub(crate) fn check_input(x: &[f64], dim: usize) -> Result<()> {
     Ok(())
 }
 
-/// Resolves an optional "use only the leading dims" setting against the data dimension.
 /// The settings check shared by every scheme with a `leading_dims` field: `Some(0)` is an error.
 pub(crate) fn check_leading_dims(leading_dims: Option<usize>) -> Result<()> {
     if leading_dims == Some(0) {
@@ -122,6 +121,7 @@ pub(crate) fn check_leading_dims(leading_dims: Option<usize>) -> Result<()> {
     Ok(())
 }
 
+/// Resolves an optional "use only the leading dims" setting against the data dimension.
 pub(crate) fn leading(leading_dims: Option<usize>, d: usize) -> Result<usize> {
     match leading_dims {
         None => Ok(d),

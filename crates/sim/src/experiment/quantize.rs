@@ -158,9 +158,9 @@ impl Default for ObjectBinsConfig {
 /// a CVA state near zero is never confused with an object out of view. If the fitting rows hold
 /// predicted states of an object (flag ½, see [`StateBuilder::coasting`](super::StateBuilder::coasting)),
 /// its block gets a second set of cells with the same edges for them: "predicted to be there"
-/// stays apart from "seen there". Taking the leading
-/// dimensions is the paper's priority of the state vectors: CVA states come ordered by
-/// canonical correlation, so a few carry most of what the past says about the future.
+/// stays apart from "seen there". Taking the leading dimensions is the paper's priority of the
+/// state vectors: CVA states come ordered by canonical correlation, so a few carry most of what
+/// the past says about the future.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObjectBinQuantizer {
     layout: BlockCells,
@@ -217,10 +217,16 @@ impl ObjectBinQuantizer {
         let cells = bins
             .iter()
             .zip(&predicted)
-            .map(|(q, &p)| q.as_ref().map_or(1, Quantizer::n_states) * (1 + usize::from(p)) + 1)
+            .map(|(q, &p)| seen_cells(q.as_ref()) * (1 + usize::from(p)) + 1)
             .collect();
         Ok(Self { layout: BlockCells::new(blocks, cells, "quantizer.bins")?, bins, predicted })
     }
+}
+
+/// In-view cells of a block: its bins, or one for an object with no quantised dimensions (the
+/// same count again when predicted states get their own cells).
+fn seen_cells(bins: Option<&BinQuantizer>) -> usize {
+    bins.map_or(1, Quantizer::n_states)
 }
 
 impl Quantizer for ObjectBinQuantizer {
@@ -237,7 +243,7 @@ impl Quantizer for ObjectBinQuantizer {
             let offset = match FlagKind::of(block[block.len() - 1]) {
                 FlagKind::Seen => 1,
                 FlagKind::Predicted if self.predicted.get(i).copied().unwrap_or(false) => {
-                    1 + self.bins[i].as_ref().map_or(1, Quantizer::n_states)
+                    1 + seen_cells(self.bins[i].as_ref())
                 }
                 _ => return Ok(0),
             };
