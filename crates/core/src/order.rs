@@ -69,6 +69,16 @@ impl ParamCount {
 }
 
 impl Criterion {
+    /// Its usual short name (`"AIC"`, `"AICc"`, `"BIC"`).
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Criterion::Aic => "AIC",
+            Criterion::Aicc => "AICc",
+            Criterion::Bic => "BIC",
+        }
+    }
+
     /// The criterion value for N_eff windows, log|R̂| and λ parameters.
     pub fn value(self, n_eff: usize, log_det_r: f64, params: usize) -> f64 {
         let n = n_eff as f64;

@@ -565,6 +565,7 @@ fn table2_probe(args: &[String]) {
     cfg.seeds = envf("SEEDS", 10.0) as usize;
     cfg.first_seed = envf("FIRST", 1.0) as u64;
     learning_from_env(&mut cfg.run.learn);
+    cfg.run.shoot = task_from_env();
     let t = Instant::now();
     let r = table2(&cfg, None, None).unwrap();
     for c in &r.cells {

@@ -33,6 +33,7 @@
 //! kind (memory without a model, to tell what coasting owes to the model). Identification uses
 //! only in-view segments.
 
+pub mod plot;
 pub mod quantize;
 pub mod report;
 pub mod tables;

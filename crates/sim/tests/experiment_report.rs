@@ -1,7 +1,8 @@
 //! Smoke test of the whole reproduction at a tiny size: every part runs, the report files are
 //! written and `results.json` has the documented structure.
 
-use cvasoccer_sim::experiment::report::{CliArgs, LinePlot, ReproduceConfig, reproduce};
+use cvasoccer_sim::experiment::plot::LinePlot;
+use cvasoccer_sim::experiment::report::{CliArgs, ReproduceConfig, reproduce};
 use cvasoccer_sim::experiment::tables::mean_std;
 
 fn tiny() -> ReproduceConfig {
@@ -98,14 +99,56 @@ fn mean_and_sample_std() {
 #[test]
 fn line_plot_draws_its_series() {
     let red = [200, 40, 40];
-    let img = LinePlot::new(100, 60).with(vec![(0.0, 0.0), (1.0, 1.0)], red).render();
+    let plot = LinePlot::new(100, 60).with("", vec![(0.0, 0.0), (1.0, 1.0)], red);
+    let img = plot.render();
     assert_eq!(img.len(), 100 * 60 * 3);
     let red_pixels = img.chunks(3).filter(|p| p == &red).count();
-    // A diagonal across the 76 × 36 plot area, 2 pixels wide.
-    assert!(red_pixels > 100, "{red_pixels}");
-    // The top-right corner of the plot area carries the end of the line.
-    let at = |x: usize, y: usize| &img[(y * 100 + x) * 3..(y * 100 + x) * 3 + 3];
-    assert_eq!(at(88, 12), &red[..]);
+    // A diagonal across the plot area, 2 pixels wide.
+    let a = plot.area();
+    assert!(red_pixels as f64 > (a.right - a.left).max(a.bottom - a.top), "{red_pixels}");
+    // The top-right corner of the plot area carries the end of the line, the bottom-left its start.
+    let at = |x: f64, y: f64| {
+        let k = (y as usize * 100 + x as usize) * 3;
+        img[k..k + 3].to_vec()
+    };
+    assert_eq!(at(a.right, a.top), red);
+    assert_eq!(at(a.left + 1.0, a.bottom - 1.0), red);
+}
+
+#[test]
+fn line_plot_writes_its_title_labels_ticks_and_legend() {
+    use cvasoccer_sim::experiment::plot::INK;
+    let bare = LinePlot::new(320, 200).with("", vec![(0.0, 0.0), (3000.0, 1.0)], [200, 40, 40]);
+    let labelled = bare.clone().title("Learning").labels("episode", "success").with(
+        "CVA states",
+        vec![(0.0, 0.5), (3000.0, 0.6)],
+        [30, 90, 200],
+    );
+    let ink_in = |plot: &LinePlot, x: std::ops::Range<usize>, y: std::ops::Range<usize>| {
+        let img = plot.render();
+        y.flat_map(|yy| x.clone().map(move |xx| (yy * 320 + xx) * 3))
+            .filter(|&k| img[k..k + 3] == INK)
+            .count()
+    };
+    let (b, l) = (bare.area(), labelled.area());
+    // The text takes room: the plot area shrinks on the left (y label), top (title) and bottom.
+    assert!(l.left > b.left && l.top > b.top && l.bottom < b.bottom, "{b:?} {l:?}");
+    // Tick labels left of the y axis and under the x axis, in both plots.
+    for (plot, a) in [(&bare, b), (&labelled, l)] {
+        assert!(ink_in(plot, 0..a.left as usize - 2, a.top as usize..a.bottom as usize) > 40);
+        assert!(ink_in(plot, a.left as usize..320, a.bottom as usize + 2..200) > 40);
+    }
+    // The title above the plot area (right of the y tick labels), only when there is one.
+    assert_eq!(ink_in(&bare, b.left as usize + 1..320, 0..b.top as usize - 1), 0);
+    assert!(ink_in(&labelled, l.left as usize + 1..320, 0..l.top as usize - 1) > 20);
+    // The legend names the named series only: ink in the area's top-right corner.
+    let corner = |a: cvasoccer_sim::experiment::plot::Area| {
+        (a.right as usize - 100..a.right as usize, a.top as usize + 2..a.top as usize + 20)
+    };
+    let (x, y) = corner(l);
+    assert!(ink_in(&labelled, x, y) > 30);
+    let (x, y) = corner(b);
+    assert_eq!(ink_in(&bare, x, y), 0);
 }
 
 /// The `--quick` Table 2 of the passing task, where our CVA states beat the current features:

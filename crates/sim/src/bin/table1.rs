@@ -19,6 +19,6 @@ fn main() -> ExitCode {
         let t = table1(&config.table1, config.seed, None)?;
         println!("{}", table1_markdown(&t));
         write_json(&args.out.join("table1.json"), &t)?;
-        write_search_curves(&t, &args.out)
+        write_search_curves(&t, config.table1.run.search.criterion.name(), &args.out)
     })
 }

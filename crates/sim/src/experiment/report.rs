@@ -10,13 +10,13 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
+use super::plot::{LinePlot, PLOT_COLOURS};
 use super::tables::{
     Fig5, Fig5Config, ModelRow, PaperRow, Table1, Table1Config, Table2, Table2Config, Table3,
     Table3Config, fig5, table1, table2, table3,
 };
 use super::{RunConfig, StateKind};
 use crate::error::{Error, Result};
-use crate::image_io::write_rgb_png;
 use crate::task::TaskKind;
 
 // ------------------------------------------------------------------------------------------------
@@ -136,140 +136,6 @@ pub fn progress_bar(n: u64, what: &str) -> ProgressBar {
     }
     bar.set_message(what.to_owned());
     bar
-}
-
-// ------------------------------------------------------------------------------------------------
-// Line plots
-
-/// One series of a plot: its (x, y) points and its colour.
-pub type Series = (Vec<(f64, f64)>, [u8; 3]);
-
-/// A simple line plot drawn into an RGB buffer: white background, grey axes and grid, one
-/// coloured polyline per series. No text: captions live in the report.
-#[derive(Debug, Clone)]
-pub struct LinePlot {
-    /// Width (pixels).
-    pub width: usize,
-    /// Height (pixels).
-    pub height: usize,
-    /// (points, colour) per series.
-    pub series: Vec<Series>,
-    /// Fixed y range; `None`: the data range.
-    pub y_range: Option<(f64, f64)>,
-}
-
-/// Colours of the plots, in the order series are usually added.
-pub const PLOT_COLOURS: [[u8; 3]; 6] =
-    [[200, 40, 40], [30, 90, 200], [30, 150, 60], [200, 140, 20], [130, 50, 160], [90, 90, 90]];
-
-impl LinePlot {
-    /// An empty plot.
-    #[must_use]
-    pub fn new(width: usize, height: usize) -> Self {
-        Self { width, height, series: Vec::new(), y_range: None }
-    }
-
-    /// Adds a series.
-    #[must_use]
-    pub fn with(mut self, points: Vec<(f64, f64)>, colour: [u8; 3]) -> Self {
-        self.series.push((points, colour));
-        self
-    }
-
-    /// Fixes the y range.
-    #[must_use]
-    pub fn y_range(mut self, lo: f64, hi: f64) -> Self {
-        self.y_range = Some((lo, hi));
-        self
-    }
-
-    /// Renders the plot (`height × width × 3` bytes).
-    #[must_use]
-    pub fn render(&self) -> Vec<u8> {
-        let (w, h) = (self.width.max(16), self.height.max(16));
-        let mut img = vec![255u8; w * h * 3];
-        let finite = self
-            .series
-            .iter()
-            .flat_map(|s| s.0.iter())
-            .filter(|p| p.0.is_finite() && p.1.is_finite());
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for &(x, y) in finite {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-        if let Some((lo, hi)) = self.y_range {
-            (y0, y1) = (lo, hi);
-        }
-        if x0 > x1 {
-            (x0, x1) = (0.0, 1.0);
-        }
-        if y0 > y1 {
-            (y0, y1) = (0.0, 1.0);
-        }
-        if x1 - x0 < 1e-12 {
-            x1 = x0 + 1.0;
-        }
-        if y1 - y0 < 1e-12 {
-            y1 = y0 + 1.0;
-        }
-        let margin = 12.0;
-        let (pw, ph) = (w as f64 - 2.0 * margin, h as f64 - 2.0 * margin);
-        let to_px = |x: f64, y: f64| -> (f64, f64) {
-            (margin + (x - x0) / (x1 - x0) * pw, margin + (1.0 - (y - y0) / (y1 - y0)) * ph)
-        };
-        // Grid: quarters of each axis, the zero line darker.
-        for k in 0..=4 {
-            let f = k as f64 / 4.0;
-            let gx = margin + f * pw;
-            let gy = margin + f * ph;
-            line(&mut img, w, h, (gx, margin), (gx, margin + ph), [225, 225, 225]);
-            line(&mut img, w, h, (margin, gy), (margin + pw, gy), [225, 225, 225]);
-        }
-        if y0 < 0.0 && y1 > 0.0 {
-            let (_, zy) = to_px(x0, 0.0);
-            line(&mut img, w, h, (margin, zy), (margin + pw, zy), [150, 150, 150]);
-        }
-        line(&mut img, w, h, (margin, margin + ph), (margin + pw, margin + ph), [60, 60, 60]);
-        line(&mut img, w, h, (margin, margin), (margin, margin + ph), [60, 60, 60]);
-        for (points, colour) in &self.series {
-            let pts: Vec<(f64, f64)> = points
-                .iter()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .map(|&(x, y)| to_px(x, y.clamp(y0, y1)))
-                .collect();
-            for pair in pts.windows(2) {
-                line(&mut img, w, h, pair[0], pair[1], *colour);
-            }
-            if pts.len() == 1 {
-                line(&mut img, w, h, pts[0], pts[0], *colour);
-            }
-        }
-        img
-    }
-
-    /// Renders and writes the plot as a PNG.
-    pub fn write(&self, path: &Path) -> Result<()> {
-        write_rgb_png(path, self.width.max(16), self.height.max(16), &self.render())
-    }
-}
-
-/// Draws a 2-pixel-wide line (simple DDA).
-fn line(img: &mut [u8], w: usize, h: usize, a: (f64, f64), b: (f64, f64), c: [u8; 3]) {
-    let steps = (b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil().max(1.0) as usize;
-    for i in 0..=steps {
-        let t = i as f64 / steps as f64;
-        let (x, y) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
-        for (dx, dy) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)] {
-            let (px, py) = ((x + dx).round(), (y + dy).round());
-            if px >= 0.0 && py >= 0.0 && (px as usize) < w && (py as usize) < h {
-                let k = (py as usize * w + px as usize) * 3;
-                img[k..k + 3].copy_from_slice(&c);
-            }
-        }
-    }
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -449,11 +315,12 @@ pub fn write_report(report: &Report, out: &Path) -> Result<()> {
     write_json(&out.join("config.json"), &report.config)?;
     write_fig5(&report.fig5, out)?;
     write_learning_curves(&report.table2, out)?;
-    write_search_curves(&report.table1, out)?;
+    let criterion = report.config.table1.run.search.criterion.name();
+    write_search_curves(&report.table1, criterion, out)?;
     write_text(&out.join("REPORT.md"), &markdown(report))
 }
 
-/// Writes `fig5.csv` and `fig5.png` (ball y error in red, goal corner y error in blue).
+/// Writes `fig5.csv`, `fig5_ball_y.png` and `fig5_goal_corner_y.png`.
 pub fn write_fig5(f: &Fig5, out: &Path) -> Result<()> {
     let mut csv = String::from("step,ball_y_error_px,goal_top_left_y_error_px\n");
     let n = f.ball_y.len().max(f.goal_corner_y.len());
@@ -465,25 +332,35 @@ pub fn write_fig5(f: &Fig5, out: &Path) -> Result<()> {
     write_text(&out.join("fig5.csv"), &csv)?;
     let pts = |v: &[f64]| v.iter().enumerate().map(|(t, &e)| (t as f64, e)).collect::<Vec<_>>();
     LinePlot::new(640, 240)
-        .with(pts(&f.ball_y), PLOT_COLOURS[0])
+        .title("Fig. 5: one-step prediction error of the ball's y")
+        .labels("step (1/30 s)", "error (px)")
+        .with("", pts(&f.ball_y), PLOT_COLOURS[0])
         .y_range(-10.0, 10.0)
         .write(&out.join("fig5_ball_y.png"))?;
     LinePlot::new(640, 240)
-        .with(pts(&f.goal_corner_y), PLOT_COLOURS[1])
+        .title("Fig. 5: one-step prediction error of the goal's top-left corner y")
+        .labels("step (1/30 s)", "error (px)")
+        .with("", pts(&f.goal_corner_y), PLOT_COLOURS[1])
         .y_range(-6.0, 14.0)
         .write(&out.join("fig5_goal_corner_y.png"))
 }
 
-/// Writes `learning_<task>.png`: mean success per block, current features (red) and CVA (blue).
+/// Writes `learning_<task>.png`: mean success per block of training episodes, one line per state
+/// kind.
 pub fn write_learning_curves(t: &Table2, out: &Path) -> Result<()> {
     for task in TaskKind::ALL {
-        let mut plot = LinePlot::new(480, 300).y_range(0.0, 1.0);
+        let mut plot = LinePlot::new(480, 300)
+            .title(format!("Learning: {}", task.name()))
+            .labels("training episode", "success rate")
+            .y_range(0.0, 1.0);
         let mut any = false;
-        for (state, colour) in
-            [(StateKind::Current, PLOT_COLOURS[0]), (StateKind::Cva, PLOT_COLOURS[1])]
-        {
+        for (state, label, colour) in [
+            (StateKind::Current, "current features", PLOT_COLOURS[0]),
+            (StateKind::Cva, "CVA states", PLOT_COLOURS[1]),
+        ] {
             if let Some(c) = t.cell(task, state) {
-                plot = plot.with(c.curve.iter().map(|&(e, s)| (e as f64, s)).collect(), colour);
+                let curve = c.curve.iter().map(|&(e, s)| (e as f64, s)).collect();
+                plot = plot.with(label, curve, colour);
                 any = true;
             }
         }
@@ -494,16 +371,19 @@ pub fn write_learning_curves(t: &Table2, out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Writes `search_<agent>.png`: the criterion against the order, one line per lag (lag 1 red,
-/// 2 blue, 3 green, 4 orange, 5 purple).
-pub fn write_search_curves(t: &Table1, out: &Path) -> Result<()> {
+/// Writes `search_<agent>.png`: the criterion (named `criterion` on the y axis) against the
+/// order, one line per lag.
+pub fn write_search_curves(t: &Table1, criterion: &str, out: &Path) -> Result<()> {
     for (agent, rows) in &t.search {
-        let mut plot = LinePlot::new(480, 300);
+        let mut plot = LinePlot::new(480, 300)
+            .title(format!("Lag and order search: {agent}"))
+            .labels("state dimension n", criterion);
         let max_lag = rows.iter().map(|r| r.0).max().unwrap_or(0);
         for lag in 1..=max_lag {
             let pts: Vec<(f64, f64)> =
                 rows.iter().filter(|r| r.0 == lag).map(|r| (r.1 as f64, r.3)).collect();
-            plot = plot.with(pts, PLOT_COLOURS[(lag - 1) % PLOT_COLOURS.len()]);
+            plot =
+                plot.with(format!("l = {lag}"), pts, PLOT_COLOURS[(lag - 1) % PLOT_COLOURS.len()]);
         }
         plot.write(&out.join(format!("search_{}.png", agent.replace(' ', "_"))))?;
     }
@@ -602,7 +482,7 @@ fn markdown(r: &Report) -> String {
     s.push_str("## Table 1\n\n");
     s.push_str(&table1_markdown(&r.table1));
     s.push_str(TABLE1_NOTES);
-    s.push_str("\nSearch curves (criterion against the order n; lag 1 red, 2 blue, 3 green, 4 orange, 5 purple): ");
+    s.push_str("\nSearch curves (criterion against the order n, one line per lag l): ");
     s.push_str(
         &r.table1
             .search
@@ -614,7 +494,7 @@ fn markdown(r: &Report) -> String {
     s.push_str("\n\n## Table 2\n\n");
     s.push_str(&table2_markdown(&r.table2));
     s.push_str(TABLE2_NOTES);
-    s.push_str("\nLearning curves (success rate of the exploring policy per block of training episodes, mean over seeds; current features red, CVA blue): `learning_shoot.png`, `learning_pass.png`.\n\n");
+    s.push_str("\nLearning curves (success rate of the exploring policy per block of training episodes, mean over seeds): `learning_shoot.png`, `learning_pass.png`.\n\n");
     s.push_str("## Table 3\n\n");
     s.push_str(&table3_markdown(&r.table3));
     s.push_str(TABLE3_NOTES);
