@@ -98,7 +98,12 @@ fn learning_from_env(l: &mut LearnConfig) {
             leading_dims: None,
         });
     } else if envf("TILES", 0.0) > 0.0 {
-        l.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig::default());
+        let d = cvasoccer_core::rl::TileConfig::default();
+        l.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig {
+            n_tilings: envf("NT", d.n_tilings as f64) as usize,
+            tiles_per_dim: envf("TPD", d.tiles_per_dim as f64) as usize,
+            ..d
+        });
     }
 }
 
@@ -564,6 +569,11 @@ fn table2_probe(args: &[String]) {
     let mut cfg = Table2Config { tasks: vec![task], ..Table2Config::default() };
     cfg.seeds = envf("SEEDS", 10.0) as usize;
     cfg.first_seed = envf("FIRST", 1.0) as u64;
+    let episodes = envf("EPIS", cfg.run.learn.episodes as f64) as usize;
+    let l = &mut cfg.run.learn;
+    l.q.epsilon_decay_episodes = l.q.epsilon_decay_episodes * episodes / l.episodes;
+    l.q.alpha_decay_episodes = l.q.alpha_decay_episodes * episodes / l.episodes;
+    l.episodes = episodes;
     learning_from_env(&mut cfg.run.learn);
     cfg.run.shoot = task_from_env();
     let t = Instant::now();

@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 from gymnasium import spaces
 
+from cvasoccer import _cvasoccer
 from cvasoccer.envs._state import (
     ACTION_INPUTS,
     OBJECTS,
@@ -118,6 +119,87 @@ def action_index(action: Any) -> int:
     return i
 
 
+class Observer:
+    """What one environment copy observes: its features, its frame, or its tracked state."""
+
+    def __init__(self, mode: str, tracker: StateTracker | None) -> None:
+        self.mode = mode
+        self.tracker = tracker
+
+    def reset(self) -> None:
+        """Forgets the tracked state (a new episode)."""
+        if self.tracker is not None:
+            self.tracker.reset()
+
+    def __call__(self, native: _cvasoccer.TaskEnv, u: npt.NDArray[np.float64]) -> npt.NDArray[Any]:
+        """The observation of task ``native`` after the learner's input ``u``."""
+        if self.mode == "features":
+            return native.features()
+        if self.mode == "image":
+            return native.frame()
+        assert self.tracker is not None
+        return self.tracker.push(u, native.features())
+
+
+class ObservationSetup:
+    """The checked observation settings shared by the environments: the mode, the space of one
+    copy's observation and, in the ``"state"`` mode, the models that every copy's
+    :class:`StateTracker` runs. The arguments are those of :class:`SoccerEnv`."""
+
+    def __init__(
+        self,
+        task: str,
+        observation: str,
+        render_mode: str | None,
+        *,
+        world_config: dict[str, Any] | None,
+        task_config: dict[str, Any] | None,
+        models: Mapping[str, Model] | None,
+        max_state_dims: int | None,
+        coast_steps: int | None,
+        explore_episodes: int,
+        explore_hold: tuple[int, int],
+        explore_seed: int,
+        max_lag: int,
+    ) -> None:
+        self.task = check_task(task)
+        if observation not in OBSERVATION_MODES:
+            raise InvalidInputError(
+                f"observation must be one of {OBSERVATION_MODES}, got {observation!r}"
+            )
+        if render_mode is not None and render_mode != "rgb_array":
+            raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.mode = observation
+        self.models: dict[str, Model] | None = None
+        self._tracker_args = (max_state_dims, coast_steps)
+        width, height = camera_size(world_config)
+        if observation == "features":
+            self.space = feature_space(width, height, feature_noise(task, task_config))
+        elif observation == "image":
+            self.space = image_space(width, height)
+        else:
+            self.models = state_models(
+                task,
+                models,
+                explore_episodes=explore_episodes,
+                explore_hold=explore_hold,
+                explore_seed=explore_seed,
+                max_lag=max_lag,
+                world_config=world_config,
+                task_config=task_config,
+            )
+            dim = self._tracker().dim
+            self.space = spaces.Box(low=-_F32_MAX, high=_F32_MAX, shape=(dim,), dtype=np.float32)
+
+    def _tracker(self) -> StateTracker:
+        assert self.models is not None
+        return StateTracker(OBJECTS[self.task], self.models, *self._tracker_args)
+
+    def observer(self) -> Observer:
+        """A new observer, with a state tracker of its own in the ``"state"`` mode."""
+        return Observer(self.mode, None if self.models is None else self._tracker())
+
+
 class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
     """One of the paper's tasks as a Gymnasium environment with ``Discrete(7)`` actions.
 
@@ -149,42 +231,28 @@ class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
         explore_seed: int = 0,
         max_lag: int = 5,
     ) -> None:
-        self.task = check_task(task)
-        if observation not in OBSERVATION_MODES:
-            raise InvalidInputError(
-                f"observation must be one of {OBSERVATION_MODES}, got {observation!r}"
-            )
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        setup = ObservationSetup(
+            task,
+            observation,
+            render_mode,
+            world_config=world_config,
+            task_config=task_config,
+            models=models,
+            max_state_dims=max_state_dims,
+            coast_steps=coast_steps,
+            explore_episodes=explore_episodes,
+            explore_hold=explore_hold,
+            explore_seed=explore_seed,
+            max_lag=max_lag,
+        )
+        self.task = setup.task
         self.observation_mode = observation
         self.render_mode = render_mode
         self._native = native_task(task, world_config, task_config, 0)
-        width, height = camera_size(world_config)
         self.action_space = spaces.Discrete(7)
-        self._tracker: StateTracker | None = None
-        self._models: dict[str, Model] | None = None
-        if observation == "features":
-            self.observation_space = feature_space(
-                width, height, feature_noise(task, task_config)
-            )
-        elif observation == "image":
-            self.observation_space = image_space(width, height)
-        else:
-            checked = state_models(
-                task,
-                models,
-                explore_episodes=explore_episodes,
-                explore_hold=explore_hold,
-                explore_seed=explore_seed,
-                max_lag=max_lag,
-                world_config=world_config,
-                task_config=task_config,
-            )
-            self._models = checked
-            self._tracker = StateTracker(OBJECTS[task], checked, max_state_dims, coast_steps)
-            self.observation_space = spaces.Box(
-                low=-_F32_MAX, high=_F32_MAX, shape=(self._tracker.dim,), dtype=np.float32
-            )
+        self.observation_space = setup.space
+        self._models = setup.models
+        self._observer = setup.observer()
         self._done = False
 
     # Properties ----------------------------------------------------------------------------
@@ -220,12 +288,7 @@ class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
 
     # Gymnasium API -------------------------------------------------------------------------
     def _observe(self, u: npt.NDArray[np.float64]) -> npt.NDArray[Any]:
-        if self.observation_mode == "features":
-            return self._native.features()
-        if self.observation_mode == "image":
-            return self._native.frame()
-        assert self._tracker is not None
-        return self._tracker.push(u, self._native.features())
+        return self._observer(self._native, u)
 
     def _info(self, outcome: str | None) -> dict[str, Any]:
         return {"outcome": outcome, "steps": self._native.steps}
@@ -237,8 +300,7 @@ class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
         super().reset(seed=seed)
         self._native.reset(int(self.np_random.integers(0, 2**63 - 1)))
         self._done = False
-        if self._tracker is not None:
-            self._tracker.reset()
+        self._observer.reset()
         return self._observe(ACTION_INPUTS[0]), self._info(None)
 
     def step(

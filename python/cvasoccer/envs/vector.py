@@ -27,22 +27,8 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from cvasoccer.envs._state import (
-    ACTION_INPUTS,
-    OBJECTS,
-    StateTracker,
-    check_task,
-    native_task,
-    state_models,
-)
-from cvasoccer.envs.single import (
-    _F32_MAX,
-    OBSERVATION_MODES,
-    camera_size,
-    feature_noise,
-    feature_space,
-    image_space,
-)
+from cvasoccer.envs._state import ACTION_INPUTS, native_task
+from cvasoccer.envs.single import ObservationSetup
 from cvasoccer.errors import InvalidInputError, ShapeError
 from cvasoccer.identification import Model
 
@@ -81,42 +67,27 @@ class SoccerVectorEnv(VectorEnv[npt.NDArray[Any], npt.NDArray[np.int64], npt.NDA
     ) -> None:
         if int(num_envs) != num_envs or num_envs < 1:
             raise InvalidInputError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        self.task = check_task(task)
-        if observation not in OBSERVATION_MODES:
-            raise InvalidInputError(
-                f"observation must be one of {OBSERVATION_MODES}, got {observation!r}"
-            )
-        if render_mode is not None and render_mode != "rgb_array":
-            raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        setup = ObservationSetup(
+            task,
+            observation,
+            render_mode,
+            world_config=world_config,
+            task_config=task_config,
+            models=models,
+            max_state_dims=max_state_dims,
+            coast_steps=coast_steps,
+            explore_episodes=explore_episodes,
+            explore_hold=explore_hold,
+            explore_seed=explore_seed,
+            max_lag=max_lag,
+        )
+        self.task = setup.task
         self.num_envs = int(num_envs)
         self.observation_mode = observation
         self.render_mode = render_mode
         self._envs = [native_task(task, world_config, task_config, 0) for _ in range(self.num_envs)]
-        width, height = camera_size(world_config)
-        self._trackers: list[StateTracker] | None = None
-        single: spaces.Box
-        if observation == "features":
-            single = feature_space(width, height, feature_noise(task, task_config))
-        elif observation == "image":
-            single = image_space(width, height)
-        else:
-            checked = state_models(
-                task,
-                models,
-                explore_episodes=explore_episodes,
-                explore_hold=explore_hold,
-                explore_seed=explore_seed,
-                max_lag=max_lag,
-                world_config=world_config,
-                task_config=task_config,
-            )
-            self._trackers = [
-                StateTracker(OBJECTS[task], checked, max_state_dims, coast_steps)
-                for _ in range(self.num_envs)
-            ]
-            single = spaces.Box(
-                low=-_F32_MAX, high=_F32_MAX, shape=(self._trackers[0].dim,), dtype=np.float32
-            )
+        self._observers = [setup.observer() for _ in range(self.num_envs)]
+        single = setup.space
         self.single_observation_space = single
         self.single_action_space = spaces.Discrete(7)
         self.observation_space = batch_space(single, self.num_envs)
@@ -128,18 +99,11 @@ class SoccerVectorEnv(VectorEnv[npt.NDArray[Any], npt.NDArray[np.int64], npt.NDA
         self._started = False
 
     def _observe(self, i: int, action: int) -> npt.NDArray[Any]:
-        env = self._envs[i]
-        if self.observation_mode == "features":
-            return env.features()
-        if self.observation_mode == "image":
-            return env.frame()
-        assert self._trackers is not None
-        return self._trackers[i].push(ACTION_INPUTS[action], env.features())
+        return self._observers[i](self._envs[i], ACTION_INPUTS[action])
 
     def _reset_one(self, i: int) -> npt.NDArray[Any]:
         self._envs[i].reset(int(self._rngs[i].integers(0, 2**63 - 1)))
-        if self._trackers is not None:
-            self._trackers[i].reset()
+        self._observers[i].reset()
         self._done[i] = False
         return self._observe(i, 0)
 
