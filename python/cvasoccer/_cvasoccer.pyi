@@ -6,7 +6,7 @@ from typing import Any, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Estimator", "Model", "Snapshot", "TaskEnv", "World", "WorldBatch", "__version__", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "run_experiment", "run_table"]
+__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskEnv", "World", "WorldBatch", "__version__", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "run_experiment", "run_table"]
 
 __version__: str
 
@@ -159,3 +159,23 @@ def default_run_config() -> str: ...
 def run_experiment(task: str, state: str, seed: int, config_json: str | None = None) -> str: ...
 def default_table_config(name: str) -> str: ...
 def run_table(name: str, seed: int, config_json: str | None = None) -> str: ...
+
+@final
+class StateBuilder:
+    def __new__(
+        cls,
+        state: str,
+        objects: list[str],
+        models: list[Model],
+        max_state_dims: int | None = None,
+        coast_steps: int = 0,
+        hold_steps: int = 0,
+    ) -> StateBuilder: ...
+    def push(
+        self, u: npt.NDArray[np.float64], features: npt.NDArray[np.float32]
+    ) -> npt.NDArray[np.float64]: ...
+    def reset(self) -> None: ...
+    @property
+    def dim(self) -> int: ...
+    @property
+    def blocks(self) -> list[tuple[int, int]]: ...

@@ -16,6 +16,9 @@ from pettingzoo.test import parallel_api_test  # type: ignore[import-untyped]
 import cvasoccer
 import cvasoccer.experiments
 from cvasoccer.envs import (
+    FLAG_LOST,
+    FLAG_PREDICTED,
+    FLAG_SEEN,
     OBJECTS,
     SoccerEnv,
     SoccerVectorEnv,
@@ -288,6 +291,50 @@ def test_tracker_takes_the_experiments_coasting_default_and_checks_it(
     for bad in (-1, 2.5, True, "3", float("nan")):
         with pytest.raises(cvasoccer.InvalidInputError, match="coast_steps"):
             StateTracker(OBJECTS["shoot"], models["shoot"], coast_steps=bad)  # type: ignore[arg-type]
+
+
+def test_tracker_holds_the_last_seen_state_and_checks_its_input(
+    models: dict[str, dict[str, cvasoccer.Model]],
+) -> None:
+    m = models["shoot"]
+    tracker = StateTracker(OBJECTS["shoot"], m, max_state_dims=2, coast_steps=0, hold_steps=3)
+    assert tracker.hold_steps == 3
+    feats = SoccerEnv("shoot", "features")
+    f, _ = feats.reset(seed=2)
+    # Feed the goal in view for 10 steps, then out of view: held 3 steps, then lost.
+    u = ACTION_INPUTS[0]
+    goal_flag = OBJECT_FLAGS["goal"]
+    assert f[goal_flag] == 1.0
+    for _ in range(10):
+        s = tracker.push(u, f)
+    d_ball, d_goal = tracker.dims
+    goal = slice(d_ball + 1, d_ball + 1 + d_goal)
+    last_seen = s[goal].copy()
+    assert s[goal.stop] == FLAG_SEEN and last_seen.any()
+    hidden = f.copy()
+    hidden[goal_flag] = 0.0
+    for step in range(5):
+        s = tracker.push(u, hidden)
+        if step < 3:
+            assert s[goal.stop] == FLAG_PREDICTED
+            np.testing.assert_array_equal(s[goal], last_seen)
+        else:
+            assert s[goal.stop] == FLAG_LOST and not s[goal].any()
+    for bad in (-1, 1.5, True):
+        with pytest.raises(cvasoccer.InvalidInputError, match="hold_steps"):
+            StateTracker(OBJECTS["shoot"], m, hold_steps=bad)  # type: ignore[arg-type]
+    with pytest.raises(cvasoccer.InvalidInputError, match="no model for \\['goal'\\]"):
+        StateTracker(OBJECTS["shoot"], {"ball": m["ball"]})
+    with pytest.raises(cvasoccer.InvalidInputError, match="goal model must have 2 inputs and 11"):
+        StateTracker(OBJECTS["shoot"], {"ball": m["ball"], "goal": m["ball"]})
+    with pytest.raises(cvasoccer.ShapeError, match="features must have 23 values, got 22"):
+        tracker.push(u, f[:22])
+    with pytest.raises(cvasoccer.ShapeError, match="u must have 2 values, got 3"):
+        tracker.push(np.zeros(3), f)
+    bad_f = f.copy()
+    bad_f[OBJECT_SLICES["goal"].start] = np.nan
+    with pytest.raises(cvasoccer.NonFiniteError, match="NaN in y"):
+        tracker.push(u, bad_f)
 
 
 def test_state_mode_identifies_its_own_models() -> None:

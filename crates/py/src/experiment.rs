@@ -3,10 +3,15 @@
 use cvasoccer_sim::experiment::tables::{
     Fig5Config, Table1Config, Table2Config, Table3Config, fig5, table1, table2, table3,
 };
-use cvasoccer_sim::experiment::{RunConfig, StateKind, run};
+use cvasoccer_sim::experiment::{
+    Object, RunConfig, StateBuilder as SimStateBuilder, StateKind, run,
+};
+use cvasoccer_sim::vision::{FEATURE_DIM, Features};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
-use crate::errors::{cancellable, sim_err, value_err};
+use crate::errors::{cancellable, guard, shape_err, sim_err, value_err};
+use crate::identify::Model;
 use crate::world::parse_kind;
 
 fn parse_state(s: &str) -> PyResult<StateKind> {
@@ -104,5 +109,101 @@ pub fn run_table(
             cancellable(py, |cancel| to_json(fig5(&c, seed, Some(cancel))))
         }
         _ => Err(unknown_table(name)),
+    }
+}
+
+fn parse_object(s: &str) -> PyResult<Object> {
+    match s {
+        "ball" => Ok(Object::Ball),
+        "goal" => Ok(Object::Goal),
+        "robot" => Ok(Object::Robot),
+        _ => Err(value_err(format!("object must be 'ball', 'goal' or 'robot', got {s:?}"))),
+    }
+}
+
+/// The learner's state vector online, as the experiments build it: per object its leading CVA
+/// states (or its current features) and its visibility flag.
+#[pyclass(module = "cvasoccer._cvasoccer")]
+#[derive(Debug)]
+pub struct StateBuilder {
+    inner: SimStateBuilder,
+}
+
+#[pymethods]
+impl StateBuilder {
+    #[new]
+    #[pyo3(signature = (state, objects, models, max_state_dims=None, coast_steps=0, hold_steps=0))]
+    fn new(
+        state: &str,
+        objects: Vec<String>,
+        models: Vec<PyRef<'_, Model>>,
+        max_state_dims: Option<usize>,
+        coast_steps: u32,
+        hold_steps: u32,
+    ) -> PyResult<Self> {
+        let objects = objects.iter().map(|o| parse_object(o)).collect::<PyResult<Vec<_>>>()?;
+        let dims = max_state_dims.unwrap_or(usize::MAX);
+        if dims == 0 {
+            return Err(value_err("max_state_dims must be >= 1 or None, got 0".into()));
+        }
+        let inner = match parse_state(state)? {
+            StateKind::Current if models.is_empty() => SimStateBuilder::current(&objects),
+            StateKind::Current => {
+                return Err(value_err("the current features take no models".into()));
+            }
+            StateKind::Cva => {
+                if models.len() != objects.len() {
+                    return Err(value_err(format!(
+                        "give one model per object: {} objects, {} models",
+                        objects.len(),
+                        models.len()
+                    )));
+                }
+                let given: Vec<_> =
+                    objects.iter().copied().zip(models.iter().map(|m| m.model())).collect();
+                SimStateBuilder::cva_with(&given, dims).map_err(sim_err)?
+            }
+        };
+        Ok(Self { inner: inner.coasting(coast_steps).holding(hold_steps) })
+    }
+
+    /// The vector after observing `features` (the 23 image features), with `u` = (v, φ) the
+    /// input that led to them.
+    fn push<'py>(
+        &mut self,
+        py: Python<'py>,
+        u: PyReadonlyArray1<'py, f64>,
+        features: PyReadonlyArray1<'py, f32>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (u, f) = (u.as_array(), features.as_array());
+        let u: [f64; 2] =
+            u.iter().copied().collect::<Vec<_>>().try_into().map_err(|v: Vec<f64>| {
+                shape_err(format!("u must have 2 values, got {}", v.len()))
+            })?;
+        let f: [f32; FEATURE_DIM] =
+            f.iter().copied().collect::<Vec<_>>().try_into().map_err(|v: Vec<f32>| {
+                shape_err(format!("features must have {FEATURE_DIM} values, got {}", v.len()))
+            })?;
+        let out = guard(|| {
+            self.inner.push(&u, &Features::from_array(&f)).map(<[f64]>::to_vec).map_err(sim_err)
+        })?;
+        Ok(out.into_pyarray(py))
+    }
+
+    /// Forgets the past (start of an episode).
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    /// Length of the vectors built.
+    #[getter]
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+
+    /// (start, length) of each object's block: its states, then its flag.
+    #[getter]
+    fn blocks(&self) -> Vec<(usize, usize)> {
+        self.inner.blocks()
     }
 }

@@ -94,7 +94,7 @@ pub struct Model {
 }
 
 impl Model {
-    fn model(&self) -> &StateSpaceModel {
+    pub(crate) fn model(&self) -> &StateSpaceModel {
         &self.id.model
     }
 }

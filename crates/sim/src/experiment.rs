@@ -41,7 +41,7 @@ pub mod tables;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use cvasoccer_core::cva::IoData;
-use cvasoccer_core::model::StateEstimator;
+use cvasoccer_core::model::{StateEstimator, StateSpaceModel};
 use cvasoccer_core::order::{Identification, SearchParams, identify};
 use cvasoccer_core::rl::{
     BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Learner, LinearTileQ, QConfig,
@@ -546,6 +546,32 @@ impl StateBuilder {
             models.models.iter().map(|(_, id)| id.model.estimator()).collect(),
             max_dims.max(1),
         )
+    }
+
+    /// CVA states from a model per object, in the order given (for models identified or
+    /// loaded elsewhere). Each model must take the 2 inputs (v, φ) and give its object's
+    /// outputs (4 for the ball, 11 for the goal, 5 for a robot).
+    pub fn cva_with(objects: &[(Object, &StateSpaceModel)], max_dims: usize) -> Result<Self> {
+        for (o, m) in objects {
+            if m.n_inputs() != 2 || m.n_outputs() != o.dim() {
+                return Err(Error::InvalidConfig {
+                    field: "models",
+                    reason: format!(
+                        "the {} model must have 2 inputs and {} outputs, has {} and {}",
+                        o.name(),
+                        o.dim(),
+                        m.n_inputs(),
+                        m.n_outputs()
+                    ),
+                });
+            }
+        }
+        Ok(Self::with(
+            StateKind::Cva,
+            objects.iter().map(|(o, _)| *o).collect(),
+            objects.iter().map(|(_, m)| m.estimator()).collect(),
+            max_dims.max(1),
+        ))
     }
 
     fn with(

@@ -300,6 +300,20 @@ impl Features {
         }
         out
     }
+
+    /// The inverse of [`Features::as_array`]: a flag above ½ means in view.
+    #[must_use]
+    pub fn from_array(a: &[f32; FEATURE_DIM]) -> Self {
+        let (g, r, f) = (BALL_DIM, BALL_DIM + GOAL_DIM, BALL_DIM + GOAL_DIM + ROBOT_DIM);
+        let mut out = Self::default();
+        out.ball.copy_from_slice(&a[..g]);
+        out.goal.copy_from_slice(&a[g..r]);
+        out.robot.copy_from_slice(&a[r..f]);
+        out.ball_visible = a[f] > 0.5;
+        out.goal_visible = a[f + 1] > 0.5;
+        out.robot_visible = a[f + 2] > 0.5;
+        out
+    }
 }
 
 #[derive(Debug, Clone, Copy)]

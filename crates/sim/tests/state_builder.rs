@@ -206,3 +206,37 @@ fn a_longer_hold_after_coasting_holds_the_last_seen_state() {
     }
     assert!(coasted.iter().all(|c| *c != last_seen));
 }
+
+#[test]
+fn a_builder_from_models_given_by_hand_builds_the_same_vectors_and_checks_their_shape() {
+    use cvasoccer_sim::experiment::Object;
+    use cvasoccer_sim::vision::Features;
+    let mut cfg = RunConfig::default();
+    cfg.explore.episodes = 20;
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Pass, 5).unwrap();
+    let given: Vec<(Object, &_)> = models.models.iter().map(|(o, id)| (*o, &id.model)).collect();
+    let mut a = StateBuilder::new(StateKind::Cva, TaskKind::Pass, &models, 3).coasting(10);
+    let mut b = StateBuilder::cva_with(&given, 3).unwrap().coasting(10);
+    assert_eq!(a.blocks(), b.blocks());
+    let mut steps = 0;
+    for episode in &log.episodes {
+        a.reset();
+        b.reset();
+        for step in episode {
+            // The features also survive the round trip through the flat array.
+            let f = Features::from_array(&step.features.as_array());
+            assert_eq!(f, step.features);
+            assert_eq!(a.push(&step.u, &step.features).unwrap(), b.push(&step.u, &f).unwrap());
+            steps += 1;
+        }
+    }
+    assert!(steps > 500, "{steps}");
+    // A ball model given for the robot: its 4 outputs are not the robot's 5.
+    let ball = &models.models[0].1.model;
+    let err =
+        StateBuilder::cva_with(&[(Object::Ball, ball), (Object::Robot, ball)], 3).unwrap_err();
+    assert!(
+        err.to_string().contains("robot model must have 2 inputs and 5 outputs, has 2 and 4"),
+        "{err}"
+    );
+}

@@ -4,7 +4,8 @@ The pipeline of the paper, on the Python side: the learner of a task takes rando
 held for a few steps, and logs its input and what its camera sees (:func:`explore`); one local
 predictive model is identified per observed object from the in-view segments of the log
 (:func:`identify_objects`); online, a :class:`StateTracker` pushes every observation through the
-objects' estimators and returns the concatenated state estimates with one visibility flag each.
+objects' estimators and returns the concatenated state estimates with one visibility flag each
+(it runs the native state builder of the Rust experiments, so both build the same vectors).
 
 Input convention: the input logged with observation y(t) is the command executed during the step
 that produced it, u(t) = a(t−1) as (v, φ); (0, 0) at the start of an episode.
@@ -34,7 +35,7 @@ import numpy.typing as npt
 
 from cvasoccer import _cvasoccer
 from cvasoccer.errors import InvalidInputError, ShapeError
-from cvasoccer.identification import Estimator, Model, identify
+from cvasoccer.identification import Model, identify
 from cvasoccer.world import ACTIONS, config_json, default_config, default_task_config
 
 __all__ = [
@@ -270,7 +271,12 @@ class StateTracker:
     consecutive steps, with the state the model predicts; 0 after that, with zeros for the state.
     ``coast_steps=None`` takes the default of the experiments (``learn.coast_steps`` of
     :func:`cvasoccer.experiments.default_run_config`), so that the state matches the one the
-    paper's experiments learn on.
+    paper's experiments learn on. ``hold_steps`` (default 0) is the experiments' ablation of
+    memory without a model: through up to that many missing steps, once coasting has ended,
+    the last state seen is held (flag 0.5).
+
+    The vectors are built by the native state builder the experiments use, so they are the
+    ones the experiments' learner sees.
     """
 
     def __init__(
@@ -279,61 +285,53 @@ class StateTracker:
         models: Mapping[str, Model],
         max_state_dims: int | None = None,
         coast_steps: int | None = None,
+        hold_steps: int = 0,
     ) -> None:
         if max_state_dims is not None and max_state_dims < 1:
             raise InvalidInputError(f"max_state_dims must be >= 1 or None, got {max_state_dims}")
         if coast_steps is None:
             coast_steps = default_coast_steps()
-        integral = isinstance(coast_steps, (int, np.integer)) and not isinstance(coast_steps, bool)
-        if not integral or coast_steps < 0:
-            raise InvalidInputError(f"coast_steps must be an integer >= 0 or None, got {coast_steps!r}")
-        self.coast_steps: int = int(coast_steps)
+        self.coast_steps: int = _steps("coast_steps", coast_steps, none_ok=True)
+        self.hold_steps: int = _steps("hold_steps", hold_steps)
         self.objects = tuple(objects)
-        self._estimators: list[Estimator] = [models[o].estimator() for o in self.objects]
-        self._dims = [
-            e.state_dim if max_state_dims is None else min(e.state_dim, max_state_dims)
-            for e in self._estimators
-        ]
-        self._slices = [OBJECT_SLICES[o] for o in self.objects]
-        self._flags = [OBJECT_FLAGS[o] for o in self.objects]
-        self._unseen = [0] * len(self.objects)
+        missing = [o for o in self.objects if o not in models]
+        if missing:
+            raise InvalidInputError(f"no model for {missing}; models has {sorted(models)}")
+        self._native = _cvasoccer.StateBuilder(
+            "cva",
+            list(self.objects),
+            [models[o]._native for o in self.objects],
+            max_state_dims,
+            self.coast_steps,
+            self.hold_steps,
+        )
+        self._dims = tuple(length - 1 for _, length in self._native.blocks)
 
     @property
     def dim(self) -> int:
         """Length of the state vector."""
-        return sum(d + 1 for d in self._dims)
+        return int(self._native.dim)
 
     @property
     def dims(self) -> tuple[int, ...]:
         """State values kept per object (without the flag)."""
-        return tuple(self._dims)
+        return self._dims
 
     def reset(self) -> None:
         """Forgets the past (start of an episode)."""
-        for e in self._estimators:
-            e.reset()
-        self._unseen = [0] * len(self.objects)
+        self._native.reset()
 
     def push(self, u: npt.NDArray[np.float64], features: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
         """The state after observing ``features``, with ``u`` the input that led to them."""
-        out = np.zeros(self.dim, dtype=np.float32)
-        at = 0
-        for k, (est, d, sl, flag) in enumerate(
-            zip(self._estimators, self._dims, self._slices, self._flags, strict=True)
-        ):
-            if features[flag] > 0.5:
-                mu = est.push(u, features[sl])
-                out[at : at + d] = mu[:d]
-                out[at + d] = FLAG_SEEN
-                self._unseen[k] = 0
-            else:
-                self._unseen[k] += 1
-                if self._unseen[k] <= self.coast_steps and est.is_ready:
-                    mu = est.coast(u)
-                    out[at : at + d] = mu[:d]
-                    out[at + d] = FLAG_PREDICTED
-                else:
-                    est.reset()
-                    out[at + d] = FLAG_LOST
-            at += d + 1
-        return out
+        u64 = np.asarray(u, dtype=np.float64)
+        f32 = np.asarray(features, dtype=np.float32)
+        return self._native.push(u64, f32).astype(np.float32)
+
+
+def _steps(name: str, value: Any, *, none_ok: bool = False) -> int:
+    """``value`` as a count of steps >= 0, or :class:`InvalidInputError` naming ``name``."""
+    integral = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+    if not integral or value < 0:
+        accepted = "an integer >= 0 or None" if none_ok else "an integer >= 0"
+        raise InvalidInputError(f"{name} must be {accepted}, got {value!r}")
+    return int(value)
