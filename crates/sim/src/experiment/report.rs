@@ -15,7 +15,7 @@ use super::tables::{
     Fig5, Fig5Config, ModelRow, PaperRow, Table1, Table1Config, Table2, Table2Config, Table3,
     Table3Config, fig5, table1, table2, table3,
 };
-use super::{RunConfig, StateKind};
+use super::{Object, QuantizerKind, RunConfig, StateKind};
 use crate::error::{Error, Result};
 use crate::task::TaskKind;
 
@@ -493,6 +493,7 @@ fn markdown(r: &Report) -> String {
     );
     s.push_str("\n\n## Table 2\n\n");
     s.push_str(&table2_markdown(&r.table2));
+    s.push_str(&table2_settings(&r.config.table2.run));
     s.push_str(TABLE2_NOTES);
     s.push_str("\nLearning curves (success rate of the exploring policy per block of training episodes, mean over seeds): `learning_shoot.png`, `learning_pass.png`.\n\n");
     s.push_str("## Table 3\n\n");
@@ -533,23 +534,115 @@ Where ours differs and why:
   our run.
 ";
 
-const TABLE2_NOTES: &str = "
-Settings (all in `config.json`): the learner decides every `action_repeat` = 6 camera frames and
-holds its action in between. Peng's Q(λ), which keeps the eligibility traces over exploratory
-actions (`cut_traces` false): α 0.1 falling linearly to 0.01 over the training episodes, γ 0.97,
-λ 0.9, ε 0.3 → 0.02, optimistic initial value 0.3. The evaluation is greedy (`eval_epsilon` 0).
-The quantiser depends on the task and is the same for both state kinds. Shooting: 5 quantile
-bins on the ball's leading state (the leading canonical state of its CVA model, or its image x
-for the baseline) plus an out-of-view cell, times whether the goal is in view: 12 states for the
-baseline; 33 for CVA, whose ball and goal also have cells for a state predicted out of view.
-Passing: tile coding with a linear Q function (8 tilings of 8 tiles per dimension over the whole
-vector, hashed into 65,536 weights per action). CVA: the leading 4 canonical states of each
-object's model plus a visibility flag; baseline: the current ball features and the goal's centre
-and area (the other robot's features when passing), with visibility flags. Out of view, each CVA
-estimator coasts for up to `coast_steps` = 60 steps (2 s) on its model's own predictions, with
-the flag ½ (the per-object bins give predicted states their own cells); then the object is lost
-(zeros, flag 0). The baseline has no model: an object out of view is lost at once.
+/// The learner's settings in words, from the configuration the run used.
+fn table2_settings(run: &RunConfig) -> String {
+    let l = &run.learn;
+    let q = &l.q;
+    let mut s = String::from("\nSettings (all in `config.json`): ");
+    let _ = write!(
+        s,
+        "the learner decides every `action_repeat` = {} camera frames and holds its action in \
+         between. {}, which {} the eligibility traces over exploratory actions (`cut_traces` {}): \
+         α {}{}, γ {}, λ {}, ε {} → {} over {} episodes, initial value {}, {} training episodes. \
+         The evaluation {}. ",
+        l.action_repeat,
+        if q.cut_traces { "Watkins' Q(λ)" } else { "Peng's Q(λ)" },
+        if q.cut_traces { "cuts" } else { "keeps" },
+        q.cut_traces,
+        q.alpha,
+        q.alpha_end.map_or(String::new(), |end| format!(
+            " falling linearly to {end} over {} episodes",
+            q.alpha_decay_episodes
+        )),
+        q.gamma,
+        q.lambda,
+        q.epsilon_start,
+        q.epsilon_end,
+        q.epsilon_decay_episodes,
+        q.initial_q,
+        l.episodes,
+        if l.eval_epsilon > 0.0 {
+            format!("takes a random action with probability {}", l.eval_epsilon)
+        } else {
+            "is greedy (`eval_epsilon` 0)".into()
+        },
+    );
+    for (task, name) in [(TaskKind::Shoot, "Shooting"), (TaskKind::Pass, "Passing")] {
+        let _ =
+            write!(s, "{name} quantiser: {}. ", quantizer_words(l.quantizer.for_task(task), task));
+    }
+    let _ = write!(
+        s,
+        "CVA: the leading {} canonical states of each object's model plus a visibility flag; \
+         baseline: the current ball features and the goal's centre and area (the other robot's \
+         features when passing), with visibility flags. ",
+        l.max_state_dims
+    );
+    if l.coast_steps > 0 {
+        let _ = write!(
+            s,
+            "Out of view, each CVA estimator coasts for up to `coast_steps` = {} steps ({:.1} s) \
+             on its model's own predictions, with the flag ½; then the object is lost (zeros, \
+             flag 0). ",
+            l.coast_steps,
+            f64::from(l.coast_steps) / 30.0
+        );
+    } else {
+        s.push_str("Out of view, an object is lost at once (zeros, flag 0; the paper's reading). ");
+    }
+    if l.hold_steps > 0 {
+        let _ = write!(
+            s,
+            "An object's last seen block is held (flag ½) for up to `hold_steps` = {} steps. ",
+            l.hold_steps
+        );
+    } else {
+        s.push_str("The baseline has no model: an object out of view is lost at once. ");
+    }
+    s.push('\n');
+    s
+}
 
+/// A quantiser of task `task` in words.
+fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
+    match q {
+        QuantizerKind::ObjectBins(c) => {
+            let per: Vec<String> = Object::observed_in(task)
+                .iter()
+                .zip(c.bins.iter().zip(&c.dims))
+                .map(|(o, (&b, &d))| match d {
+                    0 => format!("{}: in view or not", o.name()),
+                    1 => format!("{}: {b} quantile bins on its leading state", o.name()),
+                    _ => {
+                        format!("{}: {b} quantile bins on each of its {d} leading states", o.name())
+                    }
+                })
+                .collect();
+            format!(
+                "per-object bins ({}; the baseline's leading states are its first features), plus \
+                 an out-of-view cell per object and, with coasting, cells for predicted states",
+                per.join("; ")
+            )
+        }
+        QuantizerKind::Tiles(c) => format!(
+            "tile coding with a linear Q function ({} tilings of {} tiles per dimension over {}, \
+             hashed into {} weights per action)",
+            c.n_tilings,
+            c.tiles_per_dim,
+            c.leading_dims
+                .map_or("the whole vector".to_string(), |d| format!("the leading {d} dimensions")),
+            c.memory_size
+        ),
+        QuantizerKind::Bins(c) => format!("{} quantile bins per dimension", c.bins_per_dim),
+        QuantizerKind::KMeans(c) => format!("k-means with {} codewords", c.k),
+        QuantizerKind::PerObject(c) => {
+            format!("per-object k-means codebooks of {:?} codewords", c.k)
+        }
+        QuantizerKind::ByTask { .. } => "per task (see `config.json`)".into(),
+    }
+}
+
+const TABLE2_NOTES: &str = "
 Where ours differs and why. The CVA states come close to the paper's shooting figure and pass
 its passing figure. When passing, they beat the current features on every seed, by about 13
 points, where the paper found 43; when shooting, the current features do as well. Measured while building the tasks (shooting; scripted policies over
@@ -611,3 +704,39 @@ the other robot's data with the owner's own: the swap is worse when it is larger
 is dominated by the area channels, whose spread differs between the two robots' views, so it
 compares data sets as much as models; the log det is the paper's measure.
 ";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_settings_paragraph_reads_the_run_configuration() {
+        let mut run = RunConfig::default();
+        let text = table2_settings(&run);
+        assert!(text.contains("`action_repeat` = 6"), "{text}");
+        assert!(
+            text.contains("Peng's Q(λ)") && text.contains("falling linearly to 0.01"),
+            "{text}"
+        );
+        assert!(text.contains("ball: 5 quantile bins on its leading state; goal: in view or not"));
+        assert!(text.contains("8 tilings of 8 tiles per dimension over the whole vector"));
+        assert!(
+            text.contains(&format!("coasts for up to `coast_steps` = {}", run.learn.coast_steps))
+        );
+        run.learn.max_state_dims = 2;
+        run.learn.coast_steps = 0;
+        run.learn.q.cut_traces = true;
+        run.learn.q.alpha_end = None;
+        run.learn.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig {
+            n_tilings: 4,
+            ..Default::default()
+        });
+        let text = table2_settings(&run);
+        assert!(text.contains("the leading 2 canonical states"), "{text}");
+        assert!(text.contains("lost at once (zeros, flag 0; the paper's reading)"), "{text}");
+        assert!(text.contains("Watkins' Q(λ), which cuts") && !text.contains("falling"), "{text}");
+        assert!(
+            text.contains("Shooting quantiser: tile coding with a linear Q function (4 tilings")
+        );
+    }
+}
