@@ -115,11 +115,9 @@ fn learn(args: &[String]) {
     };
     let episodes: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1000);
     let mut cfg = RunConfig::default();
-    cfg.learn.episodes = episodes;
+    cfg.learn = cfg.learn.with_episodes(episodes);
     cfg.shoot = task_from_env();
     cfg.learn.eval_trials = envf("EVAL", 300.0) as usize;
-    cfg.learn.q.alpha_decay_episodes = episodes;
-    cfg.learn.q.epsilon_decay_episodes = (episodes as f64 * 0.7) as usize;
     learning_from_env(&mut cfg.learn);
     cfg.search.max_lag = envf("MAXLAG", cfg.search.max_lag as f64) as usize;
     let seed = envf("SEED", 1.0) as u64;
@@ -570,10 +568,7 @@ fn table2_probe(args: &[String]) {
     cfg.seeds = envf("SEEDS", 10.0) as usize;
     cfg.first_seed = envf("FIRST", 1.0) as u64;
     let episodes = envf("EPIS", cfg.run.learn.episodes as f64) as usize;
-    let l = &mut cfg.run.learn;
-    l.q.epsilon_decay_episodes = l.q.epsilon_decay_episodes * episodes / l.episodes;
-    l.q.alpha_decay_episodes = l.q.alpha_decay_episodes * episodes / l.episodes;
-    l.episodes = episodes;
+    cfg.run.learn = cfg.run.learn.clone().with_episodes(episodes);
     learning_from_env(&mut cfg.run.learn);
     cfg.run.shoot = task_from_env();
     let t = Instant::now();

@@ -260,6 +260,22 @@ pub struct LearnConfig {
     pub hold_steps: u32,
 }
 
+impl LearnConfig {
+    /// The same settings for `episodes` training episodes, with the decay schedules of α, ε
+    /// and the temperature stretched or shrunk in proportion, so that they end at the same
+    /// fraction of the training (the defaults: ε over the first 70 %, α over all of it).
+    #[must_use]
+    pub fn with_episodes(mut self, episodes: usize) -> Self {
+        let old = self.episodes.max(1);
+        let scale = |n: usize| (n as u128 * episodes as u128 / old as u128) as usize;
+        self.q.alpha_decay_episodes = scale(self.q.alpha_decay_episodes);
+        self.q.epsilon_decay_episodes = scale(self.q.epsilon_decay_episodes);
+        self.q.temperature_decay_episodes = scale(self.q.temperature_decay_episodes);
+        self.episodes = episodes;
+        self
+    }
+}
+
 impl Default for LearnConfig {
     fn default() -> Self {
         Self {

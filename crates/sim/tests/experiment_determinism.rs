@@ -117,3 +117,20 @@ fn a_raised_cancel_flag_stops_a_run() {
     let r = learn_with(&cfg, TaskKind::Shoot, StateKind::Cva, 2, &log, &models, Some(&flag));
     assert_eq!(r.unwrap_err(), cvasoccer_sim::Error::Cancelled);
 }
+
+#[test]
+fn fewer_episodes_shrink_the_decay_schedules_in_proportion() {
+    use cvasoccer_sim::experiment::LearnConfig;
+    let d = LearnConfig::default();
+    assert_eq!(
+        (d.episodes, d.q.epsilon_decay_episodes, d.q.alpha_decay_episodes),
+        (3000, 2100, 3000)
+    );
+    let q = d.clone().with_episodes(1000);
+    assert_eq!(q.episodes, 1000);
+    assert_eq!((q.q.epsilon_decay_episodes, q.q.alpha_decay_episodes), (700, 1000));
+    assert_eq!(q.q.temperature_decay_episodes, d.q.temperature_decay_episodes / 3);
+    // ε still ends at 70 % of the training, α at its end.
+    assert_eq!(q.q.epsilon(699), d.q.epsilon(2097));
+    assert_eq!(q.q.alpha(1000), d.q.alpha(3000));
+}

@@ -175,10 +175,8 @@ impl ReproduceConfig {
     pub fn quick() -> Self {
         let mut run = RunConfig::default();
         run.explore.episodes = 60;
-        run.learn.episodes = 1000;
+        run.learn = run.learn.with_episodes(1000);
         run.learn.eval_trials = 120;
-        run.learn.q.epsilon_decay_episodes = 700;
-        run.learn.q.alpha_decay_episodes = 1000;
         let mut c = Self::default();
         c.table1.run = run.clone();
         c.table1.agents.episodes = 40;
@@ -195,11 +193,9 @@ impl ReproduceConfig {
     pub fn tiny() -> Self {
         let mut run = RunConfig::default();
         run.explore.episodes = 25;
-        run.learn.episodes = 150;
+        run.learn = run.learn.with_episodes(150);
         run.learn.eval_trials = 30;
         run.learn.curve_points = 5;
-        run.learn.q.epsilon_decay_episodes = 100;
-        run.learn.q.alpha_decay_episodes = 150;
         let mut c = Self::default();
         c.table1.run = run.clone();
         c.table1.agents.episodes = 15;
