@@ -337,6 +337,26 @@ def test_tracker_holds_the_last_seen_state_and_checks_its_input(
         tracker.push(u, bad_f)
 
 
+def test_current_tracker_is_the_baselines_vector() -> None:
+    tracker = StateTracker.current(OBJECTS["pass"], hold_steps=2)
+    assert tracker.dims == (4, 5) and tracker.dim == 11
+    feats = SoccerEnv("pass", "features")
+    f, _ = feats.reset(seed=1)
+    s = tracker.push(ACTION_INPUTS[0], f)
+    for (o, d), at in zip(zip(OBJECTS["pass"], tracker.dims, strict=True), (0, 5), strict=True):
+        seen = f[OBJECT_FLAGS[o]] > 0.5
+        expected = f[OBJECT_SLICES[o]] if seen else np.zeros(d, dtype=np.float32)
+        np.testing.assert_array_equal(s[at : at + d], expected)
+        assert s[at + d] == (FLAG_SEEN if seen else FLAG_LOST)
+    assert f[OBJECT_FLAGS["ball"]] == 1.0
+    hidden = f.copy()
+    hidden[OBJECT_FLAGS["ball"]] = 0.0
+    flags = [tracker.push(ACTION_INPUTS[0], hidden)[4] for _ in range(3)]
+    assert flags == [FLAG_PREDICTED, FLAG_PREDICTED, FLAG_LOST]
+    goal = StateTracker.current(OBJECTS["shoot"])
+    assert goal.dims == (4, 3)  # the goal's centre and area
+
+
 def test_state_mode_identifies_its_own_models() -> None:
     env = SoccerEnv("pass", "state", **SMALL)  # type: ignore[arg-type]
     assert env.models is not None

@@ -276,7 +276,8 @@ class StateTracker:
     the last state seen is held (flag 0.5).
 
     The vectors are built by the native state builder the experiments use, so they are the
-    ones the experiments' learner sees.
+    ones the experiments' learner sees. :meth:`StateTracker.current` gives the baseline's
+    vectors (current features) the same way.
     """
 
     def __init__(
@@ -297,15 +298,27 @@ class StateTracker:
         missing = [o for o in self.objects if o not in models]
         if missing:
             raise InvalidInputError(f"no model for {missing}; models has {sorted(models)}")
-        self._native = _cvasoccer.StateBuilder(
-            "cva",
-            list(self.objects),
-            [models[o]._native for o in self.objects],
-            max_state_dims,
-            self.coast_steps,
-            self.hold_steps,
+        native = [models[o]._native for o in self.objects]
+        self._set_native(
+            _cvasoccer.StateBuilder("cva", list(self.objects), native, max_state_dims, self.coast_steps, self.hold_steps)
         )
-        self._dims = tuple(length - 1 for _, length in self._native.blocks)
+
+    @classmethod
+    def current(cls, objects: Sequence[str], hold_steps: int = 0) -> StateTracker:
+        """The paper's baseline: per object its current features and its visibility flag (the
+        ball's 4 features, the goal's centre and area, the other robot's 5 features); an
+        object out of view is zeros with flag 0, or, with ``hold_steps``, its last seen features
+        with flag 0.5 for up to that many steps. No models, no coasting."""
+        tracker = cls.__new__(cls)
+        tracker.coast_steps = 0
+        tracker.hold_steps = _steps("hold_steps", hold_steps)
+        tracker.objects = tuple(objects)
+        tracker._set_native(_cvasoccer.StateBuilder("current", list(tracker.objects), [], None, 0, tracker.hold_steps))
+        return tracker
+
+    def _set_native(self, native: _cvasoccer.StateBuilder) -> None:
+        self._native = native
+        self._dims = tuple(length - 1 for _, length in native.blocks)
 
     @property
     def dim(self) -> int:
