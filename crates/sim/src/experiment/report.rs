@@ -689,6 +689,22 @@ points, where the paper found 43; when shooting, the current features do as well
   steps instead (`hold_steps`, no model) gives 63.1 % for the CVA states and 57.4 % for the
   current features. When shooting, coasting neither helps nor hurts: CVA 77.0 % (0),
   71.8 % (15), 75.5 % (60), 75.3 % (90), within the seed spread.
+- Shooting on seeds 11–20 (not used to choose anything): current 76.8 ± 8.7 %, CVA
+  72.4 ± 9.1 %. The two kinds are level within the seed spread. The quantiser's bin count moves
+  the comparison either way. On seeds 1–10, 4 bins give 67.8 / 76.8 % and 6 bins
+  67.8 / 80.1 %. On seeds 11–20, 6 bins give 77.4 / 74.2 %. 4500 training episodes give
+  72.6 / 76.0 % (seeds 1–10).
+- Shooting variants where the ball's velocity might matter more (seeds 1–3, current / CVA):
+  kicks at 1.2–1.6 m/s 34.2 / 34.8 %, at 1.5–2.0 m/s 18.7 / 21.4 %; kicks from ahead (the passer
+  0.6–0.9 rad off the shooter's heading) 89.5 / 92.6 %, and at 1.0–1.4 m/s 76.0 / 75.6 %; half
+  the kicks weak (the ball stops short of the path) 47.5 / 43.6 %, with 4 × 4 bins on two ball
+  dimensions 42.4 / 51.1 %, with tile coding 41.9 / 43.5 %; decisions every 12 frames
+  76.2 / 77.1 %. None opens a gap beyond the seed spread.
+- Passing, other settings (seeds 1–4, current / CVA; the default gives 54.0 / 66.2 % there):
+  5000 training episodes 57.8 / 70.0 %; 16 tilings 46.0 / 64.2 %; 6 tiles per dimension
+  60.5 / 66.0 %. CVA with 2, 3 or 6 leading states per object instead of 4: 66.3, 71.4 and
+  50.4 %. With 3, seeds 1–10 give 70.2 %, but seeds 11–20 give 67.6 ± 10.3 % (one seed fell to
+  41 %) against 67.7 ± 1.4 % with 4, so the default stays at 4.
 ";
 
 const TABLE3_NOTES: &str = "
