@@ -18,3 +18,7 @@ def test_readme_python_tour_runs() -> None:
     assert getattr(model, "order") == 2
     result = namespace["result"]
     assert isinstance(result, dict) and 0.0 <= result["success_rate"] <= 1.0
+    tracker, state, baseline = namespace["tracker"], namespace["state"], namespace["baseline"]
+    assert getattr(state, "shape") == (getattr(tracker, "dim"),)
+    # The baseline: the ball's 4 features and the goal's centre and area, each with a flag.
+    assert getattr(baseline, "shape") == (4 + 1 + 3 + 1,)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import gymnasium as gym
 
 from cvasoccer.envs._state import (
+    ACTION_INPUTS,
     FLAG_LOST,
     FLAG_PREDICTED,
     FLAG_SEEN,
@@ -39,6 +40,7 @@ except ImportError:  # pragma: no cover - pettingzoo is not installed
     pass
 
 __all__ = [
+    "ACTION_INPUTS",
     "FLAG_LOST",
     "FLAG_PREDICTED",
     "FLAG_SEEN",
