@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import _thread
+import signal
 import threading
 import time
 from typing import Any
@@ -70,13 +71,37 @@ def test_enum_settings_switch_variant_and_bad_ones_are_rejected() -> None:
 
 
 def test_ctrl_c_cancels_a_long_run() -> None:
-    timer = threading.Timer(1.0, _thread.interrupt_main)
+    # Ctrl-C is pressed once a second until the call returns; the first press must cancel the
+    # run, and the handler ignores any press after it, so none can escape the test. The run is
+    # long (about 150 s uncancelled in a debug build) but finite, so a lost interrupt fails the
+    # test instead of hanging it.
+    pressed: list[float] = []
+
+    def handler(signum: int, frame: object) -> None:
+        if not pressed:
+            pressed.append(time.monotonic())
+            raise KeyboardInterrupt
+
+    done = threading.Event()
+
+    def press_ctrl_c() -> None:
+        while not done.wait(1.0):
+            _thread.interrupt_main()
+
+    previous = signal.signal(signal.SIGINT, handler)
+    presser = threading.Thread(target=press_ctrl_c, daemon=True)
     start = time.monotonic()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        ex.run("shoot", "current", seed=0, config=tiny(episodes=1_000_000))
-    timer.cancel()
+    presser.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            ex.run("shoot", "current", seed=0, config=tiny(episodes=20_000))
+    finally:
+        done.set()
+        presser.join()
+        signal.signal(signal.SIGINT, previous)
     assert time.monotonic() - start < 30.0
+    # Cancelled within a few seconds of the first press.
+    assert time.monotonic() - pressed[0] < 10.0
 
 
 def test_table1_rows_and_search_curves() -> None:
