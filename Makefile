@@ -41,7 +41,7 @@ reproduce:
 	cargo run --release --locked -p cvasoccer-sim --bin reproduce
 
 quick:
-	cargo run --release --locked -p cvasoccer-sim --bin reproduce -- --quick
+	cargo run --release --locked -p cvasoccer-sim --bin reproduce -- --quick --out results/quick
 
 bench:
 	cargo bench --locked -p cvasoccer-benches
