@@ -1,8 +1,9 @@
 """World steps per second from Python, with the features observation of both robots.
 
 Measures (1) one world stepped from Python: ``World.step`` followed by both robots'
-``features`` at every step, and (2) a ``WorldBatch`` of ``--batch`` worlds stepped in one call
-(the features of every world come back as one array). Both robots take random driving actions,
+``features`` at every step, (2) a ``WorldBatch`` of ``--batch`` worlds stepped in one call
+(the features of every world come back as one array), and (3) the passing task's
+``StateTracker.push`` (the learner's CVA state vector) over recorded features. Both robots take random driving actions,
 each held for 5-30 steps; every step renders both cameras and runs the vision.
 
 Give ``--rust-steps-per-s`` (the same work measured from Rust, one world, one thread) to print
@@ -69,6 +70,35 @@ def bench_batch(n: int, steps: int, repeats: int) -> float:
     return best
 
 
+def bench_tracker(steps: int, repeats: int) -> float:
+    """Best pushes/s of a passing-task StateTracker (CVA states of the ball and the receiver,
+    coasting on) over recorded features of random play."""
+    from cvasoccer.envs import ACTION_INPUTS, OBJECTS, SoccerEnv, StateTracker, explore, identify_objects
+
+    models = identify_objects(explore("pass", episodes=10, seed=0), max_lag=5)
+    env = SoccerEnv("pass")
+    rng = np.random.default_rng(0)
+    frames, inputs = [], []
+    f, _ = env.reset(seed=0)
+    a = 0
+    for t in range(steps):
+        frames.append(f)
+        inputs.append(ACTION_INPUTS[a])
+        a = int(rng.integers(0, 7))
+        f, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            f, _ = env.reset(seed=t)
+            a = 0
+    best = 0.0
+    for _ in range(repeats):
+        tracker = StateTracker(OBJECTS["pass"], models)
+        t0 = time.perf_counter()
+        for u, x in zip(inputs, frames, strict=True):
+            tracker.push(u, x)
+        best = max(best, steps / (time.perf_counter() - t0))
+    return best
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--steps", type=int, default=3000, help="steps per timed run (single world)")
@@ -85,6 +115,7 @@ def main() -> None:
     bench_single(200, 1)  # warm-up
     single = bench_single(args.steps, args.repeats)
     batched = bench_batch(args.batch, args.batch_steps, args.repeats)
+    tracked = bench_tracker(args.steps, args.repeats)
     rust = args.rust_steps_per_s
     if args.json:
         print(
@@ -94,12 +125,14 @@ def main() -> None:
                     "batch": args.batch,
                     "batch_steps_per_s": batched,
                     "rust_steps_per_s": rust,
+                    "tracker_pushes_per_s": tracked,
                 }
             )
         )
         return
     print(f"single world (step + features of both robots): {single:10.0f} steps/s")
     print(f"WorldBatch of {args.batch:3d} worlds:                 {batched:10.0f} steps/s")
+    print(f"StateTracker.push (passing, CVA):              {tracked:10.0f} pushes/s")
     if rust is not None:
         print(f"Rust, one world:                               {rust:10.0f} steps/s")
         print(f"Rust / single  = {rust / single:.2f}x")
