@@ -6,7 +6,7 @@ from typing import Any, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskEnv", "World", "WorldBatch", "__version__", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "run_experiment", "run_table"]
+__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskEnv", "World", "WorldBatch", "__version__", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "run_config_with_episodes", "run_experiment", "run_table"]
 
 __version__: str
 
@@ -157,6 +157,7 @@ class TaskEnv:
 
 def default_run_config() -> str: ...
 def run_experiment(task: str, state: str, seed: int, config_json: str | None = None) -> str: ...
+def run_config_with_episodes(config_json: str, episodes: int) -> str: ...
 def default_table_config(name: str) -> str: ...
 def run_table(name: str, seed: int, config_json: str | None = None) -> str: ...
 

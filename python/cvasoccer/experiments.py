@@ -18,6 +18,7 @@ from typing import Any, Literal
 import numpy as np
 
 from cvasoccer import _cvasoccer
+from cvasoccer.errors import InvalidInputError
 from cvasoccer.world import config_json
 
 __all__ = [
@@ -28,6 +29,7 @@ __all__ = [
     "table1",
     "table2",
     "table3",
+    "with_episodes",
 ]
 
 Task = Literal["shoot", "pass"]
@@ -39,6 +41,24 @@ def default_run_config() -> dict[str, Any]:
     """Default settings of a learning run: world, exploration, identification, learning."""
     cfg: dict[str, Any] = json.loads(_cvasoccer.default_run_config())
     return cfg
+
+
+def with_episodes(config: dict[str, Any] | None, episodes: int) -> dict[str, Any]:
+    """The run settings ``config`` (defaults filled in) for ``episodes`` training episodes, with
+    the decay schedules of α, ε and the temperature scaled in proportion, so that they end at the
+    same fraction of the training.
+
+    >>> cfg = with_episodes({"learn": {"eval_trials": 50}}, 1000)
+    >>> l = cfg["learn"]
+    >>> l["episodes"], l["q"]["epsilon_decay_episodes"], l["q"]["alpha_decay_episodes"], l["eval_trials"]
+    (1000, 700, 1000, 50)
+    """
+    integral = isinstance(episodes, (int, np.integer)) and not isinstance(episodes, bool)
+    if not integral or episodes < 1:
+        raise InvalidInputError(f"episodes must be an integer >= 1, got {episodes!r}")
+    merged = config_json(config, default_run_config()) or _cvasoccer.default_run_config()
+    out: dict[str, Any] = json.loads(_cvasoccer.run_config_with_episodes(merged, int(episodes)))
+    return out
 
 
 def run(

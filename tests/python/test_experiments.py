@@ -52,6 +52,23 @@ def test_bad_arguments() -> None:
         ex.run("shoot", "cva", config={"learn": {"eval_trials": 0}})
 
 
+def test_with_episodes_scales_the_schedules_and_keeps_the_rest() -> None:
+    default = ex.default_run_config()["learn"]
+    cfg = ex.with_episodes({"learn": {"eval_trials": 7, "q": {"epsilon_decay_episodes": 1500}}}, 6000)
+    q = cfg["learn"]["q"]
+    assert cfg["learn"]["episodes"] == 6000 and cfg["learn"]["eval_trials"] == 7
+    # Twice the default 3000 episodes: the schedules, the user's ε one included, double.
+    assert q["epsilon_decay_episodes"] == 3000
+    assert q["alpha_decay_episodes"] == 2 * default["q"]["alpha_decay_episodes"]
+    assert q["temperature_decay_episodes"] == 2 * default["q"]["temperature_decay_episodes"]
+    assert cfg["explore"] == ex.default_run_config()["explore"]
+    for bad in (0, -5, 2.5, True):
+        with pytest.raises(cvasoccer.InvalidInputError, match="episodes must be an integer >= 1"):
+            ex.with_episodes(None, bad)  # type: ignore[arg-type]
+    with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
+        ex.with_episodes({"learn": {"episodez": 1}}, 10)
+
+
 def test_enum_settings_switch_variant_and_bad_ones_are_rejected() -> None:
     # The default quantiser is per task; another scheme replaces it whole, and its fields are
     # then checked like any other.

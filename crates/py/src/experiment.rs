@@ -28,6 +28,16 @@ pub fn default_run_config() -> PyResult<String> {
     serde_json::to_string(&RunConfig::default()).map_err(|e| value_err(e.to_string()))
 }
 
+/// The run configuration `config_json` for `episodes` training episodes, its decay schedules
+/// scaled in proportion (`LearnConfig::with_episodes`), as JSON.
+#[pyfunction]
+pub fn run_config_with_episodes(config_json: &str, episodes: usize) -> PyResult<String> {
+    let mut config: RunConfig = serde_json::from_str(config_json)
+        .map_err(|e| crate::errors::raise("ConfigError", format!("invalid config: {e}")))?;
+    config.learn = config.learn.with_episodes(episodes);
+    serde_json::to_string(&config).map_err(|e| value_err(e.to_string()))
+}
+
 /// One learning run (explore, identify, learn, evaluate); returns the result as JSON.
 /// Releases the GIL; Ctrl-C cancels it.
 #[pyfunction]
