@@ -113,6 +113,10 @@ fn line_plot_draws_its_series() {
     };
     assert_eq!(at(a.right, a.top), red);
     assert_eq!(at(a.left + 1.0, a.bottom - 1.0), red);
+    // A plot with no room (the size fields are public) renders to an empty buffer.
+    let mut empty = plot.clone().title("t").labels("x", "y");
+    (empty.width, empty.height) = (0, 0);
+    assert!(empty.render().is_empty());
 }
 
 #[test]

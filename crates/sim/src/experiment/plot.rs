@@ -234,7 +234,7 @@ impl LinePlot {
             // Written upwards: it starts at the bottom of its span.
             let len = self.y_label.chars().count() * GLYPH;
             let bottom = ((a.top + a.bottom) / 2.0) as usize + len / 2;
-            c.text_up(&self.y_label, GAP, bottom.min(self.height - 1), INK);
+            c.text_up(&self.y_label, GAP, bottom.min(self.height.saturating_sub(1)), INK);
         }
         c.px
     }
