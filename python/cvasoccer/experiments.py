@@ -72,6 +72,8 @@ def run(
 
     Returns a dict with ``success_rate``, the learning curve (``train.curve``: pairs of episodes
     done and success rate), ``input_dim`` and the models' ``(object, lag, order, log|R|)``.
+    With policy selection (``learn.select_every`` > 0), ``train.checks`` holds the validation
+    scores (episodes done, success rate) and ``train.kept`` the check whose policy was evaluated.
     """
     result: dict[str, Any] = json.loads(
         _cvasoccer.run_experiment(task, state, seed, config_json(config, default_run_config()))

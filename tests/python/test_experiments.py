@@ -38,6 +38,24 @@ def test_run_returns_result_and_is_deterministic() -> None:
     assert a["train"]["episodes"] == 30
 
 
+def test_policy_selection_reports_its_checks() -> None:
+    plain = ex.run("shoot", "current", seed=4, config=tiny())
+    assert plain["train"]["checks"] == [] and plain["train"]["kept"] == 30
+    cfg = tiny()
+    cfg["learn"].update(select_every=10, select_from=10, select_trials=8)
+    r = ex.run("shoot", "current", seed=4, config=cfg)
+    checks = r["train"]["checks"]
+    assert [c[0] for c in checks] == [10, 20, 30]
+    assert all(0.0 <= c[1] <= 1.0 for c in checks)
+    best = max(c[1] for c in checks)
+    assert r["train"]["kept"] == max(c[0] for c in checks if c[1] == best)
+    # Selection scores the policy; it does not change the training.
+    assert r["train"]["curve"] == plain["train"]["curve"]
+    cfg["learn"]["select_trials"] = 0
+    with pytest.raises(cvasoccer.ConfigError, match="select_trials"):
+        ex.run("shoot", "current", seed=4, config=cfg)
+
+
 def test_baseline_has_no_models() -> None:
     r = ex.run("pass", "current", seed=1, config=tiny())
     assert r["models"] == [] and r["input_dim"] == 4 + 1 + 5 + 1

@@ -522,3 +522,38 @@ fn learners_and_configs_round_trip_through_json() {
     let x = [2.0, 0.1];
     assert_eq!(back.greedy(&x).unwrap(), t.greedy(&x).unwrap());
 }
+
+/// A snapshot of the values brings back the policy it was taken from, and nothing else: the
+/// episode count goes on, and a wrong snapshot is refused without touching the values.
+#[test]
+fn value_snapshots_restore_the_greedy_policy() {
+    fn check(learner: &mut dyn Learner) {
+        noisy_chain_run(learner, 3);
+        let snapshot = learner.values().to_vec();
+        let inputs: Vec<Vec<f64>> = noisy_data(9).into_iter().take(40).collect();
+        let q_before: Vec<Vec<f64>> = inputs.iter().map(|x| learner.q_values(x).unwrap()).collect();
+        noisy_chain_run(learner, 4);
+        assert_ne!(bits(learner.values()), bits(&snapshot), "more training moved no value");
+        assert_eq!(learner.episode(), 400);
+        learner.set_values(&snapshot).unwrap();
+        assert_eq!(bits(learner.values()), bits(&snapshot));
+        assert_eq!(learner.episode(), 400);
+        for (x, q) in inputs.iter().zip(&q_before) {
+            assert_eq!(bits(&learner.q_values(x).unwrap()), bits(q));
+        }
+        let n = snapshot.len();
+        assert!(matches!(
+            learner.set_values(&snapshot[..n - 1]),
+            Err(Error::DimensionMismatch { expected, got, .. }) if expected == n && got == n - 1
+        ));
+        let mut bad = snapshot.clone();
+        bad[n / 2] = f64::NAN;
+        assert!(matches!(
+            learner.set_values(&bad),
+            Err(Error::NonFinite { row, .. }) if row == n / 2
+        ));
+        assert_eq!(bits(learner.values()), bits(&snapshot));
+    }
+    check(&mut kmeans_learner(5));
+    check(&mut tile_learner(5));
+}

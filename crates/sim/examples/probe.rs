@@ -12,6 +12,7 @@
 //! codewords), TILES=1 (tile coding), AEND (final learning rate, 0: constant), KB/KG
 //! (per-object codewords), BINS/LEAD (quantile bins on the leading dims), ALPHA, LAMBDA, GAMMA, Q0, EPS, DIMS, REP (action repeat), HOLD,
 //! MAXHOLD, MAXLAG, EVAL, SEED, CUT (0: keep traces over exploration), EVEPS (evaluation ε),
+//! SEL/SELFROM/SELN (policy selection: every, from, validation trials; SEL=0 turns it off),
 //! OB/OD (per-object bins and leading dims, comma-separated); the ceiling probes take N,
 //! KA0/KA1, KS0/KS1, CA0/CA1, WEAK (and ceiling2 PD0/PD1, WS0/WS1, SD0/SD1, MAXSTEPS); the
 //! oracle probe takes STATE (gt, gtpos, img1, img), BINS, K, EPIS, REP, ALPHA, LAMBDA, CUT.
@@ -64,6 +65,9 @@ fn learning_from_env(l: &mut LearnConfig) {
     l.max_hold = envf("MAXHOLD", f64::from(l.max_hold)) as u32;
     l.coast_steps = envf("COAST", f64::from(l.coast_steps)) as u32;
     l.hold_steps = envf("HOLDLAST", f64::from(l.hold_steps)) as u32;
+    l.select_every = envf("SEL", l.select_every as f64) as usize;
+    l.select_from = envf("SELFROM", l.select_from as f64) as usize;
+    l.select_trials = envf("SELN", l.select_trials as f64) as usize;
     let k = envf("K", 0.0) as usize;
     let kb = envf("KB", 0.0) as usize;
     let bins = envf("BINS", 0.0) as usize;

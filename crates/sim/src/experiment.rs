@@ -258,6 +258,19 @@ pub struct LearnConfig {
     /// steps out of view (see [`StateBuilder::holding`]): memory without a model, an ablation of
     /// `coast_steps`, which takes precedence for CVA states. 0 (the default) holds nothing.
     pub hold_steps: u32,
+    /// Policy selection: from episode `select_from` on, every `select_every` training episodes
+    /// and at the end, the greedy policy is scored on `select_trials` validation episodes (a
+    /// seed stream of their own, the same episodes at every check) and the best-scoring values
+    /// are the ones evaluated. Training itself is not changed by it. 0 (the default) turns it
+    /// off: the final values are evaluated, the paper's reading. Shooting, seeds 1–10, with
+    /// checks every 300 episodes from 1500 on 100 validation episodes: current / CVA
+    /// 76.8 / 75.5 % against 75.4 / 75.5 % without, for 20 % more time; the seeds that do
+    /// badly do so at every check.
+    pub select_every: usize,
+    /// First training episode count at which the policy is scored (see `select_every`).
+    pub select_from: usize,
+    /// Validation episodes per check (see `select_every`).
+    pub select_trials: usize,
 }
 
 impl LearnConfig {
@@ -271,6 +284,10 @@ impl LearnConfig {
         self.q.alpha_decay_episodes = scale(self.q.alpha_decay_episodes);
         self.q.epsilon_decay_episodes = scale(self.q.epsilon_decay_episodes);
         self.q.temperature_decay_episodes = scale(self.q.temperature_decay_episodes);
+        if self.select_every > 0 {
+            self.select_every = scale(self.select_every).max(1);
+        }
+        self.select_from = scale(self.select_from);
         self.episodes = episodes;
         self
     }
@@ -303,6 +320,9 @@ impl Default for LearnConfig {
             eval_epsilon: 0.0,
             coast_steps: 60,
             hold_steps: 0,
+            select_every: 0,
+            select_from: 1500,
+            select_trials: 100,
         }
     }
 }
@@ -372,6 +392,18 @@ impl RunConfig {
             return Err(Error::InvalidConfig {
                 field: "learn.eval_trials",
                 reason: "must be > 0".into(),
+            });
+        }
+        if self.learn.episodes == 0 {
+            return Err(Error::InvalidConfig {
+                field: "learn.episodes",
+                reason: "must be > 0".into(),
+            });
+        }
+        if self.learn.select_every > 0 && self.learn.select_trials == 0 {
+            return Err(Error::InvalidConfig {
+                field: "learn.select_trials",
+                reason: "must be > 0 when learn.select_every > 0 (0 turns selection off)".into(),
             });
         }
         Ok(())
@@ -933,7 +965,8 @@ fn episode(
 }
 
 /// Training result: the learning curve.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct TrainResult {
     /// (episodes done, success rate over the last block of episodes).
     pub curve: Vec<(usize, f64)>,
@@ -941,10 +974,40 @@ pub struct TrainResult {
     pub episodes: usize,
     /// Environment steps taken.
     pub steps: u64,
+    /// Policy selection: (episodes done, greedy success rate on the validation episodes) at
+    /// each check; empty without selection.
+    pub checks: Vec<(usize, f64)>,
+    /// The training episode count whose values the learner holds at the end: `episodes`
+    /// without selection, else the best check (the later one on a tie).
+    pub kept: usize,
+}
+
+/// Policy selection during [`train`]: see [`LearnConfig::select_every`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Selection {
+    /// Episodes between checks (> 0).
+    pub every: usize,
+    /// First check after this many episodes.
+    pub from: usize,
+    /// Validation episodes per check.
+    pub trials: usize,
+    /// First seed of the validation episodes.
+    pub seed: u64,
+    /// Evaluation ε (see [`LearnConfig::eval_epsilon`]).
+    pub epsilon: f64,
+}
+
+impl Selection {
+    fn checks_after(&self, done: usize, episodes: usize) -> bool {
+        done == episodes
+            || (done >= self.from && (done - self.from).is_multiple_of(self.every.max(1)))
+    }
 }
 
 /// Trains `learner` on `task` for `episodes` episodes (episode `e` starts from seed
-/// `seed + e`).
+/// `seed + e`). With `select`, the learner ends holding the values of its best check; a
+/// selection whose first check would come at or after the end has nothing to choose from and
+/// is skipped.
 pub fn train(
     env: &mut Task,
     builder: &mut StateBuilder,
@@ -953,11 +1016,16 @@ pub fn train(
     episodes: usize,
     curve_points: usize,
     seed: u64,
+    select: Option<&Selection>,
     cancel: Option<&AtomicBool>,
 ) -> Result<TrainResult> {
+    let select = select.filter(|s| s.from < episodes);
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7EA1);
     let block = (episodes / curve_points.max(1)).max(1);
     let (mut wins, mut curve, mut steps) = (0usize, Vec::new(), 0u64);
+    let mut checks = Vec::new();
+    // (score, episodes done, values) of the best check so far.
+    let mut best: Option<(f64, usize, Vec<f64>)> = None;
     let mut x = Vec::with_capacity(builder.dim());
     for e in 0..episodes {
         if e % 64 == 0 {
@@ -972,8 +1040,33 @@ pub fn train(
             curve.push((e + 1, wins as f64 / n as f64));
             wins = 0;
         }
+        if let Some(sel) = select.filter(|s| s.checks_after(e + 1, episodes)) {
+            let score = evaluate(
+                env,
+                builder,
+                learner,
+                decisions,
+                sel.trials,
+                sel.epsilon,
+                sel.seed,
+                cancel,
+            )?;
+            checks.push((e + 1, score));
+            if best.as_ref().is_none_or(|b| score >= b.0) {
+                best = Some((score, e + 1, learner.values().to_vec()));
+            }
+        }
     }
-    Ok(TrainResult { curve, episodes, steps })
+    let kept = match best {
+        Some((_, at, values)) => {
+            if at != episodes {
+                learner.set_values(&values)?;
+            }
+            at
+        }
+        None => episodes,
+    };
+    Ok(TrainResult { curve, episodes, steps, checks, kept })
 }
 
 /// Success rate of the greedy policy over `trials` episodes (seeds `seed + i`).
@@ -1008,6 +1101,7 @@ pub fn evaluate(
 const EXPLORE_STREAM: u64 = 1 << 40;
 const TRAIN_STREAM: u64 = 2 << 40;
 const EVAL_STREAM: u64 = 3 << 40;
+const SELECT_STREAM: u64 = 4 << 40;
 
 /// Result of one learning run (one task, one state kind, one seed).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -1060,6 +1154,13 @@ pub fn learn_with(
         key: if config.learn.hold_until_state_changes { key.as_deref() } else { None },
     };
     let mut env = Task::new(config.soccer.clone(), config.task(task), seed)?;
+    let selection = (config.learn.select_every > 0).then_some(Selection {
+        every: config.learn.select_every,
+        from: config.learn.select_from,
+        trials: config.learn.select_trials,
+        seed: seed | SELECT_STREAM,
+        epsilon: config.learn.eval_epsilon,
+    });
     let train = train(
         &mut env,
         &mut builder,
@@ -1068,6 +1169,7 @@ pub fn learn_with(
         config.learn.episodes,
         config.learn.curve_points,
         seed | TRAIN_STREAM,
+        selection.as_ref(),
         cancel,
     )?;
     let success_rate = evaluate(

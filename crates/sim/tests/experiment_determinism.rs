@@ -4,7 +4,8 @@
 use cvasoccer_core::rl::KMeansConfig;
 use cvasoccer_sim::experiment::tables::{Table2Config, table2};
 use cvasoccer_sim::experiment::{
-    QuantizerKind, RunConfig, StateKind, explore_and_identify, learn_with, run,
+    Decisions, QuantizerKind, RunConfig, Selection, StateBuilder, StateKind, evaluate,
+    explore_and_identify, fit_learner, learn_with, run, train,
 };
 use cvasoccer_sim::task::TaskKind;
 
@@ -102,6 +103,14 @@ fn bad_settings_fail_before_running() {
     let r = run(&cfg, TaskKind::Shoot, StateKind::Current, 1, None).unwrap();
     assert!(r.train.steps <= 40 * 40, "{} steps", r.train.steps);
     let mut cfg = tiny();
+    cfg.learn.episodes = 0;
+    let e = run(&cfg, TaskKind::Shoot, StateKind::Cva, 1, None).unwrap_err();
+    assert!(e.to_string().contains("learn.episodes"), "{e}");
+    let mut cfg = tiny();
+    (cfg.learn.select_every, cfg.learn.select_trials) = (10, 0);
+    let e = run(&cfg, TaskKind::Shoot, StateKind::Cva, 1, None).unwrap_err();
+    assert!(e.to_string().contains("learn.select_trials"), "{e}");
+    let mut cfg = tiny();
     cfg.learn.eval_epsilon = 1.5;
     let e = run(&cfg, TaskKind::Shoot, StateKind::Cva, 1, None).unwrap_err();
     assert!(e.to_string().contains("learn.eval_epsilon"), "{e}");
@@ -133,4 +142,50 @@ fn fewer_episodes_shrink_the_decay_schedules_in_proportion() {
     // ε still ends at 70 % of the training, α at its end.
     assert_eq!(q.q.epsilon(699), d.q.epsilon(2097));
     assert_eq!(q.q.alpha(1000), d.q.alpha(3000));
+}
+
+/// Policy selection scores the greedy policy at every check without changing the training, and
+/// leaves the learner holding the values of the best check (the later one on a tie).
+#[test]
+fn selection_keeps_the_best_checked_policy() {
+    use cvasoccer_sim::task::Task;
+    let cfg = tiny();
+    let task = TaskKind::Shoot;
+    let (log, models) = explore_and_identify(&cfg, task, 3).unwrap();
+    let mut builder = StateBuilder::new(StateKind::Current, task, &models, 4);
+    let rows = builder.replay(&log).unwrap();
+    let blocks = builder.blocks();
+    let fit = || fit_learner(&cfg.learn, task, &rows, &blocks, 3).unwrap().0;
+    let (mut plain, mut picky) = (fit(), fit());
+    let mut env = Task::new(cfg.soccer.clone(), cfg.task(task), 3).unwrap();
+    let decisions = Decisions::every(cfg.learn.action_repeat);
+    let sel = Selection { every: 10, from: 10, trials: 12, seed: 77, epsilon: 0.0 };
+    let mut go = |learner: &mut dyn cvasoccer_core::rl::Learner, select: Option<&Selection>| {
+        train(&mut env, &mut builder, learner, &decisions, 40, 4, 100, select, None).unwrap()
+    };
+    let a = go(plain.as_mut(), None);
+    let b = go(picky.as_mut(), Some(&sel));
+    // The same training, bit for bit.
+    assert_eq!((&a.curve, a.steps), (&b.curve, b.steps));
+    assert!(a.checks.is_empty() && a.kept == 40);
+    let at: Vec<usize> = b.checks.iter().map(|c| c.0).collect();
+    assert_eq!(at, [10, 20, 30, 40]);
+    let best = b.checks.iter().map(|c| c.1).fold(f64::NEG_INFINITY, f64::max);
+    let kept = b.checks.iter().rev().find(|c| c.1 == best).unwrap().0;
+    assert_eq!(b.kept, kept, "{:?}", b.checks);
+    // The learner holds the kept values: scoring it again on the validation episodes gives the
+    // best score, and they are not the final ones.
+    let mut env2 = Task::new(cfg.soccer.clone(), cfg.task(task), 3).unwrap();
+    let mut b2 = StateBuilder::new(StateKind::Current, task, &models, 4);
+    let again =
+        evaluate(&mut env2, &mut b2, picky.as_mut(), &decisions, 12, 0.0, 77, None).unwrap();
+    assert_eq!(again, best);
+    assert!(kept < 40, "this fixture's best check comes before the end: {:?}", b.checks);
+    assert_ne!(picky.values(), plain.values());
+    // A first check at the end has nothing to choose from: no selection.
+    let mut late = fit();
+    let sel = Selection { from: 40, ..sel };
+    let c = go(late.as_mut(), Some(&sel));
+    assert!(c.checks.is_empty() && c.kept == 40);
+    assert_eq!(late.values(), plain.values());
 }

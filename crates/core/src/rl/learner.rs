@@ -51,6 +51,28 @@ pub trait Learner {
     fn update(&mut self, x: &[f64], a: usize, r: f64, next: Option<&[f64]>) -> Result<()>;
     /// Ends the episode: drops the eligibility traces and advances the schedules.
     fn end_episode(&mut self);
+    /// The learned values the greedy policy reads (the Q-table, or the linear weights): with
+    /// [`Learner::set_values`], a snapshot of the policy to return to.
+    fn values(&self) -> &[f64];
+    /// Puts back values taken with [`Learner::values`] and drops the eligibility traces; the
+    /// visit counts and the episode count (the schedules) stay as they are.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for a length other than that of [`Learner::values`],
+    /// [`Error::NonFinite`] for a non-finite value.
+    fn set_values(&mut self, values: &[f64]) -> Result<()>;
+}
+
+/// Checks `new` against the current `values` and copies it over them.
+fn replace_values(values: &mut [f64], new: &[f64], what: &'static str) -> Result<()> {
+    if new.len() != values.len() {
+        return Err(Error::DimensionMismatch { what, expected: values.len(), got: new.len() });
+    }
+    if let Some((i, &v)) = new.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(Error::NonFinite { what, segment: 0, row: i, col: 0, value: v });
+    }
+    values.copy_from_slice(new);
+    Ok(())
 }
 
 fn check_action_reward(a: usize, n_actions: usize, r: f64) -> Result<()> {
@@ -336,6 +358,16 @@ impl<Qz: Quantizer> Learner for TabularQ<Qz> {
         self.traces.clear();
         self.episode += 1;
     }
+
+    fn values(&self) -> &[f64] {
+        &self.q
+    }
+
+    fn set_values(&mut self, values: &[f64]) -> Result<()> {
+        replace_values(&mut self.q, values, "Q-table")?;
+        self.traces.clear();
+        Ok(())
+    }
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -542,5 +574,15 @@ impl Learner for LinearTileQ {
     fn end_episode(&mut self) {
         self.traces.clear();
         self.episode += 1;
+    }
+
+    fn values(&self) -> &[f64] {
+        &self.w
+    }
+
+    fn set_values(&mut self, values: &[f64]) -> Result<()> {
+        replace_values(&mut self.w, values, "weights")?;
+        self.traces.clear();
+        Ok(())
     }
 }

@@ -563,6 +563,16 @@ fn table2_settings(run: &RunConfig) -> String {
             "is greedy (`eval_epsilon` 0)".into()
         },
     );
+    if l.select_every > 0 && l.select_from < l.episodes {
+        let _ = write!(
+            s,
+            "It evaluates the best of the policies checked every `select_every` = {} episodes \
+             from episode {} on and at the end, each scored on {} validation episodes. ",
+            l.select_every, l.select_from, l.select_trials
+        );
+    } else {
+        s.push_str("It evaluates the policy at the end of the training (`select_every` 0). ");
+    }
     for (task, name) in [(TaskKind::Shoot, "Shooting"), (TaskKind::Pass, "Passing")] {
         let _ =
             write!(s, "{name} quantiser: {}. ", quantizer_words(l.quantizer.for_task(task), task));
@@ -735,7 +745,9 @@ mod tests {
         assert!(
             text.contains(&format!("coasts for up to `coast_steps` = {}", run.learn.coast_steps))
         );
+        assert!(text.contains("the policy at the end of the training"), "{text}");
         run.learn.max_state_dims = 2;
+        run.learn.select_every = 250;
         run.learn.coast_steps = 0;
         run.learn.q.cut_traces = true;
         run.learn.q.alpha_end = None;
@@ -745,6 +757,10 @@ mod tests {
         });
         let text = table2_settings(&run);
         assert!(text.contains("the leading 2 canonical states"), "{text}");
+        assert!(
+            text.contains("every `select_every` = 250 episodes from episode 1500 on and at the end, each scored on 100"),
+            "{text}"
+        );
         assert!(text.contains("lost at once (zeros, flag 0; the paper's reading)"), "{text}");
         assert!(text.contains("Watkins' Q(λ), which cuts") && !text.contains("falling"), "{text}");
         assert!(
