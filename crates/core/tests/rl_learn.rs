@@ -557,3 +557,114 @@ fn value_snapshots_restore_the_greedy_policy() {
     check(&mut kmeans_learner(5));
     check(&mut tile_learner(5));
 }
+
+/// Q^π of the uniformly random policy on the chain, by iterative policy evaluation.
+fn chain_q_random() -> Vec<[f64; 3]> {
+    let mut q = vec![[0.0; 3]; N];
+    for _ in 0..2000 {
+        let v: Vec<f64> = q.iter().map(|r| r.iter().sum::<f64>() / 3.0).collect();
+        for s in 0..N {
+            for a in 0..3 {
+                let (r, next) = chain_step(s, a);
+                q[s][a] = r + next.map_or(0.0, |n| GAMMA * v[n]);
+            }
+        }
+    }
+    q
+}
+
+/// As [`run_chain`], with Sarsa updates: the next action is chosen before the update.
+fn run_chain_sarsa(learner: &mut dyn Learner, episodes: usize, rng: &mut ChaCha8Rng) {
+    for _ in 0..episodes {
+        let mut s = rng.random_range(0..N);
+        let mut a = learner.act(&[s as f64], rng).unwrap();
+        for _ in 0..50 {
+            let x = [s as f64];
+            let (r, next) = chain_step(s, a);
+            let Some(n) = next else {
+                learner.update_sarsa(&x, a, r, None).unwrap();
+                break;
+            };
+            let b = learner.act(&[n as f64], rng).unwrap();
+            learner.update_sarsa(&x, a, r, Some((&[n as f64], b))).unwrap();
+            (s, a) = (n, b);
+        }
+        learner.end_episode();
+    }
+}
+
+/// Sarsa learns the values of the policy it follows: under uniformly random actions, Q^π of
+/// that policy, not Q* (which Q-learning finds from the same behaviour).
+#[test]
+fn sarsa_learns_the_values_of_the_policy_it_follows() {
+    let q_pi = chain_q_random();
+    let q_star = chain_q_star();
+    // The two differ enough to tell apart: the random walk rarely reaches the right end.
+    assert!(q_star[0][RIGHT] - q_pi[0][RIGHT] > 0.2, "{:?} {:?}", q_star[0], q_pi[0]);
+    for lambda in [0.0, 0.7] {
+        let config = QConfig {
+            alpha: 0.2,
+            alpha_end: Some(0.002),
+            alpha_decay_episodes: 20_000,
+            gamma: GAMMA,
+            lambda,
+            epsilon_start: 1.0,
+            epsilon_end: 1.0,
+            cut_traces: true,
+            sarsa: true,
+            ..QConfig::default()
+        };
+        let mut learner = chain_learner(config);
+        run_chain_sarsa(&mut learner, 20_000, &mut rng(5));
+        let mut err: f64 = 0.0;
+        for s in 0..N {
+            let q = learner.q_values(&[s as f64]).unwrap();
+            for a in 0..3 {
+                err = err.max((q[a] - q_pi[s][a]).abs());
+            }
+        }
+        assert!(err < 0.03, "λ {lambda}: max |Q − Q^π| = {err}");
+        assert!(max_error(&learner) > 0.15, "λ {lambda}: Sarsa found Q*");
+    }
+}
+
+/// One Sarsa step bootstraps on the given next action, one Q-learning step on the best.
+#[test]
+fn sarsa_and_q_learning_steps_differ_only_in_the_bootstrap() {
+    let config = QConfig { alpha: 1.0, gamma: 0.5, ..QConfig::default() };
+    let mut l = chain_learner(config);
+    let mut values = vec![0.0; N * 3];
+    values[3..6].copy_from_slice(&[0.2, 0.6, 0.4]); // state 1
+    l.set_values(&values).unwrap();
+    l.update_sarsa(&[0.0], RIGHT, 0.1, Some((&[1.0], LEFT))).unwrap();
+    assert!((l.q_values(&[0.0]).unwrap()[RIGHT] - (0.1 + 0.5 * 0.2)).abs() < 1e-12);
+    l.update(&[0.0], RIGHT, 0.1, Some(&[1.0])).unwrap();
+    assert!((l.q_values(&[0.0]).unwrap()[RIGHT] - (0.1 + 0.5 * 0.6)).abs() < 1e-12);
+    l.update_sarsa(&[0.0], STAY, 0.3, None).unwrap();
+    assert!((l.q_values(&[0.0]).unwrap()[STAY] - 0.3).abs() < 1e-12);
+    let before = l.values().to_vec();
+    assert!(matches!(
+        l.update_sarsa(&[0.0], RIGHT, 0.1, Some((&[1.0], 3))),
+        Err(Error::InvalidParameter { name: "next action", .. })
+    ));
+    assert_eq!(bits(l.values()), bits(&before));
+
+    let mut t = tile_learner(3);
+    noisy_chain_run(&mut t, 3);
+    let x = [1.0, 0.0];
+    let xn = [2.0, 0.0];
+    let qn = t.q_values(&xn).unwrap();
+    let (best, low) = (qn.iter().copied().fold(f64::MIN, f64::max), qn[0].min(qn[1]).min(qn[2]));
+    let low_action = qn.iter().position(|&v| v == low).unwrap();
+    let snapshot = t.values().to_vec();
+    let q0 = t.q_values(&x).unwrap()[RIGHT];
+    t.update_sarsa(&x, RIGHT, 0.0, Some((&xn, low_action))).unwrap();
+    let sarsa_step = t.q_values(&x).unwrap()[RIGHT] - q0;
+    t.set_values(&snapshot).unwrap();
+    t.update(&x, RIGHT, 0.0, Some(&xn)).unwrap();
+    let q_step = t.q_values(&x).unwrap()[RIGHT] - q0;
+    // Both move Q(x, RIGHT) towards γ·(their bootstrap) by the same fraction α.
+    let target = |b: f64| t.q_config().gamma * b - q0;
+    assert!((sarsa_step / target(low) - q_step / target(best)).abs() < 1e-9);
+    assert!(best > low && q_step > sarsa_step);
+}

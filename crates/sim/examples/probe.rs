@@ -12,7 +12,7 @@
 //! codewords), TILES=1 (tile coding), AEND (final learning rate, 0: constant), KB/KG
 //! (per-object codewords), BINS/LEAD (quantile bins on the leading dims), ALPHA, LAMBDA, GAMMA, Q0, EPS, DIMS, REP (action repeat), HOLD,
 //! MAXHOLD, MAXLAG, EVAL, SEED, CUT (0: keep traces over exploration), EVEPS (evaluation ε),
-//! SEL/SELFROM/SELN (policy selection: every, from, validation trials; SEL=0 turns it off),
+//! SARSA=1 (Sarsa(λ) instead of Q-learning), SEL/SELFROM/SELN (policy selection: every, from, validation trials; SEL=0 turns it off),
 //! OB/OD (per-object bins and leading dims, comma-separated); the ceiling probes take N,
 //! KA0/KA1, KS0/KS1, CA0/CA1, WEAK (and ceiling2 PD0/PD1, WS0/WS1, SD0/SD1, MAXSTEPS); the
 //! oracle probe takes STATE (gt, gtpos, img1, img), BINS, K, EPIS, REP, ALPHA, LAMBDA, CUT.
@@ -55,6 +55,7 @@ fn learning_from_env(l: &mut LearnConfig) {
     l.q.lambda = envf("LAMBDA", l.q.lambda);
     l.q.gamma = envf("GAMMA", l.q.gamma);
     l.q.cut_traces = envf("CUT", f64::from(u8::from(l.q.cut_traces))) > 0.0;
+    l.q.sarsa = envf("SARSA", f64::from(u8::from(l.q.sarsa))) > 0.0;
     l.q.initial_q = envf("Q0", l.q.initial_q);
     l.q.epsilon_start = envf("EPS", l.q.epsilon_start);
     l.eval_epsilon = envf("EVEPS", l.eval_epsilon);

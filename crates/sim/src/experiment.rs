@@ -221,7 +221,7 @@ pub struct LearnConfig {
     pub episodes: usize,
     /// Greedy evaluation trials.
     pub eval_trials: usize,
-    /// Q-learning settings.
+    /// Learner settings: Sarsa(λ) by default, the paper's Q-learning with `q.sarsa = false`.
     pub q: QConfig,
     /// State quantisation.
     pub quantizer: QuantizerKind,
@@ -309,6 +309,10 @@ impl Default for LearnConfig {
                 alpha_end: Some(0.01),
                 alpha_decay_episodes: 3000,
                 cut_traces: false,
+                // Sarsa(λ): shooting, seeds 1–20, current / CVA 77.8 / 79.8 % against
+                // 76.1 / 74.0 % for Peng's Q(λ); passing level (seeds 1–10). `false` is the
+                // paper's Q-learning.
+                sarsa: true,
                 ..QConfig::default()
             },
             quantizer: QuantizerKind::default(),
@@ -917,8 +921,13 @@ fn episode(
     x.extend_from_slice(builder.push(&[0.0, 0.0], env.features())?);
     let repeat = decisions.repeat.max(1);
     let max_hold = decisions.max_hold.max(repeat);
+    let sarsa = learn && learner.q_config().sarsa;
+    // Sarsa picks the next decision's action before its update.
+    let mut chosen: Option<usize> = None;
     loop {
-        let a = if learn {
+        let a = if let Some(a) = chosen.take() {
+            a
+        } else if learn {
             learner.act(x, rng)?
         } else if eval_epsilon > 0.0 && rng.random_bool(eval_epsilon.min(1.0)) {
             rng.random_range(0..Action::COUNT)
@@ -950,8 +959,16 @@ fn episode(
         let next = builder.last();
         if learn {
             let terminal = outcome.is_some_and(|o| o != Outcome::Timeout);
-            let bootstrap = if terminal { None } else { Some(next) };
-            learner.update(x, a, reward, bootstrap)?;
+            if sarsa {
+                // A timeout is not a terminal state: it bootstraps on the action the learner
+                // would take there.
+                let b = if terminal { None } else { Some(learner.act(next, rng)?) };
+                learner.update_sarsa(x, a, reward, b.map(|b| (next, b)))?;
+                chosen = b.filter(|_| outcome.is_none());
+            } else {
+                let bootstrap = if terminal { None } else { Some(next) };
+                learner.update(x, a, reward, bootstrap)?;
+            }
         }
         if let Some(outcome) = outcome {
             if learn {

@@ -156,36 +156,46 @@ fn selection_keeps_the_best_checked_policy() {
     let rows = builder.replay(&log).unwrap();
     let blocks = builder.blocks();
     let fit = || fit_learner(&cfg.learn, task, &rows, &blocks, 3).unwrap().0;
-    let (mut plain, mut picky) = (fit(), fit());
     let mut env = Task::new(cfg.soccer.clone(), cfg.task(task), 3).unwrap();
     let decisions = Decisions::every(cfg.learn.action_repeat);
     let sel = Selection { every: 10, from: 10, trials: 12, seed: 77, epsilon: 0.0 };
-    let mut go = |learner: &mut dyn cvasoccer_core::rl::Learner, select: Option<&Selection>| {
-        train(&mut env, &mut builder, learner, &decisions, 40, 4, 100, select, None).unwrap()
-    };
-    let a = go(plain.as_mut(), None);
-    let b = go(picky.as_mut(), Some(&sel));
-    // The same training, bit for bit.
-    assert_eq!((&a.curve, a.steps), (&b.curve, b.steps));
-    assert!(a.checks.is_empty() && a.kept == 40);
-    let at: Vec<usize> = b.checks.iter().map(|c| c.0).collect();
-    assert_eq!(at, [10, 20, 30, 40]);
-    let best = b.checks.iter().map(|c| c.1).fold(f64::NEG_INFINITY, f64::max);
-    let kept = b.checks.iter().rev().find(|c| c.1 == best).unwrap().0;
-    assert_eq!(b.kept, kept, "{:?}", b.checks);
-    // The learner holds the kept values: scoring it again on the validation episodes gives the
-    // best score, and they are not the final ones.
-    let mut env2 = Task::new(cfg.soccer.clone(), cfg.task(task), 3).unwrap();
-    let mut b2 = StateBuilder::new(StateKind::Current, task, &models, 4);
-    let again =
-        evaluate(&mut env2, &mut b2, picky.as_mut(), &decisions, 12, 0.0, 77, None).unwrap();
-    assert_eq!(again, best);
-    assert!(kept < 40, "this fixture's best check comes before the end: {:?}", b.checks);
-    assert_ne!(picky.values(), plain.values());
-    // A first check at the end has nothing to choose from: no selection.
-    let mut late = fit();
-    let sel = Selection { from: 40, ..sel };
-    let c = go(late.as_mut(), Some(&sel));
-    assert!(c.checks.is_empty() && c.kept == 40);
-    assert_eq!(late.values(), plain.values());
+    let mut go =
+        |learner: &mut dyn cvasoccer_core::rl::Learner, select: Option<&Selection>, seed: u64| {
+            train(&mut env, &mut builder, learner, &decisions, 40, 4, seed, select, None).unwrap()
+        };
+    // Training seeds until one whose best check comes before the end (most do).
+    let mut restored = 0;
+    for seed in 100..110 {
+        let (mut plain, mut picky) = (fit(), fit());
+        let a = go(plain.as_mut(), None, seed);
+        let b = go(picky.as_mut(), Some(&sel), seed);
+        // The same training, bit for bit.
+        assert_eq!((&a.curve, a.steps), (&b.curve, b.steps));
+        assert!(a.checks.is_empty() && a.kept == 40);
+        let at: Vec<usize> = b.checks.iter().map(|c| c.0).collect();
+        assert_eq!(at, [10, 20, 30, 40]);
+        let best = b.checks.iter().map(|c| c.1).fold(f64::NEG_INFINITY, f64::max);
+        let kept = b.checks.iter().rev().find(|c| c.1 == best).unwrap().0;
+        assert_eq!(b.kept, kept, "{:?}", b.checks);
+        // The learner holds the kept values: scoring it again on the validation episodes gives
+        // the best score; they are the final ones only if the last check was kept.
+        let mut env2 = Task::new(cfg.soccer.clone(), cfg.task(task), 3).unwrap();
+        let mut b2 = StateBuilder::new(StateKind::Current, task, &models, 4);
+        let again =
+            evaluate(&mut env2, &mut b2, picky.as_mut(), &decisions, 12, 0.0, 77, None).unwrap();
+        assert_eq!(again, best);
+        assert_eq!(kept == 40, picky.values() == plain.values(), "{:?}", b.checks);
+        // A first check at the end has nothing to choose from: no selection.
+        let mut late = fit();
+        let c = go(late.as_mut(), Some(&Selection { from: 40, ..sel }), seed);
+        assert!(c.checks.is_empty() && c.kept == 40);
+        assert_eq!(late.values(), plain.values());
+        if kept < 40 {
+            restored += 1;
+            if restored == 2 {
+                return;
+            }
+        }
+    }
+    panic!("fewer than 2 of 10 seeds kept an earlier check ({restored})");
 }

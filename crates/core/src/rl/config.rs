@@ -66,6 +66,13 @@ pub struct QConfig {
     /// memoryless policy on partial observations) the longer traces make the learning far more
     /// stable (Loch and Singh, ICML 1998).
     pub cut_traces: bool,
+    /// Bootstrap on the value of the action the learner takes next, Sarsa(λ) (`true`), instead
+    /// of the best action's, Q-learning (`false`, the paper's). Sarsa learns the values of the
+    /// policy it follows, which on aliased states is what Loch and Singh found to reach good
+    /// memoryless policies; its traces are never cut (`cut_traces` is ignored). The caller
+    /// picks the next action first and passes it to
+    /// [`Learner::update_sarsa`](super::Learner::update_sarsa).
+    pub sarsa: bool,
 }
 
 impl Default for QConfig {
@@ -87,6 +94,7 @@ impl Default for QConfig {
             random_ties: true,
             trace_threshold: 1e-4,
             cut_traces: true,
+            sarsa: false,
         }
     }
 }

@@ -542,9 +542,13 @@ fn table2_settings(run: &RunConfig) -> String {
          α {}{}, γ {}, λ {}, ε {} → {} over {} episodes, initial value {}, {} training episodes. \
          The evaluation {}. ",
         l.action_repeat,
-        if q.cut_traces { "Watkins' Q(λ)" } else { "Peng's Q(λ)" },
-        if q.cut_traces { "cuts" } else { "keeps" },
-        q.cut_traces,
+        match (q.sarsa, q.cut_traces) {
+            (true, _) => "Sarsa(λ) (`sarsa` true: it bootstraps on the action it takes next)",
+            (false, true) => "Watkins' Q(λ)",
+            (false, false) => "Peng's Q(λ)",
+        },
+        if q.cut_traces && !q.sarsa { "cuts" } else { "keeps" },
+        q.cut_traces && !q.sarsa,
         q.alpha,
         q.alpha_end.map_or(String::new(), |end| format!(
             " falling linearly to {end} over {} episodes",
@@ -737,7 +741,7 @@ mod tests {
         let text = table2_settings(&run);
         assert!(text.contains("`action_repeat` = 6"), "{text}");
         assert!(
-            text.contains("Peng's Q(λ)") && text.contains("falling linearly to 0.01"),
+            text.contains("Sarsa(λ) (`sarsa` true") && text.contains("falling linearly to 0.01"),
             "{text}"
         );
         assert!(text.contains("ball: 5 quantile bins on its leading state; goal: in view or not"));
@@ -750,6 +754,7 @@ mod tests {
         run.learn.select_every = 250;
         run.learn.coast_steps = 0;
         run.learn.q.cut_traces = true;
+        run.learn.q.sarsa = false;
         run.learn.q.alpha_end = None;
         run.learn.quantizer = QuantizerKind::Tiles(cvasoccer_core::rl::TileConfig {
             n_tilings: 4,
@@ -763,6 +768,9 @@ mod tests {
         );
         assert!(text.contains("lost at once (zeros, flag 0; the paper's reading)"), "{text}");
         assert!(text.contains("Watkins' Q(λ), which cuts") && !text.contains("falling"), "{text}");
+        run.learn.q.cut_traces = false;
+        let text = table2_settings(&run);
+        assert!(text.contains("Peng's Q(λ), which keeps"), "{text}");
         assert!(
             text.contains("Shooting quantiser: tile coding with a linear Q function (4 tilings")
         );
