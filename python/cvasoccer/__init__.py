@@ -1,8 +1,8 @@
 """cvasoccer: vision-based state space construction for robot learning.
 
 A reference implementation of Uchibe, Asada and Hosoda (ICCV 1998): canonical variate analysis with
-AIC order selection, a soccer world seen through software cameras, and Q-learning on the estimated
-states.
+AIC order selection, a soccer world seen through software cameras, and Sarsa(λ) or Q-learning on the
+estimated states.
 
 >>> import cvasoccer
 >>> isinstance(cvasoccer.__version__, str)

@@ -67,7 +67,8 @@ def run(
     seed: int = 0,
     config: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """Explores, identifies the object models, learns with Q-learning and evaluates the greedy
+    """Explores, identifies the object models, learns (Sarsa(λ) by default, ``learn.q.sarsa``
+    false for the paper's Q-learning) and evaluates the greedy
     policy. ``state="current"`` is the paper's baseline (current image features only).
 
     Returns a dict with ``success_rate``, the learning curve (``train.curve``: pairs of episodes

@@ -8,8 +8,8 @@
 //!    the concatenated CVA states μ(t+1) of the objects (the [`StateKind::Cva`] method), or the
 //!    current image features only (the paper's baseline, [`StateKind::Current`]) — plus one
 //!    visibility flag per object.
-//! 4. [`train`] and [`evaluate`]: Q-learning on the quantised vectors, then the greedy policy over
-//!    many trials. The learner decides every [`LearnConfig::action_repeat`] camera frames (see
+//! 4. [`train`] and [`evaluate`]: Sarsa(λ) (or the paper's Q-learning) on the quantised vectors,
+//!    then the greedy policy over many trials. The learner decides every [`LearnConfig::action_repeat`] camera frames (see
 //!    [`Decisions`]).
 //!
 //! The paper's experiments (Tables 1–3, Fig. 5) are in [`tables`]; [`report`] runs them all and

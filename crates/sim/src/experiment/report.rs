@@ -653,10 +653,30 @@ fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
 }
 
 const TABLE2_NOTES: &str = "
-Where ours differs and why. The CVA states come close to the paper's shooting figure and pass
-its passing figure. When passing, they beat the current features on every seed, by about 13
-points, where the paper found 43; when shooting, the current features do as well. Measured while building the tasks (shooting; scripted policies over
-100–200 episodes, learners over 3–6 seeds of 3000 episodes):
+Where ours differs and why. The CVA states reach the paper's shooting figure and pass its
+passing figure. When passing, they beat the current features on every seed, by about 10
+points, where the paper found 43; when shooting, the current features do about as well.
+- The learner: Sarsa(λ) (the default) against the paper's Q-learning (Peng's Q(λ), `sarsa`
+  false; everything else the same), current / CVA (%):
+
+  | task, seeds | Sarsa(λ) | Peng's Q(λ) |
+  |---|---|---|
+  | shooting, 1–10 | 78.8 / 78.8 | 75.4 / 75.5 |
+  | shooting, 11–20 | 76.8 / 80.8 | 76.8 / 72.4 |
+  | passing, 1–10 | 57.0 / 66.7 | 53.9 / 67.4 |
+  | passing, 11–20 | 56.7 / 66.0 | 55.7 / 67.7 |
+
+  On aliased states Q-learning's max bootstraps on values that no policy of those states
+  attains; Sarsa learns the values of the policy it follows (Loch and Singh, ICML 1998).
+  Shooting gains 5.8 points for the CVA states over seeds 1–20, and the seed spread narrows
+  (std 5.0 against 9.1 on seeds 11–20). Monte Carlo targets (λ = 1,
+  Q-learning) collapse: 53.1 / 23.0 % shooting, seeds 1–10. Keeping the best of the greedy
+  policies checked every 300 episodes from episode 1500 (100 validation episodes each,
+  `select_every`, Q-learning) gives 76.8 / 75.5 % shooting against 75.4 / 75.5 % for the final
+  policy: the seeds that do badly do so at every check.
+
+The measurements below were taken with Peng's Q(λ), while building the tasks (shooting;
+scripted policies over 100–200 episodes, learners over 3–6 seeds of 3000 episodes):
 - The ball's velocity is not needed in our shooting task. Scripted policies: driving at the ball
   with its true position 92 %; steering by the ball's current image x alone (stop while it is
   out of view) 90–92 %; driving straight at once 56 %; random actions 10 %; standing still 0 %.
@@ -704,7 +724,8 @@ points, where the paper found 43; when shooting, the current features do as well
   current features. When shooting, coasting neither helps nor hurts: CVA 77.0 % (0),
   71.8 % (15), 75.5 % (60), 75.3 % (90), within the seed spread.
 - Shooting on seeds 11–20 (not used to choose anything): current 76.8 ± 8.7 %, CVA
-  72.4 ± 9.1 %. The two kinds are level within the seed spread. The quantiser's bin count moves
+  72.4 ± 9.1 % (with Sarsa(λ): 76.8 ± 3.6 / 80.8 ± 5.0 %). The two kinds are level within the
+  seed spread. The quantiser's bin count moves
   the comparison either way. On seeds 1–10, 4 bins give 67.8 / 76.8 % and 6 bins
   67.8 / 80.1 %. On seeds 11–20, 6 bins give 77.4 / 74.2 %. 4500 training episodes give
   72.6 / 76.0 % (seeds 1–10).
