@@ -1,6 +1,7 @@
 //! Learning-loop throughput (environment steps per second): one step of the shooting task
 //! (physics, the learner's camera, vision and feature noise), the same with the CVA state
-//! estimate and a Q-learning update, and a whole greedy evaluation episode.
+//! estimate and an update of the experiments' default learner (Sarsa(λ): the next action is
+//! chosen before the update), and a whole greedy evaluation episode.
 
 use std::hint::black_box;
 
@@ -39,8 +40,12 @@ fn bench(c: &mut Criterion) {
         });
     });
 
-    for state in StateKind::ALL {
-        let learn = LearnConfig::default();
+    // The default learner on both state kinds, and the paper's Q-learning on the CVA states.
+    for (state, sarsa) in
+        [(StateKind::Current, true), (StateKind::Cva, true), (StateKind::Cva, false)]
+    {
+        let mut learn = LearnConfig::default();
+        learn.q.sarsa = sarsa;
         let mut builder = StateBuilder::new(state, TaskKind::Shoot, &models, learn.max_state_dims)
             .coasting(learn.coast_steps)
             .holding(learn.hold_steps);
@@ -48,27 +53,37 @@ fn bench(c: &mut Criterion) {
         let mut learner =
             make_learner(&learn, TaskKind::Shoot, &rows, &builder.blocks(), 1).expect("learner");
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        group.bench_function(format!("learning_step_{}", state.name()), |b| {
+        let name = if sarsa { state.name().to_string() } else { format!("{}_q", state.name()) };
+        group.bench_function(format!("learning_step_{name}"), |b| {
             let mut seed = 1000;
             b.iter(|| {
                 env.reset(seed).expect("reset");
                 seed += 1;
                 builder.reset();
                 let mut x = builder.push(&[0.0, 0.0], env.features()).expect("push").to_vec();
+                let mut a = learner.act(&x, &mut rng).expect("act");
                 for _ in 0..STEPS {
-                    let a = learner.act(&x, &mut rng).expect("act");
                     let action = Action::ALL[a];
                     let t = env.step(action).expect("step");
-                    let next = builder.push(&action.input(), env.features()).expect("push");
-                    learner.update(&x, a, t.reward, (!t.done()).then_some(next)).expect("update");
-                    x.clear();
-                    x.extend_from_slice(next);
+                    let mut next = builder.push(&action.input(), env.features()).expect("push");
+                    let b = learner.act(next, &mut rng).expect("act");
+                    let bootstrap = (!t.done()).then_some((next, b));
+                    if learner.q_config().sarsa {
+                        learner.update_sarsa(&x, a, t.reward, bootstrap).expect("update");
+                    } else {
+                        learner.update(&x, a, t.reward, bootstrap.map(|n| n.0)).expect("update");
+                    }
+                    a = b;
                     if t.done() {
                         learner.end_episode();
                         env.reset(seed).expect("reset");
                         seed += 1;
                         builder.reset();
+                        next = builder.push(&[0.0, 0.0], env.features()).expect("push");
+                        a = learner.act(next, &mut rng).expect("act");
                     }
+                    x.clear();
+                    x.extend_from_slice(next);
                 }
                 black_box(x[0])
             });

@@ -50,10 +50,30 @@ fn run(learner: &mut dyn Learner, traj: &[Vec<f64>], rng: &mut ChaCha8Rng) -> us
     acc
 }
 
+/// As [`run`], with Sarsa updates: the next action is chosen first and bootstrapped on.
+fn run_sarsa(learner: &mut dyn Learner, traj: &[Vec<f64>], rng: &mut ChaCha8Rng) -> usize {
+    let mut acc = 0;
+    let mut a = learner.act(&traj[0], rng).expect("valid input");
+    for t in 0..STEPS {
+        let r = if t % 97 == 96 { 1.0 } else { 0.0 };
+        let end = t % EPISODE == EPISODE - 1;
+        let b = learner.act(&traj[t + 1], rng).expect("valid input");
+        let next = (!end).then(|| (traj[t + 1].as_slice(), b));
+        learner.update_sarsa(&traj[t], a, r, next).expect("valid input");
+        if end {
+            learner.end_episode();
+        }
+        acc += a;
+        a = b;
+    }
+    acc
+}
+
 fn learners(data: &[Vec<f64>]) -> Vec<(String, Box<dyn Learner>)> {
     let rng = ChaCha8Rng::seed_from_u64(3);
     let base = QConfig::default();
     let traced = QConfig { lambda: 0.8, ..QConfig::default() };
+    let sarsa = QConfig { sarsa: true, ..traced.clone() };
     let bins4 = BinQuantizer::fit_rows(&BinConfig { bins_per_dim: 6, leading_dims: Some(4) }, data)
         .expect("bins");
     let bins12 = BinQuantizer::fit_rows(&BinConfig { bins_per_dim: 3, leading_dims: None }, data)
@@ -92,7 +112,13 @@ fn learners(data: &[Vec<f64>]) -> Vec<(String, Box<dyn Learner>)> {
         ),
         (
             "tabular_kmeans256_lambda0.8".into(),
-            boxed(Box::new(TabularQ::new(km256, ACTIONS, traced.clone()).expect("learner"))),
+            boxed(Box::new(
+                TabularQ::new(km256.clone(), ACTIONS, traced.clone()).expect("learner"),
+            )),
+        ),
+        (
+            "tabular_kmeans256_sarsa0.8".into(),
+            boxed(Box::new(TabularQ::new(km256, ACTIONS, sarsa.clone()).expect("learner"))),
         ),
         (
             "linear_tiles8_hashed".into(),
@@ -100,7 +126,11 @@ fn learners(data: &[Vec<f64>]) -> Vec<(String, Box<dyn Learner>)> {
         ),
         (
             "linear_tiles8_hashed_lambda0.8".into(),
-            boxed(Box::new(LinearTileQ::new(tiles, ACTIONS, traced).expect("learner"))),
+            boxed(Box::new(LinearTileQ::new(tiles.clone(), ACTIONS, traced).expect("learner"))),
+        ),
+        (
+            "linear_tiles8_hashed_sarsa0.8".into(),
+            boxed(Box::new(LinearTileQ::new(tiles, ACTIONS, sarsa).expect("learner"))),
         ),
     ]
 }
@@ -113,7 +143,13 @@ fn bench_steps(c: &mut Criterion) {
     for (name, mut learner) in learners(&data) {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         group.bench_function(BenchmarkId::from_parameter(name), |b| {
-            b.iter(|| run(learner.as_mut(), black_box(&traj), &mut rng))
+            b.iter(|| {
+                if learner.q_config().sarsa {
+                    run_sarsa(learner.as_mut(), black_box(&traj), &mut rng)
+                } else {
+                    run(learner.as_mut(), black_box(&traj), &mut rng)
+                }
+            })
         });
     }
     group.finish();
