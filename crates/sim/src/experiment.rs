@@ -9,8 +9,8 @@
 //!    current image features only (the paper's baseline, [`StateKind::Current`]) — plus one
 //!    visibility flag per object.
 //! 4. [`train`] and [`evaluate`]: Sarsa(λ) (or the paper's Q-learning) on the quantised vectors,
-//!    then the greedy policy over many trials. The learner decides every [`LearnConfig::action_repeat`] camera frames (see
-//!    [`Decisions`]).
+//!    then the greedy policy over many trials. The learner decides every
+//!    [`LearnConfig::action_repeat`] camera frames (see [`Decisions`]).
 //!
 //! The paper's experiments (Tables 1–3, Fig. 5) are in [`tables`]; [`report`] runs them all and
 //! writes the report; [`quantize`] holds the per-object quantisers (codebooks and bins).
@@ -229,7 +229,9 @@ pub struct LearnConfig {
     pub curve_points: usize,
     /// The learner uses at most this many leading canonical states of each object's model (the
     /// CVA states come ordered by canonical correlation: the paper's "priority of the state
-    /// vectors").
+    /// vectors"). Default 3: passing with Sarsa(λ), seeds 1–20, 71.0 % against 66.4 % with 4
+    /// (seeds 1–10: 70.4 against 66.7; 11–20: 71.5 against 66.0). The shooting quantiser bins
+    /// only the ball's leading state, so shooting does not depend on it.
     pub max_state_dims: usize,
     /// The learner decides every `action_repeat` steps and holds its action in between (≥ 1).
     /// One camera frame moves the image by a fraction of a pixel, so a decision per frame gives
@@ -250,9 +252,10 @@ pub struct LearnConfig {
     pub eval_epsilon: f64,
     /// With CVA states, each object's estimator coasts through up to this many consecutive
     /// steps out of view, on the model's own predictions (see [`StateBuilder::coasting`]); 0
-    /// restarts it as soon as the object is lost, the paper's reading. Default 60 (2 s): it
-    /// lifts passing from 59 to 67 %, where the receiver is out of view while the passer turns
-    /// to the ball; 30 or 150 steps gave 63 %.
+    /// restarts it as soon as the object is lost, the paper's reading. Default 60 (2 s). With
+    /// Peng's Q(λ) and 4 states it lifted passing from 59 to 67 %, where the receiver is out of
+    /// view while the passer turns to the ball (30 or 150 steps gave 63 %); with the default
+    /// Sarsa(λ) and 3 states the gain is 1.3 points (seeds 1–20: 71.0 against 69.7 %).
     pub coast_steps: u32,
     /// Both state kinds hold an object's last seen block through up to this many consecutive
     /// steps out of view (see [`StateBuilder::holding`]): memory without a model, an ablation of
@@ -317,7 +320,7 @@ impl Default for LearnConfig {
             },
             quantizer: QuantizerKind::default(),
             curve_points: 20,
-            max_state_dims: 4,
+            max_state_dims: 3,
             action_repeat: 6,
             hold_until_state_changes: false,
             max_hold: 30,

@@ -156,9 +156,8 @@ fn line_plot_writes_its_title_labels_ticks_and_legend() {
 }
 
 /// The `--quick` Table 2 of the passing task, where our CVA states beat the current features:
-/// the advantage must hold on every seed, by at least 5 points on average (measured: 42.1 vs
-/// 57.9 %), and coasting must account for part of it. A change to the pipeline that loses what
-/// the CVA states add fails here.
+/// the advantage must hold on every seed, by at least 10 points on average (measured: 42.9 vs
+/// 67.5 %). A change to the pipeline that loses what the CVA states add fails here.
 #[test]
 fn quick_passing_cva_states_beat_the_current_features() {
     use cvasoccer_sim::experiment::StateKind;
@@ -172,26 +171,5 @@ fn quick_passing_cva_states_beat_the_current_features() {
     for (a, b) in current.success.iter().zip(&cva.success) {
         assert!(b > a, "CVA {b} not above current {a}");
     }
-    assert!(cva.mean > current.mean + 0.05, "CVA {} vs current {}", cva.mean, current.mean);
-
-    // Part of that advantage comes from coasting through the receiver's time out of view: the
-    // same CVA runs with the paper's restart (coast_steps 0) do worse on average (measured:
-    // 51.7 against 57.9 %, lower on both seeds).
-    let mut restart = config.run.clone();
-    restart.learn.coast_steps = 0;
-    let seeds = config.first_seed..config.first_seed + config.seeds as u64;
-    let without: Vec<f64> = seeds
-        .map(|seed| {
-            let run = cvasoccer_sim::experiment::run(
-                &restart,
-                TaskKind::Pass,
-                StateKind::Cva,
-                seed,
-                None,
-            );
-            run.unwrap().success_rate
-        })
-        .collect();
-    let without_mean = without.iter().sum::<f64>() / without.len() as f64;
-    assert!(cva.mean > without_mean + 0.03, "coasting {} vs restart {without_mean}", cva.mean);
+    assert!(cva.mean > current.mean + 0.10, "CVA {} vs current {}", cva.mean, current.mean);
 }

@@ -654,10 +654,11 @@ fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
 
 const TABLE2_NOTES: &str = "
 Where ours differs and why. The CVA states reach the paper's shooting figure and pass its
-passing figure. When passing, they beat the current features on every seed, by about 10
-points, where the paper found 43; when shooting, the current features do about as well.
+passing figure. When passing, they beat the current features on every seed, by about 13
+points (seeds 11–20: 71.5 against 56.7 %, again on every seed), where the paper found 43; when
+shooting, the current features do about as well.
 - The learner: Sarsa(λ) (the default) against the paper's Q-learning (Peng's Q(λ), `sarsa`
-  false; everything else the same), current / CVA (%):
+  false; everything else the same, 4 CVA states per object), current / CVA (%):
 
   | task, seeds | Sarsa(λ) | Peng's Q(λ) |
   |---|---|---|
@@ -673,7 +674,14 @@ points, where the paper found 43; when shooting, the current features do about a
   Q-learning) collapse: 53.1 / 23.0 % shooting, seeds 1–10. Keeping the best of the greedy
   policies checked every 300 episodes from episode 1500 (100 validation episodes each,
   `select_every`, Q-learning) gives 76.8 / 75.5 % shooting against 75.4 / 75.5 % for the final
-  policy: the seeds that do badly do so at every check.
+  policy: the seeds that do badly do so at every check. Passing with Sarsa(λ) and 5000
+  training episodes (seeds 1–10): 61.5 / 68.6 %; the baseline gains more than the CVA states.
+- The CVA states per object (`max_state_dims`), passing with Sarsa(λ), CVA: 3 (the default)
+  70.4 ± 3.0 % on seeds 1–10 and 71.5 ± 2.9 % on seeds 11–20; 4: 66.7 ± 2.4 and 66.0 ± 2.8 %.
+  With Peng's Q(λ), 3 states had let one seed of 11–20 fall to 41 %. With these defaults,
+  coasting adds little: the paper's restart (`coast_steps` 0) gives 69.2 and 70.1 % on the two
+  seed sets, 1.3 points below coasting on average; with Peng's Q(λ) and 4 states it was 8
+  points (below).
 
 The measurements below were taken with Peng's Q(λ), while building the tasks (shooting;
 scripted policies over 100–200 episodes, learners over 3–6 seeds of 3000 episodes):
@@ -739,7 +747,8 @@ scripted policies over 100–200 episodes, learners over 3–6 seeds of 3000 epi
   5000 training episodes 57.8 / 70.0 %; 16 tilings 46.0 / 64.2 %; 6 tiles per dimension
   60.5 / 66.0 %. CVA with 2, 3 or 6 leading states per object instead of 4: 66.3, 71.4 and
   50.4 %. With 3, seeds 1–10 give 70.2 %, but seeds 11–20 give 67.6 ± 10.3 % (one seed fell to
-  41 %) against 67.7 ± 1.4 % with 4, so the default stays at 4.
+  41 %) against 67.7 ± 1.4 % with 4, so 4 stayed the default for Q-learning (Sarsa(λ) takes 3,
+  above).
 ";
 
 const TABLE3_NOTES: &str = "
