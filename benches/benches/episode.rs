@@ -66,14 +66,18 @@ fn bench(c: &mut Criterion) {
                     let action = Action::ALL[a];
                     let t = env.step(action).expect("step");
                     let mut next = builder.push(&action.input(), env.features()).expect("push");
-                    let b = learner.act(next, &mut rng).expect("act");
-                    let bootstrap = (!t.done()).then_some((next, b));
-                    if learner.q_config().sarsa {
+                    // As in training: Sarsa chooses the next action before its update,
+                    // Q-learning after.
+                    a = if sarsa {
+                        let b = learner.act(next, &mut rng).expect("act");
+                        let bootstrap = (!t.done()).then_some((next, b));
                         learner.update_sarsa(&x, a, t.reward, bootstrap).expect("update");
+                        b
                     } else {
-                        learner.update(&x, a, t.reward, bootstrap.map(|n| n.0)).expect("update");
-                    }
-                    a = b;
+                        let bootstrap = (!t.done()).then_some(next);
+                        learner.update(&x, a, t.reward, bootstrap).expect("update");
+                        learner.act(next, &mut rng).expect("act")
+                    };
                     if t.done() {
                         learner.end_episode();
                         env.reset(seed).expect("reset");

@@ -32,34 +32,24 @@ fn trajectory(len: usize, seed: u64) -> Vec<Vec<f64>> {
 }
 
 /// One batch of `STEPS` learning steps along the trajectory; reward 1 every 97th step, episodes
-/// of `EPISODE` steps.
+/// of `EPISODE` steps. Sarsa chooses the next action before its update and bootstraps on it;
+/// Q-learning chooses it after (an exploratory choice may cut the traces).
 fn run(learner: &mut dyn Learner, traj: &[Vec<f64>], rng: &mut ChaCha8Rng) -> usize {
-    let mut acc = 0;
-    for t in 0..STEPS {
-        let x = &traj[t];
-        let a = learner.act(x, rng).expect("valid input");
-        let r = if t % 97 == 96 { 1.0 } else { 0.0 };
-        let end = t % EPISODE == EPISODE - 1;
-        let next = (!end).then(|| traj[t + 1].as_slice());
-        learner.update(x, a, r, next).expect("valid input");
-        if end {
-            learner.end_episode();
-        }
-        acc += a;
-    }
-    acc
-}
-
-/// As [`run`], with Sarsa updates: the next action is chosen first and bootstrapped on.
-fn run_sarsa(learner: &mut dyn Learner, traj: &[Vec<f64>], rng: &mut ChaCha8Rng) -> usize {
+    let sarsa = learner.q_config().sarsa;
     let mut acc = 0;
     let mut a = learner.act(&traj[0], rng).expect("valid input");
     for t in 0..STEPS {
         let r = if t % 97 == 96 { 1.0 } else { 0.0 };
         let end = t % EPISODE == EPISODE - 1;
-        let b = learner.act(&traj[t + 1], rng).expect("valid input");
-        let next = (!end).then(|| (traj[t + 1].as_slice(), b));
-        learner.update_sarsa(&traj[t], a, r, next).expect("valid input");
+        let (x, xn) = (traj[t].as_slice(), traj[t + 1].as_slice());
+        let b = if sarsa {
+            let b = learner.act(xn, rng).expect("valid input");
+            learner.update_sarsa(x, a, r, (!end).then_some((xn, b))).expect("valid input");
+            b
+        } else {
+            learner.update(x, a, r, (!end).then_some(xn)).expect("valid input");
+            learner.act(xn, rng).expect("valid input")
+        };
         if end {
             learner.end_episode();
         }
@@ -143,13 +133,7 @@ fn bench_steps(c: &mut Criterion) {
     for (name, mut learner) in learners(&data) {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         group.bench_function(BenchmarkId::from_parameter(name), |b| {
-            b.iter(|| {
-                if learner.q_config().sarsa {
-                    run_sarsa(learner.as_mut(), black_box(&traj), &mut rng)
-                } else {
-                    run(learner.as_mut(), black_box(&traj), &mut rng)
-                }
-            })
+            b.iter(|| run(learner.as_mut(), black_box(&traj), &mut rng))
         });
     }
     group.finish();

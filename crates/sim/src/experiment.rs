@@ -294,6 +294,20 @@ impl LearnConfig {
         self.episodes = episodes;
         self
     }
+
+    /// The policy selection these settings ask for, its validation episodes starting from seed
+    /// `seed`; `None` when `select_every` is 0 or no check comes before the end of training.
+    #[must_use]
+    pub fn selection(&self, seed: u64) -> Option<Selection> {
+        let s = Selection {
+            every: self.select_every,
+            from: self.select_from,
+            trials: self.select_trials,
+            seed,
+            epsilon: self.eval_epsilon,
+        };
+        (self.select_every > 0 && s.chooses_in(self.episodes)).then_some(s)
+    }
 }
 
 impl Default for LearnConfig {
@@ -1018,6 +1032,12 @@ pub struct Selection {
 }
 
 impl Selection {
+    /// True if a training of `episodes` episodes has a check before its end, hence a choice.
+    #[must_use]
+    pub fn chooses_in(&self, episodes: usize) -> bool {
+        self.from < episodes
+    }
+
     fn checks_after(&self, done: usize, episodes: usize) -> bool {
         done == episodes
             || (done >= self.from && (done - self.from).is_multiple_of(self.every.max(1)))
@@ -1039,7 +1059,7 @@ pub fn train(
     select: Option<&Selection>,
     cancel: Option<&AtomicBool>,
 ) -> Result<TrainResult> {
-    let select = select.filter(|s| s.from < episodes);
+    let select = select.filter(|s| s.chooses_in(episodes));
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7EA1);
     let block = (episodes / curve_points.max(1)).max(1);
     let (mut wins, mut curve, mut steps) = (0usize, Vec::new(), 0u64);
@@ -1174,13 +1194,7 @@ pub fn learn_with(
         key: if config.learn.hold_until_state_changes { key.as_deref() } else { None },
     };
     let mut env = Task::new(config.soccer.clone(), config.task(task), seed)?;
-    let selection = (config.learn.select_every > 0).then_some(Selection {
-        every: config.learn.select_every,
-        from: config.learn.select_from,
-        trials: config.learn.select_trials,
-        seed: seed | SELECT_STREAM,
-        epsilon: config.learn.eval_epsilon,
-    });
+    let selection = config.learn.selection(seed | SELECT_STREAM);
     let train = train(
         &mut env,
         &mut builder,

@@ -144,6 +144,12 @@ impl QConfig {
         Ok(())
     }
 
+    /// True if an exploratory action cuts the eligibility traces: Watkins' Q(λ) (`cut_traces`,
+    /// and not Sarsa, whose traces are never cut).
+    pub fn cuts_traces(&self) -> bool {
+        self.cut_traces && !self.sarsa
+    }
+
     /// Learning rate after `episode` finished episodes.
     pub fn alpha(&self, episode: usize) -> f64 {
         match self.alpha_end {

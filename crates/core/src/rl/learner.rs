@@ -48,7 +48,9 @@ pub trait Learner {
     /// # Errors
     /// As [`Learner::act`] for `x` or `next`; [`Error::InvalidParameter`] for `a` out of range or
     /// a non-finite `r`.
-    fn update(&mut self, x: &[f64], a: usize, r: f64, next: Option<&[f64]>) -> Result<()>;
+    fn update(&mut self, x: &[f64], a: usize, r: f64, next: Option<&[f64]>) -> Result<()> {
+        self.td_update(x, a, r, next.map(|xn| (xn, None)))
+    }
     /// One Sarsa step for `x --a--> next`: as [`Learner::update`], bootstrapping on the value
     /// of the action `b` the learner takes in `next = Some((x', b))` rather than on the best
     /// one.
@@ -61,6 +63,21 @@ pub trait Learner {
         a: usize,
         r: f64,
         next: Option<(&[f64], usize)>,
+    ) -> Result<()> {
+        self.td_update(x, a, r, next.map(|(xn, b)| (xn, Some(b))))
+    }
+    /// The TD step behind [`Learner::update`] and [`Learner::update_sarsa`]: `next` is
+    /// `Some((x', None))` to bootstrap on the best action of `x'`, `Some((x', Some(b)))` on
+    /// action `b`, `None` for a terminal transition.
+    ///
+    /// # Errors
+    /// As [`Learner::update_sarsa`].
+    fn td_update(
+        &mut self,
+        x: &[f64],
+        a: usize,
+        r: f64,
+        next: Option<(&[f64], Option<usize>)>,
     ) -> Result<()>;
     /// The settings.
     fn q_config(&self) -> &QConfig;
@@ -90,7 +107,13 @@ fn replace_values(values: &mut [f64], new: &[f64], what: &'static str) -> Result
     Ok(())
 }
 
-fn check_action_reward(a: usize, n_actions: usize, r: f64) -> Result<()> {
+/// Checks the action `a`, the reward `r` and the next action of a TD step.
+fn check_step<T>(
+    a: usize,
+    r: f64,
+    next: Option<(T, Option<usize>)>,
+    n_actions: usize,
+) -> Result<()> {
     if a >= n_actions {
         return Err(Error::InvalidParameter {
             name: "action",
@@ -103,16 +126,21 @@ fn check_action_reward(a: usize, n_actions: usize, r: f64) -> Result<()> {
             reason: format!("must be finite, got {r}"),
         });
     }
-    Ok(())
-}
-
-fn check_next_action<T>(next: Option<(T, Option<usize>)>, n_actions: usize) -> Result<()> {
     match next {
         Some((_, Some(b))) if b >= n_actions => Err(Error::InvalidParameter {
             name: "next action",
             reason: format!("must be below {n_actions}, got {b}"),
         }),
         _ => Ok(()),
+    }
+}
+
+/// The bootstrap value of a TD step from the action values `q` of the next input: action `b`'s
+/// (Sarsa), or the best (Q-learning).
+fn bootstrap(q: &[f64], b: Option<usize>) -> f64 {
+    match b {
+        Some(b) => q[b],
+        None => q.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     }
 }
 
@@ -306,26 +334,52 @@ impl<Qz: Quantizer> TabularQ<Qz> {
     fn row(&self, s: usize) -> &[f64] {
         &self.q[s * self.n_actions..(s + 1) * self.n_actions]
     }
+}
 
-    /// One TD step for `x --a--> next`, bootstrapping on the best action of `next` (`None` as
-    /// its action) or on the action given.
-    fn update_toward(
+impl<Qz: Quantizer> Learner for TabularQ<Qz> {
+    fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+
+    fn input_dim(&self) -> usize {
+        self.quantizer.input_dim()
+    }
+
+    fn episode(&self) -> usize {
+        self.episode
+    }
+
+    fn act(&mut self, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
+        let s = self.state_cached(x)?;
+        let row = &self.q[s * self.n_actions..(s + 1) * self.n_actions];
+        let (a, greedy) = self.config.select(row, self.episode, rng);
+        if !greedy && self.config.cuts_traces() {
+            self.traces.clear();
+        }
+        Ok(a)
+    }
+
+    fn greedy(&self, x: &[f64]) -> Result<usize> {
+        Ok(greedy_index(self.q_row(x)?))
+    }
+
+    fn q_values(&self, x: &[f64]) -> Result<Vec<f64>> {
+        Ok(self.q_row(x)?.to_vec())
+    }
+
+    fn td_update(
         &mut self,
         x: &[f64],
         a: usize,
         r: f64,
         next: Option<(&[f64], Option<usize>)>,
     ) -> Result<()> {
-        check_action_reward(a, self.n_actions, r)?;
-        check_next_action(next, self.n_actions)?;
+        check_step(a, r, next, self.n_actions)?;
         let s = self.state_cached(x)?;
         let bootstrap = match next {
             Some((xn, b)) => {
                 let sn = self.state_cached(xn)?;
-                match b {
-                    Some(b) => self.row(sn)[b],
-                    None => self.row(sn).iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                }
+                bootstrap(self.row(sn), b)
             }
             None => 0.0,
         };
@@ -357,52 +411,6 @@ impl<Qz: Quantizer> TabularQ<Qz> {
             self.traces.clear();
         }
         Ok(())
-    }
-}
-
-impl<Qz: Quantizer> Learner for TabularQ<Qz> {
-    fn n_actions(&self) -> usize {
-        self.n_actions
-    }
-
-    fn input_dim(&self) -> usize {
-        self.quantizer.input_dim()
-    }
-
-    fn episode(&self) -> usize {
-        self.episode
-    }
-
-    fn act(&mut self, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
-        let s = self.state_cached(x)?;
-        let row = &self.q[s * self.n_actions..(s + 1) * self.n_actions];
-        let (a, greedy) = self.config.select(row, self.episode, rng);
-        if !greedy && self.config.cut_traces && !self.config.sarsa {
-            self.traces.clear();
-        }
-        Ok(a)
-    }
-
-    fn greedy(&self, x: &[f64]) -> Result<usize> {
-        Ok(greedy_index(self.q_row(x)?))
-    }
-
-    fn q_values(&self, x: &[f64]) -> Result<Vec<f64>> {
-        Ok(self.q_row(x)?.to_vec())
-    }
-
-    fn update(&mut self, x: &[f64], a: usize, r: f64, next: Option<&[f64]>) -> Result<()> {
-        self.update_toward(x, a, r, next.map(|xn| (xn, None)))
-    }
-
-    fn update_sarsa(
-        &mut self,
-        x: &[f64],
-        a: usize,
-        r: f64,
-        next: Option<(&[f64], usize)>,
-    ) -> Result<()> {
-        self.update_toward(x, a, r, next.map(|(xn, b)| (xn, Some(b))))
     }
 
     fn q_config(&self) -> &QConfig {
@@ -535,17 +543,59 @@ impl LinearTileQ {
         Ok(self.cache.put(x, f))
     }
 
-    /// As [`TabularQ`]'s: a TD step bootstrapping on the best action of `next` or the one
-    /// given.
-    fn update_toward(
+    fn values_into(w: &[f64], n_actions: usize, feats: &[usize], out: &mut [f64]) {
+        out.fill(0.0);
+        for &f in feats {
+            for (o, v) in out.iter_mut().zip(&w[f * n_actions..(f + 1) * n_actions]) {
+                *o += v;
+            }
+        }
+    }
+}
+
+impl Learner for LinearTileQ {
+    fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+
+    fn input_dim(&self) -> usize {
+        self.coder.input_dim()
+    }
+
+    fn episode(&self) -> usize {
+        self.episode
+    }
+
+    fn act(&mut self, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
+        let k = self.features_cached(x)?;
+        self.qbuf.resize(self.n_actions, 0.0);
+        Self::values_into(&self.w, self.n_actions, cached(&self.cache, k), &mut self.qbuf);
+        let (a, greedy) = self.config.select(&self.qbuf, self.episode, rng);
+        if !greedy && self.config.cuts_traces() {
+            self.traces.clear();
+        }
+        Ok(a)
+    }
+
+    fn greedy(&self, x: &[f64]) -> Result<usize> {
+        Ok(greedy_index(&self.q_values(x)?))
+    }
+
+    fn q_values(&self, x: &[f64]) -> Result<Vec<f64>> {
+        let feats = self.coder.features(x)?;
+        let mut out = vec![0.0; self.n_actions];
+        Self::values_into(&self.w, self.n_actions, &feats, &mut out);
+        Ok(out)
+    }
+
+    fn td_update(
         &mut self,
         x: &[f64],
         a: usize,
         r: f64,
         next: Option<(&[f64], Option<usize>)>,
     ) -> Result<()> {
-        check_action_reward(a, self.n_actions, r)?;
-        check_next_action(next, self.n_actions)?;
+        check_step(a, r, next, self.n_actions)?;
         let na = self.n_actions;
         let k = self.features_cached(x)?;
         let bootstrap = match next {
@@ -553,10 +603,7 @@ impl LinearTileQ {
                 let kn = self.features_cached(xn)?;
                 self.qbuf.resize(na, 0.0);
                 Self::values_into(&self.w, na, cached(&self.cache, kn), &mut self.qbuf);
-                match b {
-                    Some(b) => self.qbuf[b],
-                    None => self.qbuf.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                }
+                bootstrap(&self.qbuf, b)
             }
             None => 0.0,
         };
@@ -591,65 +638,6 @@ impl LinearTileQ {
             self.traces.clear();
         }
         Ok(())
-    }
-
-    fn values_into(w: &[f64], n_actions: usize, feats: &[usize], out: &mut [f64]) {
-        out.fill(0.0);
-        for &f in feats {
-            for (o, v) in out.iter_mut().zip(&w[f * n_actions..(f + 1) * n_actions]) {
-                *o += v;
-            }
-        }
-    }
-}
-
-impl Learner for LinearTileQ {
-    fn n_actions(&self) -> usize {
-        self.n_actions
-    }
-
-    fn input_dim(&self) -> usize {
-        self.coder.input_dim()
-    }
-
-    fn episode(&self) -> usize {
-        self.episode
-    }
-
-    fn act(&mut self, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
-        let k = self.features_cached(x)?;
-        self.qbuf.resize(self.n_actions, 0.0);
-        Self::values_into(&self.w, self.n_actions, cached(&self.cache, k), &mut self.qbuf);
-        let (a, greedy) = self.config.select(&self.qbuf, self.episode, rng);
-        if !greedy && self.config.cut_traces && !self.config.sarsa {
-            self.traces.clear();
-        }
-        Ok(a)
-    }
-
-    fn greedy(&self, x: &[f64]) -> Result<usize> {
-        Ok(greedy_index(&self.q_values(x)?))
-    }
-
-    fn q_values(&self, x: &[f64]) -> Result<Vec<f64>> {
-        let feats = self.coder.features(x)?;
-        let mut out = vec![0.0; self.n_actions];
-        Self::values_into(&self.w, self.n_actions, &feats, &mut out);
-        Ok(out)
-    }
-
-    fn update(&mut self, x: &[f64], a: usize, r: f64, next: Option<&[f64]>) -> Result<()> {
-        self.update_toward(x, a, r, next.map(|xn| (xn, None)))
-    }
-
-    fn update_sarsa(
-        &mut self,
-        x: &[f64],
-        a: usize,
-        r: f64,
-        next: Option<(&[f64], usize)>,
-    ) -> Result<()> {
-        self.update_toward(x, a, r, next.map(|(xn, b)| (xn, Some(b))))
     }
 
     fn q_config(&self) -> &QConfig {

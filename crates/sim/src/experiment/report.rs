@@ -547,8 +547,8 @@ fn table2_settings(run: &RunConfig) -> String {
             (false, true) => "Watkins' Q(λ)",
             (false, false) => "Peng's Q(λ)",
         },
-        if q.cut_traces && !q.sarsa { "cuts" } else { "keeps" },
-        q.cut_traces && !q.sarsa,
+        if q.cuts_traces() { "cuts" } else { "keeps" },
+        q.cuts_traces(),
         q.alpha,
         q.alpha_end.map_or(String::new(), |end| format!(
             " falling linearly to {end} over {} episodes",
@@ -567,7 +567,7 @@ fn table2_settings(run: &RunConfig) -> String {
             "is greedy (`eval_epsilon` 0)".into()
         },
     );
-    if l.select_every > 0 && l.select_from < l.episodes {
+    if l.selection(0).is_some() {
         let _ = write!(
             s,
             "It evaluates the best of the policies checked every `select_every` = {} episodes \
