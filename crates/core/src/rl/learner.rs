@@ -135,6 +135,22 @@ fn check_step<T>(
     }
 }
 
+/// The behaviour policy's action for the action values `q`; an exploratory choice cuts `traces`
+/// when the learner is Watkins' Q(λ) ([`QConfig::cuts_traces`]).
+fn behave(
+    config: &QConfig,
+    q: &[f64],
+    episode: usize,
+    traces: &mut Traces,
+    rng: &mut ChaCha8Rng,
+) -> usize {
+    let (a, greedy) = config.select(q, episode, rng);
+    if !greedy && config.cuts_traces() {
+        traces.clear();
+    }
+    a
+}
+
 /// The bootstrap value of a TD step from the action values `q` of the next input: action `b`'s
 /// (Sarsa), or the best (Q-learning).
 fn bootstrap(q: &[f64], b: Option<usize>) -> f64 {
@@ -352,11 +368,7 @@ impl<Qz: Quantizer> Learner for TabularQ<Qz> {
     fn act(&mut self, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
         let s = self.state_cached(x)?;
         let row = &self.q[s * self.n_actions..(s + 1) * self.n_actions];
-        let (a, greedy) = self.config.select(row, self.episode, rng);
-        if !greedy && self.config.cuts_traces() {
-            self.traces.clear();
-        }
-        Ok(a)
+        Ok(behave(&self.config, row, self.episode, &mut self.traces, rng))
     }
 
     fn greedy(&self, x: &[f64]) -> Result<usize> {
@@ -570,11 +582,7 @@ impl Learner for LinearTileQ {
         let k = self.features_cached(x)?;
         self.qbuf.resize(self.n_actions, 0.0);
         Self::values_into(&self.w, self.n_actions, cached(&self.cache, k), &mut self.qbuf);
-        let (a, greedy) = self.config.select(&self.qbuf, self.episode, rng);
-        if !greedy && self.config.cuts_traces() {
-            self.traces.clear();
-        }
-        Ok(a)
+        Ok(behave(&self.config, &self.qbuf, self.episode, &mut self.traces, rng))
     }
 
     fn greedy(&self, x: &[f64]) -> Result<usize> {

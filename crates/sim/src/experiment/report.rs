@@ -682,6 +682,35 @@ shooting, the current features do about as well.
   coasting adds little: the paper's restart (`coast_steps` 0) gives 69.2 and 70.1 % on the two
   seed sets, 1.3 points below coasting on average; with Peng's Q(λ) and 4 states it was 8
   points (below).
+- Where the learned shooting policies lose against the scripted steering by the ball's
+  current image x (90 % on the same starts). Greedy episodes over 500 starts, seeds 1 and 2,
+  split by outcome (%), current / CVA:
+
+  | outcome | seed 1 | seed 2 | image-x steering |
+  |---|---|---|---|
+  | goal | 75.8 / 73.2 | 87.8 / 76.0 | 90.0 |
+  | touched the ball, then time ran out | 9.4 / 14.8 | 1.4 / 12.0 | 1.0 |
+  | touched the ball, then it left play | 13.8 / 9.2 | 7.4 / 8.6 | 8.8 |
+  | never touched the ball | 1.0 / 2.8 | 3.4 / 3.4 | 0.2 |
+
+  Both learners nearly always meet the ball. What the CVA states lose is stalls: the ball lies
+  still within about 0.2 m of the goal line, the shooter faces away from it and keeps to an
+  action that leaves the state unchanged. The shooting quantiser has few cells: 12 for the
+  current features, 33 for the CVA states (the ball seen in 5 bins, predicted in 5, or out of
+  view, times the goal seen, predicted or out of view). It lumps these states together with the approach. Finer cells do not help the CVA states: 4 × 4 bins
+  on the two leading ball dimensions give 83.9 ± 6.3 / 80.9 ± 1.1 % (seeds 1–4).
+- The learner is what stands between these few cells and the scripted 90 %, not missing
+  information. Tabular Sarsa(λ) on hand-made states (seeds 1–3, 3000 episodes):
+  - image x in 5 bins plus out of view, the cells the scripted policy uses: 73.3, 75.0 and
+    90.7 %;
+  - adding the sign of the ball's image velocity (21 cells): 68.7–81.7 %;
+  - 8000 episodes on the 6 cells: 66.7 and 91.7 % (seeds 1–2);
+  - λ 0.97: 60.0–71.3 %;
+  - λ 1: 68.7–91.7 %.
+
+  The low seeds settle on policies that are not the image steering. For example, one of them
+  turns right for a ball left of centre. TD learning on aliased states has such fixed points,
+  and no setting we tried avoids them on every seed.
 
 The measurements below were taken with Peng's Q(λ), while building the tasks (shooting;
 scripted policies over 100–200 episodes, learners over 3–6 seeds of 3000 episodes):
