@@ -18,7 +18,8 @@
 //! KA0/KA1, KS0/KS1, CA0/CA1, WEAK (and ceiling2 PD0/PD1, WS0/WS1, SD0/SD1, MAXSTEPS); the
 //! oracle probe takes STATE (gt, gtpos, img1, img, imgx, imgxv), BINS, K, EPIS, REP, ALPHA,
 //! LAMBDA, CUT; the fails probe SEED, N (evaluation starts), EPIS, SHOW=1 (print each stall),
-//! CELLS=1 (only count the quantiser's cells).
+//! CELLS=1 (only count the quantiser's cells); the ident probe MAXLAG (the best criterion at
+//! every lag up to it, instead of the noise and criterion variants).
 use cvasoccer_sim::agents::*;
 use cvasoccer_sim::experiment::*;
 use cvasoccer_sim::perception::SoccerConfig;
@@ -265,6 +266,35 @@ fn ceiling() {
 fn ident() {
     use cvasoccer_core::order::{Criterion, LagRule, ParamCount};
     use cvasoccer_sim::camera::NoiseMode;
+    if let Ok(v) = std::env::var("MAXLAG") {
+        // The best criterion at each lag on the common sample, for the Table 1 objects.
+        let mut cfg = RunConfig::default();
+        cfg.search.max_lag = v.parse().unwrap();
+        let tc = TaskConfig::of(TaskKind::Shoot);
+        let log = explore(&cfg.soccer, &tc, &cfg.explore, 7).unwrap();
+        let m = identify_objects(&log, &[Object::Ball, Object::Goal], &cfg.search).unwrap();
+        for (o, id) in &m.models {
+            let per_lag: Vec<String> = (1..=cfg.search.max_lag)
+                .filter_map(|l| {
+                    let rows = id.table.iter().filter(|r| r.lag == l);
+                    let best = rows.min_by(|a, b| a.criterion.total_cmp(&b.criterion))?;
+                    Some(format!(
+                        "l{l}: n{} ld {:.3} aic {:.0}",
+                        best.order, best.log_det_r, best.criterion
+                    ))
+                })
+                .collect();
+            println!(
+                "{} chosen l={} n={} (N_eff {})\n  {}",
+                o.name(),
+                id.model.lag(),
+                id.model.order(),
+                id.table.first().map_or(0, |r| r.n_eff),
+                per_lag.join("\n  ")
+            );
+        }
+        return;
+    }
     for fnoise in [0.5f32, 1.0, 2.0] {
         for noise in [NoiseMode::Sim] {
             let mut cfg = RunConfig::default();

@@ -525,6 +525,17 @@ Where ours differs and why:
   different sample counts) takes the lag that predicts best: our models are larger than the
   paper's. The paper's rule (stop at the first lag with log|R̂| < 0) would stop at l = 1 for every
   object on our standardised scale.
+- Where the lag's gain is. We searched lags up to 10 on one exploration log (the shooting
+  task's, seed 7; `probe ident` with `MAXLAG`). Both objects gain most from l = 1 to l = 2:
+  log|R̂| falls by 0.97 for the ball and 1.37 for the goal. After that it falls by at most 0.19
+  per lag, and by 0.005–0.013 per lag beyond l = 5. Over the 4888 (ball) and 12544 (goal)
+  windows, even those small steps lower AIC by 33–171 per lag, so the search picks l = 10 when
+  it may. That is why every row of our table sits at `max_lag` (5).
+  - At l = 1 the ball's best order is n = 4, the paper's; from l = 2 on it is 6.
+  - Counting the l(m+q)·n entries of the past-to-state map in λ would still pick l = 5 for
+    both (worked out from the same rows).
+  - The elbow of the curve is at l = 2 for the ball, as in the paper, but at 2 for the goal
+    too, where the paper found 1.
 - Compare the random-walk and move-to-the-ball rows for the paper's pattern (a purposeful robot
   is better predicted than a random one); where the numbers do not show it, it did not hold in
   our run.
