@@ -631,6 +631,7 @@ fn table2_probe(args: &[String]) {
     cfg.run.learn = cfg.run.learn.clone().with_episodes(episodes);
     learning_from_env(&mut cfg.run.learn);
     cfg.run.shoot = task_from_env();
+    cfg.run.search.max_lag = envf("MAXLAG", cfg.run.search.max_lag as f64) as usize;
     let t = Instant::now();
     let r = table2(&cfg, None, None).unwrap();
     for c in &r.cells {

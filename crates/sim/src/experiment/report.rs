@@ -536,6 +536,9 @@ Where ours differs and why:
     both (worked out from the same rows).
   - The elbow of the curve is at l = 2 for the ball, as in the paper, but at 2 for the goal
     too, where the paper found 1.
+  - The lags past the elbow buy the learner nothing. Passing with `max_lag` 2 (seeds 1–4):
+    CVA 71.7 ± 1.0 %, against 71.0 ± 4.3 % with the default 5 (current features
+    58.5 ± 1.8 %).
 - Compare the random-walk and move-to-the-ball rows for the paper's pattern (a purposeful robot
   is better predicted than a random one); where the numbers do not show it, it did not hold in
   our run.
