@@ -711,8 +711,9 @@ shooting, the current features do about as well.
   still within about 0.2 m of the goal line, the shooter faces away from it and keeps to an
   action that leaves the state unchanged. The shooting quantiser has few cells: 12 for the
   current features, 33 for the CVA states (the ball seen in 5 bins, predicted in 5, or out of
-  view, times the goal seen, predicted or out of view). It lumps these states together with the approach. Finer cells do not help the CVA states: 4 × 4 bins
-  on the two leading ball dimensions give 83.9 ± 6.3 / 80.9 ± 1.1 % (seeds 1–4).
+  view, times the goal seen, predicted or out of view). It lumps these states together with
+  the approach. Finer cells do not help the CVA states: 4 × 4 bins on the two leading ball
+  dimensions give 83.9 ± 6.3 / 80.9 ± 1.1 % (seeds 1–4).
 - The learner is what stands between these few cells and the scripted 90 %, not missing
   information. Tabular Sarsa(λ) on hand-made states (seeds 1–3, 3000 episodes):
   - image x in 5 bins plus out of view, the cells the scripted policy uses: 73.3, 75.0 and
