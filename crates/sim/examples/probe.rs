@@ -52,6 +52,11 @@ fn main() {
     }
 }
 
+/// The search settings of the environment variables over `s`: MAXLAG (unset: left as it is).
+fn search_from_env(s: &mut cvasoccer_core::order::SearchParams) {
+    s.max_lag = envf("MAXLAG", s.max_lag as f64) as usize;
+}
+
 /// The learning settings of the environment variables over `l` (unset: left as they are).
 fn learning_from_env(l: &mut LearnConfig) {
     l.q.alpha = envf("ALPHA", l.q.alpha);
@@ -129,7 +134,7 @@ fn learn(args: &[String]) {
     cfg.shoot = task_from_env();
     cfg.learn.eval_trials = envf("EVAL", 300.0) as usize;
     learning_from_env(&mut cfg.learn);
-    cfg.search.max_lag = envf("MAXLAG", cfg.search.max_lag as f64) as usize;
+    search_from_env(&mut cfg.search);
     let seed = envf("SEED", 1.0) as u64;
     let t = Instant::now();
     let (log, models) = explore_and_identify(&cfg, task, seed).unwrap();
@@ -631,7 +636,7 @@ fn table2_probe(args: &[String]) {
     cfg.run.learn = cfg.run.learn.clone().with_episodes(episodes);
     learning_from_env(&mut cfg.run.learn);
     cfg.run.shoot = task_from_env();
-    cfg.run.search.max_lag = envf("MAXLAG", cfg.run.search.max_lag as f64) as usize;
+    search_from_env(&mut cfg.run.search);
     let t = Instant::now();
     let r = table2(&cfg, None, None).unwrap();
     for c in &r.cells {
