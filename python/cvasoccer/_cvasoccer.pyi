@@ -19,6 +19,7 @@ def identify_segments(
     criterion: str,
     param_count: str,
     lag_rule: str,
+    lag_tolerance: float,
     method: str,
 ) -> Model: ...
 def default_world_config() -> str: ...

@@ -31,7 +31,7 @@ __all__ = ["identify", "Model", "Estimator"]
 Segments = list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]
 Criterion = Literal["aic", "aicc", "bic"]
 ParamCount = Literal["larimore", "full"]
-LagRule = Literal["common_sample", "paper"]
+LagRule = Literal["common_sample", "paper", "parsimonious"]
 Method = Literal["future_inputs_removed", "paper_literal"]
 
 
@@ -283,6 +283,7 @@ def identify(
     criterion: Criterion = "aic",
     param_count: ParamCount = "larimore",
     lag_rule: LagRule = "common_sample",
+    lag_tolerance: float = 0.1,
     method: Method = "future_inputs_removed",
 ) -> Model:
     """Identifies a state-space model of y driven by u by CVA, choosing the order and the lag.
@@ -291,7 +292,9 @@ def identify(
     list of ``(u, y)`` segments as the only argument: windows never straddle two segments.
     ``lag_rule="paper"`` and ``method="paper_literal"`` give the paper's recipe literally; the
     defaults compare lags on a common sample and remove the future inputs before the CCA, which
-    predicts better (see the README).
+    predicts better (see the README). ``lag_rule="parsimonious"`` (what the experiments use)
+    takes the smallest lag whose log|R̂| is within ``lag_tolerance`` nats per output of the best
+    lag's, where AIC over thousands of windows keeps taking ``max_lag``.
     """
     segs, _ = _segments(u, y)
     return Model(
@@ -303,6 +306,7 @@ def identify(
             criterion=criterion,
             param_count=param_count,
             lag_rule=lag_rule,
+            lag_tolerance=lag_tolerance,
             method=method,
         )
     )

@@ -166,6 +166,41 @@ def test_invalid_options() -> None:
         model.predict(u, y, steps=0)
 
 
+def slow_noisy(n_samples: int, seed: int) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """A slow first-order system seen through heavy noise: every extra lag helps a little."""
+    rng = np.random.default_rng(seed)
+    u = np.repeat(rng.choice([-1.0, 0.0, 1.0], size=(n_samples // 4 + 1, 1)), 4, axis=0)[:n_samples]
+    x = 0.0
+    y = np.empty((n_samples, 2))
+    for t in range(n_samples):
+        y[t] = np.array([1.0, 2.0]) * x + rng.standard_normal(2)
+        x = 0.97 * x + 0.2 * u[t, 0] + 0.1 * rng.standard_normal()
+    return u, y
+
+
+def test_parsimonious_lag_rule_takes_the_shortest_lag_within_tolerance() -> None:
+    u, y = slow_noisy(40_000, seed=3)
+    aic = cvasoccer.identify(u, y)
+    lean = cvasoccer.identify(u, y, lag_rule="parsimonious")
+    assert aic.lag == 5
+    assert lean.stop_reason == "WithinTolerance"
+    t = lean.table
+    best_per_lag = []
+    for lag in range(1, 6):
+        rows = t["lag"] == lag
+        best_per_lag.append(t["log_det_r"][rows][np.argmin(t["criterion"][rows])])
+    bound = min(best_per_lag) + 0.1 * 2
+    assert best_per_lag[lean.lag - 1] <= bound
+    assert all(v > bound for v in best_per_lag[: lean.lag - 1])
+    assert lean.lag < aic.lag
+    # A tolerance so wide that l = 1 qualifies.
+    assert cvasoccer.identify(u, y, lag_rule="parsimonious", lag_tolerance=10.0).lag == 1
+    with pytest.raises(cvasoccer.InvalidInputError, match="lag_tolerance"):
+        cvasoccer.identify(u, y, lag_rule="parsimonious", lag_tolerance=-1.0)
+    with pytest.raises(cvasoccer.InvalidInputError, match="parsimonious"):
+        cvasoccer.identify(u, y, lag_rule="shortest")  # type: ignore[arg-type]
+
+
 def test_from_json_rejects_a_model_whose_parts_do_not_fit() -> None:
     import json
 

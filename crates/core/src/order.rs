@@ -22,6 +22,16 @@
 //! l_max − l + k_max − k fewer windows per segment than a refit would, a negligible loss that
 //! keeps the model identical to its row of the table).
 //!
+//! [`LagRule::Parsimonious`] asks for practical rather than statistical significance. With
+//! thousands of windows AIC rewards any lag that lowers log|R̂| at all, so it keeps taking l_max
+//! on data whose predictability grows slowly with the past (camera images of a robot's world
+//! do). This rule evaluates the same common-sample table, takes at each lag l the order n*(l)
+//! that minimises the criterion, and chooses the smallest l whose log|R̂(n*(l))| is within
+//! q·[`SearchParams::lag_tolerance`] of the best over all lags: longer pasts together lower the
+//! geometric-mean one-step error variance per output by less than that many nats (0.1: about
+//! 10 %). Comparing with the best lag rather than the next one keeps a pure delay (no gain until
+//! l = d) from stopping the search early.
+//!
 //! # Horizon
 //! k(l) = max(l, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes it, so the largest order
 //! searched is reachable; at each lag the orders searched are 1..=min(n_max, l(m+q), kq).
@@ -106,6 +116,9 @@ pub enum LagRule {
     CommonSample,
     /// The paper's rule: increase l until log|R̂| < 0 or the criterion stops decreasing.
     Paper,
+    /// The smallest lag whose log|R̂| is within q·[`SearchParams::lag_tolerance`] of the best
+    /// lag's, all lags on a common sample (see the module documentation).
+    Parsimonious,
 }
 
 /// Settings of the order and lag search.
@@ -124,6 +137,8 @@ pub struct SearchParams {
     pub param_count: ParamCount,
     /// How the lag is chosen.
     pub lag_rule: LagRule,
+    /// [`LagRule::Parsimonious`]'s tolerance, in nats of log|R̂| per output (default 0.1).
+    pub lag_tolerance: f64,
     /// Which CCA defines the state.
     pub method: CvaMethod,
     /// Relative ridge for covariances (see [`CvaParams::regularization`]).
@@ -142,6 +157,7 @@ impl Default for SearchParams {
             criterion: Criterion::default(),
             param_count: ParamCount::default(),
             lag_rule: LagRule::default(),
+            lag_tolerance: 0.1,
             method: c.method,
             regularization: c.regularization,
             drop_tolerance: c.drop_tolerance,
@@ -154,7 +170,8 @@ impl SearchParams {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for `max_lag` = 0 or > 100, `max_order` = Some(0) or > 1000,
-    /// `horizon` = Some(0) or > 100, and invalid tolerances.
+    /// `horizon` = Some(0) or > 100, a `lag_tolerance` that is negative or not finite, and
+    /// invalid tolerances.
     pub fn validate(&self) -> Result<()> {
         if self.max_lag == 0 || self.max_lag > 100 {
             return Err(Error::InvalidParameter {
@@ -176,6 +193,12 @@ impl SearchParams {
             return Err(Error::InvalidParameter {
                 name: "horizon",
                 reason: format!("must be in 1..=100, got {k}"),
+            });
+        }
+        if !(self.lag_tolerance.is_finite() && self.lag_tolerance >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "lag_tolerance",
+                reason: format!("must be finite and ≥ 0, got {}", self.lag_tolerance),
             });
         }
         self.cva_params().validate()
@@ -223,6 +246,8 @@ pub enum StopReason {
     MaxLagReached,
     /// [`LagRule::CommonSample`]: global minimum over all (l, n) on the common sample.
     CommonSampleMinimum,
+    /// [`LagRule::Parsimonious`]: the smallest lag within the tolerance of the best lag.
+    WithinTolerance,
 }
 
 /// Result of [`identify`].
@@ -284,18 +309,31 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
     };
 
     let (lf, order, stop) = match params.lag_rule {
-        LagRule::CommonSample => {
-            let mut best: Option<(LagFit, usize, f64)> = None;
+        LagRule::CommonSample | LagRule::Parsimonious => {
+            // Per lag: its fit, the criterion's best order, that order's criterion and log|R̂|.
+            let mut fits: Vec<(LagFit, usize, f64, f64)> = Vec::with_capacity(l_max);
             for l in 1..=l_max {
                 let lf = engine.lag_fit(l, horizon(l), true, n_cap(l), params.method, eps)?;
-                let (n, crit, _) = eval_lag(&lf, &mut table)?;
+                let (n, crit, ld) = eval_lag(&lf, &mut table)?;
                 canon.push(lf.canon.clone());
-                if best.as_ref().is_none_or(|b| crit < b.2) {
-                    best = Some((lf, n, crit));
-                }
+                fits.push((lf, n, crit, ld));
             }
-            let (lf, n, _) = best.ok_or_else(|| Error::Numerical("empty lag search".into()))?;
-            (lf, n, StopReason::CommonSampleMinimum)
+            let pick = if params.lag_rule == LagRule::CommonSample {
+                // First minimum: ties go to the smaller lag.
+                (0..fits.len()).reduce(|b, i| if fits[i].2 < fits[b].2 { i } else { b })
+            } else {
+                let best = fits.iter().map(|f| f.3).fold(f64::INFINITY, f64::min);
+                let bound = best + params.lag_tolerance * q as f64;
+                fits.iter().position(|f| f.3 <= bound)
+            };
+            let i = pick.ok_or_else(|| Error::Numerical("empty lag search".into()))?;
+            let (lf, n, _, _) = fits.swap_remove(i);
+            let stop = if params.lag_rule == LagRule::CommonSample {
+                StopReason::CommonSampleMinimum
+            } else {
+                StopReason::WithinTolerance
+            };
+            (lf, n, stop)
         }
         LagRule::Paper => {
             let mut prev: Option<(LagFit, usize, f64)> = None;

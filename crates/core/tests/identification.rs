@@ -6,6 +6,7 @@ mod common;
 use common::*;
 use cvasoccer_core::cva::{CvaMethod, CvaParams, fit};
 use cvasoccer_core::order::{LagRule, SearchParams, StopReason, identify};
+use faer::Mat;
 
 const SIGMA: f64 = 0.3;
 
@@ -155,4 +156,102 @@ fn paper_lag_rule_stops_and_reports_why() {
     assert_eq!(id.model.lag(), 1);
     assert!(id.table.iter().all(|row| row.lag == 1));
     assert_eq!(id.table[0].n_eff, 3000 - id.table[0].horizon);
+}
+
+/// A one-input system whose output is its input delayed by `delay` steps, plus noise.
+fn delay_line(delay: usize, sigma_v: f64) -> System {
+    let n = delay;
+    let a = Mat::from_fn(n, n, |i, j| if i == j + 1 { 1.0 } else { 0.0 });
+    let b = Mat::from_fn(n, 1, |i, _| if i == 0 { 1.0 } else { 0.0 });
+    let c = Mat::from_fn(1, n, |_, j| if j == n - 1 { 1.0 } else { 0.0 });
+    let d = Mat::zeros(1, 1);
+    let q_noise = Mat::zeros(n, n);
+    let r_noise = Mat::from_fn(1, 1, |_, _| sigma_v * sigma_v);
+    System { a, b, c, d, q_noise, r_noise, poles: vec![(0.0, 0.0); n] }
+}
+
+/// A slow first-order system seen through heavy measurement noise: its Kalman predictor has a
+/// pole near 1, so every extra lag of past data still lowers the prediction error a little.
+fn slow_noisy(q: usize) -> System {
+    let a = Mat::from_fn(1, 1, |_, _| 0.97);
+    let b = Mat::from_fn(1, 1, |_, _| 0.2);
+    let c = Mat::from_fn(q, 1, |i, _| 1.0 + i as f64);
+    let d = Mat::zeros(q, 1);
+    let q_noise = Mat::from_fn(1, 1, |_, _| 0.01);
+    let r_noise = Mat::from_fn(q, q, |i, j| if i == j { 1.0 } else { 0.0 });
+    System { a, b, c, d, q_noise, r_noise, poles: vec![(0.97, 0.0)] }
+}
+
+/// The best log|R̂| at each lag (at the criterion's best order), from the search table.
+fn best_log_det_per_lag(id: &cvasoccer_core::order::Identification) -> Vec<f64> {
+    let l_max = id.table.iter().map(|r| r.lag).max().expect("rows");
+    (1..=l_max)
+        .map(|l| {
+            let rows = id.table.iter().filter(|r| r.lag == l);
+            rows.min_by(|a, b| a.criterion.total_cmp(&b.criterion)).expect("row").log_det_r
+        })
+        .collect()
+}
+
+#[test]
+fn parsimonious_lag_rule_stops_where_longer_pasts_stop_paying() {
+    let sys = slow_noisy(2);
+    let mut r = rng(71);
+    let (u, y) = generate(&sys, 40_000, &mut r);
+    let data = io(&u, &y);
+    let aic = identify(&data, &SearchParams::default()).expect("identify");
+    let params = SearchParams { lag_rule: LagRule::Parsimonious, ..SearchParams::default() };
+    let lean = identify(&data, &params).expect("identify");
+    let ld = best_log_det_per_lag(&lean);
+    println!(
+        "log|R̂| per lag {ld:?}; AIC lag {}, parsimonious lag {}",
+        aic.model.lag(),
+        lean.model.lag()
+    );
+    assert_eq!(lean.stop, StopReason::WithinTolerance);
+    // Both rules read one common-sample table.
+    assert_eq!(lean.table, aic.table);
+    // AIC keeps taking longer pasts; the tolerance stops earlier, at its definition's lag.
+    assert_eq!(aic.model.lag(), 5);
+    let l = lean.model.lag();
+    assert!(l < 5, "parsimonious lag {l}");
+    let best = ld.iter().copied().fold(f64::INFINITY, f64::min);
+    let bound = best + 0.1 * 2.0;
+    assert!(ld[l - 1] <= bound);
+    assert!(ld[..l - 1].iter().all(|&v| v > bound), "a shorter lag was within the tolerance");
+    // The order is the criterion's choice at that lag.
+    let at_lag = lean.table.iter().filter(|r| r.lag == l);
+    let n_best = at_lag.min_by(|a, b| a.criterion.total_cmp(&b.criterion)).expect("row").order;
+    assert_eq!(lean.model.order(), n_best);
+    // A zero tolerance is the best lag's log|R̂|.
+    let strict = SearchParams { lag_tolerance: 0.0, ..params };
+    let strict = identify(&data, &strict).expect("identify");
+    let argmin = ld.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).expect("lags").0 + 1;
+    assert_eq!(strict.model.lag(), argmin);
+}
+
+#[test]
+fn parsimonious_lag_rule_waits_for_a_delay() {
+    // No lag below the delay predicts the output; the rule must not stop at the first small gain.
+    let sys = delay_line(3, 0.1);
+    let mut r = rng(81);
+    let (u, y) = generate(&sys, 5000, &mut r);
+    let params = SearchParams { lag_rule: LagRule::Parsimonious, ..SearchParams::default() };
+    let id = identify(&io(&u, &y), &params).expect("identify");
+    let ld = best_log_det_per_lag(&id);
+    println!("log|R̂| per lag {ld:?}");
+    assert_eq!(id.model.lag(), 3, "log|R̂| per lag {ld:?}");
+    assert!(ld[2] < ld[1] - 1.0, "the delay's lag must be the big step: {ld:?}");
+}
+
+#[test]
+fn negative_or_nan_lag_tolerance_is_rejected() {
+    let mut r = rng(91);
+    let sys = random_stable_system(2, 3, 2, SIGMA, SIGMA, &mut r);
+    let (u, y) = generate(&sys, 500, &mut r);
+    for bad in [-0.1, f64::NAN, f64::INFINITY] {
+        let params = SearchParams { lag_tolerance: bad, ..SearchParams::default() };
+        let err = identify(&io(&u, &y), &params).expect_err("invalid tolerance");
+        assert!(err.to_string().contains("lag_tolerance"), "{err}");
+    }
 }

@@ -34,7 +34,10 @@ fn parse_lag_rule(s: &str) -> PyResult<LagRule> {
     match s.to_ascii_lowercase().as_str() {
         "common_sample" => Ok(LagRule::CommonSample),
         "paper" => Ok(LagRule::Paper),
-        _ => Err(value_err(format!("lag_rule must be 'common_sample' or 'paper', got {s:?}"))),
+        "parsimonious" => Ok(LagRule::Parsimonious),
+        _ => Err(value_err(format!(
+            "lag_rule must be 'common_sample', 'paper' or 'parsimonious', got {s:?}"
+        ))),
     }
 }
 
@@ -58,7 +61,7 @@ pub fn io_data(
 
 /// Identifies a state-space model (see `cvasoccer.identify`).
 #[pyfunction]
-#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, method))]
+#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify_segments(
     py: Python<'_>,
@@ -69,6 +72,7 @@ pub fn identify_segments(
     criterion: &str,
     param_count: &str,
     lag_rule: &str,
+    lag_tolerance: f64,
     method: &str,
 ) -> PyResult<Model> {
     let params = SearchParams {
@@ -78,6 +82,7 @@ pub fn identify_segments(
         criterion: parse_criterion(criterion)?,
         param_count: parse_param_count(param_count)?,
         lag_rule: parse_lag_rule(lag_rule)?,
+        lag_tolerance,
         method: parse_method(method)?,
         ..SearchParams::default()
     };

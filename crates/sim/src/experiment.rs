@@ -42,7 +42,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use cvasoccer_core::cva::IoData;
 use cvasoccer_core::model::{StateEstimator, StateSpaceModel};
-use cvasoccer_core::order::{Identification, SearchParams, identify};
+use cvasoccer_core::order::{Identification, LagRule, SearchParams, identify};
 use cvasoccer_core::rl::{
     BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Learner, LinearTileQ, QConfig,
     Quantizer, TabularQ, TileCoder, TileConfig, argmax_with_random_ties,
@@ -356,7 +356,8 @@ pub struct RunConfig {
     pub soccer: SoccerConfig,
     /// Exploration.
     pub explore: ExploreConfig,
-    /// Identification (lag and order search).
+    /// Identification (lag and order search); the default takes the lag by
+    /// [`LagRule::Parsimonious`].
     pub search: SearchParams,
     /// Learning and evaluation.
     pub learn: LearnConfig,
@@ -371,7 +372,9 @@ impl Default for RunConfig {
         Self {
             soccer: SoccerConfig::default(),
             explore: ExploreConfig::default(),
-            search: SearchParams::default(),
+            // The smallest lag within 0.1 nats per output of the best: l = 2 for every object of
+            // the world, where AIC alone takes `max_lag` (see the report's Table 1 notes).
+            search: SearchParams { lag_rule: LagRule::Parsimonious, ..SearchParams::default() },
             learn: LearnConfig::default(),
             shoot: TaskConfig::of(TaskKind::Shoot),
             pass: TaskConfig::of(TaskKind::Pass),

@@ -189,8 +189,10 @@ def explore(
 def identify_objects(log: ExplorationLog, *, max_lag: int = 5, **kwargs: Any) -> dict[str, Model]:
     """One model per object the learner of ``log.task`` observes, from its in-view segments.
 
-    Extra keyword arguments go to :func:`cvasoccer.identify`.
+    Extra keyword arguments go to :func:`cvasoccer.identify`; ``lag_rule`` defaults to
+    ``"parsimonious"``, the experiments' rule.
     """
+    kwargs.setdefault("lag_rule", "parsimonious")
     models: dict[str, Model] = {}
     for obj in OBJECTS[log.task]:
         segs = log.segments(obj)

@@ -388,19 +388,20 @@ pub fn write_search_curves(t: &Table1, criterion: &str, out: &Path) -> Result<()
 
 fn model_table(title: &str, rows: &[ModelRow], paper: &[PaperRow]) -> String {
     let mut s = format!("**{title}**\n\n");
-    s.push_str("| agent | l | n | log\\|R̂\\| (standardised) | log\\|R̂\\| (pixels) | AIC | paper l | paper n | paper log\\|R\\| | paper AIC |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| agent | l | n | log\\|R̂\\| (standardised) | log\\|R̂\\| (pixels) | AIC | l at min AIC | paper l | paper n | paper log\\|R\\| | paper AIC |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (i, r) in rows.iter().enumerate() {
         let p = paper.get(i);
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.3} | {:.3} | {:.0} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {:.3} | {:.3} | {:.0} | {} | {} | {} | {} | {} |",
             r.agent,
             r.lag,
             r.order,
             r.log_det_r,
             r.log_det_r_pixels,
             r.aic,
+            r.min_criterion_lag,
             p.map_or("–".into(), |p| p.lag.to_string()),
             p.map_or("–".into(), |p| p.order.to_string()),
             p.map_or("–".into(), |p| format!("{:.3}", p.log_det_r)),

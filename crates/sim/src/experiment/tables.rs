@@ -47,6 +47,10 @@ pub struct ModelRow {
     pub log_det_r_pixels: f64,
     /// The criterion (AIC by default) of the chosen (l, n) in the search.
     pub aic: f64,
+    /// The lag of the smallest criterion in the search table: what
+    /// [`LagRule::CommonSample`](cvasoccer_core::order::LagRule::CommonSample) would take.
+    #[serde(default)]
+    pub min_criterion_lag: usize,
     /// Effective sample count N − k − l + 1 summed over segments.
     pub n_eff: usize,
     /// Output channels dropped as constant.
@@ -62,6 +66,11 @@ impl ModelRow {
             .iter()
             .find(|r| r.lag == m.lag() && r.order == m.order())
             .map_or(f64::NAN, |r| r.criterion);
+        let min_criterion_lag = id
+            .table
+            .iter()
+            .reduce(|b, r| if r.criterion < b.criterion { r } else { b })
+            .map_or(0, |r| r.lag);
         let cov = m.one_step_error_covariance(data)?;
         Ok(Self {
             agent: agent.to_owned(),
@@ -70,6 +79,7 @@ impl ModelRow {
             log_det_r: m.log_det_r(),
             log_det_r_pixels: log_det_kept(cov.nrows(), |i, j| cov[(i, j)], m.dropped_outputs()),
             aic,
+            min_criterion_lag,
             n_eff: m.n_eff(),
             dropped_outputs: m.dropped_outputs().to_vec(),
         })
