@@ -72,7 +72,10 @@ def run(
     policy. ``state="current"`` is the paper's baseline (current image features only).
 
     Returns a dict with ``success_rate``, the learning curve (``train.curve``: pairs of episodes
-    done and success rate), ``input_dim`` and the models' ``(object, lag, order, log|R|)``.
+    done and success rate), ``input_dim``, the models' ``(object, lag, order, log|R|)`` and
+    ``outcomes``, how the evaluation episodes ended (``success``, ``touched_out_of_play``,
+    ``touched_timeout``, ``untouched_out_of_play``, ``untouched_timeout``: counts; "touched"
+    means the learner touched the ball).
     With policy selection (``learn.select_every`` > 0), ``train.checks`` holds the validation
     scores (episodes done, success rate) and ``train.kept`` the check whose policy was evaluated.
     """

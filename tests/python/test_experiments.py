@@ -36,6 +36,10 @@ def test_run_returns_result_and_is_deterministic() -> None:
     assert objects == ["Ball", "Goal"]
     assert all(lag >= 1 and order >= 1 for _, lag, order, _ in a["models"])
     assert a["train"]["episodes"] == 30
+    # Every evaluation trial is counted once, and the successes are the success rate.
+    outcomes = a["outcomes"]
+    assert sum(outcomes.values()) == 10
+    assert outcomes["success"] / 10 == a["success_rate"]
 
 
 def test_policy_selection_reports_its_checks() -> None:

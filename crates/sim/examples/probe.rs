@@ -17,8 +17,8 @@
 //! OB/OD (per-object bins and leading dims, comma-separated); the ceiling probes take N,
 //! KA0/KA1, KS0/KS1, CA0/CA1, WEAK (and ceiling2 PD0/PD1, WS0/WS1, SD0/SD1, MAXSTEPS); the
 //! oracle probe takes STATE (gt, gtpos, img1, img, imgx, imgxv), BINS, K, EPIS, REP, ALPHA,
-//! LAMBDA, CUT; the fails probe SEED, N (evaluation starts), EPIS, SHOW=1 (print each stall),
-//! CELLS=1 (only count the quantiser's cells); the ident probe MAXLAG (the best criterion at
+//! LAMBDA, CUT; the fails probe SEED, N (evaluation trials), EPIS, CELLS=1 (only count the
+//! quantiser's cells); the ident probe MAXLAG (the best criterion at
 //! every lag up to it, instead of the noise and criterion variants).
 use cvasoccer_sim::agents::*;
 use cvasoccer_sim::experiment::*;
@@ -648,6 +648,9 @@ fn table2_probe(args: &[String]) {
             c.std * 100.0,
             c.success.iter().map(|v| (v * 100.0).round()).collect::<Vec<_>>()
         );
+        let parts: Vec<String> =
+            c.outcomes.fractions().iter().map(|(k, f)| format!("{k} {:.1}", 100.0 * f)).collect();
+        println!("    {}", parts.join(", "));
     }
     println!("{:.0} s", t.elapsed().as_secs_f64());
 }
@@ -656,129 +659,48 @@ fn table2_probe(args: &[String]) {
 /// ever touched the ball; for the learned policies of both state kinds and the scripted
 /// image-x steering, on the same evaluation starts.
 fn fails() {
-    use rand::SeedableRng;
-    use rand_chacha::ChaCha8Rng;
     let seed = envf("SEED", 1.0) as u64;
-    let n = envf("N", 500.0) as u64;
     let mut run = RunConfig::default();
     run.learn = run.learn.clone().with_episodes(envf("EPIS", run.learn.episodes as f64) as usize);
+    run.learn.eval_trials = envf("N", run.learn.eval_trials as f64) as usize;
     learning_from_env(&mut run.learn);
     run.shoot = task_from_env();
     let task = TaskKind::Shoot;
     let (log, models) = explore_and_identify(&run, task, seed).unwrap();
-    // [success, untouched out, untouched timeout, touched out, touched timeout]
-    let tally = |name: &str,
-                 counts: &[usize; 5],
-                 steps_in_view: usize,
-                 decisions_in_view: usize| {
-        let pct = |k: usize| 100.0 * counts[k] as f64 / n as f64;
-        println!(
-            "{name:>8}: success {:.1}  untouched: out {:.1} timeout {:.1}  touched: out {:.1} timeout {:.1}   frames in view/ep {:.1}, decisions in view/ep {:.1}",
-            pct(0),
-            pct(1),
-            pct(2),
-            pct(3),
-            pct(4),
-            steps_in_view as f64 / n as f64,
-            decisions_in_view as f64 / n as f64
-        );
+    let tally = |name: &str, o: &Outcomes| {
+        let parts: Vec<String> =
+            o.fractions().iter().map(|(k, f)| format!("{k} {:.1}", 100.0 * f)).collect();
+        println!("{name:>8} ({} trials): {}", o.trials(), parts.join(", "));
     };
-    let classify = |o: Outcome, touched: bool| match (o, touched) {
-        (Outcome::Success, _) => 0,
-        (Outcome::OutOfPlay, false) => 1,
-        (Outcome::Timeout, false) => 2,
-        (Outcome::OutOfPlay, true) => 3,
-        (Outcome::Timeout, true) => 4,
-    };
-    let mut env = Task::new(run.soccer.clone(), run.task(task), seed).unwrap();
     for state in [StateKind::Current, StateKind::Cva] {
-        let mut builder = StateBuilder::new(state, task, &models, run.learn.max_state_dims)
-            .coasting(run.learn.coast_steps)
-            .holding(run.learn.hold_steps);
-        let rows = builder.replay(&log).unwrap();
-        let (mut learner, key) =
-            fit_learner(&run.learn, task, &rows, &builder.blocks(), seed).unwrap();
-        if let Some(k) = &key {
-            println!("{state:?}: {} cells", k.n_states());
-        }
         if std::env::var("CELLS").is_ok() {
+            let builder = StateBuilder::new(state, task, &models, run.learn.max_state_dims)
+                .coasting(run.learn.coast_steps)
+                .holding(run.learn.hold_steps);
+            let rows = builder.clone().replay(&log).unwrap();
+            let (_, key) = fit_learner(&run.learn, task, &rows, &builder.blocks(), seed).unwrap();
+            println!("{state:?}: {} cells", key.map_or(0, |k| k.n_states()));
             continue;
         }
-        let decisions = Decisions::every(run.learn.action_repeat);
-        train(
-            &mut env,
-            &mut builder,
-            learner.as_mut(),
-            &decisions,
-            run.learn.episodes,
-            10,
-            seed | (2 << 40),
-            None,
-            None,
-        )
-        .unwrap();
-        let mut counts = [0usize; 5];
-        let (mut in_view, mut dec_in_view) = (0, 0);
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        for i in 0..n {
-            env.reset((3 << 40) + i).unwrap();
-            builder.reset();
-            let mut x = builder.push(&[0.0, 0.0], env.features()).unwrap().to_vec();
-            let mut touched = false;
-            let outcome = 'ep: loop {
-                let q = learner.q_values(&x).unwrap();
-                let best = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                let ties: Vec<usize> = (0..q.len()).filter(|&k| q[k] == best).collect();
-                let a = ties[rand::Rng::random_range(&mut rng, 0..ties.len())];
-                let action = Action::from_index(a).unwrap();
-                dec_in_view += usize::from(env.features().ball_visible);
-                for _ in 0..run.learn.action_repeat {
-                    let t = env.step(action).unwrap();
-                    touched |= t.events.ball_touched[0];
-                    in_view += usize::from(env.features().ball_visible);
-                    x = builder.push(&action.input(), env.features()).unwrap().to_vec();
-                    if let Some(o) = t.outcome {
-                        break 'ep o;
-                    }
-                }
-            };
-            let c = classify(outcome, touched);
-            counts[c] += 1;
-            if c == 4 && std::env::var("SHOW").is_ok() {
-                let w = env.soccer().world();
-                let p = w.robot_pose(0);
-                let [bx, by] = w.ball_position();
-                let (co, si) = (p.heading.cos(), p.heading.sin());
-                let (rx, ry) =
-                    ((bx - p.x) * co + (by - p.y) * si, -(bx - p.x) * si + (by - p.y) * co);
-                println!(
-                    "  timeout: ball rel ({rx:.2}, {ry:.2}) speed {:.2}, visible {}, robot at ({:.2}, {:.2}) heading {:.2}, ball at ({bx:.2}, {by:.2}), x {:?}",
-                    w.ball_speed(),
-                    env.features().ball_visible,
-                    p.x,
-                    p.y,
-                    p.heading,
-                    x.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()
-                );
-            }
-        }
-        tally(&format!("{state:?}"), &counts, in_view, dec_in_view);
+        // Table 2's run: the same training and the same evaluation episodes.
+        let r = learn_with(&run, task, state, seed, &log, &models, None).unwrap();
+        tally(&format!("{state:?}"), &r.outcomes);
     }
-    let mut counts = [0usize; 5];
-    let mut in_view = 0;
-    for i in 0..n {
-        env.reset((3 << 40) + i).unwrap();
+    // The scripted image-x steering on the same evaluation starts.
+    let mut env = Task::new(run.soccer.clone(), run.task(task), seed).unwrap();
+    let mut o = Outcomes::default();
+    let first = evaluation_seed(seed);
+    for i in 0..run.learn.eval_trials as u64 {
+        env.reset(first.wrapping_add(i)).unwrap();
         let mut touched = false;
-        let o = loop {
-            let a = image_steer(&env, Action::Stop);
-            let t = env.step(a).unwrap();
-            touched |= t.events.ball_touched[0];
-            in_view += usize::from(env.features().ball_visible);
-            if let Some(o) = t.outcome {
-                break o;
+        let outcome = loop {
+            let t = env.step(image_steer(&env, Action::Stop)).unwrap();
+            touched |= t.events.ball_touched[env.learner()];
+            if let Some(outcome) = t.outcome {
+                break outcome;
             }
         };
-        counts[classify(o, touched)] += 1;
+        o.record(outcome, touched);
     }
-    tally("image-x", &counts, in_view, 0);
+    tally("image-x", &o);
 }

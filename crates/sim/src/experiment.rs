@@ -925,7 +925,8 @@ fn greedy_action(learner: &dyn Learner, x: &[f64], rng: &mut ChaCha8Rng) -> Resu
 }
 
 /// Runs one episode; learns when `learn` is set (exploring actions), else acts greedily. The
-/// learner decides as `decisions` says; the reward of the held steps is summed.
+/// learner decides as `decisions` says; the reward of the held steps is summed. Returns how the
+/// episode ended and whether the learner touched the ball.
 fn episode(
     env: &mut Task,
     builder: &mut StateBuilder,
@@ -935,8 +936,10 @@ fn episode(
     decisions: &Decisions<'_>,
     eval_epsilon: f64,
     x: &mut Vec<f64>,
-) -> Result<Outcome> {
+) -> Result<(Outcome, bool)> {
     builder.reset();
+    let me = env.learner();
+    let mut touched = false;
     x.clear();
     x.extend_from_slice(builder.push(&[0.0, 0.0], env.features())?);
     let repeat = decisions.repeat.max(1);
@@ -963,6 +966,7 @@ fn episode(
         let mut outcome = None;
         for held in 1..=max_hold {
             let t = env.step(action)?;
+            touched |= t.events.ball_touched[me];
             let now = builder.push(&action.input(), env.features())?;
             reward += t.reward;
             if t.outcome.is_some() {
@@ -994,7 +998,7 @@ fn episode(
             if learn {
                 learner.end_episode();
             }
-            return Ok(outcome);
+            return Ok((outcome, touched));
         }
         x.clear();
         x.extend_from_slice(next);
@@ -1075,7 +1079,7 @@ pub fn train(
             cancelled(cancel)?;
         }
         env.reset(seed.wrapping_add(e as u64))?;
-        let outcome = episode(env, builder, learner, &mut rng, true, decisions, 0.0, &mut x)?;
+        let (outcome, _) = episode(env, builder, learner, &mut rng, true, decisions, 0.0, &mut x)?;
         steps += u64::from(env.steps());
         wins += usize::from(outcome == Outcome::Success);
         if (e + 1) % block == 0 || e + 1 == episodes {
@@ -1093,7 +1097,8 @@ pub fn train(
                 sel.epsilon,
                 sel.seed,
                 cancel,
-            )?;
+            )?
+            .success_rate();
             checks.push((e + 1, score));
             if best.as_ref().is_none_or(|b| score >= b.0) {
                 best = Some((score, e + 1, learner.values().to_vec()));
@@ -1112,7 +1117,75 @@ pub fn train(
     Ok(TrainResult { curve, episodes, steps, checks, kept })
 }
 
-/// Success rate of the greedy policy over `trials` episodes (seeds `seed + i`).
+/// How the evaluation episodes ended. Failures are split by whether the learner touched the
+/// ball (in shooting: reached it; in passing: kicked it) and by how the episode ended.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Outcomes {
+    /// Goals (shooting) or passes received (passing).
+    pub success: usize,
+    /// The learner touched the ball, then the ball left play.
+    pub touched_out_of_play: usize,
+    /// The learner touched the ball, then the step limit was reached.
+    pub touched_timeout: usize,
+    /// The ball left play without the learner touching it.
+    pub untouched_out_of_play: usize,
+    /// The step limit was reached without the learner touching the ball.
+    pub untouched_timeout: usize,
+}
+
+impl Outcomes {
+    /// Counts one episode.
+    pub fn record(&mut self, outcome: Outcome, touched: bool) {
+        let slot = match (outcome, touched) {
+            (Outcome::Success, _) => &mut self.success,
+            (Outcome::OutOfPlay, true) => &mut self.touched_out_of_play,
+            (Outcome::Timeout, true) => &mut self.touched_timeout,
+            (Outcome::OutOfPlay, false) => &mut self.untouched_out_of_play,
+            (Outcome::Timeout, false) => &mut self.untouched_timeout,
+        };
+        *slot += 1;
+    }
+
+    /// Adds the counts of `other`.
+    pub fn add(&mut self, other: &Self) {
+        self.success += other.success;
+        self.touched_out_of_play += other.touched_out_of_play;
+        self.touched_timeout += other.touched_timeout;
+        self.untouched_out_of_play += other.untouched_out_of_play;
+        self.untouched_timeout += other.untouched_timeout;
+    }
+
+    /// Episodes counted.
+    #[must_use]
+    pub fn trials(&self) -> usize {
+        self.success
+            + self.touched_out_of_play
+            + self.touched_timeout
+            + self.untouched_out_of_play
+            + self.untouched_timeout
+    }
+
+    /// Successes over episodes (0 when none were counted).
+    #[must_use]
+    pub fn success_rate(&self) -> f64 {
+        self.success as f64 / self.trials().max(1) as f64
+    }
+
+    /// (name, fraction of the episodes) of every outcome, success first.
+    #[must_use]
+    pub fn fractions(&self) -> [(&'static str, f64); 5] {
+        let n = self.trials().max(1) as f64;
+        [
+            ("success", self.success as f64 / n),
+            ("touched, then out of play", self.touched_out_of_play as f64 / n),
+            ("touched, then timeout", self.touched_timeout as f64 / n),
+            ("untouched, out of play", self.untouched_out_of_play as f64 / n),
+            ("untouched, timeout", self.untouched_timeout as f64 / n),
+        ]
+    }
+}
+
+/// How the greedy policy's `trials` episodes (seeds `seed + i`) ended.
 pub fn evaluate(
     env: &mut Task,
     builder: &mut StateBuilder,
@@ -1122,21 +1195,20 @@ pub fn evaluate(
     eval_epsilon: f64,
     seed: u64,
     cancel: Option<&AtomicBool>,
-) -> Result<f64> {
+) -> Result<Outcomes> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut wins = 0usize;
+    let mut outcomes = Outcomes::default();
     let mut x = Vec::with_capacity(builder.dim());
     for i in 0..trials {
         if i % 64 == 0 {
             cancelled(cancel)?;
         }
         env.reset(seed.wrapping_add(i as u64))?;
-        wins += usize::from(
-            episode(env, builder, learner, &mut rng, false, decisions, eval_epsilon, &mut x)?
-                == Outcome::Success,
-        );
+        let (outcome, touched) =
+            episode(env, builder, learner, &mut rng, false, decisions, eval_epsilon, &mut x)?;
+        outcomes.record(outcome, touched);
     }
-    Ok(wins as f64 / trials.max(1) as f64)
+    Ok(outcomes)
 }
 
 /// Seed streams of one run, kept apart so that exploration, training and evaluation never
@@ -1145,6 +1217,12 @@ const EXPLORE_STREAM: u64 = 1 << 40;
 const TRAIN_STREAM: u64 = 2 << 40;
 const EVAL_STREAM: u64 = 3 << 40;
 const SELECT_STREAM: u64 = 4 << 40;
+
+/// The seed of the first evaluation episode of run `seed` (episode i starts from this + i).
+#[must_use]
+pub const fn evaluation_seed(seed: u64) -> u64 {
+    seed | EVAL_STREAM
+}
 
 /// Result of one learning run (one task, one state kind, one seed).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -1157,6 +1235,9 @@ pub struct RunResult {
     pub seed: u64,
     /// Greedy success rate over the evaluation trials.
     pub success_rate: f64,
+    /// How the evaluation trials ended.
+    #[serde(default)]
+    pub outcomes: Outcomes,
     /// Learning curve.
     pub train: TrainResult,
     /// Dimension of the learner's input vector.
@@ -1209,16 +1290,17 @@ pub fn learn_with(
         selection.as_ref(),
         cancel,
     )?;
-    let success_rate = evaluate(
+    let outcomes = evaluate(
         &mut env,
         &mut builder,
         learner.as_mut(),
         &decisions,
         config.learn.eval_trials,
         config.learn.eval_epsilon,
-        seed | EVAL_STREAM,
+        evaluation_seed(seed),
         cancel,
     )?;
+    let success_rate = outcomes.success_rate();
     let models = match state {
         StateKind::Cva => models
             .models
@@ -1227,7 +1309,16 @@ pub fn learn_with(
             .collect(),
         StateKind::Current => Vec::new(),
     };
-    Ok(RunResult { task, state, seed, success_rate, train, input_dim: builder.dim(), models })
+    Ok(RunResult {
+        task,
+        state,
+        seed,
+        success_rate,
+        outcomes,
+        train,
+        input_dim: builder.dim(),
+        models,
+    })
 }
 
 /// The whole pipeline for one task, state kind and seed.

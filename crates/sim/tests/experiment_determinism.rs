@@ -50,6 +50,9 @@ fn same_seed_same_run() {
     assert_eq!(a.train.episodes, 40);
     assert_eq!(a.train.curve.len(), 4);
     assert!(!a.models.is_empty());
+    // Every evaluation trial ends one way, and the successes are the success rate.
+    assert_eq!(a.outcomes.trials(), 10);
+    assert_eq!(a.outcomes.success as f64 / 10.0, a.success_rate);
     let c = learn_with(&cfg, TaskKind::Shoot, StateKind::Current, 5, &log, &models, None).unwrap();
     assert!(c.models.is_empty());
     assert_ne!(a.train.steps, 0);
@@ -73,6 +76,10 @@ fn table2_does_not_depend_on_the_thread_count() {
     for c in &a.cells {
         assert_eq!(c.success.len(), 2);
         assert!(c.mean >= 0.0 && c.mean <= 1.0 && c.std >= 0.0);
+        // The cell's outcomes are the seeds' trials, and its successes their success rates.
+        assert_eq!(c.outcomes.trials(), 2 * 10);
+        let rate: f64 = c.success.iter().sum::<f64>() / 2.0;
+        assert!((c.outcomes.success_rate() - rate).abs() < 1e-12);
     }
 }
 
@@ -183,7 +190,8 @@ fn selection_keeps_the_best_checked_policy() {
         let mut b2 = StateBuilder::new(StateKind::Current, task, &models, 4);
         let again =
             evaluate(&mut env2, &mut b2, picky.as_mut(), &decisions, 12, 0.0, 77, None).unwrap();
-        assert_eq!(again, best);
+        assert_eq!(again.trials(), 12);
+        assert_eq!(again.success_rate(), best);
         assert_eq!(kept == 40, picky.values() == plain.values(), "{:?}", b.checks);
         // A first check at the end has nothing to choose from: no selection.
         let mut late = fit();

@@ -12,10 +12,10 @@ use serde::{Deserialize, Serialize};
 
 use super::plot::{LinePlot, PLOT_COLOURS};
 use super::tables::{
-    Fig5, Fig5Config, ModelRow, PaperRow, Table1, Table1Config, Table2, Table2Config, Table3,
-    Table3Config, fig5, table1, table2, table3,
+    Fig5, Fig5Config, ModelRow, PaperRow, Table1, Table1Config, Table2, Table2Cell, Table2Config,
+    Table3, Table3Config, fig5, table1, table2, table3,
 };
-use super::{Object, QuantizerKind, RunConfig, StateKind};
+use super::{Object, Outcomes, QuantizerKind, RunConfig, StateKind};
 use crate::error::{Error, Result};
 use crate::task::TaskKind;
 
@@ -442,6 +442,35 @@ pub fn table2_markdown(t: &Table2) -> String {
             v.seconds
         );
     }
+    s.push_str(&outcomes_markdown(t));
+    s
+}
+
+/// How the evaluation episodes ended, per task and state kind (% of all trials over the seeds).
+fn outcomes_markdown(t: &Table2) -> String {
+    let cells: Vec<&Table2Cell> = t.cells.iter().filter(|c| c.outcomes.trials() > 0).collect();
+    if cells.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(
+        "\n**How the evaluation episodes ended (% of all trials over the seeds; \"touched\": the \
+         learner touched the ball)**\n\n| task | state |",
+    );
+    let names = Outcomes::default().fractions().map(|(name, _)| name);
+    for name in names {
+        let _ = write!(s, " {name} |");
+    }
+    s.push_str("\n|---|---|");
+    s.push_str(&"---|".repeat(names.len()));
+    s.push('\n');
+    for c in cells {
+        let label = if c.state == StateKind::Cva { "CVA states" } else { "current features" };
+        let _ = write!(s, "| {} | {label} |", c.task.name());
+        for (_, f) in c.outcomes.fractions() {
+            let _ = write!(s, " {:.1} |", 100.0 * f);
+        }
+        s.push('\n');
+    }
     s
 }
 
@@ -520,26 +549,28 @@ Where ours differs and why:
   negative. We add 1 pixel of measurement noise to every feature (`TaskConfig::feature_noise`,
   areas by σ times the perimeter), as a real blob extractor has; it keeps R̂ well conditioned but
   does not remove the collinearity, so log|R̂| stays far below 0.
-- Orders and lags. With thousands of samples AIC's penalty 2λ(n) is small beside N·Δlog|R̂|, so
-  the order grows until the linear model captures much of the camera's nonlinear projection, and
-  the common-sample lag search (the default, which removes the paper's bias of comparing AIC over
-  different sample counts) takes the lag that predicts best: our models are larger than the
-  paper's. The paper's rule (stop at the first lag with log|R̂| < 0) would stop at l = 1 for every
-  object on our standardised scale.
-- Where the lag's gain is. We searched lags up to 10 on one exploration log (the shooting
-  task's, seed 7; `probe ident` with `MAXLAG`). Both objects gain most from l = 1 to l = 2:
-  log|R̂| falls by 0.97 for the ball and 1.37 for the goal. After that it falls by at most 0.19
-  per lag, and by 0.005–0.013 per lag beyond l = 5. Over the 4888 (ball) and 12544 (goal)
-  windows, even those small steps lower AIC by 33–171 per lag, so the search picks l = 10 when
-  it may. That is why every row of our table sits at `max_lag` (5).
-  - At l = 1 the ball's best order is n = 4, the paper's; from l = 2 on it is 6.
-  - Counting the l(m+q)·n entries of the past-to-state map in λ would still pick l = 5 for
-    both (worked out from the same rows).
-  - The elbow of the curve is at l = 2 for the ball, as in the paper, but at 2 for the goal
-    too, where the paper found 1.
-  - The lags past the elbow buy the learner nothing. Passing with `max_lag` 2 (seeds 1–4):
-    CVA 71.7 ± 1.0 %, against 71.0 ± 4.3 % with the default 5 (current features
-    58.5 ± 1.8 %).
+- Orders. With thousands of samples AIC's penalty 2λ(n) is small beside N·Δlog|R̂|, so the
+  order grows until the linear model captures much of the camera's nonlinear projection: our
+  models are larger than the paper's. The paper's lag rule (stop at the first lag with
+  log|R̂| < 0) would stop at l = 1 for every object on our standardised scale.
+- Lags. AIC alone (`LagRule::CommonSample`, which removes the paper's bias of comparing AIC
+  over different sample counts) takes `max_lag` for every object: the column \"l at min AIC\".
+  We searched lags up to 10 on one exploration log (the shooting task's, seed 7;
+  `probe ident` with `MAXLAG`). Both objects gain most from l = 1 to l = 2: log|R̂| falls by
+  0.97 for the ball and 1.37 for the goal. After that it falls by at most 0.19 per lag, and by
+  0.005–0.013 per lag beyond l = 5. Over the 4888 (ball) and 12544 (goal) windows, even those
+  small steps lower AIC by 33–171 per lag, so AIC takes l = 10 when it may. Counting the
+  l(m+q)·n entries of the past-to-state map in λ would still pick l = 5 for both.
+- So the experiments choose the lag with `LagRule::Parsimonious`: on the same common-sample
+  table, the smallest lag whose log|R̂| (at the criterion's best order) is within
+  `lag_tolerance` = 0.1 nats per output of the best lag's, that is, longer pasts would lower
+  the geometric-mean one-step error variance per output by less than about 10 %. It takes
+  l = 2 for every object of Table 1: the ball's lag as in the paper, the goal's 2 where the
+  paper found 1, the robots' 2 where it found 3. At l = 1 the ball's best order is n = 4, the
+  paper's; at l = 2 it is 6.
+- The shorter past learns at least as well. With AIC's l = 5 (seeds 1–10), the CVA states
+  scored 78.8 ± 7.7 % shooting and 70.4 ± 3.0 % passing (Table 2 below has l = 2); the
+  current features do not use the models and are unchanged.
 - Compare the random-walk and move-to-the-ball rows for the paper's pattern (a purposeful robot
   is better predicted than a random one); where the numbers do not show it, it did not hold in
   our run.
@@ -669,9 +700,12 @@ fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
 
 const TABLE2_NOTES: &str = "
 Where ours differs and why. The CVA states reach the paper's shooting figure and pass its
-passing figure. When passing, they beat the current features on every seed, by about 13
-points (seeds 11–20: 71.5 against 56.7 %, again on every seed), where the paper found 43; when
-shooting, the current features do about as well.
+passing figure. When passing, they beat the current features on every seed, by about 14
+points, where the paper found 43; when shooting, the current features do about as well. The
+outcome table above shows where the shooting episodes are lost.
+
+The comparisons below were measured before the experiments' lag rule changed, with AIC's
+lag l = 5 (see Table 1's notes); the current features' figures do not depend on it.
 - The learner: Sarsa(λ) (the default) against the paper's Q-learning (Peng's Q(λ), `sarsa`
   false; everything else the same, 4 CVA states per object), current / CVA (%):
 
@@ -698,8 +732,8 @@ shooting, the current features do about as well.
   seed sets, 1.3 points below coasting on average; with Peng's Q(λ) and 4 states it was 8
   points (below).
 - Where the learned shooting policies lose against the scripted steering by the ball's
-  current image x (90 % on the same starts). Greedy episodes over 500 starts, seeds 1 and 2,
-  split by outcome (%), current / CVA:
+  current image x (90 % on the same starts). Greedy episodes over 500 starts (not Table 2's
+  evaluation starts), seeds 1 and 2, split by outcome (%), current / CVA:
 
   | outcome | seed 1 | seed 2 | image-x steering |
   |---|---|---|---|
@@ -803,7 +837,10 @@ ball eccentricity) on top of the 1-pixel feature noise. A model is specific to t
 identified it: its inputs are that robot's own motor commands. Compare each model's log det on
 the other robot's data with the owner's own: the swap is worse when it is larger. The summed MSE
 is dominated by the area channels, whose spread differs between the two robots' views, so it
-compares data sets as much as models; the log det is the paper's measure.
+compares data sets as much as models; the log det is the paper's measure. The lags are chosen
+by the experiments' rule (`LagRule::Parsimonious`, see Table 1's notes); the paper found longer
+lags in the real mode than in simulation (ball 4, other robot 5): compare our l column with
+Table 1's.
 ";
 
 #[cfg(test)]

@@ -17,8 +17,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{
-    ExplorationLog, LoggedStep, MIN_SEGMENT, Object, RunConfig, RunResult, StateKind, cancelled,
-    explore_and_identify, learn_with,
+    ExplorationLog, LoggedStep, MIN_SEGMENT, Object, Outcomes, RunConfig, RunResult, StateKind,
+    cancelled, explore_and_identify, learn_with,
 };
 use crate::agents::{Agent, AgentView, MoveToBall, Passer, RandomWalk};
 use crate::camera::NoiseMode;
@@ -383,6 +383,9 @@ pub struct Table2Cell {
     pub curve: Vec<(usize, f64)>,
     /// Mean wall time of a run's learning and evaluation (s).
     pub seconds: f64,
+    /// How the evaluation trials of all seeds ended.
+    #[serde(default)]
+    pub outcomes: Outcomes,
 }
 
 /// Table 2: success of shooting and passing with current features and with CVA states.
@@ -474,7 +477,18 @@ pub fn table2(
             let (mean, std) = mean_std(&success);
             let curve = mean_curve(idx.iter().map(|&i| &runs[i].train.curve[..]));
             let secs = idx.iter().map(|&i| seconds[i]).sum::<f64>() / idx.len().max(1) as f64;
-            cells.push(Table2Cell { task, state, success, mean, std, curve, seconds: secs });
+            let mut outcomes = Outcomes::default();
+            idx.iter().for_each(|&i| outcomes.add(&runs[i].outcomes));
+            cells.push(Table2Cell {
+                task,
+                state,
+                success,
+                mean,
+                std,
+                curve,
+                seconds: secs,
+                outcomes,
+            });
         }
     }
     Ok(Table2 { cells, runs, paper: PAPER_TABLE2.to_vec() })
