@@ -568,9 +568,19 @@ Where ours differs and why:
   l = 2 for every object of Table 1: the ball's lag as in the paper, the goal's 2 where the
   paper found 1, the robots' 2 where it found 3. At l = 1 the ball's best order is n = 4, the
   paper's; at l = 2 it is 6.
-- The shorter past learns at least as well. With AIC's l = 5 (seeds 1–10), the CVA states
-  scored 78.8 ± 7.7 % shooting and 70.4 ± 3.0 % passing (Table 2 below has l = 2); the
-  current features do not use the models and are unchanged.
+- What the shorter past does to learning (CVA states, %, mean ± std; the current features do
+  not use the models and are unchanged):
+
+  | task, seeds | l = 2 (the rule) | l = 5 (AIC) |
+  |---|---|---|
+  | shooting, 1–10 | 79.8 ± 7.1 | 78.8 ± 7.7 |
+  | shooting, 11–20 | 72.4 ± 12.2 | 80.8 ± 5.0 |
+  | passing, 1–10 | 71.2 ± 2.8 | 70.4 ± 3.0 |
+  | passing, 11–20 | 71.5 ± 1.5 | 71.5 ± 2.9 |
+
+  Passing learns as well with half the spread. Shooting is lower on seeds 11–20, where one
+  seed falls to 43 % (the others: 68–87 %); over 20 seeds 76.1 against 79.8 %, within the
+  seed spread.
 - Compare the random-walk and move-to-the-ball rows for the paper's pattern (a purposeful robot
   is better predicted than a random one); where the numbers do not show it, it did not hold in
   our run.
