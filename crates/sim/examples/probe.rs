@@ -12,7 +12,7 @@
 //! Learning settings come from environment variables (unset: the defaults): K (k-means
 //! codewords), TILES=1 (tile coding), AEND (final learning rate, 0: constant), KB/KG
 //! (per-object codewords), BINS/LEAD (quantile bins on the leading dims), ALPHA, LAMBDA, GAMMA, Q0, EPS, DIMS, REP (action repeat), HOLD,
-//! MAXHOLD, MAXLAG, EVAL, SEED, CUT (0: keep traces over exploration), EVEPS (evaluation ε),
+//! MAXHOLD, MAXLAG, LAGTOL, AICLAG=1, EVAL, SEED, CUT (0: keep traces over exploration), EVEPS (evaluation ε),
 //! SARSA=1 (Sarsa(λ) instead of Q-learning), SEL/SELFROM/SELN (policy selection: every, from, validation trials; SEL=0 turns it off),
 //! OB/OD (per-object bins and leading dims, comma-separated); the ceiling probes take N,
 //! KA0/KA1, KS0/KS1, CA0/CA1, WEAK (and ceiling2 PD0/PD1, WS0/WS1, SD0/SD1, MAXSTEPS); the
@@ -52,9 +52,14 @@ fn main() {
     }
 }
 
-/// The search settings of the environment variables over `s`: MAXLAG (unset: left as it is).
+/// The search settings of the environment variables over `s` (unset: left as they are):
+/// MAXLAG, LAGTOL (the parsimonious rule's tolerance), AICLAG=1 (AIC's lag: `CommonSample`).
 fn search_from_env(s: &mut cvasoccer_core::order::SearchParams) {
     s.max_lag = envf("MAXLAG", s.max_lag as f64) as usize;
+    s.lag_tolerance = envf("LAGTOL", s.lag_tolerance);
+    if std::env::var("AICLAG").is_ok() {
+        s.lag_rule = cvasoccer_core::order::LagRule::CommonSample;
+    }
 }
 
 /// The learning settings of the environment variables over `l` (unset: left as they are).

@@ -579,8 +579,9 @@ Where ours differs and why:
   | passing, 11–20 | 71.5 ± 1.5 | 71.5 ± 2.9 |
 
   Passing learns as well with half the spread. Shooting is lower on seeds 11–20, where one
-  seed falls to 43 % (the others: 68–87 %); over 20 seeds 76.1 against 79.8 %, within the
-  seed spread.
+  seed (19) falls to 43 % (the others: 68–87 %); over 20 seeds 76.1 against 79.8 %, within
+  the seed spread. On seed 19 the l = 5 models give 74.6 % (the current features 72.6 %);
+  with l = 2 the greedy policy never reaches the ball in 32 % of the episodes.
 - Compare the random-walk and move-to-the-ball rows for the paper's pattern (a purposeful robot
   is better predicted than a random one); where the numbers do not show it, it did not hold in
   our run.
