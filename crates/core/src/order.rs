@@ -318,21 +318,18 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
                 canon.push(lf.canon.clone());
                 fits.push((lf, n, crit, ld));
             }
-            let pick = if params.lag_rule == LagRule::CommonSample {
+            let (pick, stop) = if params.lag_rule == LagRule::CommonSample {
                 // First minimum: ties go to the smaller lag.
-                (0..fits.len()).reduce(|b, i| if fits[i].2 < fits[b].2 { i } else { b })
+                let first_min =
+                    (0..fits.len()).reduce(|b, i| if fits[i].2 < fits[b].2 { i } else { b });
+                (first_min, StopReason::CommonSampleMinimum)
             } else {
                 let best = fits.iter().map(|f| f.3).fold(f64::INFINITY, f64::min);
                 let bound = best + params.lag_tolerance * q as f64;
-                fits.iter().position(|f| f.3 <= bound)
+                (fits.iter().position(|f| f.3 <= bound), StopReason::WithinTolerance)
             };
             let i = pick.ok_or_else(|| Error::Numerical("empty lag search".into()))?;
             let (lf, n, _, _) = fits.swap_remove(i);
-            let stop = if params.lag_rule == LagRule::CommonSample {
-                StopReason::CommonSampleMinimum
-            } else {
-                StopReason::WithinTolerance
-            };
             (lf, n, stop)
         }
         LagRule::Paper => {

@@ -653,11 +653,16 @@ fn table2_probe(args: &[String]) {
             c.std * 100.0,
             c.success.iter().map(|v| (v * 100.0).round()).collect::<Vec<_>>()
         );
-        let parts: Vec<String> =
-            c.outcomes.fractions().iter().map(|(k, f)| format!("{k} {:.1}", 100.0 * f)).collect();
-        println!("    {}", parts.join(", "));
+        println!("    {}", outcome_line(&c.outcomes));
     }
     println!("{:.0} s", t.elapsed().as_secs_f64());
+}
+
+/// The outcome fractions of `o` in % on one line.
+fn outcome_line(o: &Outcomes) -> String {
+    let parts: Vec<String> =
+        o.fractions().iter().map(|(k, f)| format!("{k} {:.1}", 100.0 * f)).collect();
+    parts.join(", ")
 }
 
 /// How greedy shooting episodes end: success, and the failures split by whether the shooter
@@ -673,16 +678,14 @@ fn fails() {
     let task = TaskKind::Shoot;
     let (log, models) = explore_and_identify(&run, task, seed).unwrap();
     let tally = |name: &str, o: &Outcomes| {
-        let parts: Vec<String> =
-            o.fractions().iter().map(|(k, f)| format!("{k} {:.1}", 100.0 * f)).collect();
-        println!("{name:>8} ({} trials): {}", o.trials(), parts.join(", "));
+        println!("{name:>8} ({} trials): {}", o.trials(), outcome_line(o))
     };
     for state in [StateKind::Current, StateKind::Cva] {
         if std::env::var("CELLS").is_ok() {
-            let builder = StateBuilder::new(state, task, &models, run.learn.max_state_dims)
+            let mut builder = StateBuilder::new(state, task, &models, run.learn.max_state_dims)
                 .coasting(run.learn.coast_steps)
                 .holding(run.learn.hold_steps);
-            let rows = builder.clone().replay(&log).unwrap();
+            let rows = builder.replay(&log).unwrap();
             let (_, key) = fit_learner(&run.learn, task, &rows, &builder.blocks(), seed).unwrap();
             println!("{state:?}: {} cells", key.map_or(0, |k| k.n_states()));
             continue;

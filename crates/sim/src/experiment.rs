@@ -132,6 +132,15 @@ impl StateKind {
             StateKind::Cva => "cva",
         }
     }
+
+    /// Its name in tables and plots ("current features", "CVA states").
+    #[must_use]
+    pub const fn label(self) -> &'static str {
+        match self {
+            StateKind::Current => "current features",
+            StateKind::Cva => "CVA states",
+        }
+    }
 }
 
 /// How the continuous vectors become Q-learning states.

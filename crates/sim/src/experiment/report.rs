@@ -350,13 +350,10 @@ pub fn write_learning_curves(t: &Table2, out: &Path) -> Result<()> {
             .labels("training episode", "success rate")
             .y_range(0.0, 1.0);
         let mut any = false;
-        for (state, label, colour) in [
-            (StateKind::Current, "current features", PLOT_COLOURS[0]),
-            (StateKind::Cva, "CVA states", PLOT_COLOURS[1]),
-        ] {
+        for (state, colour) in StateKind::ALL.into_iter().zip(PLOT_COLOURS) {
             if let Some(c) = t.cell(task, state) {
                 let curve = c.curve.iter().map(|&(e, s)| (e as f64, s)).collect();
-                plot = plot.with(label, curve, colour);
+                plot = plot.with(state.label(), curve, colour);
                 any = true;
             }
         }
@@ -464,8 +461,7 @@ fn outcomes_markdown(t: &Table2) -> String {
     s.push_str(&"---|".repeat(names.len()));
     s.push('\n');
     for c in cells {
-        let label = if c.state == StateKind::Cva { "CVA states" } else { "current features" };
-        let _ = write!(s, "| {} | {label} |", c.task.name());
+        let _ = write!(s, "| {} | {} |", c.task.name(), c.state.label());
         for (_, f) in c.outcomes.fractions() {
             let _ = write!(s, " {:.1} |", 100.0 * f);
         }
