@@ -322,6 +322,9 @@ pub struct Camera {
     fill_rows: Vec<Vec<u8>>,
     /// Real mode: two random bytes per colour value, drawn in bulk each frame.
     noise: Vec<u8>,
+    /// One row of the ball's inverse depths (−∞ off the ball) and shades.
+    ball_inv: Vec<f32>,
+    ball_shade: Vec<f32>,
 }
 
 impl Camera {
@@ -346,6 +349,8 @@ impl Camera {
             span_r: vec![0.0; h],
             fill_rows,
             noise: Vec::new(),
+            ball_inv: vec![0.0; w],
+            ball_shade: vec![0.0; w],
         })
     }
 
@@ -575,9 +580,9 @@ impl Camera {
             let (yl, yh) = tangent_range(q[1], q[2], r);
             (
                 clamp_index((self.cx + self.fx * xl).floor(), w),
-                clamp_index((self.cx + self.fx * xh).ceil(), w),
+                ceil_index(self.cx + self.fx * xh, w),
                 clamp_index((self.cy + self.fy * yl).floor(), h),
-                clamp_index((self.cy + self.fy * yh).ceil(), h),
+                ceil_index(self.cy + self.fy * yh, h),
             )
         } else {
             (0, w, 0, h)
@@ -596,10 +601,10 @@ impl Camera {
         for j in y0..y1 {
             let yn = (j as f32 + 0.5 - self.cy) * inv_fy;
             let e = yn * q[1] + q[2];
-            let s = yn * yn + 1.0;
+            let s2 = yn * yn + 1.0;
             let (i0, i1) = if qa < 0.0 {
                 let qb = 2.0 * q[0] * e;
-                let qc = e * e - s * cc;
+                let qc = e * e - s2 * cc;
                 let dd = qb * qb - 4.0 * qa * qc;
                 if !(dd >= 0.0) {
                     continue;
@@ -613,34 +618,39 @@ impl Camera {
                 (x0, x1)
             };
             let (i0, i1) = (i0.max(x0), i1.min(x1));
-            let row = j * w;
-            for i in i0..i1 {
-                let xn = (i as f32 + 0.5 - self.cx) * inv_fx;
+            if i0 >= i1 {
+                continue;
+            }
+            // Two passes: the ray–sphere hits and shades of the whole span first (no branch, so
+            // the loop vectorises), then the depth test and the writes.
+            let inv_span = &mut self.ball_inv[..i1 - i0];
+            let shade_span = &mut self.ball_shade[..i1 - i0];
+            for (s, (iv, sh)) in inv_span.iter_mut().zip(shade_span.iter_mut()).enumerate() {
+                let xn = (((i0 + s) as u32) as f32 + 0.5 - self.cx) * inv_fx;
                 let bq = xn * q[0] + e;
-                let a = xn * xn + s;
+                let a = xn * xn + s2;
                 let disc = bq * bq - a * cc;
-                if disc < 0.0 {
-                    continue;
-                }
-                let t = (bq - disc.sqrt()) / a;
-                if !(t > near) {
-                    continue;
-                }
-                let inv = 1.0 / t;
-                let k = row + i;
-                if inv <= self.depth[k] {
-                    continue;
-                }
-                self.depth[k] = inv;
+                let t = (bq - disc.max(0.0).sqrt()) / a;
+                // A NaN disc or t fails both tests, as it must.
+                let hit = disc >= 0.0 && t > near;
+                *iv = if hit { 1.0 / t } else { f32::NEG_INFINITY };
                 let lit = ((t * xn - q[0]) * light[0]
                     + (t * yn - q[1]) * light[1]
                     + (t - q[2]) * light[2])
                     * inv_r;
-                let shade = BALL_AMBIENT + (1.0 - BALL_AMBIENT) * lit.max(0.0);
-                if let Some(px) = self.frame.rgb.get_mut(k * 3..k * 3 + 3) {
-                    px[0] = (base[0] * shade + 0.5) as u8;
-                    px[1] = (base[1] * shade + 0.5) as u8;
-                    px[2] = (base[2] * shade + 0.5) as u8;
+                *sh = BALL_AMBIENT + (1.0 - BALL_AMBIENT) * lit.max(0.0);
+            }
+            let row = j * w;
+            let depth = &mut self.depth[row + i0..row + i1];
+            let out = &mut self.frame.rgb[(row + i0) * 3..(row + i1) * 3];
+            let (out, _) = out.as_chunks_mut::<3>();
+            for (((z, o), &inv), &shade) in
+                depth.iter_mut().zip(out.iter_mut()).zip(inv_span.iter()).zip(shade_span.iter())
+            {
+                // -inf (no hit) never passes: depths are >= 0.
+                if inv > *z {
+                    *z = inv;
+                    *o = base.map(|c| (c * shade + 0.5) as u8);
                 }
             }
         }
@@ -735,8 +745,8 @@ impl Camera {
             ymax = ymax.max(px[k][1]);
         }
         let h = self.config.height;
-        let r0 = clamp_index((ymin - 0.5).ceil(), h);
-        let r1 = clamp_index((ymax - 0.5).ceil(), h);
+        let r0 = ceil_index(ymin - 0.5, h);
+        let r1 = ceil_index(ymax - 0.5, h);
         if r0 >= r1 {
             return None;
         }
@@ -750,8 +760,8 @@ impl Camera {
             if a[1] > b[1] {
                 std::mem::swap(&mut a, &mut b);
             }
-            let j0 = clamp_index((a[1] - 0.5).ceil(), h).max(r0);
-            let j1 = clamp_index((b[1] - 0.5).ceil(), h).min(r1);
+            let j0 = ceil_index(a[1] - 0.5, h).max(r0);
+            let j1 = ceil_index(b[1] - 0.5, h).min(r1);
             let slope = (b[0] - a[0]) / (b[1] - a[1]);
             for j in j0..j1 {
                 let x = a[0] + (j as f32 + 0.5 - a[1]) * slope;
@@ -779,7 +789,8 @@ impl Camera {
                     let src = &self.fill_rows[fill as usize][i0 * 3..i1 * 3];
                     self.frame.rgb[(row + i0) * 3..(row + i1) * 3].copy_from_slice(src);
                     if mode == DepthMode::Write {
-                        for (s, z) in self.depth[row + i0..row + i1].iter_mut().enumerate() {
+                        // A u32 counter: its conversion to f32 vectorises, a usize's does not.
+                        for (s, z) in (0u32..).zip(self.depth[row + i0..row + i1].iter_mut()) {
                             *z = w0 + plane.a * s as f32;
                         }
                     }
@@ -790,7 +801,7 @@ impl Camera {
                         Paint::Rgb(rgb) => rgb,
                     };
                     for i in i0..i1 {
-                        let inv = w0 + plane.a * (i - i0) as f32;
+                        let inv = w0 + plane.a * ((i - i0) as u32) as f32;
                         let k = row + i;
                         if mode == DepthMode::Test && inv <= self.depth[k] {
                             continue;
@@ -824,10 +835,23 @@ fn clamp_index(v: f32, n: usize) -> usize {
     v.clamp(0.0, n as f32) as usize
 }
 
+/// `clamp_index(v.ceil(), n)` without the library call (baseline x86-64 has no rounding
+/// instruction): clamping first and rounding up the non-negative result is the same for an
+/// integer bound.
+#[inline]
+fn ceil_index(v: f32, n: usize) -> usize {
+    if v.is_nan() {
+        return 0;
+    }
+    let c = v.clamp(0.0, n as f32);
+    let t = c as usize;
+    if (t as f32) < c { t + 1 } else { t }
+}
+
 /// Pixels `i` whose centres `i + 0.5` lie in `[xl, xr)`, clamped to the row.
 fn span_pixels(xl: f32, xr: f32, w: usize) -> (usize, usize) {
-    let i0 = clamp_index((xl - 0.5).ceil(), w);
-    let i1 = clamp_index((xr - 0.5).ceil(), w);
+    let i0 = ceil_index(xl - 0.5, w);
+    let i1 = ceil_index(xr - 0.5, w);
     (i0, i1.max(i0))
 }
 
@@ -854,4 +878,23 @@ fn check_scene(scene: &Scene) -> Result<()> {
         positive("scene.robots.height", r.height)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ceil_index, clamp_index};
+
+    #[test]
+    fn ceil_index_is_the_clamped_library_ceiling() {
+        let mut values = vec![f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0, 1e-7, -1e-7];
+        for k in -200..=2200 {
+            let v = k as f32 * 0.0625;
+            values.extend([v, v.next_up(), v.next_down(), v + 0.5]);
+        }
+        for n in [1, 120, 160] {
+            for &v in &values {
+                assert_eq!(ceil_index(v, n), clamp_index(v.ceil(), n), "v = {v}, n = {n}");
+            }
+        }
+    }
 }

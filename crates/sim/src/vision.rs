@@ -316,6 +316,34 @@ impl Features {
     }
 }
 
+/// Pixels compared at once by [`Block`]: 24 bytes, three machine words.
+const BLOCK: usize = 8;
+
+/// [`BLOCK`] copies of one colour as three machine words, for fast run detection.
+struct Block([u64; 3]);
+
+impl Block {
+    fn of(px: [u8; 3]) -> Self {
+        let bytes = [px; BLOCK];
+        let bytes = bytes.as_flattened();
+        Self([word(bytes), word(&bytes[8..]), word(&bytes[16..])])
+    }
+
+    /// Whether `rgb` (at least `3 * BLOCK` bytes) starts with `BLOCK` pixels of this colour.
+    fn matches(&self, rgb: &[u8]) -> bool {
+        (word(rgb) ^ self.0[0]) | (word(&rgb[8..]) ^ self.0[1]) | (word(&rgb[16..]) ^ self.0[2])
+            == 0
+    }
+}
+
+/// The first 8 bytes of `b` as a word.
+#[inline]
+fn word(b: &[u8]) -> u64 {
+    let mut w = [0u8; 8];
+    w.copy_from_slice(&b[..8]);
+    u64::from_ne_bytes(w)
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Run {
     y: u32,
@@ -513,11 +541,36 @@ impl Vision {
             self.row_start.push(self.runs.len() as u32);
             let rgb = &frame.rgb[j * w * 3..(j + 1) * w * 3];
             let labels = &mut self.labels[j * w..(j + 1) * w];
+            let (pixels, _) = rgb.as_chunks::<3>();
             let mut cur = 0u8;
             let mut start = 0u32;
-            for (i, (px, l)) in rgb.chunks_exact(3).zip(labels.iter_mut()).enumerate() {
-                let label = table[ColourLut::index([px[0], px[1], px[2]]) & (LUT_SIZE - 1)];
-                *l = label;
+            let mut i = 0;
+            // Rendered images are mostly flat: the class is looked up once per stretch of
+            // identical colours, which the inner loop only compares.
+            while i < pixels.len() {
+                let px = pixels[i];
+                let label = table[ColourLut::index(px) & (LUT_SIZE - 1)];
+                let mut k = i + 1;
+                while k < pixels.len() && k - i < BLOCK && pixels[k] == px {
+                    k += 1;
+                }
+                if k - i == BLOCK {
+                    // A long stretch: eight pixels at a time, then one at a time.
+                    let block = Block::of(px);
+                    while let Some(next) = rgb.get(3 * k..3 * (k + BLOCK))
+                        && block.matches(next)
+                    {
+                        k += BLOCK;
+                    }
+                    while k < pixels.len() && pixels[k] == px {
+                        k += 1;
+                    }
+                }
+                if k - i == 1 {
+                    labels[i] = label;
+                } else {
+                    labels[i..k].fill(label);
+                }
                 if label != cur {
                     if cur != 0 {
                         self.runs.push(Run { y: j as u32, x0: start, x1: i as u32, class: cur });
@@ -525,6 +578,7 @@ impl Vision {
                     cur = label;
                     start = i as u32;
                 }
+                i = k;
             }
             if cur != 0 {
                 self.runs.push(Run { y: j as u32, x0: start, x1: w as u32, class: cur });

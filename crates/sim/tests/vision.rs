@@ -10,7 +10,7 @@ use cvasoccer_sim::vision::{
     BALL_DIM, ColourClass, ColourLut, FEATURE_DIM, GOAL_DIM, LUT_SIZE, ROBOT_DIM, Vision,
     VisionConfig, rgb_to_hsv,
 };
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn close(a: [f32; 3], b: [f32; 3]) -> bool {
@@ -212,4 +212,97 @@ fn bad_frames_and_configs_are_errors() {
     assert_eq!(vision.process(&small).unwrap().ball[2], 9.0);
     assert_eq!(vision.process(&big).unwrap().ball[2], 50.0);
     assert_eq!(vision.size(), (30, 20));
+}
+
+/// The largest 8-connected component of `class` in `labels` (width `w`), by flood fill: area and
+/// centroid (pixel centres at `i + 0.5`).
+fn largest_component(labels: &[u8], w: usize, class: u8) -> Option<(u32, [f64; 2])> {
+    let h = labels.len() / w;
+    let mut seen = vec![false; labels.len()];
+    let mut best: Option<(u32, [f64; 2])> = None;
+    for start in 0..labels.len() {
+        if seen[start] || labels[start] != class {
+            continue;
+        }
+        seen[start] = true;
+        let (mut stack, mut area, mut sx, mut sy) = (vec![start], 0u32, 0.0, 0.0);
+        while let Some(k) = stack.pop() {
+            let (x, y) = (k % w, k / w);
+            area += 1;
+            sx += x as f64 + 0.5;
+            sy += y as f64 + 0.5;
+            for (dx, dy) in (-1i64..=1).flat_map(|dx| (-1i64..=1).map(move |dy| (dx, dy))) {
+                let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                    continue;
+                }
+                let n = ny as usize * w + nx as usize;
+                if !seen[n] && labels[n] == class {
+                    seen[n] = true;
+                    stack.push(n);
+                }
+            }
+        }
+        if best.is_none_or(|(a, _)| area > a) {
+            best = Some((area, [sx / f64::from(area), sy / f64::from(area)]));
+        }
+    }
+    best
+}
+
+#[test]
+fn labels_and_largest_blobs_match_a_pixel_by_pixel_reference() {
+    let robot = RobotConfig::default();
+    let lut = ColourLut::new(&VisionConfig::default());
+    let mut vision = Vision::new(&VisionConfig::default()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let mut frames = Vec::new();
+    // Rendered frames, clean and noisy, with the ball near (large, shaded) and far.
+    for noise in [NoiseMode::Sim, NoiseMode::Real] {
+        let mut cam =
+            Camera::new(&CameraConfig { noise, ..CameraConfig::default() }, &robot).unwrap();
+        for ball in [[-0.75, 0.02], [0.0, 0.1]] {
+            let s = Scene::new(
+                &FieldConfig::default(),
+                &BallConfig::default(),
+                &robot,
+                ball,
+                &[Pose2::new(-1.0, 0.0, 0.0), Pose2::new(0.3, -0.5, 2.5)],
+            );
+            frames.push(cam.render(&s, 0, &mut rng).unwrap().clone());
+        }
+    }
+    // Stretches of palette colours of every length from 1 to 40 on an odd width, and pure noise.
+    let palette = [FLOOR_RGB, BALL_RGB, GOAL_RGB, ROBOT_RGB, WALL_RGB, SKY_RGB];
+    let (w, h) = (37, 23);
+    let mut rgb = Vec::with_capacity(3 * w * h);
+    let mut len = 1;
+    while rgb.len() < 3 * w * h {
+        let c = palette[rng.random_range(0..palette.len())];
+        for _ in 0..len {
+            rgb.extend_from_slice(&c);
+        }
+        len = len % 40 + 1;
+    }
+    rgb.truncate(3 * w * h);
+    frames.push(Frame::new(w, h, rgb).unwrap());
+    frames.push(Frame::new(w, h, (0..3 * w * h).map(|_| rng.random()).collect()).unwrap());
+    let mut compared = 0;
+    for frame in &frames {
+        vision.process(frame).unwrap();
+        for (k, px) in frame.rgb.chunks_exact(3).enumerate() {
+            assert_eq!(vision.labels()[k], lut.get([px[0], px[1], px[2]]) as u8, "pixel {k}");
+        }
+        for class in [ColourClass::Ball, ColourClass::Goal, ColourClass::Robot] {
+            let reference = largest_component(vision.labels(), frame.width, class as u8);
+            let blob = vision.blob(class);
+            assert_eq!(blob.map(|b| b.area), reference.map(|r| r.0), "{class:?}");
+            if let (Some(b), Some((_, c))) = (blob, reference) {
+                assert!((f64::from(b.centroid[0]) - c[0]).abs() < 1e-3, "{class:?}");
+                assert!((f64::from(b.centroid[1]) - c[1]).abs() < 1e-3, "{class:?}");
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared >= 12, "only {compared} blobs compared");
 }
