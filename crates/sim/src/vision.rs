@@ -319,29 +319,99 @@ impl Features {
 /// Pixels compared at once by [`Block`]: 24 bytes, three machine words.
 const BLOCK: usize = 8;
 
-/// [`BLOCK`] copies of one colour as three machine words, for fast run detection.
+/// [`BLOCK`] copies of one colour as three little-endian machine words, for fast run detection.
 struct Block([u64; 3]);
 
 impl Block {
+    #[inline]
     fn of(px: [u8; 3]) -> Self {
-        let bytes = [px; BLOCK];
-        let bytes = bytes.as_flattened();
-        Self([word(bytes), word(&bytes[8..]), word(&bytes[16..])])
+        // Bytes p0 p1 p2 repeated over 24 bytes, cut into three words.
+        let c = u64::from(px[0]) | u64::from(px[1]) << 8 | u64::from(px[2]) << 16;
+        Self([
+            c | c << 24 | c << 48,
+            c >> 16 | c << 8 | c << 32 | c << 56,
+            c >> 8 | c << 16 | c << 40,
+        ])
     }
 
     /// Whether `rgb` (at least `3 * BLOCK` bytes) starts with `BLOCK` pixels of this colour.
+    #[inline]
     fn matches(&self, rgb: &[u8]) -> bool {
         (word(rgb) ^ self.0[0]) | (word(&rgb[8..]) ^ self.0[1]) | (word(&rgb[16..]) ^ self.0[2])
             == 0
     }
 }
 
-/// The first 8 bytes of `b` as a word.
+/// The first 8 bytes of `b` as a little-endian word.
 #[inline]
 fn word(b: &[u8]) -> u64 {
     let mut w = [0u8; 8];
     w.copy_from_slice(&b[..8]);
-    u64::from_ne_bytes(w)
+    u64::from_le_bytes(w)
+}
+
+/// Labels one row a stretch of identical colours at a time, up to `limit` stretches; returns
+/// how many pixels it labelled.
+fn label_stretches(
+    table: &[u8; LUT_SIZE],
+    pixels: &[[u8; 3]],
+    labels: &mut [u8],
+    limit: usize,
+) -> usize {
+    let rgb = pixels.as_flattened();
+    let mut stretches = 0;
+    let mut i = 0;
+    while i < pixels.len() {
+        if stretches == limit {
+            return i;
+        }
+        let px = pixels[i];
+        let label = table[ColourLut::index(px) & (LUT_SIZE - 1)];
+        labels[i] = label;
+        let mut k = i + 1;
+        while k < pixels.len() && k - i < BLOCK && pixels[k] == px {
+            labels[k] = label;
+            k += 1;
+        }
+        if k - i == BLOCK {
+            // A long stretch: BLOCK pixels at a time, then one at a time.
+            let block = Block::of(px);
+            while let Some(next) = rgb.get(3 * k..3 * (k + BLOCK))
+                && block.matches(next)
+            {
+                k += BLOCK;
+            }
+            while k < pixels.len() && pixels[k] == px {
+                k += 1;
+            }
+            labels[i + BLOCK..k].fill(label);
+        }
+        stretches += 1;
+        i = k;
+    }
+    i
+}
+
+/// Appends the runs (maximal stretches of one non-background label) of row `y`.
+fn push_runs(labels: &[u8], y: u32, runs: &mut Vec<Run>) {
+    let mut i = 0;
+    while i < labels.len() {
+        let class = labels[i];
+        let same = u64::from_le_bytes([class; 8]);
+        let mut k = i + 1;
+        while let Some(next) = labels.get(k..k + 8)
+            && word(next) == same
+        {
+            k += 8;
+        }
+        while k < labels.len() && labels[k] == class {
+            k += 1;
+        }
+        if class != 0 {
+            runs.push(Run { y, x0: i as u32, x1: k as u32, class });
+        }
+        i = k;
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -537,52 +607,26 @@ impl Vision {
         self.runs.clear();
         self.row_start.clear();
         let table = &*self.lut.table;
+        // Rendered images are mostly flat: there the class is looked up once per stretch of
+        // identical colours. A row with more than w/4 stretches (noise) is finished pixel by
+        // pixel, a loop without data-dependent branches, and so are the next rows up to the
+        // next eighth, which tries stretches again.
+        let mut flat = true;
         for j in 0..h {
             self.row_start.push(self.runs.len() as u32);
-            let rgb = &frame.rgb[j * w * 3..(j + 1) * w * 3];
+            let (pixels, _) = frame.rgb[j * w * 3..(j + 1) * w * 3].as_chunks::<3>();
             let labels = &mut self.labels[j * w..(j + 1) * w];
-            let (pixels, _) = rgb.as_chunks::<3>();
-            let mut cur = 0u8;
-            let mut start = 0u32;
-            let mut i = 0;
-            // Rendered images are mostly flat: the class is looked up once per stretch of
-            // identical colours, which the inner loop only compares.
-            while i < pixels.len() {
-                let px = pixels[i];
-                let label = table[ColourLut::index(px) & (LUT_SIZE - 1)];
-                let mut k = i + 1;
-                while k < pixels.len() && k - i < BLOCK && pixels[k] == px {
-                    k += 1;
-                }
-                if k - i == BLOCK {
-                    // A long stretch: eight pixels at a time, then one at a time.
-                    let block = Block::of(px);
-                    while let Some(next) = rgb.get(3 * k..3 * (k + BLOCK))
-                        && block.matches(next)
-                    {
-                        k += BLOCK;
-                    }
-                    while k < pixels.len() && pixels[k] == px {
-                        k += 1;
-                    }
-                }
-                if k - i == 1 {
-                    labels[i] = label;
-                } else {
-                    labels[i..k].fill(label);
-                }
-                if label != cur {
-                    if cur != 0 {
-                        self.runs.push(Run { y: j as u32, x0: start, x1: i as u32, class: cur });
-                    }
-                    cur = label;
-                    start = i as u32;
-                }
-                i = k;
+            let done = if flat || j % 8 == 0 {
+                let done = label_stretches(table, pixels, labels, w / 4);
+                flat = done == w;
+                done
+            } else {
+                0
+            };
+            for (&px, l) in pixels[done..].iter().zip(labels[done..].iter_mut()) {
+                *l = table[ColourLut::index(px) & (LUT_SIZE - 1)];
             }
-            if cur != 0 {
-                self.runs.push(Run { y: j as u32, x0: start, x1: w as u32, class: cur });
-            }
+            push_runs(labels, j as u32, &mut self.runs);
         }
         self.row_start.push(self.runs.len() as u32);
     }
