@@ -265,6 +265,22 @@ pub struct Identification {
     pub params: SearchParams,
 }
 
+impl Identification {
+    /// The row of the smallest criterion in the search table, the first one on ties (smaller
+    /// lag, then smaller order): what [`LagRule::CommonSample`] takes, whatever rule chose this
+    /// model. NaN rows are left out; `None` if no row is left.
+    #[must_use]
+    pub fn criterion_minimum(&self) -> Option<&SearchRow> {
+        criterion_minimum(&self.table)
+    }
+}
+
+/// The first row of smallest criterion, NaN rows left out.
+fn criterion_minimum(table: &[SearchRow]) -> Option<&SearchRow> {
+    let numbers = table.iter().filter(|r| !r.criterion.is_nan());
+    numbers.reduce(|b, r| if r.criterion < b.criterion { r } else { b })
+}
+
 /// Identifies a model, choosing l and n as set in `params` (see the module documentation).
 ///
 /// # Errors
@@ -301,7 +317,8 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
                 n_eff: lf.n_eff,
                 params: lambda,
             });
-            if best.0 == 0 || crit < best.1 {
+            // A NaN criterion never wins over a number.
+            if best.0 == 0 || crit < best.1 || best.1.is_nan() {
                 best = (n, crit, of.log_det_r);
             }
         }
@@ -319,16 +336,20 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
                 fits.push((lf, n, crit, ld));
             }
             let (pick, stop) = if params.lag_rule == LagRule::CommonSample {
-                // First minimum: ties go to the smaller lag.
-                let first_min =
-                    (0..fits.len()).reduce(|b, i| if fits[i].2 < fits[b].2 { i } else { b });
+                // Lag l sits at fits[l - 1]: every lag was fitted, in order.
+                let first_min = criterion_minimum(&table).map(|r| r.lag - 1);
                 (first_min, StopReason::CommonSampleMinimum)
             } else {
                 let best = fits.iter().map(|f| f.3).fold(f64::INFINITY, f64::min);
                 let bound = best + params.lag_tolerance * q as f64;
                 (fits.iter().position(|f| f.3 <= bound), StopReason::WithinTolerance)
             };
-            let i = pick.ok_or_else(|| Error::Numerical("empty lag search".into()))?;
+            let i = pick.ok_or_else(|| {
+                Error::Numerical(format!(
+                    "lag search: no lag up to {l_max} has a finite criterion and log|R̂| \
+                     (every fit gave NaN)"
+                ))
+            })?;
             let (lf, n, _, _) = fits.swap_remove(i);
             (lf, n, stop)
         }

@@ -209,8 +209,11 @@ fn parsimonious_lag_rule_stops_where_longer_pasts_stop_paying() {
         lean.model.lag()
     );
     assert_eq!(lean.stop, StopReason::WithinTolerance);
-    // Both rules read one common-sample table.
+    // Both rules read one common-sample table, whose criterion minimum is AIC's model.
     assert_eq!(lean.table, aic.table);
+    let min = lean.criterion_minimum().expect("a row");
+    assert_eq!((min.lag, min.order), (aic.model.lag(), aic.model.order()));
+    assert!(lean.table.iter().all(|r| r.criterion >= min.criterion));
     // AIC keeps taking longer pasts; the tolerance stops earlier, at its definition's lag.
     assert_eq!(aic.model.lag(), 5);
     let l = lean.model.lag();

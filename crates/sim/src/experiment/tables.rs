@@ -66,11 +66,7 @@ impl ModelRow {
             .iter()
             .find(|r| r.lag == m.lag() && r.order == m.order())
             .map_or(f64::NAN, |r| r.criterion);
-        let min_criterion_lag = id
-            .table
-            .iter()
-            .reduce(|b, r| if r.criterion < b.criterion { r } else { b })
-            .map_or(0, |r| r.lag);
+        let min_criterion_lag = id.criterion_minimum().map_or(0, |r| r.lag);
         let cov = m.one_step_error_covariance(data)?;
         Ok(Self {
             agent: agent.to_owned(),
