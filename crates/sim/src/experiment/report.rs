@@ -572,13 +572,16 @@ Where ours differs and why:
   | shooting, 1–10 | 79.8 ± 7.1 | 78.8 ± 7.7 |
   | shooting, 11–20 | 72.4 ± 12.2 | 80.8 ± 5.0 |
   | shooting, 21–26 | 81.7 ± 4.9 | 82.3 ± 6.5 |
+  | shooting, 27–40 | 76.2 ± 8.1 | 78.2 ± 7.9 |
   | passing, 1–10 | 71.2 ± 2.8 | 70.4 ± 3.0 |
   | passing, 11–20 | 71.5 ± 1.5 | 71.5 ± 2.9 |
 
   Passing learns as well with half the spread. Shooting is lower on seeds 11–20, where one
-  seed (19) falls to 43 % (the others: 68–87 %); over seeds 1–26, 77.4 against 80.4 %,
-  within the seed spread. On seed 19 the l = 5 models give 74.6 % (the current features 72.6 %);
-  with l = 2 the greedy policy never reaches the ball in 32 % of the episodes.
+  seed (19) falls to 43 % (the others: 68–87 %); over seeds 1–40, 77.0 against 79.6 %. On
+  seed 19 the l = 5 models give 74.6 % (the current features 72.6 %); with l = 2 the greedy
+  policy never reaches the ball in 32 % of the episodes. The per-seed pairs go both ways: on
+  seeds 21–40 the difference (l = 2 minus l = 5) is −1.7 ± 11.9 points, far inside the
+  seed-to-seed spread (the current features on seeds 27–40: 79.4 ± 6.7 %).
 - Compare the random-walk and move-to-the-ball rows for the paper's pattern (a purposeful robot
   is better predicted than a random one); where the numbers do not show it, it did not hold in
   our run.
