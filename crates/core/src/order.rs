@@ -327,22 +327,22 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
 
     let (lf, order, stop) = match params.lag_rule {
         LagRule::CommonSample | LagRule::Parsimonious => {
-            // Per lag: its fit, the criterion's best order, that order's criterion and log|R̂|.
-            let mut fits: Vec<(LagFit, usize, f64, f64)> = Vec::with_capacity(l_max);
+            // Per lag: its fit, the criterion's best order and that order's log|R̂|.
+            let mut fits: Vec<(LagFit, usize, f64)> = Vec::with_capacity(l_max);
             for l in 1..=l_max {
                 let lf = engine.lag_fit(l, horizon(l), true, n_cap(l), params.method, eps)?;
-                let (n, crit, ld) = eval_lag(&lf, &mut table)?;
+                let (n, _, ld) = eval_lag(&lf, &mut table)?;
                 canon.push(lf.canon.clone());
-                fits.push((lf, n, crit, ld));
+                fits.push((lf, n, ld));
             }
             let (pick, stop) = if params.lag_rule == LagRule::CommonSample {
                 // Lag l sits at fits[l - 1]: every lag was fitted, in order.
                 let first_min = criterion_minimum(&table).map(|r| r.lag - 1);
                 (first_min, StopReason::CommonSampleMinimum)
             } else {
-                let best = fits.iter().map(|f| f.3).fold(f64::INFINITY, f64::min);
+                let best = fits.iter().map(|f| f.2).fold(f64::INFINITY, f64::min);
                 let bound = best + params.lag_tolerance * q as f64;
-                (fits.iter().position(|f| f.3 <= bound), StopReason::WithinTolerance)
+                (fits.iter().position(|f| f.2 <= bound), StopReason::WithinTolerance)
             };
             let i = pick.ok_or_else(|| {
                 Error::Numerical(format!(
@@ -350,7 +350,7 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
                      (every fit gave NaN)"
                 ))
             })?;
-            let (lf, n, _, _) = fits.swap_remove(i);
+            let (lf, n, _) = fits.swap_remove(i);
             (lf, n, stop)
         }
         LagRule::Paper => {
