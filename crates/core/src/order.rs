@@ -346,8 +346,8 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
             };
             let i = pick.ok_or_else(|| {
                 Error::Numerical(format!(
-                    "lag search: no lag up to {l_max} has a finite criterion and log|R̂| \
-                     (every fit gave NaN)"
+                    "lag search: every fit up to lag {l_max} gave a NaN criterion or log|R̂|, \
+                     so no lag can be chosen"
                 ))
             })?;
             let (lf, n, _) = fits.swap_remove(i);

@@ -280,8 +280,19 @@ fn ident() {
         // The best criterion at each lag on the common sample, for the Table 1 objects.
         let mut cfg = RunConfig::default();
         cfg.search.max_lag = v.parse().unwrap();
-        let tc = TaskConfig::of(TaskKind::Shoot);
-        let log = explore(&cfg.soccer, &tc, &cfg.explore, 7).unwrap();
+        let mut tc = TaskConfig::of(TaskKind::Shoot);
+        tc.feature_noise = envf("FNOISE", f64::from(tc.feature_noise)) as f32;
+        cfg.search.lag_rule = if std::env::var("AICLAG").is_ok() {
+            LagRule::CommonSample
+        } else {
+            LagRule::Parsimonious
+        };
+        cfg.search.lag_tolerance = envf("LAGTOL", cfg.search.lag_tolerance);
+        let seed = envf("SEED", 7.0) as u64;
+        let hold = &mut cfg.explore.hold;
+        *hold =
+            [envf("HOLD0", f64::from(hold[0])) as u32, envf("HOLD1", f64::from(hold[1])) as u32];
+        let log = explore(&cfg.soccer, &tc, &cfg.explore, seed).unwrap();
         let m = identify_objects(&log, &[Object::Ball, Object::Goal], &cfg.search).unwrap();
         for (o, id) in &m.models {
             let per_lag: Vec<String> = (1..=cfg.search.max_lag)

@@ -80,12 +80,47 @@ fn cli_arguments_are_parsed_and_bad_ones_rejected() {
     assert_eq!(a.out, std::path::PathBuf::from("x"));
     assert_eq!(a.seeds, Some(3));
     assert_eq!(a.threads, Some(2));
-    assert_eq!(a.config().table2.seeds, 3);
-    assert_eq!(args(&[]).unwrap().config().table2.seeds, 10);
+    assert_eq!(a.config().unwrap().table2.seeds, 3);
+    assert_eq!(args(&[]).unwrap().config().unwrap().table2.seeds, 10);
     assert!(args(&["--seeds"]).is_err());
+    assert!(args(&["--config"]).is_err());
+    assert!(args(&["--quick", "--config", "c.json"]).is_err());
     assert!(args(&["--seeds", "0"]).is_err());
     assert!(args(&["--threads", "two"]).is_err());
     assert!(args(&["--bogus"]).is_err());
+}
+
+#[test]
+fn settings_are_read_from_a_config_file() {
+    let dir = std::env::temp_dir().join(format!("cvasoccer-config-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let args = |v: &[&str]| CliArgs::parse(v.iter().map(|s| (*s).to_owned())).unwrap();
+    let file = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path.display().to_string()
+    };
+    // A run's config.json gives back the same settings.
+    let quick = ReproduceConfig::quick();
+    let full = file("full.json", &serde_json::to_string_pretty(&quick).unwrap());
+    assert_eq!(args(&["--config", &full]).config().unwrap(), quick);
+    // A part of one: the rest takes the defaults, and --seeds still applies.
+    let part = file("part.json", r#"{"seed": 9, "table1": {"agents": {"hold": [1, 1]}}}"#);
+    let c = args(&["--config", &part, "--seeds", "4"]).config().unwrap();
+    let mut expected = ReproduceConfig { seed: 9, ..ReproduceConfig::default() };
+    expected.table1.agents.hold = [1, 1];
+    expected.table2.seeds = 4;
+    assert_eq!(c, expected);
+    // A misspelt key is named, not ignored; bad JSON and a missing file are errors too.
+    let typo = file("typo.json", r#"{"table1": {"agents": {"hodl": [1, 1]}}}"#);
+    let err = args(&["--config", &typo]).config().unwrap_err().to_string();
+    assert!(err.contains("table1.agents.hodl"), "{err}");
+    let bad = file("bad.json", r#"{"seed": "one"}"#);
+    let err = args(&["--config", &bad]).config().unwrap_err().to_string();
+    assert!(err.contains("bad.json") && err.contains("line 1"), "{err}");
+    let missing = dir.join("missing.json").display().to_string();
+    assert!(args(&["--config", &missing]).config().is_err());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -14,7 +14,7 @@ use cvasoccer_sim::experiment::tables::fig5;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config();
+        let config = args.config()?;
         let f = fig5(&config.fig5, config.seed, None)?;
         println!(
             "one-step prediction error RMS over {} steps: ball y {:.2} px, goal top-left corner y {:.2} px",

@@ -15,7 +15,7 @@ use cvasoccer_sim::experiment::report::{CliArgs, reproduce, table2_markdown};
 fn main() -> ExitCode {
     let t = Instant::now();
     CliArgs::run_main(|args| {
-        let report = reproduce(&args.config(), &args.out, true, None)?;
+        let report = reproduce(&args.config()?, &args.out, true, None)?;
         println!("{}", table2_markdown(&report.table2));
         println!(
             "report written to {} in {:.1} s",

@@ -15,7 +15,7 @@ use cvasoccer_sim::experiment::tables::table1;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config();
+        let config = args.config()?;
         let t = table1(&config.table1, config.seed, None)?;
         println!("{}", table1_markdown(&t));
         write_json(&args.out.join("table1.json"), &t)?;

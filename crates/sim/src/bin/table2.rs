@@ -16,7 +16,7 @@ use cvasoccer_sim::experiment::tables::table2;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config().table2;
+        let config = args.config()?.table2;
         let n = (config.seeds * config.tasks.len() * StateKind::ALL.len()) as u64;
         let bar = progress_bar(n, "table 2 runs");
         let t = table2(&config, Some(&bar), None)?;

@@ -13,7 +13,7 @@ use cvasoccer_sim::experiment::tables::table3;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config();
+        let config = args.config()?;
         let t = table3(&config.table3, config.seed, None)?;
         println!("{}", table3_markdown(&t));
         write_json(&args.out.join("table3.json"), &t)

@@ -33,16 +33,24 @@ pub struct CliArgs {
     pub seeds: Option<usize>,
     /// `--threads N`: size of the rayon pool (default: all cores).
     pub threads: Option<usize>,
+    /// `--config FILE`: the settings, as JSON (a run's `config.json`, or any part of one: what it
+    /// leaves out takes the built-in default). Not with `--quick`.
+    pub config: Option<PathBuf>,
 }
 
 /// The usage line of the experiment binaries.
-pub const USAGE: &str = "options: [--quick] [--out DIR] [--seeds N] [--threads N]";
+pub const USAGE: &str = "options: [--quick | --config FILE] [--out DIR] [--seeds N] [--threads N]";
 
 impl CliArgs {
     /// Parses the arguments after the program name.
     pub fn parse(args: impl IntoIterator<Item = String>) -> std::result::Result<Self, String> {
-        let mut out =
-            Self { quick: false, out: PathBuf::from("results"), seeds: None, threads: None };
+        let mut out = Self {
+            quick: false,
+            out: PathBuf::from("results"),
+            seeds: None,
+            threads: None,
+            config: None,
+        };
         let mut it = args.into_iter();
         let number = |flag: &str, v: Option<String>| -> std::result::Result<usize, String> {
             let v = v.ok_or_else(|| format!("{flag} needs a number"))?;
@@ -57,9 +65,15 @@ impl CliArgs {
                 "--out" => out.out = PathBuf::from(it.next().ok_or("--out needs a directory")?),
                 "--seeds" => out.seeds = Some(number("--seeds", it.next())?),
                 "--threads" => out.threads = Some(number("--threads", it.next())?),
+                "--config" => {
+                    out.config = Some(PathBuf::from(it.next().ok_or("--config needs a file")?));
+                }
                 "-h" | "--help" => return Err(USAGE.to_owned()),
                 other => return Err(format!("unknown argument {other:?}; {USAGE}")),
             }
+        }
+        if out.quick && out.config.is_some() {
+            return Err(format!("--quick and --config are exclusive; {USAGE}"));
         }
         Ok(out)
     }
@@ -95,14 +109,22 @@ impl CliArgs {
         create_dir(&self.out)
     }
 
-    /// The reproduction settings these options ask for.
-    #[must_use]
-    pub fn config(&self) -> ReproduceConfig {
-        let mut c = if self.quick { ReproduceConfig::quick() } else { ReproduceConfig::default() };
+    /// The reproduction settings these options ask for: the `--config` file's, the small ones
+    /// (`--quick`) or the defaults, with `--seeds` applied.
+    ///
+    /// # Errors
+    /// [`Error::Io`] if the file cannot be read or is not a valid configuration (the message
+    /// says where), [`Error::InvalidConfig`] for a configuration that is read but invalid.
+    pub fn config(&self) -> Result<ReproduceConfig> {
+        let mut c = match (&self.config, self.quick) {
+            (Some(path), _) => ReproduceConfig::from_json_file(path)?,
+            (None, true) => ReproduceConfig::quick(),
+            (None, false) => ReproduceConfig::default(),
+        };
         if let Some(s) = self.seeds {
             c.table2.seeds = s;
         }
-        c
+        Ok(c)
     }
 }
 
@@ -188,6 +210,43 @@ impl ReproduceConfig {
         c
     }
 
+    /// Reads settings from a JSON file: a run's `config.json`, or any part of one, the rest
+    /// taking the built-in defaults.
+    ///
+    /// # Errors
+    /// [`Error::Io`] if the file cannot be read or parsed (serde's message gives the line and the
+    /// problem), [`Error::InvalidConfig`] naming the first key that is not a setting (a typo
+    /// would otherwise be ignored silently).
+    pub fn from_json_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
+        Self::from_json(&text).map_err(|e| match e {
+            Error::Io { message, .. } => io_err(path, message),
+            other => other,
+        })
+    }
+
+    /// [`ReproduceConfig::from_json_file`] on a string.
+    ///
+    /// # Errors
+    /// As [`ReproduceConfig::from_json_file`].
+    pub fn from_json(text: &str) -> Result<Self> {
+        let json_err = |e: serde_json::Error| Error::Io {
+            path: "config".to_owned(),
+            message: format!("not a valid configuration: {e}"),
+        };
+        // Parsed from the text (not from a `Value`) so that a wrong value's message gives its line.
+        let config: Self = serde_json::from_str(text).map_err(json_err)?;
+        let given: serde_json::Value = serde_json::from_str(text).map_err(json_err)?;
+        let known = serde_json::to_value(&config).map_err(json_err)?;
+        if let Some(key) = unknown_key(&given, &known, "") {
+            return Err(Error::InvalidConfig {
+                field: "--config",
+                reason: format!("{key} is not a setting"),
+            });
+        }
+        Ok(config)
+    }
+
     /// A tiny version for smoke tests (seconds even without optimisation).
     #[must_use]
     pub fn tiny() -> Self {
@@ -208,6 +267,26 @@ impl ReproduceConfig {
         c.fig5.run = run;
         c.fig5.steps = 100;
         c
+    }
+}
+
+/// The first key path of `given` that the parsed settings (`known`, serialised back) lack.
+fn unknown_key(given: &serde_json::Value, known: &serde_json::Value, at: &str) -> Option<String> {
+    use serde_json::Value;
+    match (given, known) {
+        (Value::Object(g), Value::Object(k)) => g.iter().find_map(|(key, v)| {
+            let path = if at.is_empty() { key.clone() } else { format!("{at}.{key}") };
+            match k.get(key) {
+                Some(kv) => unknown_key(v, kv, &path),
+                None => Some(path),
+            }
+        }),
+        (Value::Array(g), Value::Array(k)) => g
+            .iter()
+            .zip(k)
+            .enumerate()
+            .find_map(|(i, (v, kv))| unknown_key(v, kv, &format!("{at}[{i}]"))),
+        _ => None,
     }
 }
 
