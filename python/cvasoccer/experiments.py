@@ -100,7 +100,9 @@ def _table(name: Table, seed: int, config: dict[str, Any] | None) -> dict[str, A
 def table1(seed: int = 0, config: dict[str, Any] | None = None) -> dict[str, Any]:
     """The paper's Table 1: l, n, log|R̂| and AIC of the goal, the ball, a random-walk and a
     move-to-the-ball robot, with the paper's values (``rows``, ``paper``) and the search curves
-    (``search``: per agent, (lag, order, log|R̂|, criterion) of every fit)."""
+    (``search``: per agent, (lag, order, log|R̂|, criterion) of every fit); ``short_hold_rows``
+    repeats the rows from explorations whose random actions are held ``short_hold`` steps
+    (config ``short_hold``, default ``[1, 3]``; ``None`` skips them)."""
     return _table("table1", seed, config)
 
 

@@ -156,6 +156,11 @@ def test_table1_rows_and_search_curves() -> None:
         assert row["n_eff"] > 0
     assert [name for name, _ in t["search"]] == agents
     assert all(len(curve) > 0 for _, curve in t["search"])
+    # The same agents from explorations with actions held 1-3 steps; none with short_hold None.
+    assert t["short_hold"] == [1, 3]
+    assert [r["agent"] for r in t["short_hold_rows"]] == agents
+    t = ex.table1(seed=2, config={**cfg, "short_hold": None})
+    assert t["short_hold_rows"] == [] and t["short_hold"] is None
 
 
 def test_fig5_traces() -> None:

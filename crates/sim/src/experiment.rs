@@ -205,6 +205,18 @@ impl Default for QuantizerKind {
     }
 }
 
+/// Checks that an action hold `[lo, hi]` (steps) has `1 <= lo <= hi`.
+pub(crate) fn check_hold(field: &'static str, hold: [u32; 2]) -> Result<()> {
+    if hold[0] >= 1 && hold[0] <= hold[1] {
+        Ok(())
+    } else {
+        Err(Error::InvalidConfig {
+            field,
+            reason: format!("must be [lo, hi] with 1 <= lo <= hi steps, got {hold:?}"),
+        })
+    }
+}
+
 /// Exploration settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -415,6 +427,7 @@ impl RunConfig {
                 reason: "must be > 0".into(),
             });
         }
+        check_hold("explore.hold", self.explore.hold)?;
         if !(0.0..=1.0).contains(&self.learn.eval_epsilon) {
             return Err(Error::InvalidConfig {
                 field: "learn.eval_epsilon",
@@ -511,6 +524,7 @@ pub fn explore(
     config: &ExploreConfig,
     seed: u64,
 ) -> Result<ExplorationLog> {
+    check_hold("explore.hold", config.hold)?;
     let mut env = Task::new(soccer.clone(), task.clone(), seed)?;
     let mut policy = RandomWalk::with_hold(seed ^ 0xE1A0, config.hold[0], config.hold[1]);
     let mut log = ExplorationLog::default();

@@ -52,6 +52,14 @@ fn tiny_reproduction_writes_a_complete_report() {
     for r in &report.table1.rows {
         assert!(r.lag >= 1 && r.order >= 1 && r.log_det_r.is_finite(), "{r:?}");
     }
+    // ...and the same agents again from the explorations with short holds.
+    assert_eq!(report.table1.short_hold, Some([1, 3]));
+    let agents = |rows: &[cvasoccer_sim::experiment::tables::ModelRow]| -> Vec<String> {
+        rows.iter().map(|r| r.agent.clone()).collect()
+    };
+    assert_eq!(agents(&report.table1.short_hold_rows), agents(&report.table1.rows));
+    assert!(report.table1.short_hold_rows.iter().all(|r| r.lag >= 1 && r.log_det_r.is_finite()));
+    assert_ne!(report.table1.short_hold_rows, report.table1.rows);
     // Table 3: three rows from the shooter, two from the passer, and the swap on both objects.
     assert_eq!(report.table3.shooter.len(), 3);
     assert_eq!(report.table3.passer.len(), 2);

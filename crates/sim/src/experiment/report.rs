@@ -490,7 +490,30 @@ fn model_table(title: &str, rows: &[ModelRow], paper: &[PaperRow]) -> String {
 /// The Markdown of Table 1.
 #[must_use]
 pub fn table1_markdown(t: &Table1) -> String {
-    model_table("Table 1: estimated dimensions (simulation)", &t.rows, &t.paper)
+    let mut s = model_table("Table 1: estimated dimensions (simulation)", &t.rows, &t.paper);
+    if let (Some([lo, hi]), false) = (t.short_hold, t.short_hold_rows.is_empty()) {
+        let _ = write!(
+            s,
+            "\n**The same, from explorations whose random actions are held {lo}–{hi} steps \
+             (`table1.short_hold`)**\n\n| agent | l | n | log\\|R̂\\| (standardised) | l at min AIC \
+             | paper l | paper n |\n|---|---|---|---|---|---|---|\n",
+        );
+        for (i, r) in t.short_hold_rows.iter().enumerate() {
+            let p = t.paper.get(i);
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {:.3} | {} | {} | {} |",
+                r.agent,
+                r.lag,
+                r.order,
+                r.log_det_r,
+                r.min_criterion_lag,
+                p.map_or("–".into(), |p| p.lag.to_string()),
+                p.map_or("–".into(), |p| p.order.to_string()),
+            );
+        }
+    }
+    s
 }
 
 /// The Markdown of Table 2.
@@ -643,6 +666,20 @@ Where ours differs and why:
   l = 2 for every object of Table 1: the ball's lag as in the paper, the goal's 2 where the
   paper found 1, the robots' 2 where it found 3. At l = 1 the ball's best order is n = 4, the
   paper's; at l = 2 it is 6.
+- Held actions and the goal's lag (the second table). The goal is still, so its image moves
+  only with the observer's own actions. Our explorations hold each random action 2–8 steps
+  (`explore.hold`, `agents.hold`). While an action is held, the goal's last image displacement
+  predicts the next one, which a second lag lets a linear model use, and the rule takes
+  l = 2. Per output, the second lag lowers the goal's log|R̂| by 0.05 nats when the action
+  changes at every step, 0.07 with holds of 1–3 steps and 0.12 with 4 or 2–8 (the shooting
+  log of seed 7; the rule's tolerance is 0.1). With 1–3 steps the goal takes the paper's
+  l = 1 and the ball keeps l = 2, on each of seeds 1–6; the robots stay at l = 2 (the
+  paper's 3), the move-to-the-ball robot better predicted than the random walk.
+  Learning from 1–3 step explorations (seeds 1–10, current / CVA, %): shooting 75.1 ± 8.2 /
+  80.0 ± 6.1, passing 50.4 ± 1.7 / 68.5 ± 1.5, against 78.8 ± 7.6 / 79.8 ± 7.1 and
+  57.0 ± 3.6 / 71.2 ± 2.8 with the default. The current features lose too, because their
+  bins are fitted on the exploration data. The experiments keep the 2–8 step holds, which
+  passing's CVA states learn best from.
 - What the shorter past does to learning (CVA states, %, mean ± std; the current features do
   not use the models and are unchanged):
 

@@ -188,6 +188,7 @@ pub fn explore_other(
     seed: u64,
     cancel: Option<&AtomicBool>,
 ) -> Result<ExplorationLog> {
+    super::check_hold("agents.hold", config.hold)?;
     let mut world = Soccer::new(soccer.clone(), seed)?;
     let robot = soccer.world.robot.clone();
     let mut log = ExplorationLog::default();
@@ -253,13 +254,28 @@ fn place_pair(world: &mut Soccer, rng: &mut ChaCha8Rng) -> Result<()> {
 // Table 1
 
 /// Settings of Table 1.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Table1Config {
     /// World, exploration (ball and goal rows) and identification settings.
     pub run: RunConfig,
     /// Exploration with another robot in view (the robot rows).
     pub agents: AgentExploreConfig,
+    /// The table once more, with the observer's random actions held `short_hold[0]..=
+    /// short_hold[1]` steps (in all four rows) instead of `run.explore.hold` and `agents.hold`;
+    /// `None` skips it. Default 1–3 steps: the goal's lag depends on how long exploratory
+    /// actions are held (see [`Table1::short_hold_rows`]).
+    pub short_hold: Option<[u32; 2]>,
+}
+
+impl Default for Table1Config {
+    fn default() -> Self {
+        Self {
+            run: RunConfig::default(),
+            agents: AgentExploreConfig::default(),
+            short_hold: Some([1, 3]),
+        }
+    }
 }
 
 /// One evaluated (lag, order, log|R̂|, criterion) of a search.
@@ -274,6 +290,16 @@ pub struct Table1 {
     pub paper: Vec<PaperRow>,
     /// Search curves: (agent, [(lag, order, log|R̂|, criterion)]) for the plots.
     pub search: Vec<(String, Vec<SearchPoint>)>,
+    /// The same rows from explorations whose actions are held [`Table1Config::short_hold`]
+    /// steps (empty if that is `None`). The goal's image moves only with the observer's own
+    /// actions; while an action is held, the goal's last image displacement predicts the next,
+    /// which a second lag lets a linear model use. With actions held 1–3 steps the goal takes the
+    /// paper's l = 1 and the ball keeps l = 2.
+    #[serde(default)]
+    pub short_hold_rows: Vec<ModelRow>,
+    /// The hold (steps) of `short_hold_rows`' explorations.
+    #[serde(default)]
+    pub short_hold: Option<[u32; 2]>,
 }
 
 /// The paper's Table 1.
@@ -302,16 +328,39 @@ fn identify_row(
 /// Runs Table 1 with `seed`.
 pub fn table1(config: &Table1Config, seed: u64, cancel: Option<&AtomicBool>) -> Result<Table1> {
     config.run.validate()?;
-    let run = &config.run;
-    let (log, _) = (
-        super::explore(
-            &run.soccer,
-            &crate::task::TaskConfig::of(TaskKind::Shoot),
-            &run.explore,
-            seed | super::EXPLORE_STREAM,
-        )?,
-        (),
-    );
+    let mut rows = Vec::new();
+    let mut search = Vec::new();
+    for (row, id) in table1_rows(&config.run, &config.agents, seed, cancel)? {
+        search.push((row.agent.clone(), search_curve(&id)));
+        rows.push(row);
+    }
+    let short_hold_rows = match config.short_hold {
+        Some(hold) => {
+            super::check_hold("table1.short_hold", hold)?;
+            let mut run = config.run.clone();
+            run.explore.hold = hold;
+            let agents = AgentExploreConfig { hold, ..config.agents.clone() };
+            table1_rows(&run, &agents, seed, cancel)?.into_iter().map(|(row, _)| row).collect()
+        }
+        None => Vec::new(),
+    };
+    let short_hold = config.short_hold;
+    Ok(Table1 { rows, paper: PAPER_TABLE1.to_vec(), search, short_hold_rows, short_hold })
+}
+
+/// Table 1's four identifications: goal, ball, random walk, move to the ball.
+fn table1_rows(
+    run: &RunConfig,
+    agents: &AgentExploreConfig,
+    seed: u64,
+    cancel: Option<&AtomicBool>,
+) -> Result<Vec<(ModelRow, Identification)>> {
+    let log = super::explore(
+        &run.soccer,
+        &crate::task::TaskConfig::of(TaskKind::Shoot),
+        &run.explore,
+        seed | super::EXPLORE_STREAM,
+    )?;
     cancelled(cancel)?;
     let jobs: [(&str, Option<OtherBehaviour>, Object); 4] = [
         ("goal", None, Object::Goal),
@@ -324,19 +373,12 @@ pub fn table1(config: &Table1Config, seed: u64, cancel: Option<&AtomicBool>) -> 
         .map(|&(name, behaviour, object)| match behaviour {
             None => identify_row(name, &log, object, &run.search),
             Some(b) => {
-                let other = explore_other(&run.soccer, b, &config.agents, seed ^ 0x7AB1E1, cancel)?;
+                let other = explore_other(&run.soccer, b, agents, seed ^ 0x7AB1E1, cancel)?;
                 identify_row(name, &other, object, &run.search)
             }
         })
         .collect();
-    let mut rows = Vec::new();
-    let mut search = Vec::new();
-    for r in results {
-        let (row, id) = r?;
-        search.push((row.agent.clone(), search_curve(&id)));
-        rows.push(row);
-    }
-    Ok(Table1 { rows, paper: PAPER_TABLE1.to_vec(), search })
+    results.into_iter().collect()
 }
 
 // ------------------------------------------------------------------------------------------------
