@@ -2,7 +2,9 @@
 //! whatever the number of threads, and settings are checked before anything runs.
 
 use cvasoccer_core::rl::KMeansConfig;
-use cvasoccer_sim::experiment::tables::{Table2Config, table2};
+use cvasoccer_sim::experiment::tables::{
+    AgentExploreConfig, OtherBehaviour, Table1Config, Table2Config, explore_other, table1, table2,
+};
 use cvasoccer_sim::experiment::{
     Decisions, QuantizerKind, RunConfig, Selection, StateBuilder, StateKind, evaluate,
     explore_and_identify, fit_learner, learn_with, run, train,
@@ -98,6 +100,20 @@ fn bad_settings_fail_before_running() {
     cfg.pass.kick_speed = [2.0, 1.0];
     let e = run(&cfg, TaskKind::Shoot, StateKind::Cva, 1, None).unwrap_err();
     assert!(e.to_string().contains("task.kick_speed"), "{e}");
+    // Action holds must be [lo, hi] with 1 <= lo <= hi (they used to be sorted and clamped).
+    for hold in [[0, 3], [4, 2]] {
+        let mut cfg = tiny();
+        cfg.explore.hold = hold;
+        let e = run(&cfg, TaskKind::Shoot, StateKind::Cva, 1, None).unwrap_err();
+        assert!(e.to_string().contains("explore.hold"), "{e}");
+        let t1 = Table1Config { short_hold: Some(hold), ..Table1Config::default() };
+        let e = table1(&t1, 1, None).unwrap_err();
+        assert!(e.to_string().contains("table1.short_hold"), "{e}");
+        let agents = AgentExploreConfig { hold, ..AgentExploreConfig::default() };
+        let soccer = cvasoccer_sim::perception::SoccerConfig::default();
+        let e = explore_other(&soccer, OtherBehaviour::RandomWalk, &agents, 1, None).unwrap_err();
+        assert!(e.to_string().contains("agents.hold"), "{e}");
+    }
     // The task settings reach the episodes: a run's kind is the one asked for, and the time
     // limit bounds the training steps.
     let mut cfg = tiny();

@@ -328,6 +328,9 @@ fn identify_row(
 /// Runs Table 1 with `seed`.
 pub fn table1(config: &Table1Config, seed: u64, cancel: Option<&AtomicBool>) -> Result<Table1> {
     config.run.validate()?;
+    if let Some(hold) = config.short_hold {
+        super::check_hold("table1.short_hold", hold)?;
+    }
     let mut rows = Vec::new();
     let mut search = Vec::new();
     for (row, id) in table1_rows(&config.run, &config.agents, seed, cancel)? {
@@ -336,7 +339,6 @@ pub fn table1(config: &Table1Config, seed: u64, cancel: Option<&AtomicBool>) -> 
     }
     let short_hold_rows = match config.short_hold {
         Some(hold) => {
-            super::check_hold("table1.short_hold", hold)?;
             let mut run = config.run.clone();
             run.explore.hold = hold;
             let agents = AgentExploreConfig { hold, ..config.agents.clone() };
