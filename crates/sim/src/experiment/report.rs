@@ -678,8 +678,9 @@ Where ours differs and why:
   Learning from 1–3 step explorations (seeds 1–10, current / CVA, %): shooting 75.1 ± 8.2 /
   80.0 ± 6.1, passing 50.4 ± 1.7 / 68.5 ± 1.5, against 78.8 ± 7.6 / 79.8 ± 7.1 and
   57.0 ± 3.6 / 71.2 ± 2.8 with the default. The current features lose too, because their
-  bins are fitted on the exploration data. The experiments keep the 2–8 step holds, which
-  passing's CVA states learn best from.
+  bins are fitted on the exploration data. The learner itself holds each action 6 frames
+  (`action_repeat`); explorations holding every action exactly 6 steps give passing
+  57.3 ± 1.9 / 71.0 ± 1.4 %, level with the default. The experiments keep the 2–8 step holds.
 - What the shorter past does to learning (CVA states, %, mean ± std; the current features do
   not use the models and are unchanged):
 
