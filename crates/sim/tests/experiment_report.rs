@@ -128,6 +128,13 @@ fn settings_are_read_from_a_config_file() {
     assert!(err.contains("bad.json") && err.contains("line 1"), "{err}");
     let missing = dir.join("missing.json").display().to_string();
     assert!(args(&["--config", &missing]).config().is_err());
+    // The binaries save what they ran with, and that file runs the same settings again.
+    let out = dir.join("out").display().to_string();
+    let a = args(&["--quick", "--out", &out]);
+    a.prepare().unwrap();
+    let saved = a.config_saved().unwrap();
+    let again = dir.join("out").join("config.json").display().to_string();
+    assert_eq!(args(&["--config", &again]).config().unwrap(), saved);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -2,10 +2,10 @@
 //! y over 300 steps, as CSV and PNG.
 //!
 //! ```text
-//! cargo run --release -p cvasoccer-sim --bin fig5 -- [--quick] [--out DIR] [--threads N]
+//! cargo run --release -p cvasoccer-sim --bin fig5 -- [--quick | --config FILE] [--out DIR] [--threads N]
 //! ```
-//! Writes `DIR/fig5.csv`, `DIR/fig5_ball_y.png`, `DIR/fig5_goal_corner_y.png` and
-//! `DIR/fig5.json`.
+//! Writes `DIR/fig5.csv`, `DIR/fig5_ball_y.png`, `DIR/fig5_goal_corner_y.png`, `DIR/fig5.json`
+//! and the settings used as `DIR/config.json`.
 
 use std::process::ExitCode;
 
@@ -14,7 +14,7 @@ use cvasoccer_sim::experiment::tables::fig5;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config()?;
+        let config = args.config_saved()?;
         let f = fig5(&config.fig5, config.seed, None)?;
         println!(
             "one-step prediction error RMS over {} steps: ball y {:.2} px, goal top-left corner y {:.2} px",

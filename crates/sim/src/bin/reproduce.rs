@@ -3,9 +3,9 @@
 //! CSV traces and PNG plots.
 //!
 //! ```text
-//! cargo run --release -p cvasoccer-sim --bin reproduce -- [--quick] [--out DIR] [--seeds N] [--threads N]
+//! cargo run --release -p cvasoccer-sim --bin reproduce -- [--quick | --config FILE] [--out DIR] [--seeds N] [--threads N]
 //! ```
-//! `--quick` runs a small version (about a minute on two cores).
+//! `--quick` runs a small version (under a minute on two cores).
 
 use std::process::ExitCode;
 use std::time::Instant;

@@ -2,9 +2,10 @@
 //! a move-to-the-ball robot, beside the paper's values.
 //!
 //! ```text
-//! cargo run --release -p cvasoccer-sim --bin table1 -- [--quick] [--out DIR] [--threads N]
+//! cargo run --release -p cvasoccer-sim --bin table1 -- [--quick | --config FILE] [--out DIR] [--threads N]
 //! ```
-//! Writes `DIR/table1.json` and the search curves `DIR/search_*.png`.
+//! Writes `DIR/table1.json`, the settings used as `DIR/config.json` and the search curves
+//! `DIR/search_*.png`.
 
 use std::process::ExitCode;
 
@@ -15,7 +16,7 @@ use cvasoccer_sim::experiment::tables::table1;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config()?;
+        let config = args.config_saved()?;
         let t = table1(&config.table1, config.seed, None)?;
         println!("{}", table1_markdown(&t));
         write_json(&args.out.join("table1.json"), &t)?;

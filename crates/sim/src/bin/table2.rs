@@ -2,9 +2,10 @@
 //! CVA states, mean ± std over seeds, beside the paper's.
 //!
 //! ```text
-//! cargo run --release -p cvasoccer-sim --bin table2 -- [--quick] [--out DIR] [--seeds N] [--threads N]
+//! cargo run --release -p cvasoccer-sim --bin table2 -- [--quick | --config FILE] [--out DIR] [--seeds N] [--threads N]
 //! ```
-//! Writes `DIR/table2.json` and the learning curves `DIR/learning_*.png`.
+//! Writes `DIR/table2.json`, the settings used as `DIR/config.json` and the learning curves
+//! `DIR/learning_*.png`.
 
 use std::process::ExitCode;
 
@@ -16,7 +17,7 @@ use cvasoccer_sim::experiment::tables::table2;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config()?.table2;
+        let config = args.config_saved()?.table2;
         let n = (config.seeds * config.tasks.len() * StateKind::ALL.len()) as u64;
         let bar = progress_bar(n, "table 2 runs");
         let t = table2(&config, Some(&bar), None)?;

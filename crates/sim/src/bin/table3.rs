@@ -2,9 +2,9 @@
 //! viewpoints, and the model swap (each robot's models on the other's observations).
 //!
 //! ```text
-//! cargo run --release -p cvasoccer-sim --bin table3 -- [--quick] [--out DIR] [--threads N]
+//! cargo run --release -p cvasoccer-sim --bin table3 -- [--quick | --config FILE] [--out DIR] [--threads N]
 //! ```
-//! Writes `DIR/table3.json`.
+//! Writes `DIR/table3.json` and the settings used as `DIR/config.json`.
 
 use std::process::ExitCode;
 
@@ -13,7 +13,7 @@ use cvasoccer_sim::experiment::tables::table3;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config()?;
+        let config = args.config_saved()?;
         let t = table3(&config.table3, config.seed, None)?;
         println!("{}", table3_markdown(&t));
         write_json(&args.out.join("table3.json"), &t)

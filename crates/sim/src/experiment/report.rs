@@ -114,7 +114,8 @@ impl CliArgs {
     ///
     /// # Errors
     /// [`Error::Io`] if the file cannot be read or is not a valid configuration (the message
-    /// says where), [`Error::InvalidConfig`] for a configuration that is read but invalid.
+    /// says where), [`Error::InvalidConfig`] naming a key that is not a setting. The values
+    /// are checked when the experiment runs.
     pub fn config(&self) -> Result<ReproduceConfig> {
         let mut c = match (&self.config, self.quick) {
             (Some(path), _) => ReproduceConfig::from_json_file(path)?,
@@ -125,6 +126,17 @@ impl CliArgs {
             c.table2.seeds = s;
         }
         Ok(c)
+    }
+
+    /// [`CliArgs::config`], also written to `config.json` in the output directory, so that
+    /// `--config DIR/config.json` runs the same experiment again.
+    ///
+    /// # Errors
+    /// As [`CliArgs::config`], and [`Error::Io`] if the file cannot be written.
+    pub fn config_saved(&self) -> Result<ReproduceConfig> {
+        let config = self.config()?;
+        write_json(&self.out.join("config.json"), &config)?;
+        Ok(config)
     }
 }
 
@@ -889,6 +901,12 @@ lag l = 5 (see Table 1's notes); the current features' figures do not depend on 
   The low seeds settle on policies that are not the image steering. For example, one of them
   turns right for a ball left of centre. TD learning on aliased states has such fixed points,
   and no setting we tried avoids them on every seed.
+- The default policies are such fixed points, not unfinished learning (shooting, seeds 1–10,
+  current / CVA, %): 3000 more training episodes at the schedules' floor (ε 0.02, α 0.01)
+  give 78.8 ± 7.6 / 79.8 ± 7.2, against 78.8 ± 7.6 / 79.8 ± 7.1 after 3000, with nearly the
+  same outcomes. Stretching the schedules over 6000 episodes instead gives 36.1 ± 25.4 /
+  49.9 ± 24.0: the exploring policy ends near 50 % success, against 78 % with 3000. Sarsa(λ)
+  with λ = 1 (Monte Carlo returns) gives 67.6 ± 14.0 / 66.7 ± 26.3.
 
 The measurements below were taken with Peng's Q(λ), while building the tasks (shooting;
 scripted policies over 100–200 episodes, learners over 3–6 seeds of 3000 episodes):
