@@ -1,6 +1,8 @@
 //! Smoke test of the whole reproduction at a tiny size: every part runs, the report files are
 //! written and `results.json` has the documented structure.
 
+use cvasoccer_core::rl::BinConfig;
+use cvasoccer_sim::experiment::QuantizerKind;
 use cvasoccer_sim::experiment::plot::LinePlot;
 use cvasoccer_sim::experiment::report::{CliArgs, ReproduceConfig, reproduce};
 use cvasoccer_sim::experiment::tables::mean_std;
@@ -119,13 +121,32 @@ fn settings_are_read_from_a_config_file() {
     expected.table1.agents.hold = [1, 1];
     expected.table2.seeds = 4;
     assert_eq!(c, expected);
+    // A nested part keeps the defaults of its place: the experiments' learner settings, not
+    // the bare QConfig defaults; an enum setting given as another variant replaces it whole.
+    let q = file(
+        "q.json",
+        r#"{"table2": {"run": {"learn": {"q": {"lambda": 1.0},
+            "quantizer": {"ByTask": {"pass": {"Bins": {"bins_per_dim": 3}}}}}}}}"#,
+    );
+    let c = args(&["--config", &q]).config().unwrap();
+    let mut expected = ReproduceConfig::default();
+    expected.table2.run.learn.q.lambda = 1.0;
+    let QuantizerKind::ByTask { pass, .. } = &mut expected.table2.run.learn.quantizer else {
+        panic!("the default quantizer is per task");
+    };
+    **pass = QuantizerKind::Bins(BinConfig { bins_per_dim: 3, ..BinConfig::default() });
+    assert_eq!(c, expected);
+    assert!(c.table2.run.learn.q.sarsa && c.table2.run.learn.q.alpha_end == Some(0.01));
     // A misspelt key is named, not ignored; bad JSON and a missing file are errors too.
     let typo = file("typo.json", r#"{"table1": {"agents": {"hodl": [1, 1]}}}"#);
     let err = args(&["--config", &typo]).config().unwrap_err().to_string();
     assert!(err.contains("table1.agents.hodl"), "{err}");
     let bad = file("bad.json", r#"{"seed": "one"}"#);
     let err = args(&["--config", &bad]).config().unwrap_err().to_string();
-    assert!(err.contains("bad.json") && err.contains("line 1"), "{err}");
+    assert!(err.contains("bad.json") && err.contains("seed: invalid type"), "{err}");
+    let broken = file("broken.json", "{\"seed\": 1,\n\"table2\": }");
+    let err = args(&["--config", &broken]).config().unwrap_err().to_string();
+    assert!(err.contains("broken.json") && err.contains("line 2"), "{err}");
     let missing = dir.join("missing.json").display().to_string();
     assert!(args(&["--config", &missing]).config().is_err());
     // The binaries save what they ran with, and that file runs the same settings again.

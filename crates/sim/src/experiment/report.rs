@@ -226,9 +226,9 @@ impl ReproduceConfig {
     /// taking the built-in defaults.
     ///
     /// # Errors
-    /// [`Error::Io`] if the file cannot be read or parsed (serde's message gives the line and the
-    /// problem), [`Error::InvalidConfig`] naming the first key that is not a setting (a typo
-    /// would otherwise be ignored silently).
+    /// [`Error::Io`] if the file cannot be read or parsed (the message gives the line of a syntax
+    /// error, or the path of a value of the wrong type), [`Error::InvalidConfig`] naming the
+    /// first key that is not a setting (a typo would otherwise be ignored silently).
     pub fn from_json_file(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
         Self::from_json(&text).map_err(|e| match e {
@@ -237,26 +237,32 @@ impl ReproduceConfig {
         })
     }
 
-    /// [`ReproduceConfig::from_json_file`] on a string.
+    /// [`ReproduceConfig::from_json_file`] on a string. The file's values are merged into the
+    /// defaults key by key, as in Python: a nested setting left out keeps the default of its
+    /// place (the experiments' learner settings, say, not the bare `QConfig` defaults), and an
+    /// enum setting given as another variant (`{"KMeans": {...}}` for `{"Bins": {...}}`)
+    /// replaces the default whole.
     ///
     /// # Errors
     /// As [`ReproduceConfig::from_json_file`].
     pub fn from_json(text: &str) -> Result<Self> {
-        let json_err = |e: serde_json::Error| Error::Io {
+        let invalid = |message: String| Error::Io {
             path: "config".to_owned(),
-            message: format!("not a valid configuration: {e}"),
+            message: format!("not a valid configuration: {message}"),
         };
-        // Parsed from the text (not from a `Value`) so that a wrong value's message gives its line.
-        let config: Self = serde_json::from_str(text).map_err(json_err)?;
-        let given: serde_json::Value = serde_json::from_str(text).map_err(json_err)?;
-        let known = serde_json::to_value(&config).map_err(json_err)?;
-        if let Some(key) = unknown_key(&given, &known, "") {
-            return Err(Error::InvalidConfig {
-                field: "--config",
-                reason: format!("{key} is not a setting"),
-            });
+        let given: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| invalid(e.to_string()))?;
+        if !given.is_object() {
+            return Err(invalid("the settings must be a JSON object".into()));
         }
-        Ok(config)
+        let mut merged =
+            serde_json::to_value(Self::default()).map_err(|e| invalid(e.to_string()))?;
+        merge_json(&mut merged, &given, "").map_err(|key| Error::InvalidConfig {
+            field: "--config",
+            reason: format!("{key} is not a setting"),
+        })?;
+        // A wrong value is named by its path (`table2.seeds: invalid type ...`).
+        serde_path_to_error::deserialize(merged).map_err(|e| invalid(e.to_string()))
     }
 
     /// A tiny version for smoke tests (seconds even without optimisation).
@@ -282,24 +288,40 @@ impl ReproduceConfig {
     }
 }
 
-/// The first key path of `given` that the parsed settings (`known`, serialised back) lack.
-fn unknown_key(given: &serde_json::Value, known: &serde_json::Value, at: &str) -> Option<String> {
+/// Merges `over` into `base` key by key; an object of another enum variant replaces the
+/// default whole. Returns the path of the first key of `over` that `base` lacks.
+fn merge_json(
+    base: &mut serde_json::Value,
+    over: &serde_json::Value,
+    at: &str,
+) -> std::result::Result<(), String> {
     use serde_json::Value;
-    match (given, known) {
-        (Value::Object(g), Value::Object(k)) => g.iter().find_map(|(key, v)| {
-            let path = if at.is_empty() { key.clone() } else { format!("{at}.{key}") };
-            match k.get(key) {
-                Some(kv) => unknown_key(v, kv, &path),
-                None => Some(path),
+    // The variant name of a serialised enum value (`{"KMeans": {...}}`).
+    fn variant(v: &Value) -> Option<&str> {
+        match v {
+            Value::Object(m) if m.len() == 1 => {
+                m.keys().next().filter(|k| k.starts_with(|c: char| c.is_ascii_uppercase()))
             }
-        }),
-        (Value::Array(g), Value::Array(k)) => g
-            .iter()
-            .zip(k)
-            .enumerate()
-            .find_map(|(i, (v, kv))| unknown_key(v, kv, &format!("{at}[{i}]"))),
-        _ => None,
+            _ => None,
+        }
+        .map(String::as_str)
     }
+    let (Value::Object(b), Value::Object(o)) = (&mut *base, over) else {
+        *base = over.clone();
+        return Ok(());
+    };
+    for (key, v) in o {
+        let path = if at.is_empty() { key.clone() } else { format!("{at}.{key}") };
+        let Some(slot) = b.get_mut(key) else {
+            return Err(path);
+        };
+        match (variant(slot), variant(v)) {
+            (Some(old), Some(new)) if old != new => *slot = v.clone(),
+            _ if slot.is_object() && v.is_object() => merge_json(slot, v, &path)?,
+            _ => *slot = v.clone(),
+        }
+    }
+    Ok(())
 }
 
 /// Mean and std of one task and state kind (the machine-readable Table 2).
