@@ -250,7 +250,7 @@ pub struct LearnConfig {
     pub curve_points: usize,
     /// The learner uses at most this many leading canonical states of each object's model (the
     /// CVA states come ordered by canonical correlation: the paper's "priority of the state
-    /// vectors"). Default 3: passing with Sarsa(λ), seeds 1–20, 71.0 % against 66.4 % with 4
+    /// vectors"). Default 3: passing with Sarsa(λ 0.9), seeds 1–20, 71.0 % against 66.4 % with 4
     /// (seeds 1–10: 70.4 against 66.7; 11–20: 71.5 against 66.0). The shooting quantiser bins
     /// only the ball's leading state, so shooting does not depend on it.
     pub max_state_dims: usize,
@@ -276,7 +276,7 @@ pub struct LearnConfig {
     /// restarts it as soon as the object is lost, the paper's reading. Default 60 (2 s). With
     /// Peng's Q(λ) and 4 states it lifted passing from 59 to 67 %, where the receiver is out of
     /// view while the passer turns to the ball (30 or 150 steps gave 63 %); with the default
-    /// Sarsa(λ) and 3 states the gain is 1.3 points (seeds 1–20: 71.0 against 69.7 %).
+    /// Sarsa(λ 0.9) and 3 states the gain is 1.3 points (seeds 1–20: 71.0 against 69.7 %).
     pub coast_steps: u32,
     /// Both state kinds hold an object's last seen block through up to this many consecutive
     /// steps out of view (see [`StateBuilder::holding`]): memory without a model, an ablation of
@@ -339,7 +339,11 @@ impl Default for LearnConfig {
             q: QConfig {
                 alpha: 0.1,
                 gamma: 0.97,
-                lambda: 0.9,
+                // λ = 1 (Monte Carlo returns through the traces), seeds 1–10, current / CVA:
+                // shooting 80.1 / 82.3 % against 78.8 / 79.8 % with λ 0.9, passing
+                // 65.3 / 73.0 % against 57.0 / 71.2 %; shooting seeds 11–20: 77.8 / 81.1 %
+                // against 76.8 / 72.4 %.
+                lambda: 1.0,
                 initial_q: 0.3,
                 epsilon_start: 0.3,
                 epsilon_end: 0.02,
@@ -347,7 +351,7 @@ impl Default for LearnConfig {
                 alpha_end: Some(0.01),
                 alpha_decay_episodes: 3000,
                 cut_traces: false,
-                // Sarsa(λ): shooting, seeds 1–20, current / CVA 77.8 / 79.8 % against
+                // Sarsa(λ) (λ 0.9): shooting, seeds 1–20, current / CVA 77.8 / 79.8 % against
                 // 76.1 / 74.0 % for Peng's Q(λ); passing level (seeds 1–10). `false` is the
                 // paper's Q-learning.
                 sarsa: true,

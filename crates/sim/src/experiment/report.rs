@@ -709,14 +709,14 @@ Where ours differs and why:
   log of seed 7; the rule's tolerance is 0.1). With 1–3 steps the goal takes the paper's
   l = 1 and the ball keeps l = 2, on each of seeds 1–6; the robots stay at l = 2 (the
   paper's 3), the move-to-the-ball robot better predicted than the random walk.
-  Learning from 1–3 step explorations (seeds 1–10, current / CVA, %): shooting 75.1 ± 8.2 /
-  80.0 ± 6.1, passing 50.4 ± 1.7 / 68.5 ± 1.5, against 78.8 ± 7.6 / 79.8 ± 7.1 and
-  57.0 ± 3.6 / 71.2 ± 2.8 with the default. The current features lose too, because their
-  bins are fitted on the exploration data. The learner itself holds each action 6 frames
-  (`action_repeat`); explorations holding every action exactly 6 steps give passing
-  57.3 ± 1.9 / 71.0 ± 1.4 %, level with the default. The experiments keep the 2–8 step holds.
-- What the shorter past does to learning (CVA states, %, mean ± std; the current features do
-  not use the models and are unchanged):
+  Learning from 1–3 step explorations (λ = 0.9, seeds 1–10, current / CVA, %): shooting
+  75.1 ± 8.2 / 80.0 ± 6.1, passing 50.4 ± 1.7 / 68.5 ± 1.5, against 78.8 ± 7.6 / 79.8 ± 7.1
+  and 57.0 ± 3.6 / 71.2 ± 2.8 with the 2–8 step holds. The current features lose too,
+  because their bins are fitted on the exploration data. The learner itself holds each action
+  6 frames (`action_repeat`); explorations holding every action exactly 6 steps give passing
+  57.3 ± 1.9 / 71.0 ± 1.4 %, level with the 2–8 step holds, which the experiments keep.
+- What the shorter past does to learning (with λ = 0.9; CVA states, %, mean ± std; the
+  current features do not use the models and are unchanged):
 
   | task, seeds | l = 2 (the rule) | l = 5 (AIC) |
   |---|---|---|
@@ -861,13 +861,23 @@ fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
 }
 
 const TABLE2_NOTES: &str = "
-Where ours differs and why. The CVA states reach the paper's shooting figure and pass its
-passing figure. When passing, they beat the current features on every seed, by about 14
-points, where the paper found 43; when shooting, the current features do about as well. The
-outcome table above shows where the shooting episodes are lost.
+Where ours differs and why. The CVA states pass the paper's shooting and passing figures. When
+passing, they beat the current features on every seed, by about 8 points, where the paper
+found 43; when shooting, the current features come within about 2 points. The outcome table
+above shows where the shooting episodes are lost.
 
-The comparisons below were measured before the experiments' lag rule changed, with AIC's
-lag l = 5 (see Table 1's notes); the current features' figures do not depend on it.
+- Full returns (λ = 1, the default) against λ = 0.9 (seeds 1–10 unless said, current / CVA,
+  %): shooting 80.1 ± 7.5 / 82.3 ± 4.7 against 78.8 ± 7.6 / 79.8 ± 7.1; shooting seeds
+  11–20 77.8 ± 9.1 / 81.1 ± 6.7 against 76.8 ± 3.6 / 72.4 ± 12.2 (seed 19 no longer falls
+  to 43 %); passing 65.3 ± 2.4 / 73.0 ± 1.5 against 57.0 ± 3.6 / 71.2 ± 2.8. Every cell
+  gains; the current features gain most when passing. This is what one expects on aliased
+  states: a λ below 1 bootstraps on the values of cells that lump together situations with
+  different futures, while the episode's full return does not. (With Q-learning, λ = 1
+  collapsed: below.)
+
+The comparisons below were measured with λ = 0.9, the default before the item above, and
+before the experiments' lag rule changed, with AIC's lag l = 5 (see Table 1's notes; the
+current features' figures do not depend on the lag) unless they say otherwise.
 - The learner: Sarsa(λ) (the default) against the paper's Q-learning (Peng's Q(λ), `sarsa`
   false; everything else the same, 4 CVA states per object), current / CVA (%):
 
@@ -923,12 +933,12 @@ lag l = 5 (see Table 1's notes); the current features' figures do not depend on 
   The low seeds settle on policies that are not the image steering. For example, one of them
   turns right for a ball left of centre. TD learning on aliased states has such fixed points,
   and no setting we tried avoids them on every seed.
-- The default policies are such fixed points, not unfinished learning (shooting, seeds 1–10,
-  current / CVA, %): 3000 more training episodes at the schedules' floor (ε 0.02, α 0.01)
-  give 78.8 ± 7.6 / 79.8 ± 7.2, against 78.8 ± 7.6 / 79.8 ± 7.1 after 3000, with nearly the
-  same outcomes. Stretching the schedules over 6000 episodes instead gives 36.1 ± 25.4 /
-  49.9 ± 24.0: the exploring policy ends near 50 % success, against 78 % with 3000. Sarsa(λ)
-  with λ = 1 (Monte Carlo returns) gives 67.6 ± 14.0 / 66.7 ± 26.3.
+- The λ = 0.9 policies (l = 2 models) were such fixed points, not unfinished learning nor a
+  tuned schedule (shooting, seeds 1–10, current / CVA, %): 3000 more training episodes at
+  the schedules' floor (ε 0.02, α 0.01) give 78.8 ± 7.6 / 79.8 ± 7.2, against 78.8 ± 7.6 /
+  79.8 ± 7.1 after 3000, with nearly the same outcomes; the schedules stretched over 6000
+  episodes give 78.5 ± 8.5 / 78.4 ± 9.8, and shrunk to half (ε over 1000 episodes, α over
+  1500) 77.9 ± 5.3 / 77.9 ± 9.6.
 
 The measurements below were taken with Peng's Q(λ), while building the tasks (shooting;
 scripted policies over 100–200 episodes, learners over 3–6 seeds of 3000 episodes):
