@@ -869,8 +869,11 @@ above shows where the shooting episodes are lost.
 - Full returns (λ = 1, the default) against λ = 0.9 (seeds 1–10 unless said, current / CVA,
   %): shooting 80.1 ± 7.5 / 82.3 ± 4.7 against 78.8 ± 7.6 / 79.8 ± 7.1; shooting seeds
   11–20 77.8 ± 9.1 / 81.1 ± 6.7 against 76.8 ± 3.6 / 72.4 ± 12.2 (seed 19 no longer falls
-  to 43 %); passing 65.3 ± 2.4 / 73.0 ± 1.5 against 57.0 ± 3.6 / 71.2 ± 2.8. Every cell
-  gains; the current features gain most when passing. This is what one expects on aliased
+  to 43 %); passing 65.3 ± 2.4 / 73.0 ± 1.5 against 57.0 ± 3.6 / 71.2 ± 2.8 (seeds 11–20:
+  65.2 ± 2.0 / 72.5 ± 1.8, against 56.7 / 71.5). Every cell gains; the current features gain
+  most when passing. Shooting seeds 21–40 with λ = 1: 83.2 ± 7.0 / 80.8 ± 6.3, so over the
+  40 seeds the two state kinds are level (81.1 / 81.3; λ = 0.9 gave the CVA states 77.0).
+  With AIC's l = 5 models (λ = 1, shooting, seeds 1–10) the CVA states score 80.6 ± 5.2. This is what one expects on aliased
   states: a λ below 1 bootstraps on the values of cells that lump together situations with
   different futures, while the episode's full return does not. (With Q-learning, λ = 1
   collapsed: below.)
