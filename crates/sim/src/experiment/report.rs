@@ -526,26 +526,12 @@ fn model_table(title: &str, rows: &[ModelRow], paper: &[PaperRow]) -> String {
 pub fn table1_markdown(t: &Table1) -> String {
     let mut s = model_table("Table 1: estimated dimensions (simulation)", &t.rows, &t.paper);
     if let (Some([lo, hi]), false) = (t.short_hold, t.short_hold_rows.is_empty()) {
-        let _ = write!(
-            s,
-            "\n**The same, from explorations whose random actions are held {lo}–{hi} steps \
-             (`table1.short_hold`)**\n\n| agent | l | n | log\\|R̂\\| (standardised) | l at min AIC \
-             | paper l | paper n |\n|---|---|---|---|---|---|---|\n",
+        let title = format!(
+            "The same, from explorations whose random actions are held {lo}–{hi} steps \
+             (`table1.short_hold`)"
         );
-        for (i, r) in t.short_hold_rows.iter().enumerate() {
-            let p = t.paper.get(i);
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} | {:.3} | {} | {} | {} |",
-                r.agent,
-                r.lag,
-                r.order,
-                r.log_det_r,
-                r.min_criterion_lag,
-                p.map_or("–".into(), |p| p.lag.to_string()),
-                p.map_or("–".into(), |p| p.order.to_string()),
-            );
-        }
+        s.push('\n');
+        s.push_str(&model_table(&title, &t.short_hold_rows, &t.paper));
     }
     s
 }
@@ -873,10 +859,10 @@ above shows where the shooting episodes are lost.
   65.2 ± 2.0 / 72.5 ± 1.8, against 56.7 / 71.5). Every cell gains; the current features gain
   most when passing. Shooting seeds 21–40 with λ = 1: 83.2 ± 7.0 / 80.8 ± 6.3, so over the
   40 seeds the two state kinds are level (81.1 / 81.3; λ = 0.9 gave the CVA states 77.0).
-  With AIC's l = 5 models (λ = 1, shooting, seeds 1–10) the CVA states score 80.6 ± 5.2. This is what one expects on aliased
-  states: a λ below 1 bootstraps on the values of cells that lump together situations with
-  different futures, while the episode's full return does not. (With Q-learning, λ = 1
-  collapsed: below.)
+  With AIC's l = 5 models (λ = 1, shooting, seeds 1–10) the CVA states score 80.6 ± 5.2.
+  This is what one expects on aliased states: a λ below 1 bootstraps on the values of cells
+  that lump together situations with different futures, while the episode's full return does
+  not. (With Q-learning, λ = 1 collapsed: below.)
 
 The comparisons below were measured with λ = 0.9, the default before the item above, and
 before the experiments' lag rule changed, with AIC's lag l = 5 (see Table 1's notes; the
