@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+import typing
 import warnings
 from typing import Any
 
@@ -20,6 +22,9 @@ from cvasoccer.envs import (
     FLAG_PREDICTED,
     FLAG_SEEN,
     OBJECTS,
+    EnvOptions,
+    PassEnv,
+    ShootEnv,
     SoccerEnv,
     SoccerVectorEnv,
     StateTracker,
@@ -30,7 +35,7 @@ from cvasoccer.envs._state import ACTION_INPUTS, OBJECT_FLAGS, OBJECT_SLICES
 from cvasoccer.envs.parallel import AGENTS, SoccerParallelEnv
 
 # Small exploration so that building a "state" environment stays fast.
-SMALL = {"explore_episodes": 8, "max_lag": 3}
+SMALL: EnvOptions = {"explore_episodes": 8, "max_lag": 3}
 IDS = {"shoot": "cvasoccer/Shoot-v0", "pass": "cvasoccer/Pass-v0"}
 
 
@@ -62,7 +67,7 @@ def rollout(env: SoccerEnv, seed: int, acts: list[int]) -> list[npt.NDArray[Any]
 @pytest.mark.parametrize("task", ["shoot", "pass"])
 @pytest.mark.parametrize("mode", ["features", "image", "state"])
 def test_check_env_passes(task: str, mode: str) -> None:
-    kwargs: dict[str, Any] = dict(SMALL) if mode == "state" else {}
+    kwargs: EnvOptions = SMALL if mode == "state" else {}
     env = gym.make(IDS[task], observation=mode, render_mode="rgb_array", **kwargs)
     # Warnings are errors here: the checker reports problems as warnings.
     check_env(env.unwrapped)
@@ -204,6 +209,23 @@ def test_render_returns_the_learner_frame() -> None:
     frame = env.render()
     assert frame is not None and np.array_equal(frame, obs)
     assert SoccerEnv("shoot").render() is None
+
+
+def test_task_envs_take_every_keyword_setting_of_soccer_env() -> None:
+    # EnvOptions types the keywords ShootEnv and PassEnv pass on: it must name exactly the
+    # keyword-only settings of SoccerEnv, with the same annotations.
+    params = inspect.signature(SoccerEnv.__init__).parameters
+    hints = typing.get_type_hints(SoccerEnv.__init__)
+    keywords = {k: hints[k] for k, p in params.items() if p.kind is p.KEYWORD_ONLY}
+    assert typing.get_type_hints(EnvOptions) == keywords
+    env = PassEnv(
+        "state", coast_steps=4, explore_hold=(1, 3), explore_episodes=8, max_lag=3
+    )
+    assert (env.task, env.learner, env.observation_mode) == ("pass", 1, "state")
+    assert env.models is not None and env.models["ball"].lag <= 3
+    assert ShootEnv(task_config={"max_steps": 9}).max_steps == 9
+    with pytest.raises(TypeError, match="coast_step"):
+        ShootEnv(coast_step=4)  # type: ignore[call-arg]
 
 
 def test_bad_arguments_raise_clear_errors() -> None:
@@ -358,7 +380,7 @@ def test_current_tracker_is_the_baselines_vector() -> None:
 
 
 def test_state_mode_identifies_its_own_models() -> None:
-    env = SoccerEnv("pass", "state", **SMALL)  # type: ignore[arg-type]
+    env = SoccerEnv("pass", "state", **SMALL)
     assert env.models is not None
     for obj in ("ball", "robot"):
         assert env.models[obj].n_inputs == 2

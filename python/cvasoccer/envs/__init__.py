@@ -31,7 +31,14 @@ from cvasoccer.envs._state import (
     explore,
     identify_objects,
 )
-from cvasoccer.envs.single import PassEnv, ShootEnv, SoccerEnv, feature_space, image_space
+from cvasoccer.envs.single import (
+    EnvOptions,
+    PassEnv,
+    ShootEnv,
+    SoccerEnv,
+    feature_space,
+    image_space,
+)
 from cvasoccer.envs.vector import SoccerVectorEnv
 
 try:  # the multi-agent environment needs pettingzoo
@@ -48,6 +55,7 @@ __all__ = [
     "OBJECTS",
     "OBJECT_FLAGS",
     "OBJECT_SLICES",
+    "EnvOptions",
     "ExplorationLog",
     "PassEnv",
     "ShootEnv",

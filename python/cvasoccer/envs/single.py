@@ -27,7 +27,7 @@ task's step limit.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, TypedDict
 
 import gymnasium as gym
 import numpy as np
@@ -35,6 +35,9 @@ import numpy.typing as npt
 from gymnasium import spaces
 
 from cvasoccer import _cvasoccer
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 from cvasoccer.envs._state import (
     ACTION_INPUTS,
     OBJECTS,
@@ -324,15 +327,31 @@ class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
         return None
 
 
+class EnvOptions(TypedDict, total=False):
+    """The keyword settings of :class:`SoccerEnv`, which :class:`ShootEnv` and :class:`PassEnv`
+    pass on (typed, so that a checker catches a misspelt or mistyped one)."""
+
+    render_mode: str | None
+    world_config: dict[str, Any] | None
+    task_config: dict[str, Any] | None
+    models: Mapping[str, Model] | None
+    max_state_dims: int | None
+    coast_steps: int | None
+    explore_episodes: int
+    explore_hold: tuple[int, int]
+    explore_seed: int
+    max_lag: int
+
+
 class ShootEnv(SoccerEnv):
     """The shooting task (``cvasoccer/Shoot-v0``): drive the rolling ball into the goal."""
 
-    def __init__(self, observation: str = "features", **kwargs: Any) -> None:
+    def __init__(self, observation: str = "features", **kwargs: Unpack[EnvOptions]) -> None:
         super().__init__("shoot", observation, **kwargs)
 
 
 class PassEnv(SoccerEnv):
     """The passing task (``cvasoccer/Pass-v0``): push the ball to the waiting shooter."""
 
-    def __init__(self, observation: str = "features", **kwargs: Any) -> None:
+    def __init__(self, observation: str = "features", **kwargs: Unpack[EnvOptions]) -> None:
         super().__init__("pass", observation, **kwargs)
