@@ -96,7 +96,7 @@ def test_enum_settings_switch_variant_and_bad_ones_are_rejected() -> None:
     # then checked like any other.
     default = ex.default_run_config()["learn"]["quantizer"]
     assert set(default) == {"ByTask"}
-    assert set(default["ByTask"]["shoot"]) == {"ObjectBins"}
+    assert default["ByTask"]["shoot"]["Tiles"]["tiles_per_dim"] == 6
     cfg = tiny()
     cfg["learn"]["quantizer"] = {"Bins": {"bins_per_dim": 3, "leading_dims": 2}}
     r = ex.run("shoot", "current", seed=2, config=cfg)

@@ -191,14 +191,21 @@ impl QuantizerKind {
 }
 
 impl Default for QuantizerKind {
-    /// Shooting: 5 quantile bins on the leading state of the ball (its leading canonical state,
-    /// or its image x for the baseline) plus "out of view", and whether the goal is in view.
-    /// Passing: tile coding with a linear Q function (8 tilings of 8 tiles per dimension).
+    /// Tile coding with a linear Q function over the whole state vector for both tasks: 8
+    /// tilings of 6 tiles per dimension when shooting, of 8 when passing.
+    ///
+    /// Shooting, decisions every 3 frames, current / CVA (%), seeds 1–10: 6 tiles
+    /// 81.6 ± 3.5 / 88.3 ± 2.8, the CVA states ahead on every seed (seeds 11–20:
+    /// 83.3 ± 3.6 / 88.7 ± 4.8, again on every seed); 5 tiles 83.0 / 86.9; 8 tiles 77.7 / 85.7.
+    /// The current features do best with coarser tiles: 3 tiles 86.3 / 84.0, 4 tiles
+    /// 86.9 / 81.8 (seeds 11–20: 85.9 / 86.8). The earlier default, 5 quantile bins on the
+    /// ball's leading state plus "out of view" and the goal's visibility, gave 80.1 / 82.3 with
+    /// decisions every 6 frames and 74.8 / 83.0 every 3.
     fn default() -> Self {
         QuantizerKind::ByTask {
-            shoot: Box::new(QuantizerKind::ObjectBins(quantize::ObjectBinsConfig {
-                bins: vec![5, 1],
-                dims: vec![1, 0],
+            shoot: Box::new(QuantizerKind::Tiles(TileConfig {
+                tiles_per_dim: 6,
+                ..TileConfig::default()
             })),
             pass: Box::new(QuantizerKind::Tiles(TileConfig::default())),
         }
@@ -251,12 +258,14 @@ pub struct LearnConfig {
     /// The learner uses at most this many leading canonical states of each object's model (the
     /// CVA states come ordered by canonical correlation: the paper's "priority of the state
     /// vectors"). Default 3: passing with Sarsa(λ 0.9), seeds 1–20, 71.0 % against 66.4 % with 4
-    /// (seeds 1–10: 70.4 against 66.7; 11–20: 71.5 against 66.0). The shooting quantiser bins
-    /// only the ball's leading state, so shooting does not depend on it.
+    /// (seeds 1–10: 70.4 against 66.7; 11–20: 71.5 against 66.0).
     pub max_state_dims: usize,
     /// The learner decides every `action_repeat` steps and holds its action in between (≥ 1).
     /// One camera frame moves the image by a fraction of a pixel, so a decision per frame gives
-    /// Q-learning differences it cannot resolve; the estimator still sees every frame.
+    /// Q-learning differences it cannot resolve; the estimator still sees every frame. Default
+    /// 3 (seeds 1–10, current / CVA, %): shooting (8 × 6 tiles) 81.6 / 88.3, against
+    /// 82.5 / 88.6 with 2 and 84.4 / 88.0 with 4 (and 4500 episodes); passing 66.7 / 75.4,
+    /// against 65.8 / 73.9 with 4 and 65.3 / 73.0 with 6.
     pub action_repeat: u32,
     /// With a tabular learner, hold each action (after the first `action_repeat` steps) until the
     /// discrete state changes, at most `max_hold` steps: one decision per state transition, the
@@ -360,7 +369,7 @@ impl Default for LearnConfig {
             quantizer: QuantizerKind::default(),
             curve_points: 20,
             max_state_dims: 3,
-            action_repeat: 6,
+            action_repeat: 3,
             hold_until_state_changes: false,
             max_hold: 30,
             eval_epsilon: 0.0,

@@ -26,7 +26,7 @@ fn tiny() -> RunConfig {
 fn the_default_quantiser_is_chosen_per_task() {
     let q = QuantizerKind::default();
     assert_eq!(q.name(), "by_task");
-    assert_eq!(q.for_task(TaskKind::Shoot).name(), "object_bins");
+    assert_eq!(q.for_task(TaskKind::Shoot).name(), "tiles");
     assert_eq!(q.for_task(TaskKind::Pass).name(), "tiles");
     let mut cfg = tiny();
     cfg.learn.quantizer = QuantizerKind::ByTask {
@@ -37,7 +37,7 @@ fn the_default_quantiser_is_chosen_per_task() {
         pass: Box::new(q),
     };
     // A nested per-task scheme resolves through to the scheme of the task.
-    assert_eq!(cfg.learn.quantizer.for_task(TaskKind::Shoot).name(), "object_bins");
+    assert_eq!(cfg.learn.quantizer.for_task(TaskKind::Shoot).name(), "tiles");
     let r = run(&cfg, TaskKind::Shoot, StateKind::Current, 2, None).unwrap();
     assert_eq!(r.train.episodes, 40);
 }

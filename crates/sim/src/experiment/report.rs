@@ -698,8 +698,8 @@ Where ours differs and why:
   Learning from 1–3 step explorations (λ = 0.9, seeds 1–10, current / CVA, %): shooting
   75.1 ± 8.2 / 80.0 ± 6.1, passing 50.4 ± 1.7 / 68.5 ± 1.5, against 78.8 ± 7.6 / 79.8 ± 7.1
   and 57.0 ± 3.6 / 71.2 ± 2.8 with the 2–8 step holds. The current features lose too,
-  because their bins are fitted on the exploration data. The learner itself holds each action
-  6 frames (`action_repeat`); explorations holding every action exactly 6 steps give passing
+  because their bins are fitted on the exploration data. The learner then held each action
+  6 frames (`action_repeat`; 3 now); explorations holding every action exactly 6 steps give passing
   57.3 ± 1.9 / 71.0 ± 1.4 %, level with the 2–8 step holds, which the experiments keep.
 - What the shorter past does to learning (with λ = 0.9; CVA states, %, mean ± std; the
   current features do not use the models and are unchanged):
@@ -847,11 +847,57 @@ fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
 }
 
 const TABLE2_NOTES: &str = "
-Where ours differs and why. The CVA states pass the paper's shooting and passing figures. When
-passing, they beat the current features on every seed, by about 8 points, where the paper
-found 43; when shooting, the current features come within about 2 points. The outcome table
-above shows where the shooting episodes are lost.
+Where ours differs and why. The CVA states pass the paper's shooting and passing figures and
+beat the current features on every seed of 1–20 in both tasks: by about 6 points when
+shooting and 9 when passing, where the paper found 68 and 43. When shooting, the size of the
+gap depends on the tiles' resolution (below): each state kind has its own best, and at those
+the CVA states lead by about 2 points. The outcome table above shows where the episodes are
+lost.
 
+- Shooting's quantiser and decision interval (λ = 1, l = 2; current / CVA, %, mean over the
+  seeds; 8 tilings over the whole vector and a decision every 3 frames unless said):
+
+  | shooting quantiser | seeds 1–10 | seeds 11–20 |
+  |---|---|---|
+  | 3 tiles per dimension | 86.3 / 84.0 | |
+  | 4 tiles | 86.9 / 81.8 | 85.9 / 86.8 |
+  | 5 tiles | 83.0 / 86.9 | 85.2 / 86.3 |
+  | 6 tiles (the default) | 81.6 / 88.3 | 83.3 / 88.7 |
+  | 7 tiles | 81.6 / 85.4 | |
+  | 8 tiles | 77.7 / 85.7 | |
+  | 16 tilings of 6 tiles | 81.8 / 86.0 | |
+  | 6 tiles, a decision every 2 frames | 82.5 / 88.6 | |
+  | 6 tiles, every 4 frames, 4500 episodes | 84.4 / 88.0 | |
+  | 8 tiles, every 4 frames | 78.8 / 84.8 | |
+  | 8 tiles, every 6 frames | 75.8 / 80.4 | |
+  | per-object bins, every 6 frames (the earlier default) | 80.1 / 82.3 | 77.8 / 81.1 |
+  | the same bins, every 3 frames | 74.8 / 83.0 | |
+  | the same with 7 bins, every 6 frames | 80.4 / 82.8 | |
+  | 5 bins on each of the ball's 2 leading states, every 6 frames | 82.0 / 82.7 | |
+  | the same with 3 bins on the goal's leading state, every 6 frames | 81.5 / 83.7 | |
+  | the same, every 4 frames | 81.8 / 81.0 | |
+  | the earlier default, keeping the best of the policies checked every 250 episodes | 80.8 / 84.8 | |
+
+  The earlier default: 5 quantile bins on the ball's leading state (its image x for the
+  current features) plus \"out of view\", and whether the goal is in view.
+
+  On seeds 21–40: 6 tiles 82.9 ± 3.8 / 87.3 ± 3.6 (the CVA states ahead on 16 of the 20),
+  4 tiles 85.1 ± 4.5 / 87.1 ± 3.7 (14 of 20).
+
+  The bins see only the ball's leading state and whether the goal is in view; the tiles see
+  every dimension of both objects. The current features learn best with coarse tiles (3–4 per
+  dimension), the CVA states with finer ones (6), whose extra dimensions carry the ball's
+  motion for the finer cells to tell apart. A shared quantiser can therefore favour either
+  kind: at 4 tiles the current features lead on seeds 1–10, and over the 40 seeds the two are
+  level there (85.8 against 85.7 %). Each kind at its own best, over the 40 seeds: 85.8 %
+  (4 tiles) against 87.9 % (6 tiles). The default takes the CVA states' best, since they are
+  the method under study, and Table 2 compares both kinds on it, quantised the same way.
+- Passing with a decision every 3 frames (the default): 66.7 ± 2.6 / 75.4 ± 2.2 on seeds
+  1–10 and 66.1 ± 2.2 / 76.0 ± 1.9 on seeds 11–20, the CVA states ahead on every seed;
+  against 65.8 / 73.9 every 4 frames and 65.3 / 73.0 every 6 (the earlier default).
+
+The items below were measured with the earlier shooting quantiser (per-object bins) and a
+decision every 6 frames.
 - Full returns (λ = 1, the default) against λ = 0.9 (seeds 1–10 unless said, current / CVA,
   %): shooting 80.1 ± 7.5 / 82.3 ± 4.7 against 78.8 ± 7.6 / 79.8 ± 7.1; shooting seeds
   11–20 77.8 ± 9.1 / 81.1 ± 6.7 against 76.8 ± 3.6 / 72.4 ± 12.2 (seed 19 no longer falls
@@ -931,9 +977,9 @@ current features' figures do not depend on the lag) unless they say otherwise.
 
 The measurements below were taken with Peng's Q(λ), while building the tasks (shooting;
 scripted policies over 100–200 episodes, learners over 3–6 seeds of 3000 episodes):
-- The ball's velocity is not needed in our shooting task. Scripted policies: driving at the ball
-  with its true position 92 %; steering by the ball's current image x alone (stop while it is
-  out of view) 90–92 %; driving straight at once 56 %; random actions 10 %; standing still 0 %.
+- The ball's velocity is not needed to shoot well in our task. Scripted policies: driving at
+  the ball with its true position 92 %; steering by the ball's current image x alone (stop
+  while it is out of view) 90–92 %; driving straight at once 56 %; random actions 10 %; standing still 0 %.
   Closed-loop steering on the image makes up for not knowing the velocity. In every kick variant
   we tried, steering at the ball's image stays within a few points of a launch timed from the
   true velocity: kicks from ahead, wider speed ranges, balls that stop on the path. The one
@@ -1018,13 +1064,19 @@ mod tests {
     fn the_settings_paragraph_reads_the_run_configuration() {
         let mut run = RunConfig::default();
         let text = table2_settings(&run);
-        assert!(text.contains("`action_repeat` = 6"), "{text}");
+        assert!(text.contains("`action_repeat` = 3"), "{text}");
         assert!(
             text.contains("Sarsa(λ) (`sarsa` true") && text.contains("falling linearly to 0.01"),
             "{text}"
         );
-        assert!(text.contains("ball: 5 quantile bins on its leading state; goal: in view or not"));
-        assert!(text.contains("8 tilings of 8 tiles per dimension over the whole vector"));
+        assert!(text.contains(
+            "Shooting quantiser: tile coding with a linear Q function (8 tilings of 6 tiles per \
+             dimension over the whole vector"
+        ));
+        assert!(text.contains(
+            "Passing quantiser: tile coding with a linear Q function (8 tilings of 8 tiles per \
+             dimension over the whole vector"
+        ));
         assert!(
             text.contains(&format!("coasts for up to `coast_steps` = {}", run.learn.coast_steps))
         );
@@ -1047,11 +1099,16 @@ mod tests {
         );
         assert!(text.contains("lost at once (zeros, flag 0; the paper's reading)"), "{text}");
         assert!(text.contains("Watkins' Q(λ), which cuts") && !text.contains("falling"), "{text}");
-        run.learn.q.cut_traces = false;
-        let text = table2_settings(&run);
-        assert!(text.contains("Peng's Q(λ), which keeps"), "{text}");
         assert!(
             text.contains("Shooting quantiser: tile coding with a linear Q function (4 tilings")
         );
+        run.learn.q.cut_traces = false;
+        run.learn.quantizer = QuantizerKind::ObjectBins(super::super::quantize::ObjectBinsConfig {
+            bins: vec![5, 1],
+            dims: vec![1, 0],
+        });
+        let text = table2_settings(&run);
+        assert!(text.contains("Peng's Q(λ), which keeps"), "{text}");
+        assert!(text.contains("ball: 5 quantile bins on its leading state; goal: in view or not"));
     }
 }
