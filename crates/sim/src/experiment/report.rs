@@ -699,8 +699,8 @@ Where ours differs and why:
   75.1 ± 8.2 / 80.0 ± 6.1, passing 50.4 ± 1.7 / 68.5 ± 1.5, against 78.8 ± 7.6 / 79.8 ± 7.1
   and 57.0 ± 3.6 / 71.2 ± 2.8 with the 2–8 step holds. The current features lose too,
   because their bins are fitted on the exploration data. The learner then held each action
-  6 frames (`action_repeat`; 3 now); explorations holding every action exactly 6 steps give passing
-  57.3 ± 1.9 / 71.0 ± 1.4 %, level with the 2–8 step holds, which the experiments keep.
+  6 frames (`action_repeat`; 3 now); explorations holding every action exactly 6 steps gave
+  passing 57.3 ± 1.9 / 71.0 ± 1.4 %, level with the 2–8 step holds, which the experiments keep.
 - What the shorter past does to learning (with λ = 0.9; CVA states, %, mean ± std; the
   current features do not use the models and are unchanged):
 
@@ -886,10 +886,10 @@ lost.
 
   The bins see only the ball's leading state and whether the goal is in view; the tiles see
   every dimension of both objects. The current features learn best with coarse tiles (3–4 per
-  dimension), the CVA states with finer ones (6), whose extra dimensions carry the ball's
-  motion for the finer cells to tell apart. A shared quantiser can therefore favour either
-  kind: at 4 tiles the current features lead on seeds 1–10, and over the 40 seeds the two are
-  level there (85.8 against 85.7 %). Each kind at its own best, over the 40 seeds: 85.8 %
+  dimension), the CVA states with finer ones (6); we did not test why (one guess: the CVA
+  state's further dimensions carry the ball's motion, which only finer cells tell apart). A
+  shared quantiser can therefore favour either kind: at 4 tiles the current features lead on
+  seeds 1–10, and over the 40 seeds the two are level there (85.8 against 85.7 %). Each kind at its own best, over the 40 seeds: 85.8 %
   (4 tiles) against 87.9 % (6 tiles). The default takes the CVA states' best, since they are
   the method under study, and Table 2 compares both kinds on it, quantised the same way.
 - Passing with a decision every 3 frames (the default): 66.7 ± 2.6 / 75.4 ± 2.2 on seeds
@@ -979,7 +979,8 @@ The measurements below were taken with Peng's Q(λ), while building the tasks (s
 scripted policies over 100–200 episodes, learners over 3–6 seeds of 3000 episodes):
 - The ball's velocity is not needed to shoot well in our task. Scripted policies: driving at
   the ball with its true position 92 %; steering by the ball's current image x alone (stop
-  while it is out of view) 90–92 %; driving straight at once 56 %; random actions 10 %; standing still 0 %.
+  while it is out of view) 90–92 %; driving straight at once 56 %; random actions 10 %;
+  standing still 0 %.
   Closed-loop steering on the image makes up for not knowing the velocity. In every kick variant
   we tried, steering at the ball's image stays within a few points of a launch timed from the
   true velocity: kicks from ahead, wider speed ranges, balls that stop on the path. The one
