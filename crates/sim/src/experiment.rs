@@ -348,8 +348,8 @@ impl Default for LearnConfig {
             q: QConfig {
                 alpha: 0.1,
                 gamma: 0.97,
-                // λ = 1 (Monte Carlo returns through the traces), seeds 1–10, current / CVA:
-                // shooting 80.1 / 82.3 % against 78.8 / 79.8 % with λ 0.9, passing
+                // λ = 1 (Monte Carlo returns through the traces), seeds 1–10, current / CVA,
+                // with the earlier shooting bins and decisions every 6 frames: shooting 80.1 / 82.3 % against 78.8 / 79.8 % with λ 0.9, passing
                 // 65.3 / 73.0 % against 57.0 / 71.2 %; shooting seeds 11–20: 77.8 / 81.1 %
                 // against 76.8 / 72.4 %.
                 lambda: 1.0,
