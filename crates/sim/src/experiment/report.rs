@@ -882,7 +882,10 @@ lost.
   current features) plus \"out of view\", and whether the goal is in view.
 
   On seeds 21–40: 6 tiles 82.9 ± 3.8 / 87.3 ± 3.6 (the CVA states ahead on 16 of the 20),
-  4 tiles 85.1 ± 4.5 / 87.1 ± 3.7 (14 of 20).
+  4 tiles 85.1 ± 4.5 / 87.1 ± 3.7 (14 of 20). Each row is one `table2 --config FILE` run; for
+  4 tiles on seeds 11–20 the file is `{\"table2\": {\"tasks\": [\"Shoot\"], \"first_seed\": 11,
+  \"run\": {\"learn\": {\"quantizer\": {\"ByTask\": {\"shoot\": {\"Tiles\": {\"tiles_per_dim\":
+  4}}}}}}}}` (what it leaves out keeps its default).
 
   The bins see only the ball's leading state and whether the goal is in view; the tiles see
   every dimension of both objects. The current features learn best with coarse tiles (3–4 per
