@@ -76,10 +76,10 @@ def test_bad_arguments() -> None:
 
 def test_with_episodes_scales_the_schedules_and_keeps_the_rest() -> None:
     default = ex.default_run_config()["learn"]
-    cfg = ex.with_episodes({"learn": {"eval_trials": 7, "q": {"epsilon_decay_episodes": 1500}}}, 6000)
+    cfg = ex.with_episodes({"learn": {"eval_trials": 7, "q": {"epsilon_decay_episodes": 1500}}}, 9000)
     q = cfg["learn"]["q"]
-    assert cfg["learn"]["episodes"] == 6000 and cfg["learn"]["eval_trials"] == 7
-    # Twice the default 3000 episodes: the schedules, the user's ε one included, double.
+    assert cfg["learn"]["episodes"] == 9000 and cfg["learn"]["eval_trials"] == 7
+    # Twice the default 4500 episodes: the schedules, the user's ε one included, double.
     assert q["epsilon_decay_episodes"] == 3000
     assert q["alpha_decay_episodes"] == 2 * default["q"]["alpha_decay_episodes"]
     assert q["temperature_decay_episodes"] == 2 * default["q"]["temperature_decay_episodes"]

@@ -194,9 +194,10 @@ impl Default for QuantizerKind {
     /// Tile coding with a linear Q function over the whole state vector for both tasks: 8
     /// tilings of 6 tiles per dimension when shooting, of 8 when passing.
     ///
-    /// Shooting, decisions every 3 frames, current / CVA (%), seeds 1–10: 6 tiles
-    /// 81.6 ± 3.5 / 88.3 ± 2.8, the CVA states ahead on every seed (seeds 11–20:
-    /// 83.3 ± 3.6 / 88.7 ± 4.8, again on every seed); 5 tiles 83.0 / 86.9; 8 tiles 77.7 / 85.7.
+    /// Shooting, 3000 training episodes, decisions every 3 frames, current / CVA (%), seeds
+    /// 1–10: 6 tiles 81.6 ± 3.5 / 88.3 ± 2.8, the CVA states ahead on every seed (seeds
+    /// 11–20: 83.3 ± 3.6 / 88.7 ± 4.8, again on every seed); 5 tiles 83.0 / 86.9; 8 tiles
+    /// 77.7 / 85.7.
     /// The current features do best with coarser tiles: 3 tiles 86.3 / 84.0, 4 tiles
     /// 86.9 / 81.8 (seeds 11–20: 85.9 / 86.8). The earlier default, 5 quantile bins on the
     /// ball's leading state plus "out of view" and the goal's visibility, gave 80.1 / 82.3 with
@@ -263,9 +264,9 @@ pub struct LearnConfig {
     /// The learner decides every `action_repeat` steps and holds its action in between (≥ 1).
     /// One camera frame moves the image by a fraction of a pixel, so a decision per frame gives
     /// Q-learning differences it cannot resolve; the estimator still sees every frame. Default
-    /// 3 (seeds 1–10, current / CVA, %): shooting (8 × 6 tiles) 81.6 / 88.3, against
-    /// 82.5 / 88.6 with 2 and 84.4 / 88.0 with 4 (and 4500 episodes); passing 66.7 / 75.4,
-    /// against 65.8 / 73.9 with 4 and 65.3 / 73.0 with 6.
+    /// 3 (seeds 1–10, 3000 episodes, current / CVA, %): shooting (8 × 6 tiles) 81.6 / 88.3,
+    /// against 82.5 / 88.6 with 2 and 84.4 / 88.0 with 4 (and 4500 episodes); passing
+    /// 66.7 / 75.4, against 65.8 / 73.9 with 4 and 65.3 / 73.0 with 6.
     pub action_repeat: u32,
     /// With a tabular learner, hold each action (after the first `action_repeat` steps) until the
     /// discrete state changes, at most `max_hold` steps: one decision per state transition, the
@@ -343,22 +344,26 @@ impl LearnConfig {
 impl Default for LearnConfig {
     fn default() -> Self {
         Self {
-            episodes: 3000,
+            // Shooting (current / CVA, %): 84.0 / 91.0 on seeds 1–10 and 85.6 / 89.9 on
+            // seeds 11–20, against 81.6 / 88.3 and 83.3 / 88.7 after 3000 episodes and
+            // 86.9 / 90.6 and 86.0 / 89.8 after 6000 (the schedules in proportion).
+            episodes: 4500,
             eval_trials: 500,
             q: QConfig {
                 alpha: 0.1,
                 gamma: 0.97,
                 // λ = 1 (Monte Carlo returns through the traces), seeds 1–10, current / CVA,
-                // with the earlier shooting bins and decisions every 6 frames: shooting 80.1 / 82.3 % against 78.8 / 79.8 % with λ 0.9, passing
-                // 65.3 / 73.0 % against 57.0 / 71.2 %; shooting seeds 11–20: 77.8 / 81.1 %
-                // against 76.8 / 72.4 %.
+                // with the earlier shooting bins and decisions every 6 frames: shooting
+                // 80.1 / 82.3 % against 78.8 / 79.8 % with λ 0.9, passing 65.3 / 73.0 %
+                // against 57.0 / 71.2 %; shooting seeds 11–20: 77.8 / 81.1 % against
+                // 76.8 / 72.4 %.
                 lambda: 1.0,
                 initial_q: 0.3,
                 epsilon_start: 0.3,
                 epsilon_end: 0.02,
-                epsilon_decay_episodes: 2100,
+                epsilon_decay_episodes: 3150,
                 alpha_end: Some(0.01),
-                alpha_decay_episodes: 3000,
+                alpha_decay_episodes: 4500,
                 cut_traces: false,
                 // Sarsa(λ) (λ 0.9): shooting, seeds 1–20, current / CVA 77.8 / 79.8 % against
                 // 76.1 / 74.0 % for Peng's Q(λ); passing level (seeds 1–10). `false` is the

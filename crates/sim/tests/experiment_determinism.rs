@@ -156,15 +156,15 @@ fn fewer_episodes_shrink_the_decay_schedules_in_proportion() {
     let d = LearnConfig::default();
     assert_eq!(
         (d.episodes, d.q.epsilon_decay_episodes, d.q.alpha_decay_episodes),
-        (3000, 2100, 3000)
+        (4500, 3150, 4500)
     );
-    let q = d.clone().with_episodes(1000);
-    assert_eq!(q.episodes, 1000);
-    assert_eq!((q.q.epsilon_decay_episodes, q.q.alpha_decay_episodes), (700, 1000));
+    let q = d.clone().with_episodes(1500);
+    assert_eq!(q.episodes, 1500);
+    assert_eq!((q.q.epsilon_decay_episodes, q.q.alpha_decay_episodes), (1050, 1500));
     assert_eq!(q.q.temperature_decay_episodes, d.q.temperature_decay_episodes / 3);
     // ε still ends at 70 % of the training, α at its end.
-    assert_eq!(q.q.epsilon(699), d.q.epsilon(2097));
-    assert_eq!(q.q.alpha(1000), d.q.alpha(3000));
+    assert_eq!(q.q.epsilon(1049), d.q.epsilon(3147));
+    assert_eq!(q.q.alpha(1500), d.q.alpha(4500));
 }
 
 /// Policy selection scores the greedy policy at every check without changing the training, and

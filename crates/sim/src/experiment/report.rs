@@ -848,14 +848,22 @@ fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
 
 const TABLE2_NOTES: &str = "
 Where ours differs and why. The CVA states pass the paper's shooting and passing figures and
-beat the current features on every seed of 1–20 in both tasks: by about 6 points when
-shooting and 9 when passing, where the paper found 68 and 43. When shooting, the size of the
-gap depends on the tiles' resolution (below): each state kind has its own best, and at those
-the CVA states lead by about 2 points. The outcome table above shows where the episodes are
-lost.
+beat the current features on every seed of 1–20 when shooting and of 1–10 when passing: by
+about 6 and 8 points, where the paper found 68 and 43. When shooting, the size of the gap
+depends on the tiles' resolution (below): each state kind has its own best, and at those the
+CVA states led by about 2 points (with 3000 episodes). The outcome table above shows where the
+episodes are lost.
 
-- Shooting's quantiser and decision interval (λ = 1, l = 2; current / CVA, %, mean over the
-  seeds; 8 tilings over the whole vector and a decision every 3 frames unless said):
+- Training length (the schedules of ε and α in proportion; current / CVA, %): shooting
+  84.0 ± 4.5 / 91.0 ± 2.8 on seeds 1–10 and 85.6 ± 2.9 / 89.9 ± 2.9 on seeds 11–20 after
+  4500 episodes (the default), 81.6 / 88.3 and 83.3 / 88.7 after 3000, 86.9 / 90.6 and
+  86.0 / 89.8 after 6000; passing (seeds 1–10) 68.9 ± 1.7 / 76.5 ± 2.1 after 4500,
+  66.7 / 75.4 after 3000, 70.2 / 78.2 after 6000. Longer training raises both kinds; at 6000
+  the shooting gap narrows to about 4 points. 4500 keeps `reproduce` within 10 minutes here.
+
+- Shooting's quantiser and decision interval (λ = 1, l = 2, 3000 training episodes; current /
+  CVA, %, mean over the seeds; 8 tilings over the whole vector and a decision every 3 frames
+  unless said):
 
   | shooting quantiser | seeds 1–10 | seeds 11–20 |
   |---|---|---|
