@@ -860,6 +860,9 @@ episodes are lost.
   86.0 / 89.8 after 6000; passing (seeds 1–10) 68.9 ± 1.7 / 76.5 ± 2.1 after 4500,
   66.7 / 75.4 after 3000, 70.2 / 78.2 after 6000. Longer training raises both kinds; at 6000
   the shooting gap narrows to about 4 points. 4500 keeps `reproduce` within 10 minutes here.
+  With 4500 episodes the current features' best resolution (4 tiles) gives 88.5 / 88.3 on
+  seeds 1–10 and 88.9 / 88.2 on seeds 11–20: each kind at its own best, 88.7 against 90.5 %
+  over seeds 1–20.
 
 - Shooting's quantiser and decision interval (λ = 1, l = 2, 3000 training episodes; current /
   CVA, %, mean over the seeds; 8 tilings over the whole vector and a decision every 3 frames
