@@ -851,8 +851,8 @@ Where ours differs and why. The CVA states pass the paper's shooting and passing
 beat the current features on every seed of 1–20 when shooting and of 1–10 when passing: by
 about 6 and 8 points, where the paper found 68 and 43. When shooting, the size of the gap
 depends on the tiles' resolution (below): each state kind has its own best, and at those the
-CVA states led by about 2 points (with 3000 episodes). The outcome table above shows where the
-episodes are lost.
+CVA states lead by about 2 points (with 3000 episodes and with 4500). The outcome table above
+shows where the episodes are lost.
 
 - Training length (the schedules of ε and α in proportion; current / CVA, %): shooting
   84.0 ± 4.5 / 91.0 ± 2.8 on seeds 1–10 and 85.6 ± 2.9 / 89.9 ± 2.9 on seeds 11–20 after
