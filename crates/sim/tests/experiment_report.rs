@@ -227,8 +227,8 @@ fn line_plot_writes_its_title_labels_ticks_and_legend() {
 }
 
 /// The `--quick` Table 2 of the passing task, where our CVA states beat the current features:
-/// the advantage must hold on every seed, by at least 10 points on average (measured: 47.1 vs
-/// 61.3 %). A change to the pipeline that loses what the CVA states add fails here.
+/// the advantage must hold on every seed, by at least 10 points on average (measured: 56.7 vs
+/// 72.9 %). A change to the pipeline that loses what the CVA states add fails here.
 #[test]
 fn quick_passing_cva_states_beat_the_current_features() {
     use cvasoccer_sim::experiment::StateKind;

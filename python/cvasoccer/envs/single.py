@@ -35,9 +35,6 @@ import numpy.typing as npt
 from gymnasium import spaces
 
 from cvasoccer import _cvasoccer
-
-if TYPE_CHECKING:
-    from typing_extensions import Unpack
 from cvasoccer.envs._state import (
     ACTION_INPUTS,
     OBJECTS,
@@ -50,7 +47,18 @@ from cvasoccer.errors import InvalidInputError
 from cvasoccer.identification import Model
 from cvasoccer.world import default_config, default_task_config
 
-__all__ = ["SoccerEnv", "ShootEnv", "PassEnv", "feature_space", "image_space", "action_index"]
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
+__all__ = [
+    "EnvOptions",
+    "SoccerEnv",
+    "ShootEnv",
+    "PassEnv",
+    "feature_space",
+    "image_space",
+    "action_index",
+]
 
 ObservationMode = Literal["features", "image", "state"]
 OBSERVATION_MODES: tuple[str, ...] = ("features", "image", "state")

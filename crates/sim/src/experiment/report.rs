@@ -910,8 +910,8 @@ shows where the episodes are lost.
   1–10 and 66.1 ± 2.2 / 76.0 ± 1.9 on seeds 11–20, the CVA states ahead on every seed;
   against 65.8 / 73.9 every 4 frames and 65.3 / 73.0 every 6 (the earlier default).
 
-The items below were measured with the earlier shooting quantiser (per-object bins) and a
-decision every 6 frames.
+The items below were measured with the earlier shooting quantiser (per-object bins), a
+decision every 6 frames and 3000 training episodes.
 - Full returns (λ = 1, the default) against λ = 0.9 (seeds 1–10 unless said, current / CVA,
   %): shooting 80.1 ± 7.5 / 82.3 ± 4.7 against 78.8 ± 7.6 / 79.8 ± 7.1; shooting seeds
   11–20 77.8 ± 9.1 / 81.1 ± 6.7 against 76.8 ± 3.6 / 72.4 ± 12.2 (seed 19 no longer falls
@@ -1077,6 +1077,7 @@ mod tests {
 
     #[test]
     fn the_settings_paragraph_reads_the_run_configuration() {
+        use crate::experiment::quantize::ObjectBinsConfig;
         let mut run = RunConfig::default();
         let text = table2_settings(&run);
         assert!(text.contains("`action_repeat` = 3"), "{text}");
@@ -1118,10 +1119,8 @@ mod tests {
             text.contains("Shooting quantiser: tile coding with a linear Q function (4 tilings")
         );
         run.learn.q.cut_traces = false;
-        run.learn.quantizer = QuantizerKind::ObjectBins(super::super::quantize::ObjectBinsConfig {
-            bins: vec![5, 1],
-            dims: vec![1, 0],
-        });
+        run.learn.quantizer =
+            QuantizerKind::ObjectBins(ObjectBinsConfig { bins: vec![5, 1], dims: vec![1, 0] });
         let text = table2_settings(&run);
         assert!(text.contains("Peng's Q(λ), which keeps"), "{text}");
         assert!(text.contains("ball: 5 quantile bins on its leading state; goal: in view or not"));
