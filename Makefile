@@ -7,7 +7,7 @@ export OPENBLAS_NUM_THREADS := 1
 export RAYON_NUM_THREADS ?= 2
 export PYO3_PYTHON := $(abspath $(PY))
 
-.PHONY: test lint fmt test-rust test-python build-dev venv reproduce quick bench bench-python clean
+.PHONY: test lint fmt test-rust test-python build-dev venv reproduce quick bench bench-python bench-sippy clean
 
 ## Everything CI checks: formatting, clippy, Rust tests, Python build + tests + stub check.
 test: lint test-rust test-python
@@ -50,6 +50,12 @@ bench-python: venv
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --locked
 	$(PY) scripts/bench_numpy_cva.py
 	$(PY) scripts/bench_python_world.py
+
+## cvasoccer against SIPPY's CVA on known-order systems (installs sippy-unipi into the venv).
+bench-sippy: venv
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --locked
+	$(PY) -m pip install --quiet --disable-pip-version-check sippy-unipi==1.0.1
+	$(PY) scripts/bench_sippy.py
 
 clean:
 	cargo clean

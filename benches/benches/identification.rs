@@ -1,11 +1,13 @@
-//! Identification benchmarks: covariance formation, one (l, n) fit and the full lag + order
-//! search on q = 11 outputs, m = 2 inputs, l ≤ 5; and one step of the online estimator, with an
-//! observation (`push`) and without (`coast`, on the model's prediction).
+//! Identification benchmarks: covariance formation, one (l, n) fit and the full identification
+//! on q = 11 outputs, m = 2 inputs: the default (lag search l ≤ 5, VARX past, simulation-AIC
+//! order, Kalman gain) and the paper's model (the lag search's own fit); and one step of the
+//! online estimator, Kalman and window kinds, with an observation (`push`) and without (`coast`).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use cvasoccer_benches::bench_data;
 use cvasoccer_core::cva::{CvaParams, IoData, covariances, fit};
-use cvasoccer_core::order::{SearchParams, identify};
+use cvasoccer_core::model::EstimatorKind;
+use cvasoccer_core::order::{OrderRule, PastRule, SearchParams, identify};
 use std::hint::black_box;
 
 fn identification(c: &mut Criterion) {
@@ -24,6 +26,14 @@ fn identification(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("full_search_l1to5", samples), &data, |b, d| {
             b.iter(|| identify(black_box(d), &SearchParams::default()).expect("identify"))
         });
+        let search_only = SearchParams {
+            past: PastRule::Search,
+            order_rule: OrderRule::Search,
+            ..SearchParams::default()
+        };
+        group.bench_with_input(BenchmarkId::new("lag_search_model", samples), &data, |b, d| {
+            b.iter(|| identify(black_box(d), &search_only).expect("identify"))
+        });
     }
     group.finish();
 }
@@ -39,6 +49,18 @@ fn estimator(c: &mut Criterion) {
     // One iteration: a fresh estimator sees 5 samples (a full past), then 20 more samples, with
     // observations (`push`) or without (`coast`); per-step time = iteration time / 25.
     group.throughput(Throughput::Elements(25));
+    for (name, kind) in [("kalman", EstimatorKind::Kalman), ("window", EstimatorKind::Window)] {
+        bench_estimator(&mut group, name, &model.clone().with_estimator(kind), &rows);
+    }
+    group.finish();
+}
+
+fn bench_estimator(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    model: &cvasoccer_core::model::StateSpaceModel,
+    rows: &[(Vec<f64>, Vec<f64>)],
+) {
     let mut est = model.estimator();
     let mut start = 0;
     let mut run = |coast: bool| {
@@ -56,9 +78,8 @@ fn estimator(c: &mut Criterion) {
         }
         black_box(est.state()[0])
     };
-    group.bench_function("push_l5_n10_q11", |b| b.iter(|| run(false)));
-    group.bench_function("coast_l5_n10_q11", |b| b.iter(|| run(true)));
-    group.finish();
+    group.bench_function(format!("{name}_push_n10_q11"), |b| b.iter(|| run(false)));
+    group.bench_function(format!("{name}_coast_n10_q11"), |b| b.iter(|| run(true)));
 }
 
 criterion_group!(benches, identification, estimator);

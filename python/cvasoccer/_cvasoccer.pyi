@@ -6,7 +6,7 @@ from typing import Any, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskEnv", "World", "WorldBatch", "__version__", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "run_config_with_episodes", "run_experiment", "run_table"]
+__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskEnv", "World", "WorldBatch", "__version__", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "run_config_with_episodes", "run_experiment", "run_table", "split_missing"]
 
 __version__: str
 
@@ -21,7 +21,18 @@ def identify_segments(
     lag_rule: str,
     lag_tolerance: float,
     method: str,
+    past: str = "arx",
+    max_past: int = 20,
+    order_rule: str = "simulation",
+    estimator: str = "kalman",
+    gain: str = "regression",
+    centre: str = "auto",
 ) -> Model: ...
+def split_missing(
+    u: npt.NDArray[np.float64], y: npt.NDArray[np.float64]
+) -> tuple[
+    list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]], list[tuple[int, int]]
+]: ...
 def default_world_config() -> str: ...
 def default_task_config(kind: str) -> str: ...
 
@@ -37,6 +48,36 @@ class Model:
     def D(self) -> npt.NDArray[np.float64]: ...
     @property
     def R(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def K(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def Q(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def S(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def estimator_kind(self) -> str: ...
+    @property
+    def search_lag(self) -> int: ...
+    @property
+    def search_order(self) -> int: ...
+    @property
+    def past_criterion(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def order_criterion(self) -> npt.NDArray[np.float64]: ...
+    def with_estimator(self, kind: str) -> Model: ...
+    def estimate_x0(
+        self,
+        u: npt.NDArray[np.float64],
+        y: npt.NDArray[np.float64],
+        form: str = "predictor",
+        samples: int | None = None,
+    ) -> npt.NDArray[np.float64]: ...
+    def compare(
+        self, u: npt.NDArray[np.float64], y: npt.NDArray[np.float64], steps: int
+    ) -> dict[str, Any]: ...
+    def residuals(
+        self, u: npt.NDArray[np.float64], y: npt.NDArray[np.float64], max_lag: int
+    ) -> dict[str, Any]: ...
     @property
     def estimator_matrix(self) -> npt.NDArray[np.float64]: ...
     @property

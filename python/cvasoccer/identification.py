@@ -33,6 +33,13 @@ Criterion = Literal["aic", "aicc", "bic"]
 ParamCount = Literal["larimore", "full"]
 LagRule = Literal["common_sample", "paper", "parsimonious"]
 Method = Literal["future_inputs_removed", "paper_literal"]
+Past = Literal["arx", "search"]
+OrderRule = Literal["simulation", "search"]
+EstimatorKind = Literal["kalman", "window"]
+Gain = Literal["regression", "riccati"]
+Missing = Literal["error", "split"]
+Centre = Literal["auto", "always", "never"]
+X0Form = Literal["predictor", "simulation"]
 
 
 def _segments(u: Any, y: Any) -> tuple[Segments, bool]:
@@ -52,7 +59,12 @@ def _segments(u: Any, y: Any) -> tuple[Segments, bool]:
 
 
 class Estimator:
-    """Online state estimator: feed u(t), y(t) one step at a time, get the state μ(t+1).
+    """Online state estimator: feed u(t), y(t) one step at a time, get the next state.
+
+    With the model's default Kalman kind it runs the recursive predictor
+    x̂(t+1) = A x̂ + B u + K (y − C x̂ − D u); :meth:`coast` is the time update alone, for a step
+    whose y(t) is missing. With the window kind (the paper's) the state is J p(t) over the last
+    l samples.
 
     >>> import numpy as np, cvasoccer
     >>> rng = np.random.default_rng(1)
@@ -69,12 +81,13 @@ class Estimator:
         self._q = q
 
     def push(self, u: Any, y: Any) -> npt.NDArray[np.float64]:
-        """Consumes u(t) (length m) and y(t) (length q); returns μ(t+1)."""
+        """Consumes u(t) (length m) and y(t) (length q); returns the state that predicts y(t+1)."""
         return self._native.push(as_vector("u", u, self._m), as_vector("y", y, self._q))
 
     def coast(self, u: Any) -> npt.NDArray[np.float64]:
         """Consumes u(t) for a step whose y(t) is missing (say, the object is out of view) and
-        returns μ(t+1); the model's prediction :meth:`predict_output` stands in for y(t)."""
+        returns the next state: the time update x̂ ← A x̂ + B u (Kalman kind), or the window with
+        the prediction :meth:`predict_output` standing in for y(t) (window kind)."""
         return self._native.coast(as_vector("u", u, self._m))
 
     def predict_output(self, u: Any) -> npt.NDArray[np.float64]:
@@ -102,14 +115,19 @@ class Estimator:
 
 
 class Model:
-    """An identified local predictive model x(t+1) = A x + B u, y = C x + D u (+ innovations).
+    """An identified model in innovation form x(t+1) = A x + B u + K ε, y = C x + D u + ε.
 
-    A, B, C, D and R act on the standardised scale (each channel minus its mean, divided by its
-    standard deviation); ``predict``, ``states`` and ``simulate`` take and return original units.
+    A, B, C, D, K and R act on the standardised scale (each channel minus its mean, divided by its
+    standard deviation); ``predict``, ``states``, ``simulate``, ``compare`` and ``residuals`` take
+    and return original units. ``estimator_kind`` says how states are estimated from data: the
+    recursive Kalman predictor (``"kalman"``, the default) or the paper's finite window
+    μ(t) = J p(t) (``"window"``, see :meth:`with_estimator`).
     """
 
-    def __init__(self, native: _cvasoccer.Model) -> None:
+    def __init__(self, native: _cvasoccer.Model, gaps: list[tuple[int, int]] | None = None) -> None:
         self._native = native
+        self.gaps: list[tuple[int, int]] = gaps or []
+        """Row ranges (start, end) cut out as missing by ``identify(..., missing="split")``."""
 
     # Matrices ------------------------------------------------------------------------------
     @property
@@ -138,9 +156,53 @@ class Model:
         return self._native.R
 
     @property
+    def K(self) -> npt.NDArray[np.float64]:  # noqa: N802
+        """Steady-state Kalman gain (n × q) of the innovation form."""
+        return self._native.K
+
+    @property
+    def Q(self) -> npt.NDArray[np.float64]:  # noqa: N802
+        """Covariance of the state equation's residual (n × n)."""
+        return self._native.Q
+
+    @property
+    def S(self) -> npt.NDArray[np.float64]:  # noqa: N802
+        """Cross covariance of the state residual and the innovation (n × q)."""
+        return self._native.S
+
+    @property
     def estimator_matrix(self) -> npt.NDArray[np.float64]:
-        """K in μ(t) = K p(t), p the standardised past [u(t-1..t-l); y(t-1..t-l)]."""
+        """J in the window estimate μ(t) = J p(t), p the standardised past
+        [u(t-1..t-l); y(t-1..t-l)]."""
         return self._native.estimator_matrix
+
+    @property
+    def estimator_kind(self) -> EstimatorKind:
+        """How states are estimated from data: ``"kalman"`` or ``"window"``."""
+        kind = self._native.estimator_kind
+        return "window" if kind == "window" else "kalman"
+
+    @property
+    def search_lag(self) -> int:
+        """The lag chosen by the lag rule: the paper's Table 1 quantity (``lag`` is the model's
+        own past length, which equals it with ``past="search"``)."""
+        return self._native.search_lag
+
+    @property
+    def search_order(self) -> int:
+        """The order the lag rule chose at ``search_lag``."""
+        return self._native.search_order
+
+    @property
+    def past_criterion(self) -> npt.NDArray[np.float64]:
+        """VARX AIC for past lengths p = 1, 2, … (empty unless ``past="arx"``)."""
+        return self._native.past_criterion
+
+    @property
+    def order_criterion(self) -> npt.NDArray[np.float64]:
+        """Simulation AIC for orders n = 1, 2, … (empty unless ``order_rule="simulation"``; inf for
+        an order not evaluated, past the search's stop, or whose simulation diverged)."""
+        return self._native.order_criterion
 
     # Scalars -------------------------------------------------------------------------------
     @property
@@ -150,7 +212,7 @@ class Model:
 
     @property
     def lag(self) -> int:
-        """Lag l."""
+        """Past length l of the model's state fit (and of its window estimator)."""
         return self._native.lag
 
     @property
@@ -208,6 +270,46 @@ class Model:
         """Eigenvalues of A (basis-invariant)."""
         return self._native.poles()
 
+    def with_estimator(self, kind: EstimatorKind) -> Model:
+        """The same model with another state estimator: ``"window"`` is the paper's finite past,
+        ``"kalman"`` the recursive predictor."""
+        return Model(self._native.with_estimator(kind), self.gaps)
+
+    def estimate_x0(
+        self, u: Any, y: Any, *, form: X0Form = "predictor", samples: int | None = None
+    ) -> npt.NDArray[np.float64]:
+        """Least-squares initial state (standardised state scale) from the first ``samples`` rows
+        (default min(N, 200)): of the Kalman predictor's free response (``"predictor"``) or of
+        the noise-free simulation (``"simulation"``, the state to pass to :meth:`simulate`)."""
+        if samples is not None and samples < 1:
+            raise ValueError(f"samples must be >= 1, got {samples}")
+        segs, _ = _segments(u, y)
+        self._check(segs)
+        return self._native.estimate_x0(segs[0][0], segs[0][1], form, samples)
+
+    def compare(self, u: Any, y: Any, *, steps: int = 1) -> dict[str, Any]:
+        """Fit % (NRMSE, 100 = perfect) per output for ``steps``-ahead prediction (``"fit"``)
+        and for the noise-free simulation (``"fit_simulation"``), with the predicted and
+        simulated outputs (``"predicted"``, ``"simulated"``) and ``"first_row"``, the first row
+        predicted; initial states are estimated from the data, as MATLAB's ``compare`` does."""
+        if steps < 1:
+            raise ValueError(f"steps must be >= 1, got {steps}")
+        segs, _ = _segments(u, y)
+        self._check(segs)
+        return self._native.compare(segs[0][0], segs[0][1], steps)
+
+    def residuals(self, u: Any, y: Any, *, max_lag: int = 25) -> dict[str, Any]:
+        """Residual tests as MATLAB's ``resid``: ``"autocorrelation"`` (lags 0..max_lag × q × q)
+        and ``"cross_correlation"`` (lags −max_lag..max_lag × m × q) of the one-step errors,
+        the 99 % ``"band"``, Hosking's portmanteau test (``"portmanteau"``,
+        ``"portmanteau_limit"``, verdict ``"white"``) and the input independence verdict
+        (``"independent"``). Channels are the model's kept ones (``"outputs"``, ``"inputs"``)."""
+        if max_lag < 1:
+            raise ValueError(f"max_lag must be >= 1, got {max_lag}")
+        segs, _ = _segments(u, y)
+        self._check(segs)
+        return self._native.residuals(segs[0][0], segs[0][1], max_lag)
+
     def markov_parameter(self, j: int) -> npt.NDArray[np.float64]:
         """C A^(j-1) B for j ≥ 1, D for j = 0 (standardised scale; basis-invariant)."""
         if j < 0:
@@ -242,7 +344,8 @@ class Model:
         return out[0] if single else out
 
     def simulate(self, u: Any, x0: Any = None) -> npt.NDArray[np.float64]:
-        """Noise-free output (original units) driven by inputs u from state x0 (default 0)."""
+        """Noise-free output (original units) driven by inputs u from state x0 (default 0; see
+        :meth:`estimate_x0`). Raises ``NumericalError`` when the simulation diverges."""
         um = as_matrix("u", u)
         if um.shape[1] != self.n_inputs:
             raise ShapeError(f"u must have {self.n_inputs} columns, got {um.shape[1]}")
@@ -263,11 +366,14 @@ class Model:
         """A model from :meth:`to_json`."""
         return cls(_cvasoccer.Model.from_json(s))
 
-    def __getstate__(self) -> str:
-        return self.to_json()
+    def __getstate__(self) -> tuple[str, list[tuple[int, int]]]:
+        return self.to_json(), list(self.gaps)
 
-    def __setstate__(self, state: str) -> None:
-        self._native = _cvasoccer.Model.from_json(state)
+    def __setstate__(self, state: str | tuple[str, list[tuple[int, int]]]) -> None:
+        # A bare JSON string is the state of models pickled before `gaps` existed.
+        text, gaps = (state, []) if isinstance(state, str) else state
+        self._native = _cvasoccer.Model.from_json(text)
+        self.gaps = [(int(a), int(b)) for a, b in gaps]
 
     def __repr__(self) -> str:
         return repr(self._native)
@@ -285,6 +391,13 @@ def identify(
     lag_rule: LagRule = "common_sample",
     lag_tolerance: float = 0.1,
     method: Method = "future_inputs_removed",
+    past: Past | int = "arx",
+    max_past: int = 20,
+    order_rule: OrderRule = "simulation",
+    estimator: EstimatorKind = "kalman",
+    gain: Gain = "regression",
+    missing: Missing = "error",
+    centre: Centre = "auto",
 ) -> Model:
     """Identifies a state-space model of y driven by u by CVA, choosing the order and the lag.
 
@@ -295,11 +408,43 @@ def identify(
     predicts better (see the README). ``lag_rule="parsimonious"`` (what the experiments use)
     takes the smallest lag whose log|R̂| is within ``lag_tolerance`` nats per output of the best
     lag's, where AIC over thousands of windows keeps taking ``max_lag``.
+
+    The lag search gives the paper's (l, n) (``search_lag``, ``search_order``). The returned model
+    is then refitted with a longer past: ``past="arx"`` (default) takes p = f = the VARX order
+    that minimises AIC up to ``max_past``, an integer fixes p, ``"search"`` keeps the search's
+    own fit. ``order_rule="simulation"`` (default) picks n by AIC on the noise-free simulation
+    error (SIPPY's criterion), ``"search"`` keeps the search's n. The gain K comes from
+    regressing the state residual on the innovation (``gain="regression"``) or from the Riccati
+    equation (``"riccati"``). ``missing="split"`` cuts a single (u, y) record at rows holding a
+    NaN into segments (see ``Model.gaps``); the default ``"error"`` names the first NaN.
+    ``centre="auto"`` removes a channel's mean only when it differs from zero by more than three
+    standard errors (slow channels have sample means far from their expectation, and centring a
+    zero-mean channel on its sample mean biases every prediction); ``"always"`` centres every
+    channel (what the experiments do), ``"never"`` none.
     """
-    segs, _ = _segments(u, y)
+    if missing not in ("error", "split"):
+        raise ValueError(f"missing must be 'error' or 'split', got {missing!r}")
+    if isinstance(past, bool) or not (isinstance(past, int) or past in ("arx", "search")):
+        raise ValueError(f"past must be 'arx', 'search' or a positive integer, got {past!r}")
+    if isinstance(past, int) and past < 1:
+        raise ValueError(f"past must be a positive integer, got {past}")
+    gaps: list[tuple[int, int]] = []
+    if missing == "split":
+        if y is None:
+            raise ShapeError("missing='split' takes one (u, y) record, not a list of segments")
+        um, ym = as_matrix("u", u), as_matrix("y", y)
+        segs, gaps = _cvasoccer.split_missing(um, ym)
+    else:
+        segs, _ = _segments(u, y)
     return Model(
         _cvasoccer.identify_segments(
             segs,
+            past=str(past),
+            max_past=max_past,
+            order_rule=order_rule,
+            estimator=estimator,
+            gain=gain,
+            centre=centre,
             max_lag=max_lag,
             horizon=horizon,
             max_order=max_order,
@@ -308,5 +453,6 @@ def identify(
             lag_rule=lag_rule,
             lag_tolerance=lag_tolerance,
             method=method,
-        )
+        ),
+        gaps,
     )

@@ -222,7 +222,7 @@ def test_task_envs_take_every_keyword_setting_of_soccer_env() -> None:
         "state", coast_steps=4, explore_hold=(1, 3), explore_episodes=8, max_lag=3
     )
     assert (env.task, env.learner, env.observation_mode) == ("pass", 1, "state")
-    assert env.models is not None and env.models["ball"].lag <= 3
+    assert env.models is not None and env.models["ball"].search_lag <= 3
     assert ShootEnv(task_config={"max_steps": 9}).max_steps == 9
     with pytest.raises(TypeError, match="coast_step"):
         ShootEnv(coast_step=4)  # type: ignore[call-arg]
@@ -384,7 +384,7 @@ def test_state_mode_identifies_its_own_models() -> None:
     assert env.models is not None
     for obj in ("ball", "robot"):
         assert env.models[obj].n_inputs == 2
-        assert env.models[obj].lag <= 3
+        assert env.models[obj].search_lag <= 3
     obs, _ = env.reset(seed=0)
     assert obs.dtype == np.float32 and np.isfinite(obs).all()
     assert env.observation_space.contains(obs)

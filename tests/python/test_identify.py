@@ -36,7 +36,10 @@ def test_recovers_order_and_poles() -> None:
     np.testing.assert_allclose(poles, [0.6, 0.9], atol=0.03)
     assert model.A.shape == (2, 2) and model.B.shape == (2, 2)
     assert model.C.shape == (3, 2) and model.D.shape == (3, 2) and model.R.shape == (3, 3)
-    assert 1 <= model.lag <= 4 and model.horizon >= model.lag
+    # The lag search's pick (the paper's l) is within max_lag; the model's own past is the
+    # refit's (past="arx": the VARX order minimising AIC).
+    assert 1 <= model.search_lag <= 4 and model.horizon >= model.lag
+    assert model.lag == int(np.argmin(model.past_criterion)) + 1
     table = model.table
     assert set(table) >= {"lag", "order", "log_det_r", "criterion", "n_eff"}
     assert len(table["lag"]) == len(table["criterion"]) >= 4
@@ -75,30 +78,55 @@ def test_segments_and_estimator_match_batch_states() -> None:
 
 def test_coasting_follows_the_one_step_prediction_and_checks_input() -> None:
     u, y = simulate_system(2000, seed=6)
-    model = cvasoccer.identify(u, y, max_lag=3)
-    pred = model.predict(u[:300], y[:300])
+    kalman = cvasoccer.identify(u, y, max_lag=3)
+    assert kalman.estimator_kind == "kalman"
+    # The window part of this test is about the paper's finite-window estimator.
+    model = kalman.with_estimator("window")
+    for m in (model, kalman):
+        pred = m.predict(u[:300], y[:300])
+        est = m.estimator()
+        for t in range(250):
+            est.push(u[t], y[t])
+        # The first missing sample is predicted exactly as the batch one-step prediction.
+        np.testing.assert_allclose(est.predict_output(u[250]), pred[250], rtol=1e-9, atol=1e-9)
+        mu = est.coast(u[250])
+        assert mu.shape == (est.state_dim,)
+    # Window: back on real data, a full window later the estimator is on the batch states again.
     est = model.estimator()
     for t in range(250):
         est.push(u[t], y[t])
-    # The first missing sample is predicted exactly as the batch one-step prediction.
-    np.testing.assert_allclose(est.predict_output(u[250]), pred[250], rtol=1e-9, atol=1e-9)
-    mu = est.coast(u[250])
-    assert mu.shape == (est.state_dim,)
-    # Back on real data, a full window later the estimator is on the batch states again.
+    est.coast(u[250])
     states = model.states(u[:300], y[:300])
     for t in range(251, 251 + model.lag):
         mu = est.push(u[t], y[t])
     np.testing.assert_allclose(mu, states[251 + model.lag], rtol=1e-9, atol=1e-9)
+    # Kalman: the gap to the batch states left by the coasted step then decays exactly as
+    # d(t+1) = (A - K C) d(t), the predictor's error dynamics.
+    k_est = kalman.estimator()
+    for t in range(250):
+        k_est.push(u[t], y[t])
+    k_states = kalman.states(u[:300], y[:300])
+    gap = k_est.coast(u[250]) - k_states[251]
+    assert np.abs(gap).max() > 1e-4
+    f = kalman.A - kalman.K @ kalman.C
+    for t in range(251, 270):
+        nxt = k_est.push(u[t], y[t]) - k_states[t + 1]
+        np.testing.assert_allclose(nxt, f @ gap, rtol=1e-9, atol=1e-12)
+        gap = nxt
+    assert np.abs(gap).max() < 1e-3 * np.abs(k_states[251:270]).max()
     # A coasted step is a push of the predicted output.
-    twin = model.estimator()
-    for t in range(251, 260):
-        twin.push(u[t], y[t])
-        est.push(u[t], y[t])
-    for t in range(260, 270):
-        y_hat = twin.predict_output(u[t])
-        np.testing.assert_allclose(est.coast(u[t]), twin.push(u[t], y_hat), rtol=1e-12, atol=1e-12)
-    with pytest.raises(ValueError, match="non-finite value NaN in u"):
-        est.coast(np.array([np.nan, 0.0]))
+    for m in (model, kalman):
+        est, twin = m.estimator(), m.estimator()
+        for t in range(251, 260):
+            twin.push(u[t], y[t])
+            est.push(u[t], y[t])
+        for t in range(260, 270):
+            y_hat = twin.predict_output(u[t])
+            np.testing.assert_allclose(
+                est.coast(u[t]), twin.push(u[t], y_hat), rtol=1e-12, atol=1e-12
+            )
+        with pytest.raises(ValueError, match="non-finite value NaN in u"):
+            est.coast(np.array([np.nan, 0.0]))
 
 
 def test_pickle_round_trip_and_determinism() -> None:
@@ -182,7 +210,7 @@ def test_parsimonious_lag_rule_takes_the_shortest_lag_within_tolerance() -> None
     u, y = slow_noisy(40_000, seed=3)
     aic = cvasoccer.identify(u, y)
     lean = cvasoccer.identify(u, y, lag_rule="parsimonious")
-    assert aic.lag == 5
+    assert aic.search_lag == 5
     assert lean.stop_reason == "WithinTolerance"
     t = lean.table
     best_per_lag = []
@@ -190,11 +218,11 @@ def test_parsimonious_lag_rule_takes_the_shortest_lag_within_tolerance() -> None
         rows = t["lag"] == lag
         best_per_lag.append(t["log_det_r"][rows][np.argmin(t["criterion"][rows])])
     bound = min(best_per_lag) + 0.1 * 2
-    assert best_per_lag[lean.lag - 1] <= bound
-    assert all(v > bound for v in best_per_lag[: lean.lag - 1])
-    assert lean.lag < aic.lag
+    assert best_per_lag[lean.search_lag - 1] <= bound
+    assert all(v > bound for v in best_per_lag[: lean.search_lag - 1])
+    assert lean.search_lag < aic.search_lag
     # A tolerance so wide that l = 1 qualifies.
-    assert cvasoccer.identify(u, y, lag_rule="parsimonious", lag_tolerance=10.0).lag == 1
+    assert cvasoccer.identify(u, y, lag_rule="parsimonious", lag_tolerance=10.0).search_lag == 1
     with pytest.raises(cvasoccer.InvalidInputError, match="lag_tolerance"):
         cvasoccer.identify(u, y, lag_rule="parsimonious", lag_tolerance=-1.0)
     with pytest.raises(cvasoccer.InvalidInputError, match="parsimonious"):

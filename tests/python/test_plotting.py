@@ -11,13 +11,19 @@ matplotlib.use("Agg")
 import numpy as np
 import numpy.typing as npt
 import pytest
-from matplotlib.figure import Figure
+from matplotlib.figure import Figure, SubFigure
 from matplotlib.image import AxesImage
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon, Rectangle
 
 import cvasoccer
-from cvasoccer.plotting import plot_prediction_errors, plot_search, show_frame
+from cvasoccer.plotting import (
+    plot_compare,
+    plot_prediction_errors,
+    plot_residuals,
+    plot_search,
+    show_frame,
+)
 
 
 @pytest.fixture(scope="module")
@@ -52,13 +58,15 @@ def test_plot_search_draws_every_lag_and_marks_the_choice(model: cvasoccer.Model
             rows = table["lag"] == lag
             np.testing.assert_array_equal(ln.get_xdata(), table["order"][rows])
             np.testing.assert_array_equal(ln.get_ydata(), table[key][rows])
+        # The table is the lag search's: the star marks the search's (l, n).
         (star,) = [ln for ln in ax.get_lines() if str(ln.get_label()).startswith("selected")]
-        np.testing.assert_array_equal(np.asarray(star.get_xdata()), [model.order])
-        chosen = (table["lag"] == model.lag) & (table["order"] == model.order)
+        assert star.get_label() == f"selected (l = {model.search_lag}, n = {model.search_order})"
+        np.testing.assert_array_equal(np.asarray(star.get_xdata()), [model.search_order])
+        chosen = (table["lag"] == model.search_lag) & (table["order"] == model.search_order)
         np.testing.assert_array_equal(np.asarray(star.get_ydata()), table[key][chosen])
     # The selected order minimises the criterion on the chosen lag's curve.
-    rows = table["lag"] == model.lag
-    assert table["order"][rows][np.argmin(table["criterion"][rows])] == model.order
+    rows = table["lag"] == model.search_lag
+    assert table["order"][rows][np.argmin(table["criterion"][rows])] == model.search_order
 
 
 def test_plot_prediction_errors_are_y_minus_one_step_prediction(
@@ -95,6 +103,128 @@ def test_plot_prediction_errors_rejects_bad_channels(
         plot_prediction_errors(model, u, y[:, :1])
     with pytest.raises(cvasoccer.InvalidInputError, match="Model"):
         plot_search("not a model")  # type: ignore[arg-type]
+
+
+def test_plot_compare_draws_measured_predicted_and_simulated_per_output(
+    data: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]], model: cvasoccer.Model
+) -> None:
+    u, y = data
+    res = model.compare(u, y, steps=2)
+    fig = plot_compare(res, y, names=["x1", "x2"])
+    assert isinstance(fig, Figure) and len(fig.axes) == 2
+    for c, ax in enumerate(fig.axes):
+        lines = ax.get_lines()
+        assert len(lines) == 3
+        measured, predicted, simulated = lines
+        assert measured.get_label() == "measured"
+        assert predicted.get_label() == f"2-step prediction (fit {res['fit'][c]:.1f} %)"
+        assert simulated.get_label() == f"simulation (fit {res['fit_simulation'][c]:.1f} %)"
+        np.testing.assert_array_equal(measured.get_ydata(), y[:, c])
+        np.testing.assert_array_equal(predicted.get_ydata(), res["predicted"][:, c])
+        np.testing.assert_array_equal(simulated.get_ydata(), res["simulated"][:, c])
+        np.testing.assert_array_equal(measured.get_xdata(), np.arange(len(y)))
+        assert ax.get_ylabel() == ["x1", "x2"][c]
+        legend = ax.get_legend()
+        assert legend is not None and len(legend.get_texts()) == 3
+    # The first steps − 1 rows have no prediction: drawn as a gap.
+    assert np.isnan(np.asarray(fig.axes[0].get_lines()[1].get_ydata())[:1]).all()
+    # One channel: one panel; into a given axes: that axes, its figure returned.
+    one = plot_compare(res, y, channel=1)
+    assert len(one.axes) == 1
+    np.testing.assert_array_equal(one.axes[0].get_lines()[0].get_ydata(), y[:, 1])
+    host = Figure()
+    ax = host.add_subplot()
+    assert plot_compare(res, y, ax, channel=0) is host
+    assert len(ax.get_lines()) == 3 and len(host.axes) == 1
+    sub = host.subfigures(1, 1)
+    assert isinstance(sub, SubFigure)
+    sub_ax = sub.add_subplot()
+    assert plot_compare(res, y, sub_ax, channel=0) is host
+
+
+def test_plot_compare_checks_its_input(
+    data: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]], model: cvasoccer.Model
+) -> None:
+    u, y = data
+    res = model.compare(u, y)
+    with pytest.raises(cvasoccer.InvalidInputError, match="channel"):
+        plot_compare(res, y, Figure().add_subplot())  # two outputs, one axes
+    with pytest.raises(cvasoccer.InvalidInputError, match="channel"):
+        plot_compare(res, y, channel=2)
+    with pytest.raises(cvasoccer.ShapeError, match="y must"):
+        plot_compare(res, y[:-1])
+    with pytest.raises(cvasoccer.ShapeError, match="names"):
+        plot_compare(res, y, names=["one"])
+    with pytest.raises(cvasoccer.InvalidInputError, match="Model.compare"):
+        plot_compare(model.residuals(u, y), y)
+    with pytest.raises(cvasoccer.InvalidInputError, match="Axes"):
+        plot_compare(res, y, "axes", channel=0)  # type: ignore[arg-type]
+
+
+def test_plot_residuals_draws_the_correlations_inside_their_band(
+    data: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]], model: cvasoccer.Model
+) -> None:
+    u, y = data
+    res = model.residuals(u, y, max_lag=12)
+    fig = plot_residuals(res)
+    assert isinstance(fig, Figure) and len(fig.axes) == 2
+    ax_auto, ax_cross = fig.axes
+    band = res["band"]
+
+    def horizontal(ax: object, label: str) -> list[float]:
+        assert hasattr(ax, "get_lines")
+        levels = []
+        for ln in ax.get_lines():
+            if str(ln.get_label()).lstrip("_") == label:
+                y0, y1 = np.asarray(ln.get_ydata(), dtype=np.float64)
+                assert y0 == y1
+                levels.append(float(y0))
+        return sorted(levels)
+
+    # q = 2 outputs: two auto-correlation curves over lags 1..12, + the two band lines and zero.
+    curves = [ln for ln in ax_auto.get_lines() if str(ln.get_label()).startswith("y[")]
+    assert [ln.get_label() for ln in curves] == ["y[0]", "y[1]"]
+    for i, ln in enumerate(curves):
+        np.testing.assert_array_equal(ln.get_xdata(), np.arange(1, 13))
+        np.testing.assert_array_equal(ln.get_ydata(), res["autocorrelation"][1:, i, i])
+    assert len(ax_auto.get_lines()) == 2 + 3
+    assert sorted(horizontal(ax_auto, "99 % band") + horizontal(ax_auto, "band")) == [-band, band]
+    # m × q = 2 cross-correlation curves over lags −12..12, the band, zero and the limit lines.
+    pairs = [ln for ln in ax_cross.get_lines() if str(ln.get_label()).startswith("u[")]
+    assert [ln.get_label() for ln in pairs] == ["u[0] → y[0]", "u[0] → y[1]"]
+    for i, ln in enumerate(pairs):
+        np.testing.assert_array_equal(ln.get_xdata(), np.arange(-12, 13))
+        np.testing.assert_array_equal(ln.get_ydata(), res["cross_correlation"][:, 0, i])
+    assert len(ax_cross.get_lines()) == 2 + 3 + 2
+    assert sorted(horizontal(ax_cross, "99 % band") + horizontal(ax_cross, "band")) == [-band, band]
+    limit = res["cross_limit"]
+    assert sorted(horizontal(ax_cross, "independence limit") + horizontal(ax_cross, "limit")) == [
+        -limit,
+        limit,
+    ]
+    # The verdicts are in the titles.
+    white = "white" if res["white"] else "not white"
+    independent = "independent" if res["independent"] else "not independent"
+    assert f"auto-correlation: {white} " in ax_auto.get_title()
+    assert f"cross-correlation: {independent} " in ax_cross.get_title()
+
+
+def test_plot_residuals_titles_say_not_white_for_a_too_small_model(
+    data: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]],
+) -> None:
+    u, y = data
+    small = cvasoccer.identify(u, y, max_lag=3, max_order=1)
+    res = small.residuals(u, y)
+    assert res["white"] is False
+    host = Figure()
+    axes = host.subplots(1, 2)
+    assert plot_residuals(res, list(axes)) is host
+    assert "auto-correlation: not white " in axes[0].get_title()
+    assert "cross-correlation: not independent " in axes[1].get_title()
+    with pytest.raises(cvasoccer.InvalidInputError, match="two axes"):
+        plot_residuals(res, [axes[0]])
+    with pytest.raises(cvasoccer.InvalidInputError, match="Model.residuals"):
+        plot_residuals(small.compare(u, y))
 
 
 def test_show_frame_draws_the_features_where_they_are() -> None:

@@ -57,14 +57,15 @@
 //! block-Hankel matrices instead and serves as the reference.
 
 use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::{
-    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
-};
 use faer::{Accum, Mat, MatRef, Par, Side};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::model::StateSpaceModel;
+use crate::kalman::{dare, spd_inverse, spectral_radius};
+pub(crate) use crate::linalg::{
+    chol_lower, log_det_spd, mm, scale_in_place, solve_l, solve_lt, sub,
+};
+use crate::model::{EstimatorKind, StateSpaceModel};
 
 /// One contiguous record of inputs and outputs: `u` is N×m, `y` is N×q, rows are time steps.
 #[derive(Debug, Clone, PartialEq)]
@@ -73,6 +74,15 @@ pub struct IoSegment {
     pub u: Mat<f64>,
     /// Outputs (observed features), one row per time step.
     pub y: Mat<f64>,
+}
+
+/// Rows `start..end` of a record cut out by [`IoData::split_missing`] (a missing sample).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Gap {
+    /// First missing row.
+    pub start: usize,
+    /// One past the last missing row.
+    pub end: usize,
 }
 
 /// Validated input/output data: one or more segments with the same channel counts, all values
@@ -191,6 +201,59 @@ impl IoData {
         Self::new(segments)
     }
 
+    /// One record with missing samples, cut into segments at its missing rows: a row whose `u`
+    /// or `y` holds a NaN is missing, the complete rows between missing ones form the segments
+    /// (so no window of past and future straddles a gap), and the returned [`Gap`]s say which
+    /// rows were cut. An infinite value is not a missing sample and stays an error.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] when `u` and `y` differ in rows, [`Error::Empty`] when every
+    /// row is missing or there are no output channels, [`Error::NonFinite`] for an infinity
+    /// (row numbers of the original record).
+    pub fn split_missing(u: MatRef<'_, f64>, y: MatRef<'_, f64>) -> Result<(Self, Vec<Gap>)> {
+        if u.nrows() != y.nrows() {
+            return Err(Error::LengthMismatch { segment: 0, u_rows: u.nrows(), y_rows: y.nrows() });
+        }
+        if y.ncols() == 0 {
+            return Err(Error::Empty("no output channels".into()));
+        }
+        let n = y.nrows();
+        let mut missing = vec![false; n];
+        for (what, mat) in [("u", u), ("y", y)] {
+            for row in 0..n {
+                for col in 0..mat.ncols() {
+                    let value = mat[(row, col)];
+                    if value.is_nan() {
+                        missing[row] = true;
+                    } else if value.is_infinite() {
+                        return Err(Error::NonFinite { what, segment: 0, row, col, value });
+                    }
+                }
+            }
+        }
+        let mut segments = Vec::new();
+        let mut gaps = Vec::new();
+        let mut t = 0;
+        while t < n {
+            let start = t;
+            while t < n && missing[t] == missing[start] {
+                t += 1;
+            }
+            if missing[start] {
+                gaps.push(Gap { start, end: t });
+            } else {
+                segments.push(IoSegment {
+                    u: u.subrows(start, t - start).to_owned(),
+                    y: y.subrows(start, t - start).to_owned(),
+                });
+            }
+        }
+        if segments.is_empty() {
+            return Err(Error::Empty(format!("every one of the {n} rows has a missing value")));
+        }
+        Ok((Self::new(segments)?, gaps))
+    }
+
     /// The segments.
     pub fn segments(&self) -> &[IoSegment] {
         &self.segments
@@ -223,6 +286,39 @@ pub enum CvaMethod {
     PaperLiteral,
 }
 
+/// How the steady-state Kalman gain K of the innovation form is obtained from the residuals
+/// w(t) = μ(t+1) − A μ(t) − B u(t) and e(t) = y(t) − C μ(t) − D u(t) of the fit, with sample
+/// covariances Q = E[w wᵀ], S = E[w eᵀ], R = E[e eᵀ].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum GainMethod {
+    /// K = S R⁻¹, the regression of the state residual on the innovation (SIPPY's PARSIM
+    /// reading; exact when μ is the steady-state Kalman state). If A − K C is not stable, the
+    /// Riccati gain is taken instead.
+    #[default]
+    Regression,
+    /// K from the stabilising solution of the Riccati equation of (A, C, Q, S, R)
+    /// ([`crate::kalman::dare`]), as SIPPY's CVA does.
+    Riccati,
+}
+
+/// Which offsets are removed from the channels before identification.
+///
+/// Centring on the sample mean is right for a channel with a real offset (pixel coordinates),
+/// but for a channel whose expectation is zero it trades the truth for the sample mean, which
+/// slow dynamics keep far from zero: on a zero-mean system with poles near 0.9 and a high
+/// signal-to-noise ratio the offset error dominates the one-step prediction error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Centring {
+    /// Centre a channel only when its mean differs from zero by more than three standard errors
+    /// (long-run variance of an AR(1) fit to the channel).
+    #[default]
+    Auto,
+    /// Centre every channel on its sample mean.
+    Always,
+    /// Centre no channel (SIPPY's and MATLAB's default without `detrend`).
+    Never,
+}
+
 /// Settings of one CVA fit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -235,6 +331,12 @@ pub struct CvaParams {
     pub regularization: f64,
     /// A channel with std ≤ `drop_tolerance`·max|x| is treated as constant and dropped.
     pub drop_tolerance: f64,
+    /// How the model estimates its state from data (default: the recursive Kalman predictor).
+    pub estimator: EstimatorKind,
+    /// How the Kalman gain is obtained from the fit's residuals.
+    pub gain: GainMethod,
+    /// Which channel offsets are removed.
+    pub centre: Centring,
 }
 
 impl Default for CvaParams {
@@ -244,6 +346,9 @@ impl Default for CvaParams {
             horizon: None,
             regularization: 1e-10,
             drop_tolerance: 1e-10,
+            estimator: EstimatorKind::default(),
+            gain: GainMethod::default(),
+            centre: Centring::default(),
         }
     }
 }
@@ -297,11 +402,21 @@ pub struct Scaling {
 }
 
 impl Scaling {
-    /// Means and standard deviations over all segments; flags constant channels.
+    /// Means and standard deviations over all segments, every channel centred on its mean;
+    /// flags constant channels.
     ///
     /// # Errors
     /// [`Error::Empty`] when every output channel is constant (nothing to identify).
     pub fn from_data(data: &IoData, drop_tolerance: f64) -> Result<Self> {
+        Self::from_data_centred(data, drop_tolerance, Centring::Always)
+    }
+
+    /// As [`Scaling::from_data`], with the offsets chosen by `centre` (see [`Centring`]): a
+    /// channel that is not centred keeps offset 0 (its mean is then reported as 0).
+    ///
+    /// # Errors
+    /// As [`Scaling::from_data`].
+    pub fn from_data_centred(data: &IoData, drop_tolerance: f64, centre: Centring) -> Result<Self> {
         let n_total = data.n_samples() as f64;
         let stats = |pick: &dyn Fn(&IoSegment) -> &Mat<f64>, ch: usize| {
             let mut sum = [0.0; 8];
@@ -349,14 +464,37 @@ impl Scaling {
             dropped_inputs: vec![],
             dropped_outputs: vec![],
         };
+        // Auto: keep a channel's mean only when it differs from zero by more than three standard
+        // errors, the standard error from the long-run variance of an AR(1) fit (slow channels
+        // have sample means far from their expectation).
+        let offset =
+            |pick: &dyn Fn(&IoSegment) -> &Mat<f64>, ch: usize, mean: f64, std: f64| match centre {
+                Centring::Always => mean,
+                Centring::Never => 0.0,
+                Centring::Auto => {
+                    let (mut c0, mut c1) = (0.0, 0.0);
+                    for seg in data.segments() {
+                        let col = pick(seg).col_as_slice(ch);
+                        for w in col.windows(2) {
+                            c1 += (w[0] - mean) * (w[1] - mean);
+                        }
+                        c0 += col.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>();
+                    }
+                    let rho = if c0 > 0.0 { (c1 / c0).clamp(-0.99, 0.99) } else { 0.0 };
+                    let se = std * ((1.0 + rho) / (1.0 - rho) / n_total).sqrt();
+                    if mean.abs() > 3.0 * se { mean } else { 0.0 }
+                }
+            };
         for ch in 0..data.n_inputs() {
             let (mean, std, constant) = stats(&|seg| &seg.u, ch);
+            let mean = if constant { mean } else { offset(&|seg| &seg.u, ch, mean, std) };
             s.u_mean.push(mean);
             s.u_std.push(std);
             if constant { s.dropped_inputs.push(ch) } else { s.kept_inputs.push(ch) }
         }
         for ch in 0..data.n_outputs() {
             let (mean, std, constant) = stats(&|seg| &seg.y, ch);
+            let mean = if constant { mean } else { offset(&|seg| &seg.y, ch, mean, std) };
             s.y_mean.push(mean);
             s.y_std.push(std);
             if constant { s.dropped_outputs.push(ch) } else { s.kept_outputs.push(ch) }
@@ -518,7 +656,7 @@ pub fn fit(data: &IoData, lag: usize, order: usize, params: &CvaParams) -> Resul
     if order == 0 {
         return Err(Error::OrderOutOfRange { order, max: 0 });
     }
-    let scaling = Scaling::from_data(data, params.drop_tolerance)?;
+    let scaling = Scaling::from_data_centred(data, params.drop_tolerance, params.centre)?;
     let (m, q) = (scaling.kept_inputs.len(), scaling.kept_outputs.len());
     let k = params.horizon.unwrap_or_else(|| default_horizon(lag, order, q));
     let max = (lag * (m + q)).min(k * q);
@@ -528,7 +666,7 @@ pub fn fit(data: &IoData, lag: usize, order: usize, params: &CvaParams) -> Resul
     let engine = Engine::new(data, scaling, lag, k);
     let lf = engine.lag_fit(lag, k, false, order, params.method, params.regularization)?;
     let of = lf.order_fit(order, params.regularization)?;
-    Ok(engine.model(&lf, &of, params.method))
+    engine.model(&lf, &of, params.method, params.estimator, params.gain)
 }
 
 fn check_lag_horizon(lag: usize, horizon: usize) -> Result<()> {
@@ -542,83 +680,6 @@ fn check_lag_horizon(lag: usize, horizon: usize) -> Result<()> {
         });
     }
     Ok(())
-}
-
-// ---------------------------------------------------------------------------------------------
-// Small dense helpers (always sequential).
-
-pub(crate) fn mm(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
-    let mut c = Mat::zeros(a.nrows(), b.ncols());
-    matmul(c.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
-    c
-}
-
-/// Multiplies every entry by `s`.
-pub(crate) fn scale_in_place(m: &mut Mat<f64>, s: f64) {
-    for j in 0..m.ncols() {
-        for i in 0..m.nrows() {
-            m[(i, j)] *= s;
-        }
-    }
-}
-
-/// `g[rows, cols]·scale` gathered into a new matrix.
-fn sub(g: MatRef<'_, f64>, rows: &[usize], cols: &[usize], scale: f64) -> Mat<f64> {
-    Mat::from_fn(rows.len(), cols.len(), |i, j| g[(rows[i], cols[j])] * scale)
-}
-
-/// Lower Cholesky factor of the symmetrised `a` + ε·trace/dim·I. Retries with a larger ridge if
-/// rounding made the matrix indefinite.
-pub(crate) fn chol_lower(a: MatRef<'_, f64>, eps: f64, what: &str) -> Result<Mat<f64>> {
-    let n = a.nrows();
-    let mut tr = 0.0;
-    for i in 0..n {
-        tr += a[(i, i)];
-    }
-    let scale = if tr > 0.0 && tr.is_finite() { tr / n as f64 } else { 1.0 };
-    let mut ridge = eps.max(1e-15) * scale;
-    for _ in 0..8 {
-        let s = Mat::from_fn(n, n, |i, j| {
-            0.5 * (a[(i, j)] + a[(j, i)]) + if i == j { ridge } else { 0.0 }
-        });
-        if let Ok(llt) = s.llt(Side::Lower) {
-            let l = llt.L().to_owned();
-            if (0..n).all(|i| l[(i, i)].is_finite() && l[(i, i)] > 0.0) {
-                return Ok(l);
-            }
-        }
-        ridge *= 1e3;
-    }
-    Err(Error::Numerical(format!("Cholesky factorisation of {what}")))
-}
-
-/// Solves L X = B in place.
-fn solve_l(l: MatRef<'_, f64>, b: &mut Mat<f64>) {
-    solve_lower_triangular_in_place(l, b.as_mut(), Par::Seq);
-}
-
-/// Solves Lᵀ X = B in place.
-fn solve_lt(l: MatRef<'_, f64>, b: &mut Mat<f64>) {
-    solve_upper_triangular_in_place(l.transpose(), b.as_mut(), Par::Seq);
-}
-
-/// log det of a symmetric positive semi-definite matrix, floored so it is always finite.
-pub(crate) fn log_det_spd(a: MatRef<'_, f64>, eps: f64) -> f64 {
-    let n = a.nrows();
-    if n == 0 {
-        return 0.0;
-    }
-    match chol_lower(a, eps, "R") {
-        Ok(l) => (0..n).map(|i| 2.0 * l[(i, i)].max(f64::MIN_POSITIVE).ln()).sum(),
-        Err(_) => {
-            let s = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
-            let floor = f64::MIN_POSITIVE;
-            match s.self_adjoint_eigenvalues(Side::Lower) {
-                Ok(ev) => ev.iter().map(|v| v.max(floor).ln()).sum(),
-                Err(_) => n as f64 * floor.ln(),
-            }
-        }
-    }
 }
 
 /// All singular values of `w` (descending) and its leading `r_max` left singular vectors.
@@ -706,13 +767,21 @@ struct SegProducts {
     tail: Vec<Vec<Mat<f64>>>,
 }
 
-/// Standardised data and lagged products, ready for any (l ≤ l_max, k ≤ k_max).
+/// Standardised data and lagged products, ready for any (l ≤ l_max, k ≤ k_max). The products do
+/// not depend on (l_max, k_max), only on how far they reach: [`Engine::reshape`] moves the common
+/// sample to another (l_max, k_max) and computes only the lagged products not yet there, so the
+/// lag search, the VARX past search and the state fit share one set.
 pub(crate) struct Engine {
     pub(crate) scaling: Scaling,
     pub(crate) m: usize,
     pub(crate) q: usize,
     l_max: usize,
     k_max: usize,
+    /// Standardised data of every segment, row-major N×(m+q).
+    zs: Vec<Vec<f64>>,
+    /// Largest τ and boundary count the products reach.
+    tau_max: usize,
+    c_max: usize,
     segs: Vec<SegProducts>,
 }
 
@@ -729,18 +798,54 @@ impl Engine {
         let d = m + q;
         let tau_max = l_max + k_max - 1;
         let c_max = l_max + k_max - 1;
-        let mut segs = Vec::with_capacity(data.segments().len());
-        for seg in data.segments() {
-            let n = seg.y.nrows();
-            if n < l_max + k_max {
-                // No window for the largest (l, k); smaller ones may still fit.
-                segs.push(Self::products_small(&scaling.standardise(seg), n, d, tau_max, c_max));
-                continue;
+        let zs: Vec<Vec<f64>> = data.segments().iter().map(|s| scaling.standardise(s)).collect();
+        let segs = zs
+            .iter()
+            .map(|z| {
+                let n = z.len() / d.max(1);
+                if n < l_max + k_max {
+                    // No window for the largest (l, k); smaller ones may still fit.
+                    Self::products_small(z, n, d, tau_max, c_max)
+                } else {
+                    Self::products(z, n, d, tau_max, c_max)
+                }
+            })
+            .collect();
+        Self { scaling, m, q, l_max, k_max, zs, tau_max, c_max, segs }
+    }
+
+    /// Moves the common sample to (l_max, k_max), extending the products if they do not reach.
+    pub(crate) fn reshape(&mut self, l_max: usize, k_max: usize) {
+        let need = l_max + k_max - 1;
+        let d = self.m + self.q;
+        if need > self.tau_max || need > self.c_max {
+            for (seg, z) in self.segs.iter_mut().zip(&self.zs) {
+                let n = seg.n;
+                for tau in seg.gamma.len()..=need {
+                    let rows = n.saturating_sub(tau);
+                    let g = if rows == 0 {
+                        Mat::zeros(d, d)
+                    } else {
+                        let x = MatRef::from_row_major_slice(&z[..rows * d], rows, d);
+                        let y = MatRef::from_row_major_slice(&z[tau * d..n * d], rows, d);
+                        mm(x.transpose(), y)
+                    };
+                    seg.gamma.push(g);
+                }
+                let (head, tail) = Self::heads_tails(z, n, d, need, need);
+                seg.head = head;
+                seg.tail = tail;
             }
-            let z = scaling.standardise(seg);
-            segs.push(Self::products(&z, n, d, tau_max, c_max));
+            self.tau_max = self.tau_max.max(need);
+            self.c_max = self.c_max.max(need);
         }
-        Self { scaling, m, q, l_max, k_max, segs }
+        self.l_max = l_max;
+        self.k_max = k_max;
+    }
+
+    /// The standardised data of every segment (row-major N×(m+q)).
+    pub(crate) fn standardised(&self) -> &[Vec<f64>] {
+        &self.zs
     }
 
     fn outer_add(acc: &mut Mat<f64>, z: &[f64], d: usize, s: usize, tau: usize) {
@@ -871,6 +976,37 @@ impl Engine {
         Ok((g, n_eff))
     }
 
+    /// AIC of VARX models y(t) = Σ_{i=1..p} (α_i u(t−i) + β_i y(t−i)) + D u(t) + e(t) for
+    /// p = 1..=`l_max` of this engine (built with horizon 1), all on the common windows
+    /// t = l_max..N−1: N_eff·log|R̂_p| + 2q(p(m+q) + m). One Cholesky factor of the joint
+    /// covariance of [u(t); z(t−1); …; z(t−l_max); y(t)] gives every nested R̂_p.
+    pub(crate) fn arx_criteria(&self, eps: f64) -> Result<Vec<f64>> {
+        let p_max = self.l_max;
+        let (g, n_eff) = self.gram(p_max, 1, true)?;
+        let (m, q) = (self.m, self.q);
+        let d = m + q;
+        let mut idx = Vec::with_capacity(p_max * d + m + q);
+        idx.extend((0..m).map(|c| p_max * d + c));
+        for i in 1..=p_max {
+            let b = p_max - i;
+            idx.extend((0..d).map(|c| b * d + c));
+        }
+        idx.extend((0..q).map(|c| p_max * d + m + c));
+        let s = sub(g.as_ref(), &idx, &idx, 1.0 / n_eff as f64);
+        let l = chol_lower(s.as_ref(), eps, "the VARX normal matrix")?;
+        let tot = idx.len();
+        let y0 = tot - q;
+        let mut out = Vec::with_capacity(p_max);
+        for p in 1..=p_max {
+            let kp = m + p * d;
+            let ly = l.as_ref().submatrix(y0, kp, q, tot - kp);
+            let r = mm(ly, ly.transpose());
+            let ld = log_det_spd(r.as_ref(), eps);
+            out.push(n_eff as f64 * ld + 2.0 * (q * (p * d + m)) as f64);
+        }
+        Ok(out)
+    }
+
     /// Canonical correlations, estimator and least-squares products for one (l, k); orders up to
     /// `n_cap` can then be fitted cheaply with [`LagFit::order_fit`].
     pub(crate) fn lag_fit(
@@ -924,7 +1060,13 @@ impl Engine {
         let k1k = mm(kf.as_ref(), mm(sp1p.as_ref(), kt.as_ref()).as_ref());
         let k1u = mm(kf.as_ref(), sp1u.as_ref());
         let yk = mm(syp.as_ref(), kt.as_ref());
+        let sp1p1 = sub(g, &ix.p_next, &ix.p_next, s);
+        let sp1y = sub(g, &ix.p_next, &y0, s);
+        let k1k1 = mm(kf.as_ref(), mm(sp1p1.as_ref(), kt.as_ref()).as_ref());
+        let k1y = mm(kf.as_ref(), sp1y.as_ref());
         Ok(LagFit {
+            k1k1,
+            k1y,
             lag: l,
             horizon: k,
             n_eff,
@@ -941,16 +1083,34 @@ impl Engine {
         })
     }
 
-    /// Builds the model of one fitted (l, n).
-    pub(crate) fn model(&self, lf: &LagFit, of: &OrderFit, method: CvaMethod) -> StateSpaceModel {
+    /// Builds the model of one fitted (l, n), with its innovation form.
+    ///
+    /// # Errors
+    /// [`Error::Numerical`] when no stable predictor gain exists for the fit (see
+    /// [`GainMethod`]).
+    pub(crate) fn model(
+        &self,
+        lf: &LagFit,
+        of: &OrderFit,
+        method: CvaMethod,
+        estimator: EstimatorKind,
+        gain: GainMethod,
+    ) -> Result<StateSpaceModel> {
         let n = of.order;
         let m = self.m;
         let th = of.theta.as_ref();
-        StateSpaceModel::from_parts(crate::model::ModelParts {
-            a: th.submatrix(0, 0, n, n).to_owned(),
+        let a = th.submatrix(0, 0, n, n).to_owned();
+        let c = th.submatrix(n, 0, self.q, n).to_owned();
+        let (k, qn, sn, _) = innovation_gain(a.as_ref(), c.as_ref(), &lf.noise(of), gain)?;
+        Ok(StateSpaceModel::from_parts(crate::model::ModelParts {
+            a,
             b: th.submatrix(0, n, n, m).to_owned(),
-            c: th.submatrix(n, 0, self.q, n).to_owned(),
+            c,
             d: th.submatrix(n, n, self.q, m).to_owned(),
+            k,
+            q_noise: qn,
+            s_noise: sn,
+            estimator_kind: estimator,
             r: of.r.clone(),
             estimator: lf.kf.as_ref().submatrix(0, 0, n, lf.kf.ncols()).to_owned(),
             lag: lf.lag,
@@ -960,7 +1120,7 @@ impl Engine {
             log_det_r: of.log_det_r,
             n_eff: lf.n_eff,
             method,
-        })
+        }))
     }
 }
 
@@ -981,13 +1141,19 @@ pub(crate) struct LagFit {
     yu: Mat<f64>,
     yy: Mat<f64>,
     uu: Mat<f64>,
+    /// K Σ(p⁺, p⁺) Kᵀ and K Σ(p⁺, y): second moments of the next state, for the noise
+    /// covariances of the innovation form.
+    k1k1: Mat<f64>,
+    k1y: Mat<f64>,
 }
 
 /// Θ and R̂ of one order.
 #[derive(Debug, Clone)]
 pub(crate) struct OrderFit {
     pub(crate) order: usize,
-    theta: Mat<f64>,
+    pub(crate) theta: Mat<f64>,
+    /// E[[μ⁺; y] φᵀ], φ = [μ; u].
+    tphi: Mat<f64>,
     r: Mat<f64>,
     pub(crate) log_det_r: f64,
 }
@@ -1038,6 +1204,48 @@ impl LagFit {
         );
         let r = Mat::from_fn(q, q, |i, j| 0.5 * (r[(i, j)] + r[(j, i)]));
         let log_det_r = log_det_spd(r.as_ref(), eps);
-        Ok(OrderFit { order: n, theta, r, log_det_r })
+        Ok(OrderFit { order: n, theta, tphi, r, log_det_r })
     }
+
+    /// Residual covariance of [μ(t+1); y(t)] after the fit of `of`, (n+q) square: Q, S, R of the
+    /// innovation form in its blocks.
+    pub(crate) fn noise(&self, of: &OrderFit) -> Mat<f64> {
+        let (n, q) = (of.order, self.yy.nrows());
+        let stt = Mat::from_fn(n + q, n + q, |i, j| match (i < n, j < n) {
+            (true, true) => self.k1k1[(i, j)],
+            (true, false) => self.k1y[(i, j - n)],
+            (false, true) => self.k1y[(j, i - n)],
+            (false, false) => self.yy[(i - n, j - n)],
+        });
+        let mut res = stt;
+        matmul(res.as_mut(), Accum::Add, of.theta.as_ref(), of.tphi.transpose(), -1.0, Par::Seq);
+        Mat::from_fn(n + q, n + q, |i, j| 0.5 * (res[(i, j)] + res[(j, i)]))
+    }
+}
+
+/// K, Q, S and R of [`innovation_gain`].
+pub(crate) type GainAndNoise = (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>);
+
+/// The Kalman gain of a fit (see [`GainMethod`]) and the noise covariances Q, S, R it came from.
+pub(crate) fn innovation_gain(
+    a: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    noise: &Mat<f64>,
+    method: GainMethod,
+) -> Result<GainAndNoise> {
+    let (n, q) = (a.nrows(), c.nrows());
+    let qn = noise.as_ref().submatrix(0, 0, n, n).to_owned();
+    let sn = noise.as_ref().submatrix(0, n, n, q).to_owned();
+    let rn = noise.as_ref().submatrix(n, n, q, q).to_owned();
+    let riccati = || dare(a, c, qn.as_ref(), sn.as_ref(), rn.as_ref()).map(|s| s.k);
+    let k = match method {
+        GainMethod::Riccati => riccati()?,
+        GainMethod::Regression => {
+            let rinv = spd_inverse(rn.as_ref(), "the innovation covariance R̂")?;
+            let k = mm(sn.as_ref(), rinv.as_ref());
+            let closed = a - mm(k.as_ref(), c);
+            if spectral_radius(closed.as_ref())? < 1.0 { k } else { riccati()? }
+        }
+    };
+    Ok((k, qn, sn, rn))
 }

@@ -13,8 +13,11 @@
 
 pub mod cva;
 pub mod error;
+pub mod kalman;
+mod linalg;
 pub mod model;
 pub mod order;
 pub mod rl;
+pub mod validation;
 
 pub use error::{Error, Result};

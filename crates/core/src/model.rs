@@ -10,10 +10,23 @@
 //! (constant) mean.
 //!
 //! # The state
-//! μ(t) = K p(t), with K the n × l(m+q) estimator matrix (rows: the leading canonical directions)
-//! and p(t) = [ũ(t−1..t−l); ỹ(t−1..t−l)]. Before l samples exist (start of a segment, or a fresh
-//! [`StateEstimator`]) the missing past is taken as the mean (zero in the standardised scale);
-//! [`StateSpaceModel::states`] and the estimator agree on this.
+//! The model is in innovation form: x(t+1) = A x + B ũ + K ε, ỹ = C x + D ũ + ε, with ε the
+//! innovation (covariance R̂) and K the steady-state Kalman gain ([`crate::cva::GainMethod`]).
+//! How the state is estimated from data is the model's [`EstimatorKind`]:
+//!
+//! - [`EstimatorKind::Kalman`] (the default): the recursive predictor
+//!   x̂(t+1) = A x̂(t) + B ũ(t) + K (ỹ(t) − C x̂(t) − D ũ(t)), started at x̂(0) = 0 (the state of
+//!   a past at the mean) and reset at t = l to the window estimate J p(l) of the first full
+//!   past, so that it does not spend a slow transient forgetting the zero start. Its memory is
+//!   infinite, as the optimal predictor's is. A missing observation is the time update alone,
+//!   x̂(t+1) = A x̂ + B ũ ([`StateEstimator::coast`]).
+//! - [`EstimatorKind::Window`] (the paper's): μ(t) = J p(t), J the n × l(m+q) estimator matrix
+//!   (rows: the leading canonical directions) on the finite past
+//!   p(t) = [ũ(t−1..t−l); ỹ(t−1..t−l)]. Before l samples exist (start of a segment, or a fresh
+//!   [`StateEstimator`]) the missing past is taken as the mean (zero in the standardised scale).
+//!
+//! [`StateSpaceModel::states`], [`StateSpaceModel::predict`] and the [`StateEstimator`] follow
+//! the model's kind and agree with one another.
 //!
 //! # Storage
 //! Matrices are stored as row-major [`Matrix`] values so the model round-trips through serde
@@ -22,8 +35,38 @@
 use faer::{Mat, MatRef};
 use serde::{Deserialize, Serialize};
 
-use crate::cva::{CvaMethod, IoData, Scaling, mm};
+use crate::cva::{CvaMethod, IoData, IoSegment, Scaling, mm};
 use crate::error::{Error, Result};
+use crate::kalman::{all_finite, spectral_radius};
+
+/// How a model estimates its state from data (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum EstimatorKind {
+    /// The recursive Kalman predictor of the innovation form (infinite memory).
+    #[default]
+    Kalman,
+    /// The paper's finite-window estimate μ(t) = J p(t) over the last l samples.
+    Window,
+}
+
+/// True when a state left the range of finite numbers of moderate size (NaN included).
+fn out_of_range(x: &[f64]) -> bool {
+    x.iter().any(|v| v.is_nan() || v.abs() > DIVERGED)
+}
+
+/// Which free response [`StateSpaceModel::estimate_x0`] fits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum X0Form {
+    /// The Kalman predictor's: x(0) for [`StateSpaceModel::predict`]-like use.
+    #[default]
+    Predictor,
+    /// The noise-free simulation's: x(0) for [`StateSpaceModel::simulate`].
+    Simulation,
+}
+
+/// Largest magnitude a simulated or predicted state may reach (standardised scale) before the
+/// run is declared divergent.
+const DIVERGED: f64 = 1e100;
 
 /// A dense row-major matrix, the serialisable form of a faer [`Mat`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -67,6 +110,10 @@ pub(crate) struct ModelParts {
     pub(crate) b: Mat<f64>,
     pub(crate) c: Mat<f64>,
     pub(crate) d: Mat<f64>,
+    pub(crate) k: Mat<f64>,
+    pub(crate) q_noise: Mat<f64>,
+    pub(crate) s_noise: Mat<f64>,
+    pub(crate) estimator_kind: EstimatorKind,
     pub(crate) r: Mat<f64>,
     pub(crate) estimator: Mat<f64>,
     pub(crate) lag: usize,
@@ -85,6 +132,14 @@ pub struct StateSpaceModel {
     b: Matrix,
     c: Matrix,
     d: Matrix,
+    /// Kalman gain K (n × q').
+    k: Matrix,
+    /// Covariance Q of the state residual (n × n).
+    q_noise: Matrix,
+    /// Cross covariance S of state residual and innovation (n × q').
+    s_noise: Matrix,
+    /// How the state is estimated from data.
+    estimator_kind: EstimatorKind,
     r: Matrix,
     estimator: Matrix,
     order: usize,
@@ -105,6 +160,10 @@ impl StateSpaceModel {
             b: Matrix::from_mat(p.b.as_ref()),
             c: Matrix::from_mat(p.c.as_ref()),
             d: Matrix::from_mat(p.d.as_ref()),
+            k: Matrix::from_mat(p.k.as_ref()),
+            q_noise: Matrix::from_mat(p.q_noise.as_ref()),
+            s_noise: Matrix::from_mat(p.s_noise.as_ref()),
+            estimator_kind: p.estimator_kind,
             r: Matrix::from_mat(p.r.as_ref()),
             estimator: Matrix::from_mat(p.estimator.as_ref()),
             lag: p.lag,
@@ -144,6 +203,9 @@ impl StateSpaceModel {
             ("c", &self.c, q, n),
             ("d", &self.d, q, m),
             ("r", &self.r, q, q),
+            ("k", &self.k, n, q),
+            ("q_noise", &self.q_noise, n, n),
+            ("s_noise", &self.s_noise, n, q),
             ("estimator", &self.estimator, n, self.lag * (m + q)),
         ];
         for (name, mat, rows, cols) in shapes {
@@ -157,6 +219,24 @@ impl StateSpaceModel {
                         mat.rows,
                         mat.cols,
                         mat.data.len()
+                    ),
+                );
+            }
+            if let Some(v) = mat.data.iter().find(|v| !v.is_finite()) {
+                return bad(name, format!("holds the non-finite value {v}"));
+            }
+        }
+        for (what, means, stds) in [("input", &s.u_mean, &s.u_std), ("output", &s.y_mean, &s.y_std)]
+        {
+            if let Some(c) = (0..means.len())
+                .find(|&c| !(means[c].is_finite() && stds[c].is_finite() && stds[c] > 0.0))
+            {
+                return bad(
+                    "scaling",
+                    format!(
+                        "{what} channel {c} has mean {} and standard deviation {}: the mean must \
+                         be finite and the deviation finite and positive",
+                        means[c], stds[c]
                     ),
                 );
             }
@@ -192,9 +272,32 @@ impl StateSpaceModel {
     pub fn d(&self) -> Mat<f64> {
         self.d.to_mat()
     }
-    /// R̂, the residual covariance of the output equation (q'×q', standardised scale).
+    /// R̂, the residual covariance of the output equation (q'×q', standardised scale): the
+    /// innovation covariance of the innovation form.
     pub fn r(&self) -> Mat<f64> {
         self.r.to_mat()
+    }
+    /// K, the steady-state Kalman gain of the innovation form (n×q', standardised scale).
+    pub fn k(&self) -> Mat<f64> {
+        self.k.to_mat()
+    }
+    /// Q, the covariance of the state equation's residual (n×n, standardised scale).
+    pub fn q_noise(&self) -> Mat<f64> {
+        self.q_noise.to_mat()
+    }
+    /// S, the cross covariance of the state equation's residual and the innovation (n×q').
+    pub fn s_noise(&self) -> Mat<f64> {
+        self.s_noise.to_mat()
+    }
+    /// How the state is estimated from data.
+    pub fn estimator_kind(&self) -> EstimatorKind {
+        self.estimator_kind
+    }
+    /// The same model with another state estimator (e.g. [`EstimatorKind::Window`], the paper's).
+    #[must_use]
+    pub fn with_estimator(mut self, kind: EstimatorKind) -> Self {
+        self.estimator_kind = kind;
+        self
     }
     /// The estimator matrix K (n × l(m'+q')) acting on the standardised past
     /// p(t) = [ũ(t−1..t−l); ỹ(t−1..t−l)].
@@ -273,13 +376,107 @@ impl StateSpaceModel {
         }
     }
 
-    /// The state μ(t) for every row of every segment (N_s × n each). Rows t < l use a past
-    /// padded with the mean (see the module documentation).
+    /// The state of every row of every segment (N_s × n each): row t holds the state that
+    /// predicts y(t) from the data before t, x̂(t) of the Kalman predictor or μ(t) = J p(t) of
+    /// the window (rows t < l with a past padded with the mean), as the model's
+    /// [`EstimatorKind`] says. The Kalman recursion starts at x̂(0) = 0 and is reset to the
+    /// window estimate μ(l) at row l, the first with a full past; from there on it runs on.
     ///
     /// # Errors
-    /// [`Error::DimensionMismatch`] when the data have other channel counts than the model.
+    /// [`Error::DimensionMismatch`] when the data have other channel counts than the model;
+    /// [`Error::Numerical`] when the Kalman predictor diverges (A − K C not stable).
     pub fn states(&self, data: &IoData) -> Result<Vec<Mat<f64>>> {
         self.check_data(data)?;
+        match self.estimator_kind {
+            EstimatorKind::Kalman => {
+                data.segments().iter().map(|seg| self.kalman_states(seg, None)).collect()
+            }
+            EstimatorKind::Window => Ok(self.window_states(data)),
+        }
+    }
+
+    /// Kalman predictor states x̂(t), t = 0..N (N+1 rows: the last one follows the last
+    /// sample), from x̂(0) = `x0` (default zero).
+    fn kalman_states_full(&self, seg: &IoSegment, x0: Option<&[f64]>) -> Result<Mat<f64>> {
+        let (n, m, q) =
+            (self.order, self.scaling.kept_inputs.len(), self.scaling.kept_outputs.len());
+        let nr = seg.y.nrows();
+        let z = self.scaling.standardise(seg);
+        let d = m + q;
+        let mut x = x0.map_or_else(|| vec![0.0; n], <[f64]>::to_vec);
+        let mut xn = vec![0.0; n];
+        let mut e = vec![0.0; q];
+        let mut out = Mat::zeros(nr + 1, n);
+        for t in 0..nr {
+            for i in 0..n {
+                out[(t, i)] = x[i];
+            }
+            let (ut, yt) = z[t * d..(t + 1) * d].split_at(m);
+            self.output(&x, ut, &mut e);
+            for (ei, yi) in e.iter_mut().zip(yt) {
+                *ei = yi - *ei;
+            }
+            self.step(&x, ut, &mut xn);
+            for (i, xi) in xn.iter_mut().enumerate() {
+                for (j, ej) in e.iter().enumerate() {
+                    *xi += self.k.at(i, j) * ej;
+                }
+            }
+            if out_of_range(&xn) {
+                return Err(self.diverged("the Kalman predictor", t, true));
+            }
+            // Without a given initial state, the first full past window starts the recursion
+            // from the window estimate J p(l): the best state the first l samples give, instead
+            // of a slow transient from x̂(0) = 0.
+            if x0.is_none() && t + 1 == self.lag {
+                self.window_state_at(&z, d, self.lag, &mut xn);
+            }
+            std::mem::swap(&mut x, &mut xn);
+        }
+        for i in 0..n {
+            out[(nr, i)] = x[i];
+        }
+        Ok(out)
+    }
+
+    /// μ(t) = J p(t) from the standardised row-major segment `z` (t ≥ l) into `out`.
+    fn window_state_at(&self, z: &[f64], d: usize, t: usize, out: &mut [f64]) {
+        let (m, q, l) = (self.scaling.kept_inputs.len(), self.scaling.kept_outputs.len(), self.lag);
+        for (i, o) in out.iter_mut().enumerate() {
+            let mut v = 0.0;
+            for lag in 1..=l {
+                let row = &z[(t - lag) * d..(t - lag + 1) * d];
+                for c in 0..m {
+                    v += self.estimator.at(i, (lag - 1) * m + c) * row[c];
+                }
+                for c in 0..q {
+                    v += self.estimator.at(i, l * m + (lag - 1) * q + c) * row[m + c];
+                }
+            }
+            *o = v;
+        }
+    }
+
+    fn kalman_states(&self, seg: &IoSegment, x0: Option<&[f64]>) -> Result<Mat<f64>> {
+        let full = self.kalman_states_full(seg, x0)?;
+        Ok(full.as_ref().submatrix(0, 0, seg.y.nrows(), self.order).to_owned())
+    }
+
+    /// The error for a run that left the range of finite numbers, naming the unstable matrix.
+    fn diverged(&self, what: &str, row: usize, predictor: bool) -> Error {
+        let (name, mat) = if predictor {
+            ("A − K C", self.a.to_mat() - mm(self.k.to_mat().as_ref(), self.c.to_mat().as_ref()))
+        } else {
+            ("A", self.a.to_mat())
+        };
+        let rho = spectral_radius(mat.as_ref())
+            .map_or_else(|_| "unknown".to_string(), |r| format!("{r:.4}"));
+        Error::Numerical(format!(
+            "{what} diverged at row {row}: {name} has spectral radius {rho} (must be below 1)"
+        ))
+    }
+
+    fn window_states(&self, data: &IoData) -> Vec<Mat<f64>> {
         let (m, q, l) = (self.scaling.kept_inputs.len(), self.scaling.kept_outputs.len(), self.lag);
         let d = m + q;
         let k = self.estimator.to_mat();
@@ -298,23 +495,24 @@ impl StateSpaceModel {
             });
             out.push(mm(p.as_ref(), k.transpose()));
         }
-        Ok(out)
+        out
     }
 
     /// First row of a segment that [`StateSpaceModel::predict`] fills for `steps`-ahead
-    /// prediction: l + steps − 1.
+    /// prediction: l + steps − 1, for both kinds (the Kalman predictor starts from the window
+    /// estimate of the first full past, see [`StateSpaceModel::states`]).
     pub fn first_predicted_row(&self, steps: usize) -> usize {
         self.lag + steps.max(1) - 1
     }
 
     /// `steps`-ahead prediction of y (original units, all channels) for every segment: row t
-    /// holds the prediction of y(t) from the past up to t − steps and the inputs up to t
-    /// (μ(t−steps+1) propagated with the known inputs). Rows before
-    /// [`StateSpaceModel::first_predicted_row`] have no full past window and are NaN.
+    /// holds the prediction of y(t) from the data up to t − steps and the inputs up to t
+    /// (the state of row t − steps + 1 propagated with the known inputs). Rows before
+    /// [`StateSpaceModel::first_predicted_row`] are NaN.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for `steps = 0`, [`Error::DimensionMismatch`] for data with
-    /// other channel counts.
+    /// other channel counts, [`Error::Numerical`] when the predictor diverges.
     pub fn predict(&self, data: &IoData, steps: usize) -> Result<Vec<Mat<f64>>> {
         if steps == 0 {
             return Err(Error::InvalidParameter {
@@ -323,42 +521,55 @@ impl StateSpaceModel {
             });
         }
         let states = self.states(data)?;
+        let first = self.first_predicted_row(steps);
+        let mut out = Vec::with_capacity(states.len());
+        for (seg, mu) in data.segments().iter().zip(&states) {
+            out.push(self.predict_from_states(seg, mu, steps, first)?);
+        }
+        Ok(out)
+    }
+
+    fn predict_from_states(
+        &self,
+        seg: &IoSegment,
+        mu: &Mat<f64>,
+        steps: usize,
+        first: usize,
+    ) -> Result<Mat<f64>> {
         let (n, mk, qk, qf) = (
             self.order,
             self.scaling.kept_inputs.len(),
             self.scaling.kept_outputs.len(),
             self.n_outputs(),
         );
-        let first = self.first_predicted_row(steps);
-        let mut out = Vec::with_capacity(states.len());
         let mut x = vec![0.0; n];
         let mut xn = vec![0.0; n];
         let mut ut = vec![0.0; mk];
         let mut yk = vec![0.0; qk];
         let mut row = vec![0.0; qf];
-        for (seg, mu) in data.segments().iter().zip(&states) {
-            let nr = seg.y.nrows();
-            let mut pred = Mat::from_fn(nr, qf, |_, _| f64::NAN);
-            for t in first..nr {
-                let t0 = t + 1 - steps;
-                for i in 0..n {
-                    x[i] = mu[(t0, i)];
-                }
-                for s in t0..t {
-                    self.std_u(|c| seg.u[(s, c)], &mut ut);
-                    self.step(&x, &ut, &mut xn);
-                    std::mem::swap(&mut x, &mut xn);
-                }
-                self.std_u(|c| seg.u[(t, c)], &mut ut);
-                self.output(&x, &ut, &mut yk);
-                self.unstd_y(&yk, &mut row);
-                for (c, v) in row.iter().enumerate() {
-                    pred[(t, c)] = *v;
-                }
+        let nr = seg.y.nrows();
+        let mut pred = Mat::from_fn(nr, qf, |_, _| f64::NAN);
+        for t in first..nr {
+            let t0 = t + 1 - steps;
+            for i in 0..n {
+                x[i] = mu[(t0, i)];
             }
-            out.push(pred);
+            for s in t0..t {
+                self.std_u(|c| seg.u[(s, c)], &mut ut);
+                self.step(&x, &ut, &mut xn);
+                std::mem::swap(&mut x, &mut xn);
+            }
+            if out_of_range(&x) {
+                return Err(self.diverged("the multi-step prediction", t, false));
+            }
+            self.std_u(|c| seg.u[(t, c)], &mut ut);
+            self.output(&x, &ut, &mut yk);
+            self.unstd_y(&yk, &mut row);
+            for (c, v) in row.iter().enumerate() {
+                pred[(t, c)] = *v;
+            }
         }
-        Ok(out)
+        Ok(pred)
     }
 
     /// x⁺ = A x + B u (standardised).
@@ -390,11 +601,13 @@ impl StateSpaceModel {
     }
 
     /// Noise-free response to the inputs `u` (N×m, original units, all channels) from the state
-    /// `x0` (default zero, the state of a past at the mean). Returns N×q outputs in original units.
+    /// `x0` (default zero, the state of a past at the mean; [`StateSpaceModel::estimate_x0`]
+    /// estimates one from data). Returns N×q outputs in original units.
     ///
     /// # Errors
     /// [`Error::DimensionMismatch`] for a wrong number of input columns or a wrong `x0` length,
-    /// [`Error::NonFinite`] for a NaN or infinite input.
+    /// [`Error::NonFinite`] for a NaN or infinite input or `x0` entry, [`Error::Numerical`] when
+    /// the simulation diverges (A has a pole outside the unit circle).
     pub fn simulate(&self, u: MatRef<'_, f64>, x0: Option<&[f64]>) -> Result<Mat<f64>> {
         if u.ncols() != self.n_inputs() {
             return Err(Error::DimensionMismatch {
@@ -408,7 +621,12 @@ impl StateSpaceModel {
             Some(x0) if x0.len() != n => {
                 return Err(Error::DimensionMismatch { what: "x0", expected: n, got: x0.len() });
             }
-            Some(x0) => x0.to_vec(),
+            Some(x0) => {
+                if let Some((col, &value)) = x0.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                    return Err(Error::NonFinite { what: "x0", segment: 0, row: 0, col, value });
+                }
+                x0.to_vec()
+            }
             None => vec![0.0; n],
         };
         for row in 0..u.nrows() {
@@ -434,24 +652,150 @@ impl StateSpaceModel {
                 y[(t, c)] = *v;
             }
             self.step(&x, &ut, &mut xn);
+            if out_of_range(&xn) {
+                return Err(self.diverged("the simulation", t, false));
+            }
             std::mem::swap(&mut x, &mut xn);
         }
         Ok(y)
     }
 
+    /// Least-squares estimate of the initial state x(0) (standardised state scale, length n) from
+    /// the first `samples` rows (default min(N, 200)) of one record: the x(0) whose free response
+    /// best explains the output. `form` says which response: that of the Kalman predictor
+    /// (C (A − K C)ᵗ x(0), robust to noise and to an unstable A) or of the noise-free
+    /// simulation (C Aᵗ x(0)), the initial state for [`StateSpaceModel::simulate`].
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for data with other channel counts, [`Error::Empty`] for no
+    /// rows, [`Error::Numerical`] when the response diverges or the least-squares problem is
+    /// singular beyond repair (an unobservable state direction gets zero, not an error).
+    pub fn estimate_x0(
+        &self,
+        u: MatRef<'_, f64>,
+        y: MatRef<'_, f64>,
+        form: X0Form,
+        samples: Option<usize>,
+    ) -> Result<Vec<f64>> {
+        let data = IoData::single(u.to_owned(), y.to_owned())?;
+        self.check_data(&data)?;
+        let seg = &data.segments()[0];
+        let nr = seg.y.nrows();
+        let rows = samples.unwrap_or(200).min(nr).max(1);
+        let (n, m, q) =
+            (self.order, self.scaling.kept_inputs.len(), self.scaling.kept_outputs.len());
+        let z = self.scaling.standardise(seg);
+        let d = m + q;
+        // Residual of the response from x(0) = 0, and the free response Φ(t) = C Fᵗ of each
+        // unit initial state (F = A − K C or A); the residual is linear in x(0).
+        let a = self.a.to_mat();
+        let c = self.c.to_mat();
+        let f = match form {
+            X0Form::Predictor => &a - mm(self.k.to_mat().as_ref(), c.as_ref()),
+            X0Form::Simulation => a,
+        };
+        let mut x = vec![0.0; n];
+        let mut xn = vec![0.0; n];
+        let mut e = vec![0.0; q];
+        let mut resid = Mat::<f64>::zeros(rows * q, 1);
+        let mut phi = Mat::<f64>::zeros(rows * q, n);
+        let mut free = Mat::<f64>::identity(n, n); // Fᵗ
+        for t in 0..rows {
+            let (ut, yt) = z[t * d..(t + 1) * d].split_at(m);
+            self.output(&x, ut, &mut e);
+            for (i, (ei, yi)) in e.iter_mut().zip(yt).enumerate() {
+                *ei = yi - *ei;
+                resid[(t * q + i, 0)] = *ei;
+            }
+            let cf = mm(c.as_ref(), free.as_ref());
+            for i in 0..q {
+                for j in 0..n {
+                    phi[(t * q + i, j)] = cf[(i, j)];
+                }
+            }
+            self.step(&x, ut, &mut xn);
+            if form == X0Form::Predictor {
+                for (i, xi) in xn.iter_mut().enumerate() {
+                    for (j, ej) in e.iter().enumerate() {
+                        *xi += self.k.at(i, j) * ej;
+                    }
+                }
+            }
+            std::mem::swap(&mut x, &mut xn);
+            free = mm(f.as_ref(), free.as_ref());
+            if !all_finite(free.as_ref()) || out_of_range(&x) {
+                return Err(self.diverged(
+                    "the initial-state response",
+                    t,
+                    form == X0Form::Predictor,
+                ));
+            }
+        }
+        // Minimum-norm least squares through the SVD: directions the data cannot see get zero.
+        let svd =
+            phi.thin_svd().map_err(|_| Error::Numerical("SVD for the initial state".into()))?;
+        let s = svd.S().column_vector();
+        let top = (0..s.nrows()).map(|i| s[i]).fold(0.0, f64::max);
+        let utr = mm(svd.U().transpose(), resid.as_ref());
+        let mut x0 = vec![0.0; n];
+        for k in 0..s.nrows() {
+            if s[k] > 1e-10 * top && s[k] > 0.0 {
+                let coef = utr[(k, 0)] / s[k];
+                for j in 0..n {
+                    x0[j] += svd.V()[(j, k)] * coef;
+                }
+            }
+        }
+        if x0.iter().any(|v| !v.is_finite()) {
+            return Err(Error::Numerical("least squares for the initial state".into()));
+        }
+        Ok(x0)
+    }
+
+    /// The predictor's states x̂(t) of one record started from x̂(0) = `x0` (see
+    /// [`StateSpaceModel::states`]; the Kalman predictor whatever the model's kind).
+    pub(crate) fn kalman_states_from(
+        &self,
+        seg: &IoSegment,
+        x0: Option<&[f64]>,
+    ) -> Result<Mat<f64>> {
+        self.kalman_states(seg, x0)
+    }
+
+    /// Predictions of one record from given states (see [`StateSpaceModel::predict`]).
+    pub(crate) fn predict_with_states(
+        &self,
+        seg: &IoSegment,
+        states: &Mat<f64>,
+        steps: usize,
+    ) -> Result<Mat<f64>> {
+        let first = steps.max(1) - 1;
+        self.predict_from_states(seg, states, steps, first)
+    }
+
     /// The j-th Markov parameter in original units (q×m, zero rows/columns for dropped
     /// channels): D for j = 0, C A^{j−1} B for j ≥ 1. These do not depend on the state basis.
+    /// A^{j−1} is formed by repeated squaring; for an unstable A and a large j the entries
+    /// overflow to infinity, which is the true value's limit, never NaN from a finite model.
     pub fn markov_parameters(&self, j: usize) -> Mat<f64> {
         let s = &self.scaling;
         let std_h = if j == 0 {
             self.d.to_mat()
         } else {
-            let mut x = self.b.to_mat();
-            let a = self.a.to_mat();
-            for _ in 1..j {
-                x = mm(a.as_ref(), x.as_ref());
+            // A^(j−1) by repeated squaring: O(log j) products, so any j returns at once.
+            let mut power = Mat::<f64>::identity(self.order, self.order);
+            let mut base = self.a.to_mat();
+            let mut e = j - 1;
+            while e > 0 {
+                if e & 1 == 1 {
+                    power = mm(power.as_ref(), base.as_ref());
+                }
+                e >>= 1;
+                if e > 0 {
+                    base = mm(base.as_ref(), base.as_ref());
+                }
             }
-            mm(self.c.to_mat().as_ref(), x.as_ref())
+            mm(mm(self.c.to_mat().as_ref(), power.as_ref()).as_ref(), self.b.to_mat().as_ref())
         };
         let mut h = Mat::zeros(self.n_outputs(), self.n_inputs());
         for (i, &ro) in s.kept_outputs.iter().enumerate() {
@@ -515,11 +859,16 @@ impl StateSpaceModel {
     }
 }
 
-/// Online state estimator: keeps the l most recent standardised (u, y) in a preallocated ring
-/// buffer and returns μ(t+1) = K p(t+1) after each sample, without allocating.
+/// Online state estimator, allocation-free after construction. With the Kalman kind (the
+/// default) it runs the recursive predictor x̂(t+1) = A x̂ + B ũ + K (ỹ − C x̂ − D ũ) on each
+/// sample ([`StateEstimator::push`]) and the time update alone for a missing one
+/// ([`StateEstimator::coast`]); after its first l samples its state is reset to their window
+/// estimate, as in [`StateSpaceModel::states`]. With the window kind (the paper's) it keeps the
+/// l most recent standardised (u, y) in a ring buffer and returns μ(t+1) = J p(t+1).
 #[derive(Debug, Clone)]
 pub struct StateEstimator {
-    /// Estimator matrix stored column by column (column `col` at `col*n..(col+1)*n`).
+    kind: EstimatorKind,
+    /// Window estimator matrix stored column by column (column `col` at `col*n..(col+1)*n`).
     kcols: Vec<f64>,
     n: usize,
     lag: usize,
@@ -528,16 +877,24 @@ pub struct StateEstimator {
     kept_u: Vec<usize>,
     kept_y: Vec<usize>,
     u_mean: Vec<f64>,
-    u_std: Vec<f64>,
+    u_inv_std: Vec<f64>,
     y_mean: Vec<f64>,
     y_std: Vec<f64>,
-    /// C (kept outputs × n) and D (kept outputs × kept inputs), row-major, standardised: the
-    /// output prediction used by [`StateEstimator::coast`].
+    y_inv_std: Vec<f64>,
+    /// A (n × n), B (n × m'), C (q' × n), D (q' × m') and K (n × q'), row-major, standardised.
+    a: Vec<f64>,
+    b: Vec<f64>,
     c: Vec<f64>,
     d: Vec<f64>,
+    k: Vec<f64>,
     /// Standardised kept input of the sample being pushed (scratch).
     u_std_buf: Vec<f64>,
-    /// Ring of l standardised samples [ũ; ỹ] (kept channels).
+    /// Innovation or predicted output (scratch, q').
+    e_buf: Vec<f64>,
+    /// Next state (scratch, n).
+    next: Vec<f64>,
+    /// Ring of l standardised samples [ũ; ỹ] (kept channels; the Kalman kind fills it only
+    /// for its first l samples, whose window estimate starts its recursion).
     ring: Vec<f64>,
     /// Slot of the most recent sample.
     latest: usize,
@@ -558,6 +915,7 @@ impl StateEstimator {
         }
         let d = s.kept_inputs.len() + s.kept_outputs.len();
         Self {
+            kind: model.estimator_kind,
             kcols,
             n,
             lag: model.lag,
@@ -566,12 +924,18 @@ impl StateEstimator {
             kept_u: s.kept_inputs.clone(),
             kept_y: s.kept_outputs.clone(),
             u_mean: s.u_mean.clone(),
-            u_std: s.u_std.clone(),
+            u_inv_std: s.u_std.iter().map(|v| 1.0 / v).collect(),
             y_mean: s.y_mean.clone(),
             y_std: s.y_std.clone(),
+            y_inv_std: s.y_std.iter().map(|v| 1.0 / v).collect(),
+            a: model.a.data.clone(),
+            b: model.b.data.clone(),
             c: model.c.data.clone(),
             d: model.d.data.clone(),
+            k: model.k.data.clone(),
             u_std_buf: vec![0.0; s.kept_inputs.len()],
+            e_buf: vec![0.0; s.kept_outputs.len()],
+            next: vec![0.0; n],
             ring: vec![0.0; model.lag * d],
             latest: model.lag - 1,
             count: 0,
@@ -584,9 +948,15 @@ impl StateEstimator {
         self.n
     }
 
-    /// True once l samples have been pushed. Before that the missing past is the mean (zero in
-    /// the standardised scale), exactly as in [`StateSpaceModel::states`] at the start of a
-    /// segment.
+    /// How this estimator works (the model's [`EstimatorKind`]).
+    pub fn kind(&self) -> EstimatorKind {
+        self.kind
+    }
+
+    /// True once l samples (pushed or coasted) have been seen. Before that the window kind
+    /// takes the missing past as the mean (zero in the standardised scale), exactly as
+    /// [`StateSpaceModel::states`] at the start of a segment, and the Kalman kind is still in
+    /// its start-up transient from x̂(0) = 0.
     pub fn is_ready(&self) -> bool {
         self.count >= self.lag
     }
@@ -604,12 +974,14 @@ impl StateEstimator {
         self.count = 0;
     }
 
-    /// Consumes u(t), y(t) (original units, all channels) and returns μ(t+1), the state that
-    /// predicts y(t+1).
+    /// Consumes u(t), y(t) (original units, all channels) and returns the state that predicts
+    /// y(t+1).
     ///
     /// # Errors
     /// [`Error::DimensionMismatch`] for wrong slice lengths, [`Error::NonFinite`] for a NaN or
-    /// infinite value (row = number of samples pushed so far); the estimator is unchanged then.
+    /// infinite value (row = number of samples pushed so far), [`Error::Numerical`] when the
+    /// state leaves the range of finite numbers (an unstable A − K C); the estimator is
+    /// unchanged then.
     pub fn push(&mut self, u: &[f64], y: &[f64]) -> Result<&[f64]> {
         self.check_u(u)?;
         if y.len() != self.q_full {
@@ -622,61 +994,116 @@ impl StateEstimator {
         if let Some((col, &value)) = y.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             return Err(Error::NonFinite { what: "y", segment: 0, row: self.count, col, value });
         }
-        let m = self.kept_u.len();
-        let base = self.advance(u);
-        for (i, &c) in self.kept_y.iter().enumerate() {
-            self.ring[base + m + i] = (y[c] - self.y_mean[c]) / self.y_std[c];
+        match self.kind {
+            EstimatorKind::Kalman => {
+                self.std_input(u);
+                self.predicted_output();
+                for (i, &c) in self.kept_y.iter().enumerate() {
+                    self.e_buf[i] = (y[c] - self.y_mean[c]) * self.y_inv_std[c] - self.e_buf[i];
+                }
+                self.time_update();
+                let (n, q) = (self.n, self.kept_y.len());
+                for i in 0..n {
+                    let ki = &self.k[i * q..(i + 1) * q];
+                    self.next[i] += ki.iter().zip(&self.e_buf).map(|(k, e)| k * e).sum::<f64>();
+                }
+                self.check_next()?;
+                // The first l samples also fill the window, whose estimate starts the recursion.
+                if self.count < self.lag {
+                    let m = self.kept_u.len();
+                    let base = self.advance(u);
+                    for (i, &c) in self.kept_y.iter().enumerate() {
+                        self.ring[base + m + i] = (y[c] - self.y_mean[c]) * self.y_inv_std[c];
+                    }
+                    if self.count == self.lag {
+                        self.update_window_state();
+                    } else {
+                        std::mem::swap(&mut self.state, &mut self.next);
+                    }
+                } else {
+                    std::mem::swap(&mut self.state, &mut self.next);
+                    self.count += 1;
+                }
+            }
+            EstimatorKind::Window => {
+                let m = self.kept_u.len();
+                let base = self.advance(u);
+                for (i, &c) in self.kept_y.iter().enumerate() {
+                    self.ring[base + m + i] = (y[c] - self.y_mean[c]) * self.y_inv_std[c];
+                }
+                self.update_window_state();
+            }
         }
-        self.update_state();
         Ok(&self.state)
     }
 
     /// Consumes u(t) for a step whose y(t) was not observed (the object is out of view), and
-    /// returns μ(t+1). The missing y(t) is replaced by the model's prediction
-    /// ŷ(t) = C μ(t) + D u(t), so the state moves on as the model expects (an object that rolled
-    /// out of view keeps rolling, one the robot turned away from keeps its place relative to the
-    /// robot's motion), and when the object comes back the past window holds predicted samples
-    /// for the missing ones.
+    /// returns the state that predicts y(t+1). The Kalman kind makes the time update without
+    /// the measurement update, x̂(t+1) = A x̂(t) + B ũ(t): the state moves on as the model
+    /// expects (an object that rolled out of view keeps rolling, one the robot turned away from
+    /// keeps its place relative to the robot's motion). The window kind puts the prediction
+    /// ŷ(t) = C μ(t) + D u(t) into its past in place of the missing sample.
     ///
     /// # Errors
     /// As [`StateEstimator::push`] for `u`; the estimator is unchanged then.
     pub fn coast(&mut self, u: &[f64]) -> Result<&[f64]> {
         self.check_u(u)?;
-        let m = self.kept_u.len();
-        let base = self.advance(u);
-        for i in 0..self.kept_y.len() {
-            self.ring[base + m + i] = self.output_std(i, &self.u_std_buf);
+        match self.kind {
+            EstimatorKind::Kalman => {
+                self.std_input(u);
+                self.time_update();
+                self.check_next()?;
+                if self.count < self.lag {
+                    // Still filling the window: the prediction stands in for the sample there.
+                    let m = self.kept_u.len();
+                    self.predicted_output();
+                    let base = self.advance(u);
+                    for i in 0..self.kept_y.len() {
+                        self.ring[base + m + i] = self.e_buf[i];
+                    }
+                    if self.count == self.lag {
+                        self.update_window_state();
+                    } else {
+                        std::mem::swap(&mut self.state, &mut self.next);
+                    }
+                } else {
+                    std::mem::swap(&mut self.state, &mut self.next);
+                    self.count += 1;
+                }
+            }
+            EstimatorKind::Window => {
+                let m = self.kept_u.len();
+                let base = self.advance(u);
+                self.predicted_output();
+                for i in 0..self.kept_y.len() {
+                    self.ring[base + m + i] = self.e_buf[i];
+                }
+                self.update_window_state();
+            }
         }
-        self.update_state();
         Ok(&self.state)
     }
 
-    /// The model's prediction ŷ(t) = C μ(t) + D u(t) of the next output, in original units and
-    /// all channels (dropped outputs as their mean), given the next input `u` = u(t); μ(t) is
-    /// [`StateEstimator::state`]. It is the value [`StateEstimator::coast`] puts in for a
-    /// missing observation.
+    /// The model's prediction ŷ(t) = C x̂(t) + D u(t) of the next output, in original units
+    /// and all channels (dropped outputs as their mean), given the next input `u` = u(t);
+    /// x̂(t) is [`StateEstimator::state`].
     ///
     /// # Errors
     /// As [`StateEstimator::push`] for `u`.
     pub fn predict_output(&self, u: &[f64]) -> Result<Vec<f64>> {
         self.check_u(u)?;
         let ut: Vec<f64> =
-            self.kept_u.iter().map(|&k| (u[k] - self.u_mean[k]) / self.u_std[k]).collect();
+            self.kept_u.iter().map(|&k| (u[k] - self.u_mean[k]) * self.u_inv_std[k]).collect();
         let mut y = self.y_mean.clone();
+        let (m, n) = (self.kept_u.len(), self.n);
         for (i, &c) in self.kept_y.iter().enumerate() {
-            y[c] = self.y_mean[c] + self.y_std[c] * self.output_std(i, &ut);
+            let ci = &self.c[i * n..(i + 1) * n];
+            let di = &self.d[i * m..(i + 1) * m];
+            let v = ci.iter().zip(&self.state).map(|(c, x)| c * x).sum::<f64>()
+                + di.iter().zip(&ut).map(|(d, u)| d * u).sum::<f64>();
+            y[c] = self.y_mean[c] + self.y_std[c] * v;
         }
         Ok(y)
-    }
-
-    /// Kept output `i` of ỹ = C μ + D ũ (standardised), for the current state μ and the
-    /// standardised kept inputs `ut`.
-    fn output_std(&self, i: usize, ut: &[f64]) -> f64 {
-        let (m, n) = (self.kept_u.len(), self.n);
-        let ci = &self.c[i * n..(i + 1) * n];
-        let di = &self.d[i * m..(i + 1) * m];
-        ci.iter().zip(&self.state).map(|(c, x)| c * x).sum::<f64>()
-            + di.iter().zip(ut).map(|(d, u)| d * u).sum::<f64>()
     }
 
     fn check_u(&self, u: &[f64]) -> Result<()> {
@@ -693,6 +1120,46 @@ impl StateEstimator {
         Ok(())
     }
 
+    /// Standardised kept inputs of `u` into `u_std_buf`.
+    fn std_input(&mut self, u: &[f64]) {
+        for (i, &c) in self.kept_u.iter().enumerate() {
+            self.u_std_buf[i] = (u[c] - self.u_mean[c]) * self.u_inv_std[c];
+        }
+    }
+
+    /// ŷ = C x̂ + D ũ (standardised) into `e_buf`.
+    fn predicted_output(&mut self) {
+        let (m, n) = (self.kept_u.len(), self.n);
+        for i in 0..self.kept_y.len() {
+            let ci = &self.c[i * n..(i + 1) * n];
+            let di = &self.d[i * m..(i + 1) * m];
+            self.e_buf[i] = ci.iter().zip(&self.state).map(|(c, x)| c * x).sum::<f64>()
+                + di.iter().zip(&self.u_std_buf).map(|(d, u)| d * u).sum::<f64>();
+        }
+    }
+
+    /// `next` = A x̂ + B ũ.
+    fn time_update(&mut self) {
+        let (m, n) = (self.kept_u.len(), self.n);
+        for i in 0..n {
+            let ai = &self.a[i * n..(i + 1) * n];
+            let bi = &self.b[i * m..(i + 1) * m];
+            self.next[i] = ai.iter().zip(&self.state).map(|(a, x)| a * x).sum::<f64>()
+                + bi.iter().zip(&self.u_std_buf).map(|(b, u)| b * u).sum::<f64>();
+        }
+    }
+
+    /// An error if `next` diverged (the estimator is then unchanged).
+    fn check_next(&self) -> Result<()> {
+        if out_of_range(&self.next) {
+            return Err(Error::Numerical(format!(
+                "the state estimate diverged after {} samples: the model's predictor is unstable",
+                self.count
+            )));
+        }
+        Ok(())
+    }
+
     /// Moves the ring on by one slot, writes the standardised kept inputs of `u` into it (and
     /// into `u_std_buf`) and returns the slot's offset.
     fn advance(&mut self, u: &[f64]) -> usize {
@@ -700,7 +1167,7 @@ impl StateEstimator {
         self.latest = (self.latest + 1) % self.lag;
         let base = self.latest * d;
         for (i, &c) in self.kept_u.iter().enumerate() {
-            let v = (u[c] - self.u_mean[c]) / self.u_std[c];
+            let v = (u[c] - self.u_mean[c]) * self.u_inv_std[c];
             self.u_std_buf[i] = v;
             self.ring[base + i] = v;
         }
@@ -708,8 +1175,8 @@ impl StateEstimator {
         base
     }
 
-    /// μ = K p from the ring.
-    fn update_state(&mut self) {
+    /// μ = J p from the ring.
+    fn update_window_state(&mut self) {
         let (m, q, l, n) = (self.kept_u.len(), self.kept_y.len(), self.lag, self.n);
         let d = m + q;
         self.state.iter_mut().for_each(|x| *x = 0.0);

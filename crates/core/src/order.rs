@@ -38,9 +38,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::cva::{CvaMethod, CvaParams, Engine, IoData, LagFit, Scaling, default_horizon};
+use crate::cva::{
+    Centring, CvaMethod, CvaParams, Engine, GainMethod, IoData, LagFit, Scaling, default_horizon,
+};
 use crate::error::{Error, Result};
-use crate::model::StateSpaceModel;
+use crate::model::{EstimatorKind, StateSpaceModel};
 
 /// Default largest state order searched.
 pub const DEFAULT_MAX_ORDER: usize = 10;
@@ -121,6 +123,32 @@ pub enum LagRule {
     Parsimonious,
 }
 
+/// How the past length of the returned model's state fit is chosen (see the module
+/// documentation, "The model").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum PastRule {
+    /// p = f = the VARX order that minimises AIC over p = 1..=[`SearchParams::max_past`]
+    /// (capped by the data), the CVA literature's long-past rule.
+    #[default]
+    Arx,
+    /// The lag search's own fit: p = the chosen lag l (the paper's model).
+    Search,
+    /// A fixed past length p (horizon f = p unless [`SearchParams::horizon`] fixes it).
+    Fixed(usize),
+}
+
+/// How the order n of the returned model is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum OrderRule {
+    /// AIC of the noise-free simulation error on the state fit's own data,
+    /// N·ln V_n + 2n(q + m), V_n the mean squared simulation error per standardised output
+    /// (SIPPY's criterion for its subspace methods).
+    #[default]
+    Simulation,
+    /// The lag search's order n* (the paper's AIC on log|R̂| at the chosen lag).
+    Search,
+}
+
 /// Settings of the order and lag search.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -145,6 +173,18 @@ pub struct SearchParams {
     pub regularization: f64,
     /// Relative threshold for constant channels (see [`CvaParams::drop_tolerance`]).
     pub drop_tolerance: f64,
+    /// How the returned model's past length is chosen.
+    pub past: PastRule,
+    /// Largest past length [`PastRule::Arx`] tries (default 20, SIPPY's horizon).
+    pub max_past: usize,
+    /// How the returned model's order is chosen.
+    pub order_rule: OrderRule,
+    /// How the returned model estimates its state.
+    pub estimator: EstimatorKind,
+    /// How its Kalman gain is obtained.
+    pub gain: GainMethod,
+    /// Which channel offsets are removed before identification.
+    pub centre: Centring,
 }
 
 impl Default for SearchParams {
@@ -161,6 +201,29 @@ impl Default for SearchParams {
             method: c.method,
             regularization: c.regularization,
             drop_tolerance: c.drop_tolerance,
+            past: PastRule::default(),
+            max_past: 20,
+            order_rule: OrderRule::default(),
+            estimator: c.estimator,
+            gain: c.gain,
+            centre: c.centre,
+        }
+    }
+}
+
+impl SearchParams {
+    /// The paper's recipe: its lag rule, the literal CCA, the lag search's own (l, n) and the
+    /// finite-window state estimate.
+    #[must_use]
+    pub fn paper() -> Self {
+        Self {
+            lag_rule: LagRule::Paper,
+            method: CvaMethod::PaperLiteral,
+            past: PastRule::Search,
+            order_rule: OrderRule::Search,
+            estimator: EstimatorKind::Window,
+            centre: Centring::Always,
+            ..Self::default()
         }
     }
 }
@@ -195,6 +258,20 @@ impl SearchParams {
                 reason: format!("must be in 1..=100, got {k}"),
             });
         }
+        if self.max_past == 0 || self.max_past > 100 {
+            return Err(Error::InvalidParameter {
+                name: "max_past",
+                reason: format!("must be in 1..=100, got {}", self.max_past),
+            });
+        }
+        if let PastRule::Fixed(p) = self.past
+            && (p == 0 || p > 100)
+        {
+            return Err(Error::InvalidParameter {
+                name: "past",
+                reason: format!("a fixed past length must be in 1..=100, got {p}"),
+            });
+        }
         if !(self.lag_tolerance.is_finite() && self.lag_tolerance >= 0.0) {
             return Err(Error::InvalidParameter {
                 name: "lag_tolerance",
@@ -211,6 +288,9 @@ impl SearchParams {
             horizon: self.horizon,
             regularization: self.regularization,
             drop_tolerance: self.drop_tolerance,
+            estimator: self.estimator,
+            gain: self.gain,
+            centre: self.centre,
         }
     }
 }
@@ -261,6 +341,16 @@ pub struct Identification {
     pub stop: StopReason,
     /// Canonical correlations at every lag evaluated (index l − 1).
     pub canonical_correlations: Vec<Vec<f64>>,
+    /// The lag the lag rule chose (the paper's Table 1 quantity). The model's own past length,
+    /// [`StateSpaceModel::lag`], equals it under [`PastRule::Search`].
+    pub search_lag: usize,
+    /// The order the lag rule chose at [`Identification::search_lag`].
+    pub search_order: usize,
+    /// [`PastRule::Arx`]'s criterion for p = 1, 2, … (empty under the other rules).
+    pub past_criterion: Vec<f64>,
+    /// [`OrderRule::Simulation`]'s criterion for n = 1, 2, … (empty under the other rule;
+    /// `None` for an order not evaluated, past the search's stop, or whose simulation diverges).
+    pub order_criterion: Vec<Option<f64>>,
     /// The settings used.
     pub params: SearchParams,
 }
@@ -289,13 +379,13 @@ fn criterion_minimum(table: &[SearchRow]) -> Option<&SearchRow> {
 /// output is constant.
 pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> {
     params.validate()?;
-    let scaling = Scaling::from_data(data, params.drop_tolerance)?;
+    let scaling = Scaling::from_data_centred(data, params.drop_tolerance, params.centre)?;
     let (m, q) = (scaling.kept_inputs.len(), scaling.kept_outputs.len());
     let n_max = params.max_order.unwrap_or(DEFAULT_MAX_ORDER);
     let horizon = |l: usize| params.horizon.unwrap_or_else(|| default_horizon(l, n_max, q));
     let l_max = params.max_lag;
     let k_max = (1..=l_max).map(horizon).max().unwrap_or(1);
-    let engine = Engine::new(data, scaling, l_max, k_max);
+    let mut engine = Engine::new(data, scaling, l_max, k_max);
     let eps = params.regularization;
     let n_cap = |l: usize| n_max.min(l * (m + q)).min(horizon(l) * q);
 
@@ -388,7 +478,239 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
             }
         }
     };
+    let (search_lag, search_order) = (lf.lag, order);
+    // The returned model: the search's fit or a refit with a longer past.
+    let mut past_criterion = Vec::new();
+    let refit = match params.past {
+        PastRule::Search => None,
+        PastRule::Fixed(p) => Some(p),
+        PastRule::Arx => {
+            let (p, crit) = arx_past(&mut engine, data, m, q, params.max_past, eps)?;
+            past_criterion = crit;
+            Some(p)
+        }
+    };
+    let lf = match refit {
+        None => lf,
+        Some(p) => {
+            let f = params.horizon.unwrap_or_else(|| default_horizon(p, n_max, q));
+            engine.reshape(p, f);
+            let cap = n_max.min(p * (m + q)).min(f * q);
+            engine.lag_fit(p, f, false, cap, params.method, eps)?
+        }
+    };
+    let mut order_criterion = Vec::new();
+    let order = match params.order_rule {
+        OrderRule::Search => order.min(lf.max_order()),
+        OrderRule::Simulation => {
+            order_criterion = simulation_criteria(&engine, &lf, eps)?;
+            first_minimum(&order_criterion).map_or(order.min(lf.max_order()), |i| i + 1)
+        }
+    };
     let of = lf.order_fit(order, eps)?;
-    let model = engine.model(&lf, &of, params.method);
-    Ok(Identification { model, table, stop, canonical_correlations: canon, params: params.clone() })
+    let model = engine.model(&lf, &of, params.method, params.estimator, params.gain)?;
+    Ok(Identification {
+        model,
+        table,
+        stop,
+        canonical_correlations: canon,
+        search_lag,
+        search_order,
+        past_criterion,
+        order_criterion: order_criterion.iter().map(|v| v.is_finite().then_some(*v)).collect(),
+        params: params.clone(),
+    })
+}
+
+/// Index of the first smallest finite value.
+fn first_minimum(values: &[f64]) -> Option<usize> {
+    let mut best: Option<usize> = None;
+    for (i, &v) in values.iter().enumerate() {
+        if v.is_finite() && best.is_none_or(|b| v < values[b]) {
+            best = Some(i);
+        }
+    }
+    best
+}
+
+/// Largest past length [`PastRule::Arx`] may try: at most `max_past`, and small enough that the
+/// VARX regression has at least ten windows per parameter row.
+fn past_cap(data: &IoData, m: usize, q: usize, max_past: usize) -> usize {
+    let d = m + q;
+    let segs = data.segments().len();
+    let total = data.n_samples();
+    let mut p = max_past;
+    while p > 1 && total.saturating_sub(segs * p) < 10 * (p * d + m + 1) {
+        p -= 1;
+    }
+    p
+}
+
+/// [`PastRule::Arx`]: the VARX order of smallest AIC, searched first up to 8 and, when the
+/// minimum lies within 2 of that bound, again up to the cap of [`past_cap`]; returns it and the
+/// criterion of the last search.
+fn arx_past(
+    engine: &mut Engine,
+    data: &IoData,
+    m: usize,
+    q: usize,
+    max_past: usize,
+    eps: f64,
+) -> Result<(usize, Vec<f64>)> {
+    let cap = past_cap(data, m, q, max_past);
+    let mut bound = cap.min(8);
+    loop {
+        engine.reshape(bound, 1);
+        let crit = engine.arx_criteria(eps)?;
+        let p = first_minimum(&crit).map_or(1, |i| i + 1);
+        if p + 2 <= bound || bound == cap {
+            return Ok((p, crit));
+        }
+        bound = cap;
+    }
+}
+
+/// [`OrderRule::Simulation`]'s criterion for the orders of a fit: each segment simulated from a
+/// zero state with the order-n model (standardised scale), V_n the mean squared error per output
+/// and sample, criterion N·ln V_n + 2n(q + m). Orders are tried upwards and the search stops
+/// three orders after the best so far (later entries are then infinite, as are orders whose
+/// simulation diverges).
+fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64>> {
+    use crate::cva::mm;
+    use faer::{Mat, MatRef};
+    let (m, q) = (engine.m, engine.q);
+    let d = m + q;
+    let zs = engine.standardised();
+    let total: usize = zs.iter().map(|z| z.len() / d).sum();
+    let max_n = lf.max_order();
+    // Order-free parts of SSE = Σ‖ỹ − C x − D u‖²: Σ ỹᵀỹ, Σ u ỹᵀ, Σ u uᵀ.
+    let (mut yy, mut uy, mut uu) = (0.0, Mat::<f64>::zeros(m, q), Mat::<f64>::zeros(m, m));
+    for z in zs {
+        let rows = z.len() / d;
+        let u = MatRef::from_row_major_slice_with_stride(z, rows, m, d);
+        let y = MatRef::from_row_major_slice_with_stride(&z[m..], rows, q, d);
+        yy += (0..q).map(|j| y.col(j).iter().map(|v| v * v).sum::<f64>()).sum::<f64>();
+        uy += mm(u.transpose(), y);
+        uu += mm(u.transpose(), u);
+    }
+    let longest = zs.iter().map(|z| z.len() / d).max().unwrap_or(0);
+    let mut xbuf = vec![0.0; longest * max_n];
+    let mut out = vec![f64::INFINITY; max_n];
+    let mut best: Option<usize> = None;
+    for n in 1..=max_n {
+        if let Some(b) = best
+            && n > b + 3
+        {
+            break;
+        }
+        let of = lf.order_fit(n, eps)?;
+        let th = of.theta.as_ref();
+        // State columns of [A B] (column j at j·n), so each step sums columns scaled by x_j, u_k.
+        let cols: Vec<f64> = (0..n + m).flat_map(|j| (0..n).map(move |i| th[(i, j)])).collect();
+        let (mut xx, mut xy, mut xu) =
+            (Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, q), Mat::<f64>::zeros(n, m));
+        let mut diverged = false;
+        for z in zs {
+            let rows = z.len() / d;
+            if rows == 0 {
+                continue;
+            }
+            let xs = &mut xbuf[..rows * n];
+            simulate_states(&cols, z, n, m, d, xs);
+            if !xs.iter().all(|v| v.abs() <= 1e100) {
+                diverged = true;
+                break;
+            }
+            let x = MatRef::from_row_major_slice(xs, rows, n);
+            let u = MatRef::from_row_major_slice_with_stride(z, rows, m, d);
+            let y = MatRef::from_row_major_slice_with_stride(&z[m..], rows, q, d);
+            xx += mm(x.transpose(), x);
+            xy += mm(x.transpose(), y);
+            xu += mm(x.transpose(), u);
+        }
+        if diverged {
+            continue;
+        }
+        // SSE = Σỹᵀỹ − 2 tr(Θ_y Σφỹ) + tr(Θ_y Σφφ Θ_yᵀ), φ = [x; u], Θ_y = [C D].
+        let nm = n + m;
+        let sphi = Mat::from_fn(nm, nm, |i, j| match (i < n, j < n) {
+            (true, true) => xx[(i, j)],
+            (true, false) => xu[(i, j - n)],
+            (false, true) => xu[(j, i - n)],
+            (false, false) => uu[(i - n, j - n)],
+        });
+        let sphy = Mat::from_fn(nm, q, |i, j| if i < n { xy[(i, j)] } else { uy[(i - n, j)] });
+        let ty = th.submatrix(n, 0, q, nm);
+        let quad = mm(mm(ty, sphi.as_ref()).as_ref(), ty.transpose());
+        let cross = mm(ty, sphy.as_ref());
+        let sse = yy + (0..q).map(|i| quad[(i, i)] - 2.0 * cross[(i, i)]).sum::<f64>();
+        let v = sse / (total * q) as f64;
+        if v > 0.0 && v.is_finite() {
+            out[n - 1] = total as f64 * v.ln() + 2.0 * (n * (q + m)) as f64;
+            if best.is_none_or(|b| out[n - 1] < out[b - 1]) {
+                best = Some(n);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The zero-state trajectory x(0) = 0, x(t+1) = A x(t) + B u(t) of one segment into `xs`
+/// (row-major rows × n), from the columns of [A B] (`cols`, column j at j·n) and the
+/// standardised segment `z` (row-major, inputs first). Orders up to 12 run on fixed-size arrays,
+/// which the compiler unrolls and vectorises; larger ones on slices.
+fn simulate_states(cols: &[f64], z: &[f64], n: usize, m: usize, d: usize, xs: &mut [f64]) {
+    macro_rules! fixed {
+        ($($k:literal)*) => {
+            match n {
+                $($k => return simulate_fixed::<$k>(cols, z, m, d, xs),)*
+                _ => {}
+            }
+        };
+    }
+    fixed!(1 2 3 4 5 6 7 8 9 10 11 12);
+    let rows = xs.len() / n;
+    xs[..n].iter_mut().for_each(|v| *v = 0.0);
+    for t in 1..rows {
+        let (done, rest) = xs.split_at_mut(t * n);
+        let prev = &done[(t - 1) * n..];
+        let next = &mut rest[..n];
+        next.iter_mut().for_each(|v| *v = 0.0);
+        let ut = &z[(t - 1) * d..(t - 1) * d + m];
+        for (j, &v) in prev.iter().chain(ut).enumerate() {
+            for (a, c) in next.iter_mut().zip(&cols[j * n..(j + 1) * n]) {
+                *a += c * v;
+            }
+        }
+    }
+}
+
+fn simulate_fixed<const N: usize>(cols: &[f64], z: &[f64], m: usize, d: usize, xs: &mut [f64]) {
+    let mut a = [[0.0; N]; N];
+    for (j, col) in a.iter_mut().enumerate() {
+        col.copy_from_slice(&cols[j * N..(j + 1) * N]);
+    }
+    let b: Vec<[f64; N]> = (0..m)
+        .map(|k| {
+            let mut col = [0.0; N];
+            col.copy_from_slice(&cols[(N + k) * N..(N + k + 1) * N]);
+            col
+        })
+        .collect();
+    let mut x = [0.0; N];
+    for (row, out) in xs.chunks_exact_mut(N).enumerate() {
+        out.copy_from_slice(&x);
+        let mut next = [0.0; N];
+        for (col, &v) in a.iter().zip(&x) {
+            for i in 0..N {
+                next[i] += col[i] * v;
+            }
+        }
+        for (col, &v) in b.iter().zip(&z[row * d..row * d + m]) {
+            for i in 0..N {
+                next[i] += col[i] * v;
+            }
+        }
+        x = next;
+    }
 }

@@ -186,6 +186,8 @@ fn canonical_correlations_equal_a_thin_svd_of_the_whitened_cross_covariance() {
         let params = CvaParams {
             method: cvasoccer_core::cva::CvaMethod::PaperLiteral,
             horizon: Some(k),
+            // `covariances` centres every channel on its mean.
+            centre: cvasoccer_core::cva::Centring::Always,
             ..CvaParams::default()
         };
         let model = fit(&data, l, n, &params).expect("fit");

@@ -137,7 +137,7 @@ fn common_sample_table_covers_every_lag_and_order() {
     let chosen = id
         .table
         .iter()
-        .find(|r| r.lag == id.model.lag() && r.order == id.model.order())
+        .find(|r| r.lag == id.search_lag && r.order == id.search_order)
         .expect("chosen row");
     assert_eq!(chosen.criterion, best);
     assert_eq!(id.canonical_correlations.len(), 5);
@@ -153,7 +153,7 @@ fn paper_lag_rule_stops_and_reports_why() {
     let id = identify(&io(&u, &y), &params).expect("identify");
     // Standardised outputs with this noise level are predictable: log|R̂| < 0 already at l = 1.
     assert_eq!(id.stop, StopReason::LogDetNegative);
-    assert_eq!(id.model.lag(), 1);
+    assert_eq!(id.search_lag, 1);
     assert!(id.table.iter().all(|row| row.lag == 1));
     assert_eq!(id.table[0].n_eff, 3000 - id.table[0].horizon);
 }
@@ -205,18 +205,17 @@ fn parsimonious_lag_rule_stops_where_longer_pasts_stop_paying() {
     let ld = best_log_det_per_lag(&lean);
     println!(
         "log|R̂| per lag {ld:?}; AIC lag {}, parsimonious lag {}",
-        aic.model.lag(),
-        lean.model.lag()
+        aic.search_lag, lean.search_lag
     );
     assert_eq!(lean.stop, StopReason::WithinTolerance);
     // Both rules read one common-sample table, whose criterion minimum is AIC's model.
     assert_eq!(lean.table, aic.table);
     let min = lean.criterion_minimum().expect("a row");
-    assert_eq!((min.lag, min.order), (aic.model.lag(), aic.model.order()));
+    assert_eq!((min.lag, min.order), (aic.search_lag, aic.search_order));
     assert!(lean.table.iter().all(|r| r.criterion >= min.criterion));
     // AIC keeps taking longer pasts; the tolerance stops earlier, at its definition's lag.
-    assert_eq!(aic.model.lag(), 5);
-    let l = lean.model.lag();
+    assert_eq!(aic.search_lag, 5);
+    let l = lean.search_lag;
     assert!(l < 5, "parsimonious lag {l}");
     let best = ld.iter().copied().fold(f64::INFINITY, f64::min);
     let bound = best + 0.1 * 2.0;
@@ -225,12 +224,12 @@ fn parsimonious_lag_rule_stops_where_longer_pasts_stop_paying() {
     // The order is the criterion's choice at that lag.
     let at_lag = lean.table.iter().filter(|r| r.lag == l);
     let n_best = at_lag.min_by(|a, b| a.criterion.total_cmp(&b.criterion)).expect("row").order;
-    assert_eq!(lean.model.order(), n_best);
+    assert_eq!(lean.search_order, n_best);
     // A zero tolerance is the best lag's log|R̂|.
     let strict = SearchParams { lag_tolerance: 0.0, ..params };
     let strict = identify(&data, &strict).expect("identify");
     let argmin = ld.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).expect("lags").0 + 1;
-    assert_eq!(strict.model.lag(), argmin);
+    assert_eq!(strict.search_lag, argmin);
 }
 
 #[test]
@@ -243,7 +242,7 @@ fn parsimonious_lag_rule_waits_for_a_delay() {
     let id = identify(&io(&u, &y), &params).expect("identify");
     let ld = best_log_det_per_lag(&id);
     println!("log|R̂| per lag {ld:?}");
-    assert_eq!(id.model.lag(), 3, "log|R̂| per lag {ld:?}");
+    assert_eq!(id.search_lag, 3, "log|R̂| per lag {ld:?}");
     assert!(ld[2] < ld[1] - 1.0, "the delay's lag must be the big step: {ld:?}");
 }
 

@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use cvasoccer_core::Error;
 use cvasoccer_core::cva::{CvaParams, IoData, fit};
-use cvasoccer_core::model::StateSpaceModel;
+use cvasoccer_core::model::{EstimatorKind, StateSpaceModel};
 use cvasoccer_core::order::{SearchParams, identify};
 use faer::Mat;
 
@@ -112,7 +112,10 @@ fn serde_round_trip_gives_identical_predictions() {
         let p1 = &model.predict(&data, steps).expect("predict")[0];
         let p2 = &back.predict(&data, steps).expect("predict")[0];
         let first = model.first_predicted_row(steps);
+        // Both kinds predict from the first full past on (the Kalman recursion starts there).
         assert_eq!(first, model.lag() + steps - 1);
+        let window = model.clone().with_estimator(EstimatorKind::Window);
+        assert_eq!(window.first_predicted_row(steps), model.lag() + steps - 1);
         for t in 0..u.nrows() {
             for c in 0..5 {
                 if t < first {

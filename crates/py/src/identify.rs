@@ -1,10 +1,11 @@
 //! `identify`, the identified `Model` and its online `Estimator`.
 
-use cvasoccer_core::cva::{CvaMethod, IoData, IoSegment};
-use cvasoccer_core::model::{StateEstimator, StateSpaceModel};
+use cvasoccer_core::cva::{Centring, CvaMethod, GainMethod, IoData, IoSegment};
+use cvasoccer_core::model::{EstimatorKind, StateEstimator, StateSpaceModel, X0Form};
 use cvasoccer_core::order::{
-    Criterion, Identification, LagRule, ParamCount, SearchParams, identify,
+    Criterion, Identification, LagRule, OrderRule, ParamCount, PastRule, SearchParams, identify,
 };
+use cvasoccer_core::validation::{compare, residuals};
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -51,6 +52,74 @@ fn parse_method(s: &str) -> PyResult<CvaMethod> {
     }
 }
 
+fn parse_past(s: &str) -> PyResult<PastRule> {
+    match s.to_ascii_lowercase().as_str() {
+        "arx" | "auto" => Ok(PastRule::Arx),
+        "search" => Ok(PastRule::Search),
+        other => match other.parse::<usize>() {
+            Ok(p) => Ok(PastRule::Fixed(p)),
+            Err(_) => Err(value_err(format!(
+                "past must be 'arx', 'search' or a positive integer, got {s:?}"
+            ))),
+        },
+    }
+}
+
+fn parse_order_rule(s: &str) -> PyResult<OrderRule> {
+    match s.to_ascii_lowercase().as_str() {
+        "simulation" => Ok(OrderRule::Simulation),
+        "search" => Ok(OrderRule::Search),
+        _ => Err(value_err(format!("order_rule must be 'simulation' or 'search', got {s:?}"))),
+    }
+}
+
+pub(crate) fn parse_estimator(s: &str) -> PyResult<EstimatorKind> {
+    match s.to_ascii_lowercase().as_str() {
+        "kalman" => Ok(EstimatorKind::Kalman),
+        "window" => Ok(EstimatorKind::Window),
+        _ => Err(value_err(format!("estimator must be 'kalman' or 'window', got {s:?}"))),
+    }
+}
+
+fn parse_gain(s: &str) -> PyResult<GainMethod> {
+    match s.to_ascii_lowercase().as_str() {
+        "regression" => Ok(GainMethod::Regression),
+        "riccati" => Ok(GainMethod::Riccati),
+        _ => Err(value_err(format!("gain must be 'regression' or 'riccati', got {s:?}"))),
+    }
+}
+
+fn parse_centre(s: &str) -> PyResult<Centring> {
+    match s.to_ascii_lowercase().as_str() {
+        "auto" => Ok(Centring::Auto),
+        "always" => Ok(Centring::Always),
+        "never" => Ok(Centring::Never),
+        _ => Err(value_err(format!("centre must be 'auto', 'always' or 'never', got {s:?}"))),
+    }
+}
+
+fn estimator_name(k: EstimatorKind) -> &'static str {
+    match k {
+        EstimatorKind::Kalman => "kalman",
+        EstimatorKind::Window => "window",
+    }
+}
+
+/// Cuts one record at its rows with a NaN (missing samples) into segments; returns the
+/// segments' (u, y) pairs and the (start, end) row ranges cut out.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub fn split_missing<'py>(
+    py: Python<'py>,
+    u: PyReadonlyArray2<'py, f64>,
+    y: PyReadonlyArray2<'py, f64>,
+) -> PyResult<(Vec<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)>, Vec<(usize, usize)>)> {
+    let (u, y) = (to_mat(&u), to_mat(&y));
+    let (data, gaps) = guard(|| IoData::split_missing(u.as_ref(), y.as_ref()).map_err(core_err))?;
+    let segs = data.segments().iter().map(|s| (to_numpy(py, &s.u), to_numpy(py, &s.y))).collect();
+    Ok((segs, gaps.iter().map(|g| (g.start, g.end)).collect()))
+}
+
 /// Builds identification data from (u, y) pairs of float64 arrays.
 pub fn io_data(
     segments: &[(PyReadonlyArray2<'_, f64>, PyReadonlyArray2<'_, f64>)],
@@ -61,7 +130,7 @@ pub fn io_data(
 
 /// Identifies a state-space model (see `cvasoccer.identify`).
 #[pyfunction]
-#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method))]
+#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method, past="arx", max_past=20, order_rule="simulation", estimator="kalman", gain="regression", centre="auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify_segments(
     py: Python<'_>,
@@ -74,8 +143,20 @@ pub fn identify_segments(
     lag_rule: &str,
     lag_tolerance: f64,
     method: &str,
+    past: &str,
+    max_past: usize,
+    order_rule: &str,
+    estimator: &str,
+    gain: &str,
+    centre: &str,
 ) -> PyResult<Model> {
     let params = SearchParams {
+        centre: parse_centre(centre)?,
+        past: parse_past(past)?,
+        max_past,
+        order_rule: parse_order_rule(order_rule)?,
+        estimator: parse_estimator(estimator)?,
+        gain: parse_gain(gain)?,
         max_lag,
         horizon,
         max_order,
@@ -148,7 +229,139 @@ impl Model {
     fn r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         to_numpy(py, &self.model().r())
     }
-    /// Estimator matrix K: μ(t) = K p(t) on the standardised past.
+    /// Kalman gain K (n × q) of the innovation form, standardised scale.
+    #[getter(K)]
+    fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, &self.model().k())
+    }
+    /// Covariance Q of the state residual (n × n), standardised scale.
+    #[getter(Q)]
+    fn q_noise<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, &self.model().q_noise())
+    }
+    /// Cross covariance S of state residual and innovation (n × q), standardised scale.
+    #[getter(S)]
+    fn s_noise<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, &self.model().s_noise())
+    }
+    /// How the model estimates its state: 'kalman' or 'window'.
+    #[getter]
+    fn estimator_kind(&self) -> &'static str {
+        estimator_name(self.model().estimator_kind())
+    }
+    /// The lag the lag rule chose (the paper's Table 1 quantity).
+    #[getter]
+    fn search_lag(&self) -> usize {
+        self.id.search_lag
+    }
+    /// The order the lag rule chose at its lag.
+    #[getter]
+    fn search_order(&self) -> usize {
+        self.id.search_order
+    }
+    /// The past-length criterion (VARX AIC) for p = 1, 2, … (empty unless past = 'arx').
+    #[getter]
+    fn past_criterion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.id.past_criterion.clone().into_pyarray(py)
+    }
+    /// The order criterion (simulation AIC) for n = 1, 2, … (empty unless order_rule =
+    /// 'simulation'; inf for an order not evaluated or whose simulation diverged).
+    #[getter]
+    fn order_criterion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> =
+            self.id.order_criterion.iter().map(|c| c.unwrap_or(f64::INFINITY)).collect();
+        v.into_pyarray(py)
+    }
+    /// The same model with another state estimator ('kalman' or 'window').
+    fn with_estimator(&self, kind: &str) -> PyResult<Model> {
+        let kind = parse_estimator(kind)?;
+        let mut id = self.id.clone();
+        id.model = id.model.with_estimator(kind);
+        Ok(Model { id })
+    }
+    /// Least-squares initial state from the first `samples` rows of (u, y).
+    #[pyo3(signature = (u, y, form="predictor", samples=None))]
+    fn estimate_x0<'py>(
+        &self,
+        py: Python<'py>,
+        u: PyReadonlyArray2<'py, f64>,
+        y: PyReadonlyArray2<'py, f64>,
+        form: &str,
+        samples: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let form = match form {
+            "predictor" => X0Form::Predictor,
+            "simulation" => X0Form::Simulation,
+            _ => {
+                return Err(value_err(format!(
+                    "form must be 'predictor' or 'simulation', got {form:?}"
+                )));
+            }
+        };
+        let (u, y) = (to_mat(&u), to_mat(&y));
+        let x0 = guard(|| {
+            self.model().estimate_x0(u.as_ref(), y.as_ref(), form, samples).map_err(core_err)
+        })?;
+        Ok(x0.into_pyarray(py))
+    }
+    /// Fit % of k-step prediction and of simulation (MATLAB's `compare`).
+    fn compare<'py>(
+        &self,
+        py: Python<'py>,
+        u: PyReadonlyArray2<'py, f64>,
+        y: PyReadonlyArray2<'py, f64>,
+        steps: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (u, y) = (to_mat(&u), to_mat(&y));
+        let c = detached(py, || {
+            compare(self.model(), u.as_ref(), y.as_ref(), steps).map_err(core_err)
+        })?;
+        let d = PyDict::new(py);
+        d.set_item("steps", c.steps)?;
+        d.set_item("fit", c.fit_prediction.into_pyarray(py))?;
+        d.set_item("fit_simulation", c.fit_simulation.into_pyarray(py))?;
+        d.set_item("predicted", to_numpy(py, &c.predicted))?;
+        d.set_item("simulated", to_numpy(py, &c.simulated))?;
+        d.set_item("first_row", c.first_row)?;
+        Ok(d)
+    }
+    /// Residual auto- and cross-correlation tests (MATLAB's `resid`).
+    fn residuals<'py>(
+        &self,
+        py: Python<'py>,
+        u: PyReadonlyArray2<'py, f64>,
+        y: PyReadonlyArray2<'py, f64>,
+        max_lag: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (u, y) = (to_mat(&u), to_mat(&y));
+        let r = detached(py, || {
+            residuals(self.model(), u.as_ref(), y.as_ref(), max_lag).map_err(core_err)
+        })?;
+        let (q, m, l) = (r.outputs.len(), r.inputs.len(), r.max_lag);
+        let auto = numpy::ndarray::Array3::from_shape_vec((l + 1, q, q), r.autocorrelation)
+            .map_err(|e| value_err(e.to_string()))?;
+        let cross = numpy::ndarray::Array3::from_shape_vec((2 * l + 1, m, q), r.cross_correlation)
+            .map_err(|e| value_err(e.to_string()))?;
+        let d = PyDict::new(py);
+        d.set_item("max_lag", l)?;
+        d.set_item("lags", Array1::from_iter(0..=l as i64).into_pyarray(py))?;
+        d.set_item("cross_lags", Array1::from_iter(-(l as i64)..=l as i64).into_pyarray(py))?;
+        d.set_item("outputs", r.outputs)?;
+        d.set_item("inputs", r.inputs)?;
+        d.set_item("samples", r.samples)?;
+        d.set_item("autocorrelation", auto.into_pyarray(py))?;
+        d.set_item("cross_correlation", cross.into_pyarray(py))?;
+        d.set_item("band", r.band)?;
+        d.set_item("portmanteau", r.portmanteau)?;
+        d.set_item("portmanteau_limit", r.portmanteau_limit)?;
+        d.set_item("portmanteau_dof", r.portmanteau_dof)?;
+        d.set_item("white", r.white)?;
+        d.set_item("cross_max", r.cross_max)?;
+        d.set_item("cross_limit", r.cross_limit)?;
+        d.set_item("independent", r.independent)?;
+        Ok(d)
+    }
+    /// Estimator matrix J: μ(t) = J p(t) on the standardised past (the window estimator).
     #[getter]
     fn estimator_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         to_numpy(py, &self.model().estimator_matrix())
@@ -242,8 +455,13 @@ impl Model {
             .into_pyarray(py))
     }
     /// Markov parameter C A^(j-1) B (j ≥ 1) or D (j = 0).
-    fn markov_parameter<'py>(&self, py: Python<'py>, j: usize) -> Bound<'py, PyArray2<f64>> {
-        to_numpy(py, &self.model().markov_parameters(j))
+    fn markov_parameter<'py>(
+        &self,
+        py: Python<'py>,
+        j: usize,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let h = guard(|| Ok(self.model().markov_parameters(j)))?;
+        Ok(to_numpy(py, &h))
     }
     /// k-step-ahead predictions of every segment (rows without a full past are NaN).
     fn predict_segments<'py>(
@@ -276,7 +494,8 @@ impl Model {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let u = to_mat(&u);
         let x0: Option<Vec<f64>> = x0.map(|x| x.as_array().to_vec());
-        let y = guard(|| self.model().simulate(u.as_ref(), x0.as_deref()).map_err(core_err))?;
+        let y =
+            detached(py, || self.model().simulate(u.as_ref(), x0.as_deref()).map_err(core_err))?;
         Ok(to_numpy(py, &y))
     }
     /// An online state estimator.
@@ -333,8 +552,8 @@ impl Estimator {
         let mu = guard(|| self.inner.push(&u, &y).map(<[f64]>::to_vec).map_err(core_err))?;
         Ok(mu.into_pyarray(py))
     }
-    /// Consumes u(t) for a step whose y(t) is missing and returns μ(t+1); the model's
-    /// prediction stands in for y(t).
+    /// Consumes u(t) for a step whose y(t) is missing and returns the next state: the time
+    /// update alone (Kalman kind) or the model's prediction standing in for y(t) (window kind).
     fn coast<'py>(
         &mut self,
         py: Python<'py>,

@@ -16,6 +16,7 @@ use pyo3::prelude::*;
 fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(identify::identify_segments, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::split_missing, m)?)?;
     m.add_class::<identify::Model>()?;
     m.add_class::<identify::Estimator>()?;
     m.add_function(wrap_pyfunction!(world::default_world_config, m)?)?;

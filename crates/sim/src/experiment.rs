@@ -23,11 +23,11 @@
 //!
 //! ## Out of view
 //! Each object's block ends with a visibility flag. An object in view has flag 1. When it leaves
-//! the view, its CVA estimator coasts for up to [`LearnConfig::coast_steps`] steps: the model
-//! predicts the missing observations ([`StateEstimator::coast`]), so a ball that rolled out of
-//! view keeps rolling in the state and the goal keeps its place relative to the robot's turns;
-//! the flag is ½. After that the block is zeros with flag 0, and the estimator restarts when the
-//! object comes back (the missing past is the mean). With `coast_steps = 0` (the paper's reading)
+//! the view, its CVA estimator coasts for up to [`LearnConfig::coast_steps`] steps: the Kalman
+//! predictor makes its time update without the measurement update ([`StateEstimator::coast`]),
+//! so a ball that rolled out of view keeps rolling in the state and the goal keeps its place
+//! relative to the robot's turns; the flag is ½. After that the block is zeros with flag 0, and the estimator restarts when the
+//! object comes back (from the zero state, the mean). With `coast_steps = 0` (the paper's reading)
 //! the restart is immediate. The baseline's current features of an object out of view are zeros
 //! with flag 0. [`LearnConfig::hold_steps`] instead holds the last seen block, for either state
 //! kind (memory without a model, to tell what coasting owes to the model). Identification uses
@@ -40,9 +40,10 @@ pub mod tables;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use cvasoccer_core::cva::Centring;
 use cvasoccer_core::cva::IoData;
 use cvasoccer_core::model::{StateEstimator, StateSpaceModel};
-use cvasoccer_core::order::{Identification, LagRule, SearchParams, identify};
+use cvasoccer_core::order::{Identification, LagRule, OrderRule, PastRule, SearchParams, identify};
 use cvasoccer_core::rl::{
     BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Learner, LinearTileQ, QConfig,
     Quantizer, TabularQ, TileCoder, TileConfig, argmax_with_random_ties,
@@ -282,7 +283,7 @@ pub struct LearnConfig {
     /// breaks it. Reported with the results.
     pub eval_epsilon: f64,
     /// With CVA states, each object's estimator coasts through up to this many consecutive
-    /// steps out of view, on the model's own predictions (see [`StateBuilder::coasting`]); 0
+    /// steps out of view, on the Kalman time update (see [`StateBuilder::coasting`]); 0
     /// restarts it as soon as the object is lost, the paper's reading. Default 60 (2 s). With
     /// Peng's Q(λ) and 4 states it lifted passing from 59 to 67 %, where the receiver is out of
     /// view while the passer turns to the ball (30 or 150 steps gave 63 %); with the default
@@ -412,8 +413,17 @@ impl Default for RunConfig {
             soccer: SoccerConfig::default(),
             explore: ExploreConfig::default(),
             // The smallest lag within 0.1 nats per output of the best: l = 2 for every object of
-            // the world, where AIC alone takes `max_lag` (see the report's Table 1 notes).
-            search: SearchParams { lag_rule: LagRule::Parsimonious, ..SearchParams::default() },
+            // the world, where AIC alone takes `max_lag` (see the report's Table 1 notes). The
+            // model keeps the search's order n and is refitted with the VARX-chosen past for an
+            // accurate Kalman gain; its states come from the recursive Kalman predictor, which
+            // also carries an object through missing views.
+            search: SearchParams {
+                lag_rule: LagRule::Parsimonious,
+                past: PastRule::Arx,
+                order_rule: OrderRule::Search,
+                centre: Centring::Always,
+                ..SearchParams::default()
+            },
             learn: LearnConfig::default(),
             shoot: TaskConfig::of(TaskKind::Shoot),
             pass: TaskConfig::of(TaskKind::Pass),

@@ -190,9 +190,13 @@ def identify_objects(log: ExplorationLog, *, max_lag: int = 5, **kwargs: Any) ->
     """One model per object the learner of ``log.task`` observes, from its in-view segments.
 
     Extra keyword arguments go to :func:`cvasoccer.identify`; ``lag_rule`` defaults to
-    ``"parsimonious"``, the experiments' rule.
+    ``"parsimonious"``, ``order_rule`` to ``"search"`` and ``centre`` to ``"always"``, the
+    experiments' settings (the lag search's order, refitted with the VARX past for the Kalman
+    gain, every channel centred).
     """
     kwargs.setdefault("lag_rule", "parsimonious")
+    kwargs.setdefault("order_rule", "search")
+    kwargs.setdefault("centre", "always")
     models: dict[str, Model] = {}
     for obj in OBJECTS[log.task]:
         segs = log.segments(obj)

@@ -61,22 +61,20 @@ impl ModelRow {
     /// Summarises `id`, identified on `data`.
     pub fn of(agent: &str, id: &Identification, data: &IoData) -> Result<Self> {
         let m = &id.model;
-        let aic = id
-            .table
-            .iter()
-            .find(|r| r.lag == m.lag() && r.order == m.order())
-            .map_or(f64::NAN, |r| r.criterion);
+        // The lag search's own row: the paper's (l, n), AIC and log|R̂|.
+        let row = id.table.iter().find(|r| r.lag == id.search_lag && r.order == id.search_order);
+        let aic = row.map_or(f64::NAN, |r| r.criterion);
         let min_criterion_lag = id.criterion_minimum().map_or(0, |r| r.lag);
         let cov = m.one_step_error_covariance(data)?;
         Ok(Self {
             agent: agent.to_owned(),
-            lag: m.lag(),
-            order: m.order(),
-            log_det_r: m.log_det_r(),
+            lag: id.search_lag,
+            order: id.search_order,
+            log_det_r: row.map_or(m.log_det_r(), |r| r.log_det_r),
             log_det_r_pixels: log_det_kept(cov.nrows(), |i, j| cov[(i, j)], m.dropped_outputs()),
             aic,
             min_criterion_lag,
-            n_eff: m.n_eff(),
+            n_eff: row.map_or(m.n_eff(), |r| r.n_eff),
             dropped_outputs: m.dropped_outputs().to_vec(),
         })
     }
