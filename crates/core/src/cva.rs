@@ -1101,7 +1101,18 @@ impl Engine {
         let th = of.theta.as_ref();
         let a = th.submatrix(0, 0, n, n).to_owned();
         let c = th.submatrix(n, 0, self.q, n).to_owned();
-        let (k, qn, sn, _) = innovation_gain(a.as_ref(), c.as_ref(), &lf.noise(of), gain)?;
+        let noise = lf.noise(of);
+        let (k, qn, sn) = match innovation_gain(a.as_ref(), c.as_ref(), &noise, gain) {
+            Ok((k, qn, sn, _)) => (k, qn, sn),
+            // The window estimator never uses K: a model without a stable predictor gain keeps
+            // K = 0 (the noise-free simulation) rather than failing.
+            Err(Error::Numerical(_)) if estimator == EstimatorKind::Window => (
+                Mat::zeros(n, self.q),
+                noise.as_ref().submatrix(0, 0, n, n).to_owned(),
+                noise.as_ref().submatrix(0, n, n, self.q).to_owned(),
+            ),
+            Err(e) => return Err(e),
+        };
         Ok(StateSpaceModel::from_parts(crate::model::ModelParts {
             a,
             b: th.submatrix(0, n, n, m).to_owned(),

@@ -10,9 +10,9 @@
 //! [`dare`] solves it by the structure-preserving doubling algorithm (Chu, Fan and Lin, 2005)
 //! after removing the cross term S (Ā = A − S R⁻¹ C, Q̄ = Q − S R⁻¹ Sᵀ): quadratic convergence,
 //! only matrix products and n × n inverses, no eigenvectors. The solution is accepted only when it
-//! is finite, symmetric positive semi-definite and stabilising (every eigenvalue of A − K C
-//! inside the unit circle); otherwise the model has no steady-state predictor and the error says
-//! so.
+//! is finite, positive semi-definite (smallest eigenvalue ≥ −1e-9 of the largest) and
+//! stabilising (every eigenvalue of A − K C inside the unit circle); otherwise the model has no
+//! steady-state predictor and the error says so.
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{Mat, MatRef, Side};
@@ -186,6 +186,15 @@ pub fn dare(
         return Err(not_stabilising());
     }
     let pmat = hk;
+    if n > 0 {
+        let ev = pmat
+            .self_adjoint_eigenvalues(Side::Lower)
+            .map_err(|_| Error::Numerical("eigenvalues of the Riccati solution".into()))?;
+        let top = ev.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        if ev.iter().any(|&v| v < -1e-9 * top.max(f64::MIN_POSITIVE)) {
+            return Err(not_stabilising());
+        }
+    }
     // K = (A P Cᵀ + S)(C P Cᵀ + R)⁻¹
     let pct = mm(pmat.as_ref(), c.transpose());
     let innovation = sym(&(mm(c, pct.as_ref()) + r));

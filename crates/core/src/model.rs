@@ -16,7 +16,7 @@
 //!
 //! - [`EstimatorKind::Kalman`] (the default): the recursive predictor
 //!   x̂(t+1) = A x̂(t) + B ũ(t) + K (ỹ(t) − C x̂(t) − D ũ(t)), started at x̂(0) = 0 (the state of
-//!   a past at the mean) and reset at t = l to the window estimate J p(l) of the first full
+//!   a past at the channels' offsets, see [`crate::cva::Centring`]) and reset at t = l to the window estimate J p(l) of the first full
 //!   past, so that it does not spend a slow transient forgetting the zero start. Its memory is
 //!   infinite, as the optimal predictor's is. A missing observation is the time update alone,
 //!   x̂(t+1) = A x̂ + B ũ ([`StateEstimator::coast`]).
@@ -277,7 +277,8 @@ impl StateSpaceModel {
     pub fn r(&self) -> Mat<f64> {
         self.r.to_mat()
     }
-    /// K, the steady-state Kalman gain of the innovation form (n×q', standardised scale).
+    /// K, the steady-state Kalman gain of the innovation form (n×q', standardised scale). A
+    /// window-kind model whose fit has no stable predictor gain keeps K = 0.
     pub fn k(&self) -> Mat<f64> {
         self.k.to_mat()
     }
@@ -299,7 +300,7 @@ impl StateSpaceModel {
         self.estimator_kind = kind;
         self
     }
-    /// The estimator matrix K (n × l(m'+q')) acting on the standardised past
+    /// The window estimator matrix J (n × l(m'+q')) acting on the standardised past
     /// p(t) = [ũ(t−1..t−l); ỹ(t−1..t−l)].
     pub fn estimator_matrix(&self) -> Mat<f64> {
         self.estimator.to_mat()
@@ -893,6 +894,8 @@ pub struct StateEstimator {
     e_buf: Vec<f64>,
     /// Next state (scratch, n).
     next: Vec<f64>,
+    /// One ring slot (scratch, m' + q'), kept to undo a diverged window step.
+    slot_buf: Vec<f64>,
     /// Ring of l standardised samples [ũ; ỹ] (kept channels; the Kalman kind fills it only
     /// for its first l samples, whose window estimate starts its recursion).
     ring: Vec<f64>,
@@ -936,6 +939,7 @@ impl StateEstimator {
             u_std_buf: vec![0.0; s.kept_inputs.len()],
             e_buf: vec![0.0; s.kept_outputs.len()],
             next: vec![0.0; n],
+            slot_buf: vec![0.0; d],
             ring: vec![0.0; model.lag * d],
             latest: model.lag - 1,
             count: 0,
@@ -1025,14 +1029,7 @@ impl StateEstimator {
                     self.count += 1;
                 }
             }
-            EstimatorKind::Window => {
-                let m = self.kept_u.len();
-                let base = self.advance(u);
-                for (i, &c) in self.kept_y.iter().enumerate() {
-                    self.ring[base + m + i] = (y[c] - self.y_mean[c]) * self.y_inv_std[c];
-                }
-                self.update_window_state();
-            }
+            EstimatorKind::Window => self.window_step(u, Some(y))?,
         }
         Ok(&self.state)
     }
@@ -1071,17 +1068,48 @@ impl StateEstimator {
                     self.count += 1;
                 }
             }
-            EstimatorKind::Window => {
-                let m = self.kept_u.len();
-                let base = self.advance(u);
-                self.predicted_output();
-                for i in 0..self.kept_y.len() {
-                    self.ring[base + m + i] = self.e_buf[i];
-                }
-                self.update_window_state();
-            }
+            EstimatorKind::Window => self.window_step(u, None)?,
         }
         Ok(&self.state)
+    }
+
+    /// One window-kind step: the sample (or, for `None`, the predicted output) into the ring and
+    /// μ = J p from it; if μ leaves the range of finite numbers, everything is put back.
+    fn window_step(&mut self, u: &[f64], y: Option<&[f64]>) -> Result<()> {
+        let (m, q) = (self.kept_u.len(), self.kept_y.len());
+        let d = m + q;
+        let (latest, count) = (self.latest, self.count);
+        let slot = (self.latest + 1) % self.lag;
+        self.slot_buf.copy_from_slice(&self.ring[slot * d..(slot + 1) * d]);
+        self.next.copy_from_slice(&self.state);
+        if y.is_none() {
+            self.std_input(u);
+            self.predicted_output();
+        }
+        let base = self.advance(u);
+        match y {
+            Some(y) => {
+                for (i, &c) in self.kept_y.iter().enumerate() {
+                    self.ring[base + m + i] = (y[c] - self.y_mean[c]) * self.y_inv_std[c];
+                }
+            }
+            None => {
+                for i in 0..q {
+                    self.ring[base + m + i] = self.e_buf[i];
+                }
+            }
+        }
+        self.update_window_state();
+        if out_of_range(&self.state) {
+            self.ring[slot * d..(slot + 1) * d].copy_from_slice(&self.slot_buf);
+            self.state.copy_from_slice(&self.next);
+            (self.latest, self.count) = (latest, count);
+            return Err(Error::Numerical(format!(
+                "the window state estimate diverged after {count} samples (coasting an unstable \
+                 model?)"
+            )));
+        }
+        Ok(())
     }
 
     /// The model's prediction ŷ(t) = C x̂(t) + D u(t) of the next output, in original units

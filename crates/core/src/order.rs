@@ -18,9 +18,10 @@
 //! [`LagRule::CommonSample`] (the default) removes that bias: every lag l = 1..=l_max is evaluated
 //! on the same windows, t = l_max..=N_s − k_max of every segment (k_max the largest horizon used),
 //! and the pair (l, n) with the smallest criterion is chosen (ties go to the smaller l, then the
-//! smaller n). The returned model is the common-sample fit of that pair (it uses at most
-//! l_max − l + k_max − k fewer windows per segment than a refit would, a negligible loss that
-//! keeps the model identical to its row of the table).
+//! smaller n). Under [`PastRule::Search`] and [`OrderRule::Search`] the returned model is the
+//! common-sample fit of that pair (it uses at most l_max − l + k_max − k fewer windows per
+//! segment than a refit would, a negligible loss that keeps the model identical to its row of
+//! the table).
 //!
 //! [`LagRule::Parsimonious`] asks for practical rather than statistical significance. With
 //! thousands of windows AIC rewards any lag that lowers log|R̂| at all, so it keeps taking l_max
@@ -31,6 +32,16 @@
 //! geometric-mean one-step error variance per output by less than that many nats (0.1: about
 //! 10 %). Comparing with the best lag rather than the next one keeps a pure delay (no gain until
 //! l = d) from stopping the search early.
+//!
+//! # The model
+//! The lag rule's (l, n) is the paper's answer ([`Identification::search_lag`],
+//! [`Identification::search_order`]; Table 1). The returned model is then, by default, refitted
+//! for prediction: with a past p = f chosen by AIC over VARX models ([`PastRule::Arx`]; the
+//! CVA literature's long past, which a Kalman gain needs to be accurate), and with the order
+//! that minimises AIC on the noise-free simulation error of that fit ([`OrderRule::Simulation`],
+//! SIPPY's criterion; without inputs the simulation is zero for every order and the search's
+//! order is kept). If the refit has too few windows (many short segments) the search's own fit
+//! is returned.
 //!
 //! # Horizon
 //! k(l) = max(l, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes it, so the largest order
@@ -496,19 +507,53 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
             let f = params.horizon.unwrap_or_else(|| default_horizon(p, n_max, q));
             engine.reshape(p, f);
             let cap = n_max.min(p * (m + q)).min(f * q);
-            engine.lag_fit(p, f, false, cap, params.method, eps)?
+            match engine.lag_fit(p, f, false, cap, params.method, eps) {
+                Ok(refitted) => refitted,
+                // Segments too short for the longer past: keep the search's own fit.
+                Err(Error::TooFewSamples { .. }) => lf,
+                Err(e) => return Err(e),
+            }
         }
     };
     let mut order_criterion = Vec::new();
     let order = match params.order_rule {
+        // Without inputs every zero-state simulation is zero: nothing to compare.
+        OrderRule::Search | OrderRule::Simulation if m == 0 => order.min(lf.max_order()),
         OrderRule::Search => order.min(lf.max_order()),
         OrderRule::Simulation => {
             order_criterion = simulation_criteria(&engine, &lf, eps)?;
             first_minimum(&order_criterion).map_or(order.min(lf.max_order()), |i| i + 1)
         }
     };
-    let of = lf.order_fit(order, eps)?;
-    let model = engine.model(&lf, &of, params.method, params.estimator, params.gain)?;
+    // The chosen order first; should it have no stable predictor gain, the next best orders of
+    // the simulation criterion, in its order.
+    let mut candidates = vec![order];
+    if !order_criterion.is_empty() {
+        let mut ranked: Vec<usize> = (0..order_criterion.len())
+            .filter(|&i| order_criterion[i].is_finite() && i + 1 != order)
+            .collect();
+        ranked.sort_by(|&a, &b| order_criterion[a].total_cmp(&order_criterion[b]));
+        candidates.extend(ranked.into_iter().map(|i| i + 1));
+    }
+    let mut built = None;
+    let mut first_error = None;
+    for n in candidates {
+        let of = lf.order_fit(n, eps)?;
+        match engine.model(&lf, &of, params.method, params.estimator, params.gain) {
+            Ok(model) => {
+                built = Some(model);
+                break;
+            }
+            Err(e @ Error::Numerical(_)) => {
+                first_error.get_or_insert(e);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    let model = match built {
+        Some(model) => model,
+        None => return Err(first_error.unwrap_or_else(|| Error::Numerical("no model".into()))),
+    };
     Ok(Identification {
         model,
         table,
@@ -576,25 +621,11 @@ fn arx_past(
 /// three orders after the best so far (later entries are then infinite, as are orders whose
 /// simulation diverges).
 fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64>> {
-    use crate::cva::mm;
-    use faer::{Mat, MatRef};
     let (m, q) = (engine.m, engine.q);
     let d = m + q;
     let zs = engine.standardised();
     let total: usize = zs.iter().map(|z| z.len() / d).sum();
     let max_n = lf.max_order();
-    // Order-free parts of SSE = Σ‖ỹ − C x − D u‖²: Σ ỹᵀỹ, Σ u ỹᵀ, Σ u uᵀ.
-    let (mut yy, mut uy, mut uu) = (0.0, Mat::<f64>::zeros(m, q), Mat::<f64>::zeros(m, m));
-    for z in zs {
-        let rows = z.len() / d;
-        let u = MatRef::from_row_major_slice_with_stride(z, rows, m, d);
-        let y = MatRef::from_row_major_slice_with_stride(&z[m..], rows, q, d);
-        yy += (0..q).map(|j| y.col(j).iter().map(|v| v * v).sum::<f64>()).sum::<f64>();
-        uy += mm(u.transpose(), y);
-        uu += mm(u.transpose(), u);
-    }
-    let longest = zs.iter().map(|z| z.len() / d).max().unwrap_or(0);
-    let mut xbuf = vec![0.0; longest * max_n];
     let mut out = vec![f64::INFINITY; max_n];
     let mut best: Option<usize> = None;
     for n in 1..=max_n {
@@ -605,45 +636,20 @@ fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64
         }
         let of = lf.order_fit(n, eps)?;
         let th = of.theta.as_ref();
-        // State columns of [A B] (column j at j·n), so each step sums columns scaled by x_j, u_k.
-        let cols: Vec<f64> = (0..n + m).flat_map(|j| (0..n).map(move |i| th[(i, j)])).collect();
-        let (mut xx, mut xy, mut xu) =
-            (Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, q), Mat::<f64>::zeros(n, m));
-        let mut diverged = false;
+        // Columns of Θ = [A B; C D] (column j at j·(n+q)): each step sums the columns scaled
+        // by x_j and u_k, the last q entries being the output.
+        let rows = n + q;
+        let cols: Vec<f64> = (0..n + m).flat_map(|j| (0..rows).map(move |i| th[(i, j)])).collect();
+        let mut sse = 0.0;
         for z in zs {
-            let rows = z.len() / d;
-            if rows == 0 {
-                continue;
+            match simulation_sse(&cols, z, n, m, q) {
+                Some(e) => sse += e,
+                None => {
+                    sse = f64::INFINITY;
+                    break;
+                }
             }
-            let xs = &mut xbuf[..rows * n];
-            simulate_states(&cols, z, n, m, d, xs);
-            if !xs.iter().all(|v| v.abs() <= 1e100) {
-                diverged = true;
-                break;
-            }
-            let x = MatRef::from_row_major_slice(xs, rows, n);
-            let u = MatRef::from_row_major_slice_with_stride(z, rows, m, d);
-            let y = MatRef::from_row_major_slice_with_stride(&z[m..], rows, q, d);
-            xx += mm(x.transpose(), x);
-            xy += mm(x.transpose(), y);
-            xu += mm(x.transpose(), u);
         }
-        if diverged {
-            continue;
-        }
-        // SSE = Σỹᵀỹ − 2 tr(Θ_y Σφỹ) + tr(Θ_y Σφφ Θ_yᵀ), φ = [x; u], Θ_y = [C D].
-        let nm = n + m;
-        let sphi = Mat::from_fn(nm, nm, |i, j| match (i < n, j < n) {
-            (true, true) => xx[(i, j)],
-            (true, false) => xu[(i, j - n)],
-            (false, true) => xu[(j, i - n)],
-            (false, false) => uu[(i - n, j - n)],
-        });
-        let sphy = Mat::from_fn(nm, q, |i, j| if i < n { xy[(i, j)] } else { uy[(i - n, j)] });
-        let ty = th.submatrix(n, 0, q, nm);
-        let quad = mm(mm(ty, sphi.as_ref()).as_ref(), ty.transpose());
-        let cross = mm(ty, sphy.as_ref());
-        let sse = yy + (0..q).map(|i| quad[(i, i)] - 2.0 * cross[(i, i)]).sum::<f64>();
         let v = sse / (total * q) as f64;
         if v > 0.0 && v.is_finite() {
             out[n - 1] = total as f64 * v.ln() + 2.0 * (n * (q + m)) as f64;
@@ -655,62 +661,97 @@ fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64
     Ok(out)
 }
 
-/// The zero-state trajectory x(0) = 0, x(t+1) = A x(t) + B u(t) of one segment into `xs`
-/// (row-major rows × n), from the columns of [A B] (`cols`, column j at j·n) and the
-/// standardised segment `z` (row-major, inputs first). Orders up to 12 run on fixed-size arrays,
-/// which the compiler unrolls and vectorises; larger ones on slices.
-fn simulate_states(cols: &[f64], z: &[f64], n: usize, m: usize, d: usize, xs: &mut [f64]) {
+/// Σ‖ỹ(t) − ŷ(t)‖² of the zero-state simulation of one standardised segment `z` (row-major,
+/// inputs first) with the model whose Θ columns are `cols` (see [`simulation_criteria`]), or
+/// `None` when the simulation diverges. Orders up to 12 run on fixed-size state arrays, which
+/// the compiler unrolls and vectorises.
+fn simulation_sse(cols: &[f64], z: &[f64], n: usize, m: usize, q: usize) -> Option<f64> {
     macro_rules! fixed {
         ($($k:literal)*) => {
             match n {
-                $($k => return simulate_fixed::<$k>(cols, z, m, d, xs),)*
+                $($k => return simulation_sse_fixed::<$k>(cols, z, m, q),)*
                 _ => {}
             }
         };
     }
     fixed!(1 2 3 4 5 6 7 8 9 10 11 12);
-    let rows = xs.len() / n;
-    xs[..n].iter_mut().for_each(|v| *v = 0.0);
-    for t in 1..rows {
-        let (done, rest) = xs.split_at_mut(t * n);
-        let prev = &done[(t - 1) * n..];
-        let next = &mut rest[..n];
-        next.iter_mut().for_each(|v| *v = 0.0);
-        let ut = &z[(t - 1) * d..(t - 1) * d + m];
-        for (j, &v) in prev.iter().chain(ut).enumerate() {
-            for (a, c) in next.iter_mut().zip(&cols[j * n..(j + 1) * n]) {
+    let (d, rows) = (m + q, n + q);
+    let mut x = vec![0.0; n];
+    let mut acc = vec![0.0; rows];
+    let mut sse = 0.0;
+    for row in z.chunks_exact(d) {
+        acc.iter_mut().for_each(|v| *v = 0.0);
+        for (j, &v) in x.iter().chain(&row[..m]).enumerate() {
+            for (a, c) in acc.iter_mut().zip(&cols[j * rows..(j + 1) * rows]) {
                 *a += c * v;
             }
         }
+        sse += acc[n..].iter().zip(&row[m..]).map(|(a, y)| (y - a) * (y - a)).sum::<f64>();
+        x.copy_from_slice(&acc[..n]);
+        if !(x.iter().all(|v| v.abs() <= 1e100)) {
+            return None;
+        }
     }
+    Some(sse)
 }
 
-fn simulate_fixed<const N: usize>(cols: &[f64], z: &[f64], m: usize, d: usize, xs: &mut [f64]) {
-    let mut a = [[0.0; N]; N];
-    for (j, col) in a.iter_mut().enumerate() {
-        col.copy_from_slice(&cols[j * N..(j + 1) * N]);
-    }
-    let b: Vec<[f64; N]> = (0..m)
-        .map(|k| {
-            let mut col = [0.0; N];
-            col.copy_from_slice(&cols[(N + k) * N..(N + k + 1) * N]);
-            col
+fn simulation_sse_fixed<const N: usize>(
+    cols: &[f64],
+    z: &[f64],
+    m: usize,
+    q: usize,
+) -> Option<f64> {
+    let (d, rows) = (m + q, N + q);
+    // The state part of each column as a fixed array; the output rows as fixed-size rows of C
+    // and a slice of D per output.
+    let state_col = |j: usize| {
+        let mut c = [0.0; N];
+        c.copy_from_slice(&cols[j * rows..j * rows + N]);
+        c
+    };
+    let a: Vec<[f64; N]> = (0..N).map(state_col).collect();
+    let b: Vec<[f64; N]> = (N..N + m).map(state_col).collect();
+    let c: Vec<[f64; N]> = (0..q)
+        .map(|i| {
+            let mut r = [0.0; N];
+            for (j, v) in r.iter_mut().enumerate() {
+                *v = cols[j * rows + N + i];
+            }
+            r
         })
         .collect();
+    let dmat: Vec<f64> =
+        (0..q).flat_map(|i| (0..m).map(move |k| cols[(N + k) * rows + N + i])).collect();
     let mut x = [0.0; N];
-    for (row, out) in xs.chunks_exact_mut(N).enumerate() {
-        out.copy_from_slice(&x);
+    let mut sse = 0.0;
+    for row in z.chunks_exact(d) {
+        let (u, y) = row.split_at(m);
+        for (i, ci) in c.iter().enumerate() {
+            let mut yhat = 0.0;
+            for j in 0..N {
+                yhat += ci[j] * x[j];
+            }
+            for (dk, uk) in dmat[i * m..(i + 1) * m].iter().zip(u) {
+                yhat += dk * uk;
+            }
+            let e = y[i] - yhat;
+            sse += e * e;
+        }
         let mut next = [0.0; N];
         for (col, &v) in a.iter().zip(&x) {
             for i in 0..N {
                 next[i] += col[i] * v;
             }
         }
-        for (col, &v) in b.iter().zip(&z[row * d..row * d + m]) {
+        for (col, &v) in b.iter().zip(u) {
             for i in 0..N {
                 next[i] += col[i] * v;
             }
         }
         x = next;
+        if !x.iter().all(|v| v.abs() <= 1e100) {
+            return None;
+        }
     }
+    sse.is_finite().then_some(sse)
 }

@@ -307,3 +307,37 @@ fn an_unstable_model_is_an_error_not_a_nan() {
     let h = model.markov_parameters(1 << 62);
     assert!(h[(0, 0)].abs() < 1e-12);
 }
+
+#[test]
+fn a_time_series_without_inputs_keeps_the_search_order() {
+    // With m = 0 every zero-state simulation is zero, so the simulation criterion cannot tell
+    // orders apart; the lag search's order is kept.
+    let mut rg = rng(81);
+    let sys = random_stable_system(2, 3, 1, SIGMA, SIGMA, &mut rg);
+    let (_, y) = generate(&sys, 6000, &mut rg);
+    let u = Mat::<f64>::zeros(6000, 0);
+    let id = identify(&io(&u, &y), &SearchParams::default()).expect("identify");
+    assert_eq!(id.model.order(), id.search_order);
+    assert!(id.order_criterion.is_empty());
+    assert_eq!(id.model.n_inputs(), 0);
+}
+
+#[test]
+fn many_short_segments_fall_back_to_the_search_fit() {
+    // 60 segments of 30 rows: the lag search fits, a long refitted past would not.
+    let mut rg = rng(91);
+    let sys = random_stable_system(2, 2, 2, SIGMA, SIGMA, &mut rg);
+    let segments = (0..60)
+        .map(|_| {
+            let (u, y) = generate(&sys, 30, &mut rg);
+            IoSegment { u, y }
+        })
+        .collect();
+    let data = IoData::new(segments).expect("segments");
+    let p = SearchParams {
+        past: cvasoccer_core::order::PastRule::Fixed(20),
+        ..SearchParams::default()
+    };
+    let id = identify(&data, &p).expect("identify");
+    assert_eq!(id.model.lag(), id.search_lag, "the search's own fit was kept");
+}

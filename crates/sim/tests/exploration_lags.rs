@@ -29,7 +29,7 @@ fn second_lag_gain(hold: [u32; 2]) -> ([f64; 2], [usize; 2]) {
                 .log_det_r
         };
         gains[k] = (best(1) - best(2)) / id.model.n_outputs() as f64;
-        lags[k] = id.model.lag();
+        lags[k] = id.search_lag;
     }
     (gains, lags)
 }
