@@ -786,8 +786,9 @@ fn table2_settings(run: &RunConfig) -> String {
         let _ = write!(
             s,
             "Out of view, each CVA estimator coasts for up to `coast_steps` = {} steps ({:.1} s) \
-             on its model's own predictions, with the flag ½; then the object is lost (zeros, \
-             flag 0). ",
+             on its model's time update (the Kalman predictor without the measurement update; \
+             the window estimator on its own predicted outputs), with the flag ½; then the \
+             object is lost (zeros, flag 0). ",
             l.coast_steps,
             f64::from(l.coast_steps) / 30.0
         );
