@@ -55,7 +55,7 @@ bench-python: venv
 bench-sippy: venv
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --locked
 	$(PY) -m pip install --quiet --disable-pip-version-check sippy-unipi==1.0.1
-	$(PY) scripts/bench_sippy.py
+	$(PY) scripts/bench_sippy.py $(ARGS)
 
 clean:
 	cargo clean
