@@ -424,10 +424,6 @@ def identify(
     """
     if missing not in ("error", "split"):
         raise ValueError(f"missing must be 'error' or 'split', got {missing!r}")
-    if isinstance(past, bool) or not (isinstance(past, int) or past in ("arx", "search")):
-        raise ValueError(f"past must be 'arx', 'search' or a positive integer, got {past!r}")
-    if isinstance(past, int) and past < 1:
-        raise ValueError(f"past must be a positive integer, got {past}")
     gaps: list[tuple[int, int]] = []
     if missing == "split":
         if y is None:

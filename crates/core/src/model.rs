@@ -458,7 +458,9 @@ impl StateSpaceModel {
         }
     }
 
-    fn kalman_states(&self, seg: &IoSegment, x0: Option<&[f64]>) -> Result<Mat<f64>> {
+    /// The predictor's states x̂(t) of one record (N × n), from x̂(0) = `x0` when given (else
+    /// from zero, reset to the window estimate at row l; see [`StateSpaceModel::states`]).
+    pub(crate) fn kalman_states(&self, seg: &IoSegment, x0: Option<&[f64]>) -> Result<Mat<f64>> {
         let full = self.kalman_states_full(seg, x0)?;
         Ok(full.as_ref().submatrix(0, 0, seg.y.nrows(), self.order).to_owned())
     }
@@ -530,7 +532,8 @@ impl StateSpaceModel {
         Ok(out)
     }
 
-    fn predict_from_states(
+    /// `steps`-ahead predictions of one record from its states, rows from `first` on.
+    pub(crate) fn predict_from_states(
         &self,
         seg: &IoSegment,
         mu: &Mat<f64>,
@@ -751,27 +754,6 @@ impl StateSpaceModel {
             return Err(Error::Numerical("least squares for the initial state".into()));
         }
         Ok(x0)
-    }
-
-    /// The predictor's states x̂(t) of one record started from x̂(0) = `x0` (see
-    /// [`StateSpaceModel::states`]; the Kalman predictor whatever the model's kind).
-    pub(crate) fn kalman_states_from(
-        &self,
-        seg: &IoSegment,
-        x0: Option<&[f64]>,
-    ) -> Result<Mat<f64>> {
-        self.kalman_states(seg, x0)
-    }
-
-    /// Predictions of one record from given states (see [`StateSpaceModel::predict`]).
-    pub(crate) fn predict_with_states(
-        &self,
-        seg: &IoSegment,
-        states: &Mat<f64>,
-        steps: usize,
-    ) -> Result<Mat<f64>> {
-        let first = steps.max(1) - 1;
-        self.predict_from_states(seg, states, steps, first)
     }
 
     /// The j-th Markov parameter in original units (q×m, zero rows/columns for dropped
@@ -1012,22 +994,7 @@ impl StateEstimator {
                     self.next[i] += ki.iter().zip(&self.e_buf).map(|(k, e)| k * e).sum::<f64>();
                 }
                 self.check_next()?;
-                // The first l samples also fill the window, whose estimate starts the recursion.
-                if self.count < self.lag {
-                    let m = self.kept_u.len();
-                    let base = self.advance(u);
-                    for (i, &c) in self.kept_y.iter().enumerate() {
-                        self.ring[base + m + i] = (y[c] - self.y_mean[c]) * self.y_inv_std[c];
-                    }
-                    if self.count == self.lag {
-                        self.update_window_state();
-                    } else {
-                        std::mem::swap(&mut self.state, &mut self.next);
-                    }
-                } else {
-                    std::mem::swap(&mut self.state, &mut self.next);
-                    self.count += 1;
-                }
+                self.kalman_commit(u, Some(y));
             }
             EstimatorKind::Window => self.window_step(u, Some(y))?,
         }
@@ -1050,38 +1017,34 @@ impl StateEstimator {
                 self.std_input(u);
                 self.time_update();
                 self.check_next()?;
-                if self.count < self.lag {
-                    // Still filling the window: the prediction stands in for the sample there.
-                    let m = self.kept_u.len();
-                    self.predicted_output();
-                    let base = self.advance(u);
-                    for i in 0..self.kept_y.len() {
-                        self.ring[base + m + i] = self.e_buf[i];
-                    }
-                    if self.count == self.lag {
-                        self.update_window_state();
-                    } else {
-                        std::mem::swap(&mut self.state, &mut self.next);
-                    }
-                } else {
-                    std::mem::swap(&mut self.state, &mut self.next);
-                    self.count += 1;
-                }
+                self.kalman_commit(u, None);
             }
             EstimatorKind::Window => self.window_step(u, None)?,
         }
         Ok(&self.state)
     }
 
-    /// One window-kind step: the sample (or, for `None`, the predicted output) into the ring and
-    /// μ = J p from it; if μ leaves the range of finite numbers, everything is put back.
-    fn window_step(&mut self, u: &[f64], y: Option<&[f64]>) -> Result<()> {
-        let (m, q) = (self.kept_u.len(), self.kept_y.len());
-        let d = m + q;
-        let (latest, count) = (self.latest, self.count);
-        let slot = (self.latest + 1) % self.lag;
-        self.slot_buf.copy_from_slice(&self.ring[slot * d..(slot + 1) * d]);
-        self.next.copy_from_slice(&self.state);
+    /// Takes `next` as the Kalman state. During the first l samples the window is filled too
+    /// (see [`StateEstimator::fill_slot`]), and the l-th sample starts the recursion from the
+    /// window estimate, as [`StateSpaceModel::states`] does.
+    fn kalman_commit(&mut self, u: &[f64], y: Option<&[f64]>) {
+        if self.count >= self.lag {
+            std::mem::swap(&mut self.state, &mut self.next);
+            self.count += 1;
+            return;
+        }
+        self.fill_slot(u, y);
+        if self.count == self.lag {
+            self.update_window_state();
+        } else {
+            std::mem::swap(&mut self.state, &mut self.next);
+        }
+    }
+
+    /// Moves the ring on and writes the sample into the new slot: the standardised `y`, or for
+    /// `None` (a missing sample) the prediction ŷ = C x̂ + D ũ from the current state.
+    fn fill_slot(&mut self, u: &[f64], y: Option<&[f64]>) {
+        let m = self.kept_u.len();
         if y.is_none() {
             self.std_input(u);
             self.predicted_output();
@@ -1094,11 +1057,23 @@ impl StateEstimator {
                 }
             }
             None => {
-                for i in 0..q {
+                for i in 0..self.kept_y.len() {
                     self.ring[base + m + i] = self.e_buf[i];
                 }
             }
         }
+    }
+
+    /// One window-kind step: the sample (or, for `None`, the predicted output) into the ring and
+    /// μ = J p from it; if μ leaves the range of finite numbers, everything is put back.
+    fn window_step(&mut self, u: &[f64], y: Option<&[f64]>) -> Result<()> {
+        let (m, q) = (self.kept_u.len(), self.kept_y.len());
+        let d = m + q;
+        let (latest, count) = (self.latest, self.count);
+        let slot = (self.latest + 1) % self.lag;
+        self.slot_buf.copy_from_slice(&self.ring[slot * d..(slot + 1) * d]);
+        self.next.copy_from_slice(&self.state);
+        self.fill_slot(u, y);
         self.update_window_state();
         if out_of_range(&self.state) {
             self.ring[slot * d..(slot + 1) * d].copy_from_slice(&self.slot_buf);

@@ -74,8 +74,8 @@ pub fn compare(
     let (predicted, first_row) = match model.estimator_kind() {
         EstimatorKind::Kalman => {
             let x0 = model.estimate_x0(u, y, X0Form::Predictor, None)?;
-            let states = model.kalman_states_from(seg, Some(&x0))?;
-            (model.predict_with_states(seg, &states, steps)?, steps - 1)
+            let states = model.kalman_states(seg, Some(&x0))?;
+            (model.predict_from_states(seg, &states, steps, steps - 1)?, steps - 1)
         }
         EstimatorKind::Window => {
             let p = model.predict(&data, steps)?;
