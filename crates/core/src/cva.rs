@@ -418,42 +418,6 @@ impl Scaling {
     /// As [`Scaling::from_data`].
     pub fn from_data_centred(data: &IoData, drop_tolerance: f64, centre: Centring) -> Result<Self> {
         let n_total = data.n_samples() as f64;
-        let stats = |pick: &dyn Fn(&IoSegment) -> &Mat<f64>, ch: usize| {
-            let mut sum = [0.0; 8];
-            let mut max_abs = [0.0_f64; 8];
-            for seg in data.segments() {
-                let col = pick(seg).col_as_slice(ch);
-                let mut chunks = col.chunks_exact(8);
-                for c in &mut chunks {
-                    for i in 0..8 {
-                        sum[i] += c[i];
-                        max_abs[i] = max_abs[i].max(c[i].abs());
-                    }
-                }
-                for (i, &x) in chunks.remainder().iter().enumerate() {
-                    sum[i] += x;
-                    max_abs[i] = max_abs[i].max(x.abs());
-                }
-            }
-            let mean = sum.iter().sum::<f64>() / n_total;
-            let max_abs = max_abs.iter().copied().fold(0.0, f64::max);
-            let mut ss = [0.0; 8];
-            for seg in data.segments() {
-                let col = pick(seg).col_as_slice(ch);
-                let mut chunks = col.chunks_exact(8);
-                for c in &mut chunks {
-                    for i in 0..8 {
-                        ss[i] += (c[i] - mean) * (c[i] - mean);
-                    }
-                }
-                for (i, &x) in chunks.remainder().iter().enumerate() {
-                    ss[i] += (x - mean) * (x - mean);
-                }
-            }
-            let std = (ss.iter().sum::<f64>() / n_total).sqrt();
-            let constant = std <= drop_tolerance * max_abs || std == 0.0 || !std.is_finite();
-            (mean, if constant { 1.0 } else { std }, constant)
-        };
         let mut s = Scaling {
             u_mean: vec![],
             u_std: vec![],
@@ -464,40 +428,24 @@ impl Scaling {
             dropped_inputs: vec![],
             dropped_outputs: vec![],
         };
-        // Auto: keep a channel's mean only when it differs from zero by more than three standard
-        // errors, the standard error from the long-run variance of an AR(1) fit (slow channels
-        // have sample means far from their expectation).
-        let offset =
-            |pick: &dyn Fn(&IoSegment) -> &Mat<f64>, ch: usize, mean: f64, std: f64| match centre {
-                Centring::Always => mean,
-                Centring::Never => 0.0,
-                Centring::Auto => {
-                    let (mut c0, mut c1) = (0.0, 0.0);
-                    for seg in data.segments() {
-                        let col = pick(seg).col_as_slice(ch);
-                        for w in col.windows(2) {
-                            c1 += (w[0] - mean) * (w[1] - mean);
-                        }
-                        c0 += col.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>();
-                    }
-                    let rho = if c0 > 0.0 { (c1 / c0).clamp(-0.99, 0.99) } else { 0.0 };
-                    let se = std * ((1.0 + rho) / (1.0 - rho) / n_total).sqrt();
-                    if mean.abs() > 3.0 * se { mean } else { 0.0 }
-                }
-            };
-        for ch in 0..data.n_inputs() {
-            let (mean, std, constant) = stats(&|seg| &seg.u, ch);
-            let mean = if constant { mean } else { offset(&|seg| &seg.u, ch, mean, std) };
-            s.u_mean.push(mean);
-            s.u_std.push(std);
-            if constant { s.dropped_inputs.push(ch) } else { s.kept_inputs.push(ch) }
-        }
-        for ch in 0..data.n_outputs() {
-            let (mean, std, constant) = stats(&|seg| &seg.y, ch);
-            let mean = if constant { mean } else { offset(&|seg| &seg.y, ch, mean, std) };
-            s.y_mean.push(mean);
-            s.y_std.push(std);
-            if constant { s.dropped_outputs.push(ch) } else { s.kept_outputs.push(ch) }
+        for (what, count) in [("u", data.n_inputs()), ("y", data.n_outputs())] {
+            for ch in 0..count {
+                let cols = || {
+                    data.segments().iter().map(move |seg| {
+                        if what == "u" { seg.u.col_as_slice(ch) } else { seg.y.col_as_slice(ch) }
+                    })
+                };
+                let (mean, std, constant) =
+                    channel_stats(&cols, n_total, drop_tolerance, centre, what, ch)?;
+                let (means, stds, kept, dropped) = if what == "u" {
+                    (&mut s.u_mean, &mut s.u_std, &mut s.kept_inputs, &mut s.dropped_inputs)
+                } else {
+                    (&mut s.y_mean, &mut s.y_std, &mut s.kept_outputs, &mut s.dropped_outputs)
+                };
+                means.push(mean);
+                stds.push(std);
+                if constant { dropped.push(ch) } else { kept.push(ch) }
+            }
         }
         if s.kept_outputs.is_empty() {
             return Err(Error::Empty("every output channel is constant".into()));
@@ -526,6 +474,84 @@ impl Scaling {
         }
         z
     }
+}
+
+/// Offset, standard deviation (1 for a constant channel) and constancy of one channel, the
+/// columns of every segment given by `cols`. Channels far from unit magnitude are summed in units
+/// of their largest |x| so that no sum overflows or underflows; sums run in eight lanes.
+///
+/// [`Centring::Auto`] keeps the mean only when it differs from zero by more than three standard
+/// errors, the standard error from the long-run variance of an AR(1) fit (slow channels have
+/// sample means far from their expectation); a channel that is not centred gets offset 0.
+fn channel_stats<'a, I: Iterator<Item = &'a [f64]>>(
+    cols: &dyn Fn() -> I,
+    n_total: f64,
+    drop_tolerance: f64,
+    centre: Centring,
+    what: &str,
+    ch: usize,
+) -> Result<(f64, f64, bool)> {
+    let lanes = |f: &dyn Fn(f64) -> f64| {
+        let mut acc = [0.0; 8];
+        for col in cols() {
+            let mut chunks = col.chunks_exact(8);
+            for c in &mut chunks {
+                for i in 0..8 {
+                    acc[i] += f(c[i]);
+                }
+            }
+            for (i, &x) in chunks.remainder().iter().enumerate() {
+                acc[i] += f(x);
+            }
+        }
+        acc.iter().sum::<f64>()
+    };
+    let max_abs = cols().flat_map(|c| c.iter()).fold(0.0_f64, |a, x| a.max(x.abs()));
+    let too_small = |size: f64| Error::InvalidParameter {
+        name: if what == "u" { "u" } else { "y" },
+        reason: format!(
+            "channel {ch} varies by {size:e}, too little to standardise in double precision; \
+             rescale it"
+        ),
+    };
+    if max_abs > 0.0 && max_abs < f64::MIN_POSITIVE {
+        return Err(too_small(max_abs));
+    }
+    // A power of two, so that the rescaling is exact.
+    let unit = if max_abs >= f64::MIN_POSITIVE && !(1e-100..=1e100).contains(&max_abs) {
+        2f64.powi(max_abs.log2().floor() as i32)
+    } else {
+        1.0
+    };
+    let inv = 1.0 / unit;
+    let mean_u = lanes(&|x| x * inv) / n_total;
+    let var_u = lanes(&|x| (x * inv - mean_u) * (x * inv - mean_u)) / n_total;
+    let (mean, std) = (mean_u * unit, var_u.sqrt() * unit);
+    let constant = std <= drop_tolerance * max_abs || std == 0.0 || !std.is_finite();
+    if constant {
+        return Ok((mean, 1.0, true));
+    }
+    if !(1.0 / std).is_finite() {
+        return Err(too_small(std));
+    }
+    let offset = match centre {
+        Centring::Always => mean,
+        Centring::Never => 0.0,
+        Centring::Auto => {
+            let mut acc = [0.0; 8];
+            for col in cols() {
+                for (i, w) in col.windows(2).enumerate() {
+                    acc[i % 8] += (w[0] * inv - mean_u) * (w[1] * inv - mean_u);
+                }
+            }
+            let c1 = acc.iter().sum::<f64>();
+            let c0 = var_u * n_total;
+            let rho = if c0 > 0.0 { (c1 / c0).clamp(-0.99, 0.99) } else { 0.0 };
+            let se = std * ((1.0 + rho) / (1.0 - rho) / n_total).sqrt();
+            if mean.abs() > 3.0 * se { mean } else { 0.0 }
+        }
+    };
+    Ok((offset, std, false))
 }
 
 /// The default future horizon for lag `l` and largest order `n_max` with `q` kept outputs:
@@ -821,6 +847,10 @@ impl Engine {
         if need > self.tau_max || need > self.c_max {
             for (seg, z) in self.segs.iter_mut().zip(&self.zs) {
                 let n = seg.n;
+                let from = seg.gamma.len();
+                if n > need && from <= need {
+                    seg.gamma.extend(Self::lagged(z, n, d, from, need));
+                }
                 for tau in seg.gamma.len()..=need {
                     let rows = n.saturating_sub(tau);
                     let g = if rows == 0 {
@@ -846,6 +876,16 @@ impl Engine {
     /// The standardised data of every segment (row-major N×(m+q)).
     pub(crate) fn standardised(&self) -> &[Vec<f64>] {
         &self.zs
+    }
+
+    /// Σ z(t) z(t)ᵀ over every sample of every segment (standardised, d×d).
+    pub(crate) fn zero_lag_products(&self) -> Mat<f64> {
+        let d = self.m + self.q;
+        let mut s = Mat::<f64>::zeros(d, d);
+        for seg in &self.segs {
+            s += &seg.gamma[0];
+        }
+        s
     }
 
     fn outer_add(acc: &mut Mat<f64>, z: &[f64], d: usize, s: usize, tau: usize) {
@@ -891,22 +931,28 @@ impl Engine {
         (head, tail)
     }
 
-    fn products(z: &[f64], n: usize, d: usize, tau_max: usize, c_max: usize) -> SegProducts {
-        // Γ'(τ) over the common range s < n − τ_max in one product: Xᵀ·Y, where Y is an
-        // overlapping strided view whose row s is [z(s), z(s+1), …, z(s+τ_max)].
-        let n0 = n - tau_max;
-        let width = d * (tau_max + 1);
+    /// Γ(τ) for τ = `from`..=`to` of a segment of n > `to` samples. The common range s < n − to
+    /// in one product Xᵀ·Y, where Y is an overlapping strided view whose row s is
+    /// [z(s+from), …, z(s+to)]; the remaining terms of each τ added one by one.
+    fn lagged(z: &[f64], n: usize, d: usize, from: usize, to: usize) -> Vec<Mat<f64>> {
+        let n0 = n - to;
+        let width = d * (to - from + 1);
         let x = MatRef::from_row_major_slice(&z[..n0 * d], n0, d);
-        let y = MatRef::from_row_major_slice_with_stride(z, n0, width, d);
+        let y = MatRef::from_row_major_slice_with_stride(&z[from * d..], n0, width, d);
         let all = mm(x.transpose(), y);
-        let mut gamma = Vec::with_capacity(tau_max + 1);
-        for tau in 0..=tau_max {
-            let mut g = all.as_ref().submatrix(0, tau * d, d, d).to_owned();
-            for s in n0..n - tau {
-                Self::outer_add(&mut g, z, d, s, tau);
-            }
-            gamma.push(g);
-        }
+        (from..=to)
+            .map(|tau| {
+                let mut g = all.as_ref().submatrix(0, (tau - from) * d, d, d).to_owned();
+                for s in n0..n - tau {
+                    Self::outer_add(&mut g, z, d, s, tau);
+                }
+                g
+            })
+            .collect()
+    }
+
+    fn products(z: &[f64], n: usize, d: usize, tau_max: usize, c_max: usize) -> SegProducts {
+        let gamma = Self::lagged(z, n, d, 0, tau_max);
         let (head, tail) = Self::heads_tails(z, n, d, tau_max, c_max);
         SegProducts { n, gamma, head, tail }
     }

@@ -53,7 +53,10 @@ use crate::cva::{
     Centring, CvaMethod, CvaParams, Engine, GainMethod, IoData, LagFit, Scaling, default_horizon,
 };
 use crate::error::{Error, Result};
+use crate::linalg::mm;
 use crate::model::{EstimatorKind, StateSpaceModel};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par};
 
 /// Default largest state order searched.
 pub const DEFAULT_MAX_ORDER: usize = 10;
@@ -591,9 +594,9 @@ fn past_cap(data: &IoData, m: usize, q: usize, max_past: usize) -> usize {
     p
 }
 
-/// [`PastRule::Arx`]: the VARX order of smallest AIC, searched first up to 8 and, when the
-/// minimum lies within 2 of that bound, again up to the cap of [`past_cap`]; returns it and the
-/// criterion of the last search.
+/// [`PastRule::Arx`]: the VARX order of smallest AIC, searched first up to 8 and, while the
+/// minimum lies within 2 of the bound, again with the bound 4 higher, up to the cap of
+/// [`past_cap`]; returns it and the criterion of the last search.
 fn arx_past(
     engine: &mut Engine,
     data: &IoData,
@@ -611,7 +614,7 @@ fn arx_past(
         if p + 2 <= bound || bound == cap {
             return Ok((p, crit));
         }
-        bound = cap;
+        bound = cap.min(bound + 4);
     }
 }
 
@@ -620,14 +623,25 @@ fn arx_past(
 /// and sample, criterion N·ln V_n + 2n(q + m). Orders are tried upwards and the search stops
 /// three orders after the best so far (later entries are then infinite, as are orders whose
 /// simulation diverges).
+///
+/// Only the state recursion runs sample by sample; the error follows from second moments,
+/// Σ‖y − C x − D u‖² = tr Σyyᵀ − 2 tr(Θ_y Σφyᵀ) + tr(Θ_y Σφφᵀ Θ_yᵀ) with φ = [x; u] and
+/// Θ_y = [C D], the moments with x formed by two matrix products over the simulated states.
 fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64>> {
     let (m, q) = (engine.m, engine.q);
     let d = m + q;
     let zs = engine.standardised();
     let total: usize = zs.iter().map(|z| z.len() / d).sum();
+    let szz = engine.zero_lag_products();
+    let trace_yy: f64 = (m..d).map(|i| szz[(i, i)]).sum();
     let max_n = lf.max_order();
     let mut out = vec![f64::INFINITY; max_n];
     let mut best: Option<usize> = None;
+    let inputs: Vec<Vec<f64>> = zs
+        .iter()
+        .map(|z| z.chunks_exact(d).flat_map(|r| r[..m].iter().copied()).collect())
+        .collect();
+    let mut states = Vec::new();
     for n in 1..=max_n {
         if let Some(b) = best
             && n > b + 3
@@ -636,18 +650,41 @@ fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64
         }
         let of = lf.order_fit(n, eps)?;
         let th = of.theta.as_ref();
-        // Columns of Θ = [A B; C D] (column j at j·(n+q)): each step sums the columns scaled
-        // by x_j and u_k, the last q entries being the output.
-        let rows = n + q;
-        let cols: Vec<f64> = (0..n + m).flat_map(|j| (0..rows).map(move |i| th[(i, j)])).collect();
-        let mut sse = 0.0;
-        for z in zs {
-            match simulation_sse(&cols, z, n, m, q) {
-                Some(e) => sse += e,
-                None => {
-                    sse = f64::INFINITY;
-                    break;
-                }
+        let mut sxx = Mat::<f64>::zeros(n, n);
+        let mut sxz = Mat::<f64>::zeros(n, d);
+        let mut diverged = false;
+        for (z, u) in zs.iter().zip(&inputs) {
+            let rows = z.len() / d;
+            states.clear();
+            states.resize(rows * n, 0.0);
+            if !simulate_states(th, u, n, m, &mut states) {
+                diverged = true;
+                break;
+            }
+            let x = MatRef::from_row_major_slice(&states, rows, n);
+            let zr = MatRef::from_row_major_slice(z, rows, d);
+            matmul(sxx.as_mut(), Accum::Add, x.transpose(), x, 1.0, Par::Seq);
+            matmul(sxz.as_mut(), Accum::Add, x.transpose(), zr, 1.0, Par::Seq);
+        }
+        if diverged {
+            continue;
+        }
+        // φ = [x; u]: Σφφᵀ and Σφyᵀ from the state moments and the data's own.
+        let nm = n + m;
+        let sphi = Mat::from_fn(nm, nm, |i, j| match (i < n, j < n) {
+            (true, true) => sxx[(i, j)],
+            (true, false) => sxz[(i, j - n)],
+            (false, true) => sxz[(j, i - n)],
+            (false, false) => szz[(i - n, j - n)],
+        });
+        let sphiy =
+            Mat::from_fn(nm, q, |i, j| if i < n { sxz[(i, m + j)] } else { szz[(i - n, m + j)] });
+        let thy = th.submatrix(n, 0, q, nm);
+        let quad = mm(thy, sphi.as_ref());
+        let mut sse = trace_yy;
+        for i in 0..q {
+            for j in 0..nm {
+                sse += thy[(i, j)] * (quad[(i, j)] - 2.0 * sphiy[(j, i)]);
             }
         }
         let v = sse / (total * q) as f64;
@@ -661,97 +698,238 @@ fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64
     Ok(out)
 }
 
-/// Σ‖ỹ(t) − ŷ(t)‖² of the zero-state simulation of one standardised segment `z` (row-major,
-/// inputs first) with the model whose Θ columns are `cols` (see [`simulation_criteria`]), or
-/// `None` when the simulation diverges. Orders up to 12 run on fixed-size state arrays, which
-/// the compiler unrolls and vectorises.
-fn simulation_sse(cols: &[f64], z: &[f64], n: usize, m: usize, q: usize) -> Option<f64> {
+/// Samples per block of the simulation recursion (see [`simulate_states`]).
+const BLOCK: usize = 4;
+
+/// The zero-state simulation of one segment with the order-n model Θ = [A B; C D], from its
+/// standardised inputs `u` (row-major N×m): writes x(t) row by row into `states` (N×n,
+/// row-major); returns false when the simulation diverges (an entry above 1e100 in magnitude or
+/// not finite).
+///
+/// The recursion runs in blocks of four samples, x(t+j) = Aʲ x(t) + v_j with v_j =
+/// Σ_{i<j} A^{j−1−i} B u(t+i) for j = 1..=4: the forced parts v of every block come from one
+/// matrix product, and the four products with x(t) are independent, so only one lies on the
+/// chain from block to block. Orders up to 12 run on fixed-size arrays.
+fn simulate_states(th: MatRef<'_, f64>, u: &[f64], n: usize, m: usize, states: &mut [f64]) -> bool {
+    let rows = states.len() / n;
+    let full = rows / BLOCK;
+    let a = th.submatrix(0, 0, n, n);
+    let b = th.submatrix(0, n, n, m);
+    // powers[j] = A^{j+1}; ab[i] = Aⁱ B.
+    let mut powers = vec![a.to_owned()];
+    let mut ab = vec![b.to_owned()];
+    for j in 1..BLOCK {
+        powers.push(mm(a, powers[j - 1].as_ref()));
+        ab.push(mm(a, ab[j - 1].as_ref()));
+    }
+    // G (BLOCK·n × BLOCK·m): block (j, i) = A^{j−i} B for i ≤ j. Vᵀ = G Uᵀ, column b holding
+    // v_1..v_4 of block b, from the inputs of block b as one row of BLOCK·m.
+    let g = Mat::from_fn(BLOCK * n, BLOCK * m, |r, c| {
+        let (j, i) = (r / n, c / m);
+        if i <= j { ab[j - i][(r % n, c % m)] } else { 0.0 }
+    });
+    let ublocks = MatRef::from_row_major_slice(&u[..full * BLOCK * m], full, BLOCK * m);
+    let vt = mm(g.as_ref(), ublocks.transpose());
     macro_rules! fixed {
         ($($k:literal)*) => {
             match n {
-                $($k => return simulation_sse_fixed::<$k>(cols, z, m, q),)*
-                _ => {}
+                $($k => recursion_fixed::<$k>(&powers, vt.as_ref(), states),)*
+                _ => recursion(&powers, vt.as_ref(), states),
             }
         };
     }
-    fixed!(1 2 3 4 5 6 7 8 9 10 11 12);
-    let (d, rows) = (m + q, n + q);
-    let mut x = vec![0.0; n];
-    let mut acc = vec![0.0; rows];
-    let mut sse = 0.0;
-    for row in z.chunks_exact(d) {
-        acc.iter_mut().for_each(|v| *v = 0.0);
-        for (j, &v) in x.iter().chain(&row[..m]).enumerate() {
-            for (a, c) in acc.iter_mut().zip(&cols[j * rows..(j + 1) * rows]) {
-                *a += c * v;
-            }
-        }
-        sse += acc[n..].iter().zip(&row[m..]).map(|(a, y)| (y - a) * (y - a)).sum::<f64>();
-        x.copy_from_slice(&acc[..n]);
-        if !(x.iter().all(|v| v.abs() <= 1e100)) {
-            return None;
-        }
+    let x = fixed!(1 2 3 4 5 6 7 8 9 10 11 12);
+    // The last rows % BLOCK samples one by one.
+    let mut x = x;
+    for t in full * BLOCK..rows {
+        states[t * n..(t + 1) * n].copy_from_slice(&x);
+        let ut = &u[t * m..(t + 1) * m];
+        x = (0..n)
+            .map(|i| {
+                let bu: f64 = (0..m).map(|k| b[(i, k)] * ut[k]).sum();
+                bu + (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>()
+            })
+            .collect();
     }
-    Some(sse)
+    bounded(states) && bounded(&x)
 }
 
-fn simulation_sse_fixed<const N: usize>(
-    cols: &[f64],
-    z: &[f64],
-    m: usize,
-    q: usize,
-) -> Option<f64> {
-    let (d, rows) = (m + q, N + q);
-    // The state part of each column as a fixed array; the output rows as fixed-size rows of C
-    // and a slice of D per output.
-    let state_col = |j: usize| {
-        let mut c = [0.0; N];
-        c.copy_from_slice(&cols[j * rows..j * rows + N]);
-        c
-    };
-    let a: Vec<[f64; N]> = (0..N).map(state_col).collect();
-    let b: Vec<[f64; N]> = (N..N + m).map(state_col).collect();
-    let c: Vec<[f64; N]> = (0..q)
-        .map(|i| {
-            let mut r = [0.0; N];
-            for (j, v) in r.iter_mut().enumerate() {
-                *v = cols[j * rows + N + i];
+/// Every entry finite and at most 1e100 in magnitude.
+fn bounded(x: &[f64]) -> bool {
+    x.iter().all(|v| v.abs() <= 1e100)
+}
+
+/// The blocked recursion of [`simulate_states`] over the full blocks (columns of `vt`); returns
+/// the state after them.
+fn recursion(powers: &[Mat<f64>], vt: MatRef<'_, f64>, states: &mut [f64]) -> Vec<f64> {
+    let n = powers[0].nrows();
+    let mut x = vec![0.0; n];
+    let mut next = vec![0.0; BLOCK * n];
+    for blk in 0..vt.ncols() {
+        let base = blk * BLOCK;
+        states[base * n..(base + 1) * n].copy_from_slice(&x);
+        next.copy_from_slice(vt.col(blk).try_as_col_major().map_or(&[][..], |c| c.as_slice()));
+        for (j, p) in powers.iter().enumerate() {
+            for (c, &xv) in x.iter().enumerate() {
+                for r in 0..n {
+                    next[j * n + r] += p[(r, c)] * xv;
+                }
             }
-            r
-        })
-        .collect();
-    let dmat: Vec<f64> =
-        (0..q).flat_map(|i| (0..m).map(move |k| cols[(N + k) * rows + N + i])).collect();
+        }
+        states[(base + 1) * n..(base + BLOCK) * n].copy_from_slice(&next[..(BLOCK - 1) * n]);
+        x.copy_from_slice(&next[(BLOCK - 1) * n..]);
+    }
+    x
+}
+
+/// [`recursion`] for order N, on fixed-size arrays.
+fn recursion_fixed<const N: usize>(
+    powers: &[Mat<f64>],
+    vt: MatRef<'_, f64>,
+    states: &mut [f64],
+) -> Vec<f64> {
+    // pw[j][c] = column c of A^{j+1}.
+    let pw: [[[f64; N]; N]; BLOCK] = std::array::from_fn(|j| {
+        std::array::from_fn(|c| std::array::from_fn(|r| powers[j][(r, c)]))
+    });
     let mut x = [0.0; N];
-    let mut sse = 0.0;
-    for row in z.chunks_exact(d) {
-        let (u, y) = row.split_at(m);
-        for (i, ci) in c.iter().enumerate() {
-            let mut yhat = 0.0;
-            for j in 0..N {
-                yhat += ci[j] * x[j];
+    let (rows_v, cols_v) = (vt.nrows(), vt.ncols());
+    debug_assert_eq!(rows_v, BLOCK * N);
+    for blk in 0..cols_v {
+        let v = vt.col(blk);
+        let base = blk * BLOCK;
+        states[base * N..(base + 1) * N].copy_from_slice(&x);
+        let mut xs = [[0.0; N]; BLOCK];
+        for (j, xj) in xs.iter_mut().enumerate() {
+            for (r, xr) in xj.iter_mut().enumerate() {
+                *xr = v[j * N + r];
             }
-            for (dk, uk) in dmat[i * m..(i + 1) * m].iter().zip(u) {
-                yhat += dk * uk;
-            }
-            let e = y[i] - yhat;
-            sse += e * e;
-        }
-        let mut next = [0.0; N];
-        for (col, &v) in a.iter().zip(&x) {
-            for i in 0..N {
-                next[i] += col[i] * v;
+            for (p, &xv) in pw[j].iter().zip(&x) {
+                for (xr, pr) in xj.iter_mut().zip(p) {
+                    *xr += pr * xv;
+                }
             }
         }
-        for (col, &v) in b.iter().zip(u) {
-            for i in 0..N {
-                next[i] += col[i] * v;
+        for (j, xj) in xs.iter().take(BLOCK - 1).enumerate() {
+            states[(base + 1 + j) * N..(base + 2 + j) * N].copy_from_slice(xj);
+        }
+        x = xs[BLOCK - 1];
+    }
+    x.to_vec()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cva::Centring;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A second-order system driven by held inputs in {−1, 0, 1} with output noise, in segments
+    /// of the given lengths.
+    fn data(lengths: &[usize], seed: u64) -> IoData {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let parts: Vec<(Vec<f64>, Vec<f64>)> = lengths
+            .iter()
+            .map(|&len| {
+                let (mut x, mut u, mut us, mut ys) = ([0.0f64; 2], [0.0f64; 2], vec![], vec![]);
+                for t in 0..len {
+                    if t % 3 == 0 {
+                        u = [rng.random_range(-1..=1) as f64, rng.random_range(-1..=1) as f64];
+                    }
+                    let e: [f64; 3] = std::array::from_fn(|_| rng.random_range(-0.3..0.3));
+                    ys.extend([x[0] + e[0], x[1] - 0.5 * x[0] + e[1], x[0] + 0.2 * u[0] + e[2]]);
+                    us.extend(u);
+                    x = [0.8 * x[0] - 0.3 * x[1] + u[0], 0.4 * x[0] + 0.6 * x[1] + u[1]];
+                }
+                (us, ys)
+            })
+            .collect();
+        let refs: Vec<(&[f64], &[f64])> = parts.iter().map(|(u, y)| (&u[..], &y[..])).collect();
+        IoData::from_row_major_segments(&refs, 2, 3).expect("valid data")
+    }
+
+    /// The criterion of one order by the plain recursion, error by error.
+    fn direct(engine: &Engine, lf: &LagFit, n: usize) -> f64 {
+        let (m, q) = (engine.m, engine.q);
+        let d = m + q;
+        let th = lf.order_fit(n, 0.0).expect("fit").theta;
+        let (mut sse, mut total) = (0.0, 0);
+        for z in engine.standardised() {
+            let mut x = vec![0.0; n];
+            for row in z.chunks_exact(d) {
+                let phi: Vec<f64> = x.iter().chain(&row[..m]).copied().collect();
+                let out: Vec<f64> =
+                    (0..n + q).map(|i| (0..n + m).map(|j| th[(i, j)] * phi[j]).sum()).collect();
+                sse += (0..q).map(|i| (row[m + i] - out[n + i]).powi(2)).sum::<f64>();
+                x.copy_from_slice(&out[..n]);
+                total += 1;
             }
         }
-        x = next;
-        if !x.iter().all(|v| v.abs() <= 1e100) {
-            return None;
+        let v = sse / (total * q) as f64;
+        total as f64 * v.ln() + 2.0 * (n * (q + m)) as f64
+    }
+
+    #[test]
+    fn simulation_criterion_equals_the_direct_simulation() {
+        // Segment lengths that are not multiples of the block, and enough orders for the
+        // generic (n > 12) path.
+        let data = data(&[1203, 798, 4001], 3);
+        let scaling = Scaling::from_data_centred(&data, 1e-12, Centring::Always).expect("scaling");
+        let mut engine = Engine::new(&data, scaling, 6, 6);
+        engine.reshape(6, 6);
+        let lf = engine.lag_fit(6, 6, false, 14, CvaMethod::default(), 0.0).expect("lag fit");
+        assert_eq!(lf.max_order(), 14);
+        let crit = simulation_criteria(&engine, &lf, 0.0).expect("criteria");
+        let tried: Vec<usize> = (1..=14).filter(|&n| crit[n - 1].is_finite()).collect();
+        assert!(tried.len() >= 5, "orders tried: {tried:?}");
+        // The true order wins.
+        assert_eq!(first_minimum(&crit), Some(1));
+        for n in tried {
+            let want = direct(&engine, &lf, n);
+            assert!(
+                (crit[n - 1] - want).abs() < 1e-6 * want.abs(),
+                "n = {n}: {} vs {want}",
+                crit[n - 1]
+            );
+        }
+        // Orders past the patience of three after the best are not tried.
+        let best = first_minimum(&crit).expect("a minimum") + 1;
+        assert!(crit[best + 3..].iter().all(|v| v.is_infinite()));
+    }
+
+    #[test]
+    fn blocked_simulation_equals_the_plain_recursion() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (m, rows) = (2, 1003);
+        let u: Vec<f64> = (0..rows * m).map(|_| rng.random_range(-1.0..1.0)).collect();
+        for n in [1, 4, 12, 13] {
+            // A scaled to spectral norm below one (Frobenius bound), B and the output rows random.
+            let th = Mat::from_fn(n + 3, n + m, |_, _| rng.random_range(-1.0..1.0));
+            let fro = th.as_ref().submatrix(0, 0, n, n).norm_l2();
+            let th = Mat::from_fn(n + 3, n + m, |i, j| {
+                if i < n && j < n { 0.9 * th[(i, j)] / fro } else { th[(i, j)] }
+            });
+            let mut states = vec![0.0; rows * n];
+            assert!(simulate_states(th.as_ref(), &u, n, m, &mut states));
+            let mut x = vec![0.0; n];
+            for t in 0..rows {
+                for i in 0..n {
+                    let got = states[t * n + i];
+                    assert!((got - x[i]).abs() < 1e-9 * (1.0 + x[i].abs()), "n {n} t {t}");
+                }
+                x = (0..n)
+                    .map(|i| {
+                        (0..n).map(|j| th[(i, j)] * x[j]).sum::<f64>()
+                            + (0..m).map(|k| th[(i, n + k)] * u[t * m + k]).sum::<f64>()
+                    })
+                    .collect();
+            }
+            // An unstable A is reported, not returned as numbers.
+            let unstable = Mat::from_fn(n + 3, n + m, |i, j| {
+                if i < n && j < n { if i == j { 1.5 } else { 0.0 } } else { th[(i, j)] }
+            });
+            assert!(!simulate_states(unstable.as_ref(), &u, n, m, &mut states));
         }
     }
-    sse.is_finite().then_some(sse)
 }

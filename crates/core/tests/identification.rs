@@ -257,3 +257,29 @@ fn negative_or_nan_lag_tolerance_is_rejected() {
         assert!(err.to_string().contains("lag_tolerance"), "{err}");
     }
 }
+
+#[test]
+fn outputs_of_extreme_magnitude_are_identified_like_unit_ones() {
+    let mut r = rng(41);
+    let sys = random_stable_system(3, 4, 2, SIGMA, SIGMA, &mut r);
+    let (u, y) = generate(&sys, 3000, &mut r);
+    let base = identify(&io(&u, &y), &SearchParams::default()).expect("identify");
+    assert_eq!(base.model.order(), 3);
+    for scale in [1e200, 1e-200, 1e300] {
+        let ys = Mat::from_fn(y.nrows(), y.ncols(), |i, j| y[(i, j)] * scale);
+        let id = identify(&io(&u, &ys), &SearchParams::default()).expect("identify");
+        // Every channel kept, the same order and poles as at unit scale.
+        assert_eq!(id.model.scaling().kept_outputs.len(), 4, "scale {scale:e}");
+        assert_eq!(id.model.order(), 3, "scale {scale:e}");
+        let d =
+            pole_distance(&id.model.poles().expect("poles"), &base.model.poles().expect("poles"));
+        assert!(d < 1e-6, "scale {scale:e}: poles moved by {d}");
+    }
+    // A channel too small to standardise is an error naming it, not a dropped channel.
+    let mut yt = y.clone();
+    for i in 0..yt.nrows() {
+        yt[(i, 2)] *= 1e-310;
+    }
+    let err = identify(&io(&u, &yt), &SearchParams::default()).expect_err("subnormal channel");
+    assert!(err.to_string().contains("channel 2"), "{err}");
+}
