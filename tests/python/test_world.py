@@ -56,6 +56,18 @@ def test_config_overrides_and_errors() -> None:
         cvasoccer.World({"camera": {"width": 0}})
     with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
         cvasoccer.World({"camera": {"widht": 80}})
+    # The native constructors name an unknown key too (they used to ignore it).
+    with pytest.raises(cvasoccer.ConfigError, match="unknown setting `camera.widht`"):
+        cvasoccer._cvasoccer.World('{"camera": {"widht": 80}}', 0)
+    with pytest.raises(cvasoccer.ConfigError, match="unknown setting `max_stepz`"):
+        cvasoccer._cvasoccer.TaskEnv("shoot", None, '{"max_stepz": 3}', 0)
+    # A step after the end of an episode names that, not a config problem.
+    env = cvasoccer._cvasoccer.TaskEnv("shoot", None, '{"max_steps": 1}', 0)
+    env.reset(0)
+    env.step(0)
+    with pytest.raises(cvasoccer.InvalidInputError, match="episode has ended") as caught:
+        env.step(0)
+    assert not isinstance(caught.value, cvasoccer.ConfigError)
     world = cvasoccer.World()
     with pytest.raises(cvasoccer.InvalidInputError, match="action"):
         world.step(7, 0)

@@ -48,6 +48,7 @@ pub fn sim_err(e: SimError) -> PyErr {
     match e {
         SimError::Core(inner) => core_err(inner),
         SimError::InvalidConfig { .. } => raise("ConfigError", e.to_string()),
+        SimError::EpisodeOver => raise("InvalidInputError", e.to_string()),
         SimError::Cancelled => {
             Python::attach(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("cancelled"))
         }
@@ -56,6 +57,19 @@ pub fn sim_err(e: SimError) -> PyErr {
 }
 
 /// Error for an array of the wrong shape or dtype, raised before any Rust call.
+/// Parses a JSON config: fields left out take the Rust defaults, a key that is not a setting is
+/// a `ConfigError` naming it.
+pub fn parse_config<T>(json: Option<&str>) -> PyResult<T>
+where
+    T: serde::de::DeserializeOwned + serde::Serialize + Default,
+{
+    match json {
+        None => Ok(T::default()),
+        Some(s) => cvasoccer_sim::config::from_json_checked(s)
+            .map_err(|e| raise("ConfigError", format!("invalid config: {e}"))),
+    }
+}
+
 pub fn shape_err(message: String) -> PyErr {
     raise("ShapeError", message)
 }

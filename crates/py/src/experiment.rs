@@ -10,7 +10,7 @@ use cvasoccer_sim::vision::{FEATURE_DIM, Features};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
-use crate::errors::{cancellable, guard, shape_err, sim_err, value_err};
+use crate::errors::{cancellable, guard, parse_config, shape_err, sim_err, value_err};
 use crate::identify::Model;
 use crate::world::parse_kind;
 
@@ -32,8 +32,7 @@ pub fn default_run_config() -> PyResult<String> {
 /// scaled in proportion (`LearnConfig::with_episodes`), as JSON.
 #[pyfunction]
 pub fn run_config_with_episodes(config_json: &str, episodes: usize) -> PyResult<String> {
-    let mut config: RunConfig = serde_json::from_str(config_json)
-        .map_err(|e| crate::errors::raise("ConfigError", format!("invalid config: {e}")))?;
+    let mut config: RunConfig = parse_config(Some(config_json))?;
     config.learn = config.learn.with_episodes(episodes);
     serde_json::to_string(&config).map_err(|e| value_err(e.to_string()))
 }
@@ -51,11 +50,7 @@ pub fn run_experiment(
 ) -> PyResult<String> {
     let task = parse_kind(task)?;
     let state = parse_state(state)?;
-    let config: RunConfig = match config_json {
-        None => RunConfig::default(),
-        Some(s) => serde_json::from_str(s)
-            .map_err(|e| crate::errors::raise("ConfigError", format!("invalid config: {e}")))?,
-    };
+    let config: RunConfig = parse_config(config_json)?;
     cancellable(py, |cancel| {
         let result = run(&config, task, state, seed, Some(cancel)).map_err(sim_err)?;
         serde_json::to_string(&result).map_err(|e| value_err(e.to_string()))
@@ -79,14 +74,6 @@ fn unknown_table(name: &str) -> PyErr {
     value_err(format!("table must be 'table1', 'table2', 'table3' or 'fig5', got {name:?}"))
 }
 
-fn parse<T: serde::de::DeserializeOwned + Default>(json: Option<&str>) -> PyResult<T> {
-    match json {
-        None => Ok(T::default()),
-        Some(s) => serde_json::from_str(s)
-            .map_err(|e| crate::errors::raise("ConfigError", format!("invalid config: {e}"))),
-    }
-}
-
 fn to_json<T: serde::Serialize>(r: cvasoccer_sim::Result<T>) -> PyResult<String> {
     serde_json::to_string(&r.map_err(sim_err)?).map_err(|e| value_err(e.to_string()))
 }
@@ -103,19 +90,19 @@ pub fn run_table(
 ) -> PyResult<String> {
     match name {
         "table1" => {
-            let c: Table1Config = parse(config_json)?;
+            let c: Table1Config = parse_config(config_json)?;
             cancellable(py, |cancel| to_json(table1(&c, seed, Some(cancel))))
         }
         "table2" => {
-            let c: Table2Config = parse(config_json)?;
+            let c: Table2Config = parse_config(config_json)?;
             cancellable(py, |cancel| to_json(table2(&c, None, Some(cancel))))
         }
         "table3" => {
-            let c: Table3Config = parse(config_json)?;
+            let c: Table3Config = parse_config(config_json)?;
             cancellable(py, |cancel| to_json(table3(&c, seed, Some(cancel))))
         }
         "fig5" => {
-            let c: Fig5Config = parse(config_json)?;
+            let c: Fig5Config = parse_config(config_json)?;
             cancellable(py, |cancel| to_json(fig5(&c, seed, Some(cancel))))
         }
         _ => Err(unknown_table(name)),

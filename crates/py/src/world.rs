@@ -10,16 +10,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::{detached, guard, shape_err, sim_err, value_err};
-
-/// Parses a JSON config (missing fields take the Rust defaults).
-fn parse_config<T: serde::de::DeserializeOwned + Default>(json: Option<&str>) -> PyResult<T> {
-    match json {
-        None => Ok(T::default()),
-        Some(s) => serde_json::from_str(s)
-            .map_err(|e| crate::errors::raise("ConfigError", format!("invalid config: {e}"))),
-    }
-}
+use crate::errors::{detached, guard, parse_config, shape_err, sim_err, value_err};
 
 /// Default configuration of the world, cameras and vision, as JSON.
 #[pyfunction]

@@ -113,6 +113,29 @@ impl RobotConfig {
     }
 }
 
+/// Largest accepted ball speed (m/s): at the start, when placed, or kicked.
+pub const MAX_BALL_SPEED: f32 = 10.0;
+/// Largest accepted body mass (kg); the smallest is [`MIN_MASS`].
+pub const MAX_MASS: f32 = 10.0;
+/// Smallest accepted body mass (kg).
+pub const MIN_MASS: f32 = 0.1;
+/// Largest accepted field length or width (m).
+pub const MAX_FIELD_SIZE: f32 = 100.0;
+/// Largest accepted damping (1/s) and friction coefficient.
+pub const MAX_DAMPING: f32 = 100.0;
+
+/// `value` finite and in `lo..=hi`.
+pub(crate) fn within(name: &'static str, value: f32, lo: f32, hi: f32) -> Result<()> {
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(Error::InvalidConfig {
+            field: name,
+            reason: format!("must be in [{lo}, {hi}], got {value}"),
+        })
+    }
+}
+
 pub(crate) fn positive(name: &'static str, value: f32) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
@@ -140,6 +163,8 @@ impl FieldConfig {
     pub fn validate(&self) -> Result<()> {
         positive("field.length", self.length)?;
         positive("field.width", self.width)?;
+        within("field.length", self.length, 0.0, MAX_FIELD_SIZE)?;
+        within("field.width", self.width, 0.0, MAX_FIELD_SIZE)?;
         positive("field.wall_height", self.wall_height)?;
         positive("field.wall_thickness", self.wall_thickness)?;
         positive("field.goal_width", self.goal_width)?;
@@ -162,9 +187,10 @@ impl BallConfig {
     /// Checks every size; returns the first problem found.
     pub fn validate(&self) -> Result<()> {
         positive("ball.radius", self.radius)?;
-        positive("ball.mass", self.mass)?;
-        non_negative("ball.damping", self.damping)?;
-        non_negative("ball.restitution", self.restitution)?;
+        within("ball.mass", self.mass, MIN_MASS, MAX_MASS)?;
+        within("ball.damping", self.damping, 0.0, MAX_DAMPING)?;
+        // Above 1 a bounce adds energy and the ball speeds up without bound.
+        within("ball.restitution", self.restitution, 0.0, 1.0)?;
         Ok(())
     }
 }
@@ -175,7 +201,7 @@ impl RobotConfig {
         positive("robot.length", self.length)?;
         positive("robot.width", self.width)?;
         positive("robot.height", self.height)?;
-        positive("robot.mass", self.mass)?;
+        within("robot.mass", self.mass, MIN_MASS, MAX_MASS)?;
         positive("robot.wheelbase", self.wheelbase)?;
         positive("robot.speed", self.speed)?;
         positive("robot.max_steer", self.max_steer)?;
@@ -189,4 +215,54 @@ impl RobotConfig {
         }
         Ok(())
     }
+}
+
+/// Merges `over` into `base` key by key; an object of another enum variant replaces the
+/// default whole. Returns the path of the first key of `over` that `base` lacks.
+pub fn merge_json(
+    base: &mut serde_json::Value,
+    over: &serde_json::Value,
+    at: &str,
+) -> std::result::Result<(), String> {
+    use serde_json::Value;
+    // The variant name of a serialised enum value (`{"KMeans": {...}}`).
+    fn variant(v: &Value) -> Option<&str> {
+        match v {
+            Value::Object(m) if m.len() == 1 => {
+                m.keys().next().filter(|k| k.starts_with(|c: char| c.is_ascii_uppercase()))
+            }
+            _ => None,
+        }
+        .map(String::as_str)
+    }
+    let (Value::Object(b), Value::Object(o)) = (&mut *base, over) else {
+        *base = over.clone();
+        return Ok(());
+    };
+    for (key, v) in o {
+        let path = if at.is_empty() { key.clone() } else { format!("{at}.{key}") };
+        let Some(slot) = b.get_mut(key) else {
+            return Err(path);
+        };
+        match (variant(slot), variant(v)) {
+            (Some(old), Some(new)) if old != new => *slot = v.clone(),
+            _ if slot.is_object() && v.is_object() => merge_json(slot, v, &path)?,
+            _ => *slot = v.clone(),
+        }
+    }
+    Ok(())
+}
+
+/// Settings of type `T` from JSON: fields left out take `T`'s defaults, and a key that is not a
+/// setting is an error naming its path (a typo would otherwise be ignored silently).
+///
+/// # Errors
+/// The JSON error, or ``unknown setting `path` ``.
+pub fn from_json_checked<T: Serialize + serde::de::DeserializeOwned + Default>(
+    text: &str,
+) -> std::result::Result<T, String> {
+    let given: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
+    let mut base = serde_json::to_value(T::default()).map_err(|e| e.to_string())?;
+    merge_json(&mut base, &given, "").map_err(|key| format!("unknown setting `{key}`"))?;
+    serde_json::from_value(given).map_err(|e| e.to_string())
 }

@@ -13,6 +13,9 @@ pub enum Error {
     /// A long run was cancelled (Ctrl-C from Python, or the caller's flag).
     #[error("cancelled")]
     Cancelled,
+    /// A task was stepped after its episode ended.
+    #[error("the episode has ended; call reset() first")]
+    EpisodeOver,
     /// A file could not be written or read.
     #[error("i/o error on {path}: {message}")]
     Io { path: String, message: String },

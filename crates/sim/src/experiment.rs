@@ -215,6 +215,25 @@ impl Default for QuantizerKind {
 }
 
 /// Checks that an action hold `[lo, hi]` (steps) has `1 <= lo <= hi`.
+/// Most steps one exploration may log (episodes × steps per episode): about 1.2 GB of log.
+/// Larger settings are refused before anything is allocated.
+pub const MAX_LOGGED_STEPS: usize = 10_000_000;
+
+/// `episodes` and `steps` positive, their product at most [`MAX_LOGGED_STEPS`].
+pub(crate) fn check_steps(field: &'static str, episodes: usize, steps: usize) -> Result<()> {
+    let total = episodes.checked_mul(steps);
+    if episodes == 0 || steps == 0 || total.is_none_or(|t| t > MAX_LOGGED_STEPS) {
+        return Err(Error::InvalidConfig {
+            field,
+            reason: format!(
+                "{episodes} episodes of {steps} steps: both must be > 0 and their product at most \
+                 {MAX_LOGGED_STEPS}"
+            ),
+        });
+    }
+    Ok(())
+}
+
 pub(crate) fn check_hold(field: &'static str, hold: [u32; 2]) -> Result<()> {
     if hold[0] >= 1 && hold[0] <= hold[1] {
         Ok(())
@@ -449,12 +468,8 @@ impl RunConfig {
         self.learn.q.validate()?;
         self.shoot.validate()?;
         self.pass.validate()?;
-        if self.explore.episodes == 0 {
-            return Err(Error::InvalidConfig {
-                field: "explore.episodes",
-                reason: "must be > 0".into(),
-            });
-        }
+        let longest = self.shoot.max_steps.max(self.pass.max_steps) as usize;
+        check_steps("explore.episodes", self.explore.episodes, longest)?;
         check_hold("explore.hold", self.explore.hold)?;
         if !(0.0..=1.0).contains(&self.learn.eval_epsilon) {
             return Err(Error::InvalidConfig {

@@ -13,6 +13,35 @@ fn io_error(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Io { path: path.display().to_string(), message: e.to_string() }
 }
 
+/// Writes a file whole or not at all: `write` fills a temporary file beside `path` (same
+/// directory, so on the same file system), which then replaces `path` in one rename. On any
+/// error the temporary file is removed and `path` is left as it was: a full disk or a failed
+/// encoder never leaves a truncated file under the final name.
+///
+/// # Errors
+/// [`Error::Io`] naming `path` when it has no file name or any step fails.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> Result<()> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| io_error(path, "not a file name"))?
+        .to_string_lossy()
+        .into_owned();
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut w = BufWriter::new(File::create(&tmp)?);
+        write(&mut w)?;
+        w.into_inner().map_err(std::io::IntoInnerError::into_error)?.sync_data()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io_error(path, e)
+    })
+}
+
 fn write_png(
     path: &Path,
     width: usize,
@@ -37,13 +66,14 @@ fn write_png(
             ),
         });
     }
-    let file = File::create(path).map_err(|e| io_error(path, e))?;
-    let mut encoder = png::Encoder::new(BufWriter::new(file), w, h);
-    encoder.set_color(colour);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().map_err(|e| io_error(path, e))?;
-    writer.write_image_data(data).map_err(|e| io_error(path, e))?;
-    writer.finish().map_err(|e| io_error(path, e))
+    write_atomic(path, |out| {
+        let mut encoder = png::Encoder::new(out, w, h);
+        encoder.set_color(colour);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
+        writer.write_image_data(data).map_err(std::io::Error::other)?;
+        writer.finish().map_err(std::io::Error::other)
+    })
 }
 
 /// Writes an RGB image (`height × width × 3` bytes, row-major) as an 8-bit PNG.

@@ -158,6 +158,12 @@ impl TaskConfig {
         }
         check_range("task.kick_speed", self.kick_speed)?;
         positive("task.kick_speed[0]", self.kick_speed[0])?;
+        crate::config::within(
+            "task.kick_speed[1]",
+            self.kick_speed[1],
+            0.0,
+            crate::config::MAX_BALL_SPEED,
+        )?;
         crate::config::non_negative("task.aim_noise", self.aim_noise)?;
         check_range("task.shooter_distance", self.shooter_distance)?;
         positive("task.shooter_distance[0]", self.shooter_distance[0])?;
@@ -333,10 +339,7 @@ impl Task {
     /// Stepping a finished episode is an error (call [`Task::reset`]).
     pub fn step(&mut self, action: Action) -> Result<Transition> {
         if self.done {
-            return Err(Error::InvalidConfig {
-                field: "task",
-                reason: "the episode has ended; call reset() first".into(),
-            });
+            return Err(Error::EpisodeOver);
         }
         let learner = self.learner();
         let mut actions = [Action::Stop; NUM_ROBOTS];

@@ -33,7 +33,9 @@ use rapier2d::prelude::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::config::{BallConfig, FieldConfig, RobotConfig, non_negative, positive};
+use crate::config::{
+    BallConfig, FieldConfig, MAX_BALL_SPEED, MAX_DAMPING, RobotConfig, non_negative, positive,
+};
 use crate::error::{Error, Result};
 use crate::robot::{Action, arc_displacement, car_step};
 use crate::scene::{Pose2, Scene};
@@ -47,6 +49,8 @@ pub const PASSER: usize = 1;
 
 /// Largest number of physics substeps per world step accepted by [`WorldConfig::validate`].
 pub const MAX_SUBSTEPS: u32 = 64;
+/// Longest accepted world step (s).
+pub const MAX_DT: f32 = 0.1;
 
 /// Everything needed to build a [`World`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -111,8 +115,11 @@ impl WorldConfig {
         self.ball.validate()?;
         self.robot.validate()?;
         positive("world.dt", self.dt)?;
-        if self.dt > 1.0 {
-            return Err(invalid("world.dt", format!("must be at most 1 s, got {}", self.dt)));
+        if self.dt > MAX_DT {
+            return Err(invalid(
+                "world.dt",
+                format!("must be at most {MAX_DT} s, got {}", self.dt),
+            ));
         }
         if self.substeps == 0 || self.substeps > MAX_SUBSTEPS {
             return Err(invalid(
@@ -120,16 +127,34 @@ impl WorldConfig {
                 format!("must be in 1..={MAX_SUBSTEPS}, got {}", self.substeps),
             ));
         }
-        non_negative("world.friction", self.friction)?;
-        non_negative("world.ball_angular_damping", self.ball_angular_damping)?;
-        non_negative("world.start_jitter", self.start_jitter)?;
-        non_negative("world.start_heading_jitter", self.start_heading_jitter)?;
-        if !(self.ball_start_velocity[0].is_finite() && self.ball_start_velocity[1].is_finite()) {
+        crate::config::within("world.friction", self.friction, 0.0, MAX_DAMPING)?;
+        crate::config::within(
+            "world.ball_angular_damping",
+            self.ball_angular_damping,
+            0.0,
+            MAX_DAMPING,
+        )?;
+        // The robots have no continuous collision detection: one substep must not carry a
+        // robot further than half of its own half-width or of a wall's thickness, so that
+        // it cannot pass through a wall, the goal or the other robot.
+        let travel = self.robot.speed * self.dt / self.substeps as f32;
+        let limit =
+            0.5 * (0.5 * self.robot.width.min(self.robot.length)).min(self.field.wall_thickness);
+        if travel > limit {
             return Err(invalid(
-                "world.ball_start_velocity",
-                format!("must be finite, got {:?}", self.ball_start_velocity),
+                "robot.speed",
+                format!(
+                    "{} m/s moves a robot {travel:.4} m per physics step of {:.4} s, more than \
+                     {limit:.4} m (half the smaller of its half-width and the wall \
+                     thickness); lower the speed or raise world.substeps",
+                    self.robot.speed,
+                    self.dt / self.substeps as f32
+                ),
             ));
         }
+        check_ball_velocity("world.ball_start_velocity", self.ball_start_velocity)?;
+        non_negative("world.start_jitter", self.start_jitter)?;
+        non_negative("world.start_heading_jitter", self.start_heading_jitter)?;
         let robots = [self.shooter_start, self.passer_start];
         check_placement(&self.field, &self.ball, &self.robot, self.ball_start, &robots)
             .map_err(|(field, reason)| invalid(field, reason))
@@ -139,6 +164,19 @@ impl WorldConfig {
     #[must_use]
     pub fn max_yaw_rate(&self) -> f32 {
         Action::ForwardLeft.velocity(&self.robot).1
+    }
+}
+
+/// A ball velocity finite and at most [`MAX_BALL_SPEED`] in magnitude.
+pub(crate) fn check_ball_velocity(field: &'static str, v: [f32; 2]) -> Result<()> {
+    let speed = v[0].hypot(v[1]);
+    if speed.is_finite() && speed <= MAX_BALL_SPEED {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must be finite with a speed of at most {MAX_BALL_SPEED} m/s, got {v:?}"),
+        ))
     }
 }
 
@@ -434,9 +472,7 @@ impl World {
     /// Places the ball at `position` with velocity `velocity` (a "kick" start). Errors if the ball
     /// would not be fully inside the field or would overlap a robot; the world is unchanged then.
     pub fn set_ball(&mut self, position: [f32; 2], velocity: [f32; 2]) -> Result<()> {
-        if !(velocity[0].is_finite() && velocity[1].is_finite()) {
-            return Err(invalid("ball velocity", format!("must be finite, got {velocity:?}")));
-        }
+        check_ball_velocity("ball velocity", velocity)?;
         check_placement(
             &self.config.field,
             &self.config.ball,
@@ -480,9 +516,7 @@ impl World {
         ball_velocity: [f32; 2],
         robots: [Pose2; NUM_ROBOTS],
     ) -> Result<()> {
-        if !(ball_velocity[0].is_finite() && ball_velocity[1].is_finite()) {
-            return Err(invalid("ball velocity", format!("must be finite, got {ball_velocity:?}")));
-        }
+        check_ball_velocity("ball velocity", ball_velocity)?;
         check_placement(&self.config.field, &self.config.ball, &self.config.robot, ball, &robots)
             .map_err(|(field, reason)| invalid(field, reason))?;
         for (i, pose) in robots.into_iter().enumerate() {

@@ -4,7 +4,7 @@
 use cvasoccer_core::rl::BinConfig;
 use cvasoccer_sim::experiment::QuantizerKind;
 use cvasoccer_sim::experiment::plot::LinePlot;
-use cvasoccer_sim::experiment::report::{CliArgs, ReproduceConfig, reproduce};
+use cvasoccer_sim::experiment::report::{CliArgs, ReproduceConfig, reproduce, write_text};
 use cvasoccer_sim::experiment::tables::mean_std;
 
 fn tiny() -> ReproduceConfig {
@@ -149,13 +149,75 @@ fn settings_are_read_from_a_config_file() {
     assert!(err.contains("broken.json") && err.contains("line 2"), "{err}");
     let missing = dir.join("missing.json").display().to_string();
     assert!(args(&["--config", &missing]).config().is_err());
-    // The binaries save what they ran with, and that file runs the same settings again.
+    // The binaries save what they ran with, last, and that file runs the same settings again.
     let out = dir.join("out").display().to_string();
     let a = args(&["--quick", "--out", &out]);
     a.prepare().unwrap();
-    let saved = a.config_saved().unwrap();
-    let again = dir.join("out").join("config.json").display().to_string();
-    assert_eq!(args(&["--config", &again]).config().unwrap(), saved);
+    let saved_path = dir.join("out").join("config.json");
+    std::fs::write(&saved_path, "{\"seed\": 99}").unwrap();
+    let started = a.start().unwrap();
+    // A run in progress (or one that failed) leaves no config.json claiming the directory.
+    assert!(!saved_path.exists());
+    a.finish(&started).unwrap();
+    let again = saved_path.display().to_string();
+    assert_eq!(args(&["--config", &again]).config().unwrap(), started);
+    // A bad value is refused before the old config.json is touched.
+    let bad = file("zero.json", r#"{"fig5": {"steps": 0}}"#);
+    let err = args(&["--config", &bad, "--out", &out]).start().unwrap_err().to_string();
+    assert!(err.contains("fig5.steps"), "{err}");
+    assert!(saved_path.exists());
+    // No temporary file is left behind.
+    let names: Vec<String> = std::fs::read_dir(dir.join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["config.json"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn degenerate_and_oversized_settings_are_refused_naming_the_field() {
+    let cases = [
+        (r#"{"fig5": {"steps": 0}}"#, "fig5.steps"),
+        (r#"{"table2": {"tasks": []}}"#, "table2.tasks"),
+        (r#"{"table2": {"tasks": ["Shoot", "Shoot"]}}"#, "table2.tasks"),
+        (r#"{"table2": {"seeds": 0}}"#, "table2.seeds"),
+        (r#"{"table1": {"agents": {"feature_noise": -1.0}}}"#, "table1.agents"),
+        (r#"{"table3": {"feature_noise": -0.5}}"#, "table3.feature_noise"),
+        (r#"{"table3": {"episodes": 0}}"#, "table3"),
+        (r#"{"table1": {"agents": {"episodes": 1000000, "steps": 1000000}}}"#, "table1.agents"),
+        (r#"{"table1": {"run": {"explore": {"episodes": 1000000000000}}}}"#, "explore.episodes"),
+    ];
+    for (json, field) in cases {
+        let config = ReproduceConfig::from_json(json).expect("parses");
+        let err = config.validate().expect_err(json).to_string();
+        assert!(err.contains(field), "{json}: {err}");
+    }
+    ReproduceConfig::default().validate().expect("the defaults are valid");
+    ReproduceConfig::quick().validate().expect("the quick settings are valid");
+}
+
+#[test]
+fn out_must_name_a_directory() {
+    let parsed = CliArgs::parse(["--out".to_owned(), String::new()]);
+    assert!(parsed.unwrap_err().contains("--out needs a directory"));
+}
+
+#[test]
+fn a_failed_write_leaves_the_old_file_whole() {
+    let dir = std::env::temp_dir().join(format!("cvasoccer-atomic-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("table.json");
+    write_text(&path, "complete").unwrap();
+    let err = cvasoccer_sim::image_io::write_atomic(&path, |w| {
+        std::io::Write::write_all(w, b"partial")?;
+        Err(std::io::Error::other("disk full"))
+    })
+    .unwrap_err();
+    assert!(err.to_string().contains("disk full"), "{err}");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "complete");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "no temporary file left");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

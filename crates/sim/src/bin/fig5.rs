@@ -14,7 +14,7 @@ use cvasoccer_sim::experiment::tables::fig5;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config_saved()?;
+        let config = args.start()?;
         let f = fig5(&config.fig5, config.seed, None)?;
         println!(
             "one-step prediction error RMS over {} steps: ball y {:.2} px, goal top-left corner y {:.2} px",
@@ -23,6 +23,7 @@ fn main() -> ExitCode {
             f.rms[1]
         );
         write_json(&args.out.join("fig5.json"), &f)?;
-        write_fig5(&f, &args.out)
+        write_fig5(&f, &args.out)?;
+        args.finish(&config)
     })
 }

@@ -16,10 +16,11 @@ use cvasoccer_sim::experiment::tables::table1;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config_saved()?;
+        let config = args.start()?;
         let t = table1(&config.table1, config.seed, None)?;
         println!("{}", table1_markdown(&t));
         write_json(&args.out.join("table1.json"), &t)?;
-        write_search_curves(&t, config.table1.run.search.criterion.name(), &args.out)
+        write_search_curves(&t, config.table1.run.search.criterion.name(), &args.out)?;
+        args.finish(&config)
     })
 }

@@ -17,13 +17,15 @@ use cvasoccer_sim::experiment::tables::table2;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config_saved()?.table2;
-        let n = (config.seeds * config.tasks.len() * StateKind::ALL.len()) as u64;
+        let config = args.start()?;
+        let t2 = &config.table2;
+        let n = (t2.seeds * t2.tasks.len() * StateKind::ALL.len()) as u64;
         let bar = progress_bar(n, "table 2 runs");
-        let t = table2(&config, Some(&bar), None)?;
+        let t = table2(t2, Some(&bar), None)?;
         bar.finish_and_clear();
         println!("{}", table2_markdown(&t));
         write_json(&args.out.join("table2.json"), &(summarize_table2(&t), &t))?;
-        write_learning_curves(&t, &args.out)
+        write_learning_curves(&t, &args.out)?;
+        args.finish(&config)
     })
 }

@@ -13,9 +13,10 @@ use cvasoccer_sim::experiment::tables::table3;
 
 fn main() -> ExitCode {
     CliArgs::run_main(|args| {
-        let config = args.config_saved()?;
+        let config = args.start()?;
         let t = table3(&config.table3, config.seed, None)?;
         println!("{}", table3_markdown(&t));
-        write_json(&args.out.join("table3.json"), &t)
+        write_json(&args.out.join("table3.json"), &t)?;
+        args.finish(&config)
     })
 }

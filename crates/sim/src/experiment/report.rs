@@ -62,7 +62,10 @@ impl CliArgs {
         while let Some(arg) = it.next() {
             match arg.as_str() {
                 "--quick" => out.quick = true,
-                "--out" => out.out = PathBuf::from(it.next().ok_or("--out needs a directory")?),
+                "--out" => match it.next() {
+                    Some(dir) if !dir.is_empty() => out.out = PathBuf::from(dir),
+                    _ => return Err("--out needs a directory".into()),
+                },
                 "--seeds" => out.seeds = Some(number("--seeds", it.next())?),
                 "--threads" => out.threads = Some(number("--threads", it.next())?),
                 "--config" => {
@@ -128,15 +131,27 @@ impl CliArgs {
         Ok(c)
     }
 
-    /// [`CliArgs::config`], also written to `config.json` in the output directory, so that
-    /// `--config DIR/config.json` runs the same experiment again.
+    /// [`CliArgs::config`], checked ([`ReproduceConfig::validate`]), before a run: removes the
+    /// output directory's `config.json`, which [`CliArgs::finish`] writes again once every
+    /// result is written. A directory holds a complete run exactly when it has a
+    /// `config.json`, and `--config DIR/config.json` runs that experiment again.
     ///
     /// # Errors
-    /// As [`CliArgs::config`], and [`Error::Io`] if the file cannot be written.
-    pub fn config_saved(&self) -> Result<ReproduceConfig> {
+    /// As [`CliArgs::config`], [`Error::InvalidConfig`] naming a bad value, and [`Error::Io`]
+    /// if the old `config.json` cannot be removed.
+    pub fn start(&self) -> Result<ReproduceConfig> {
         let config = self.config()?;
-        write_json(&self.out.join("config.json"), &config)?;
+        config.validate()?;
+        remove_config(&self.out)?;
         Ok(config)
+    }
+
+    /// Marks the run in the output directory complete: writes its `config.json`.
+    ///
+    /// # Errors
+    /// [`Error::Io`] if the file cannot be written.
+    pub fn finish(&self, config: &ReproduceConfig) -> Result<()> {
+        write_json(&self.out.join("config.json"), config)
     }
 }
 
@@ -144,13 +159,22 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Io { path: path.display().to_string(), message: e.to_string() }
 }
 
+/// Removes `dir/config.json` if there is one (see [`CliArgs::start`]).
+fn remove_config(dir: &Path) -> Result<()> {
+    let path = dir.join("config.json");
+    match std::fs::remove_file(&path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_err(&path, e)),
+        _ => Ok(()),
+    }
+}
+
 fn create_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))
 }
 
-/// Writes `text` to `path`.
+/// Writes `text` to `path`, whole or not at all ([`crate::image_io::write_atomic`]).
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|e| io_err(path, e))
+    crate::image_io::write_atomic(path, |w| std::io::Write::write_all(w, text.as_bytes()))
 }
 
 /// Writes `value` as pretty JSON to `path`.
@@ -204,6 +228,17 @@ impl Default for ReproduceConfig {
 }
 
 impl ReproduceConfig {
+    /// Checks every part ([`Table1Config::validate`] and the others) before anything runs.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first bad setting.
+    pub fn validate(&self) -> Result<()> {
+        self.table1.validate()?;
+        self.table2.validate()?;
+        self.table3.validate()?;
+        self.fig5.validate()
+    }
+
     /// The small version (`--quick`): fewer seeds, episodes and trials.
     #[must_use]
     pub fn quick() -> Self {
@@ -257,7 +292,7 @@ impl ReproduceConfig {
         }
         let mut merged =
             serde_json::to_value(Self::default()).map_err(|e| invalid(e.to_string()))?;
-        merge_json(&mut merged, &given, "").map_err(|key| Error::InvalidConfig {
+        crate::config::merge_json(&mut merged, &given, "").map_err(|key| Error::InvalidConfig {
             field: "--config",
             reason: format!("{key} is not a setting"),
         })?;
@@ -286,42 +321,6 @@ impl ReproduceConfig {
         c.fig5.steps = 100;
         c
     }
-}
-
-/// Merges `over` into `base` key by key; an object of another enum variant replaces the
-/// default whole. Returns the path of the first key of `over` that `base` lacks.
-fn merge_json(
-    base: &mut serde_json::Value,
-    over: &serde_json::Value,
-    at: &str,
-) -> std::result::Result<(), String> {
-    use serde_json::Value;
-    // The variant name of a serialised enum value (`{"KMeans": {...}}`).
-    fn variant(v: &Value) -> Option<&str> {
-        match v {
-            Value::Object(m) if m.len() == 1 => {
-                m.keys().next().filter(|k| k.starts_with(|c: char| c.is_ascii_uppercase()))
-            }
-            _ => None,
-        }
-        .map(String::as_str)
-    }
-    let (Value::Object(b), Value::Object(o)) = (&mut *base, over) else {
-        *base = over.clone();
-        return Ok(());
-    };
-    for (key, v) in o {
-        let path = if at.is_empty() { key.clone() } else { format!("{at}.{key}") };
-        let Some(slot) = b.get_mut(key) else {
-            return Err(path);
-        };
-        match (variant(slot), variant(v)) {
-            (Some(old), Some(new)) if old != new => *slot = v.clone(),
-            _ if slot.is_object() && v.is_object() => merge_json(slot, v, &path)?,
-            _ => *slot = v.clone(),
-        }
-    }
-    Ok(())
 }
 
 /// Mean and std of one task and state kind (the machine-readable Table 2).
@@ -385,7 +384,9 @@ pub fn reproduce(
     progress: bool,
     cancel: Option<&AtomicBool>,
 ) -> Result<Report> {
+    config.validate()?;
     create_dir(out)?;
+    remove_config(out)?;
     let mut seconds = std::collections::BTreeMap::new();
     let t = Instant::now();
     let t1 = table1(&config.table1, config.seed, cancel)?;
@@ -417,16 +418,18 @@ pub fn reproduce(
     Ok(report)
 }
 
-/// Writes `results.json`, `config.json`, `REPORT.md`, the CSV and the PNG plots into `out`.
+/// Writes `results.json`, `REPORT.md`, the CSV and the PNG plots into `out`, and `config.json`
+/// last: a directory with a `config.json` holds a complete run (see [`CliArgs::start`]).
 pub fn write_report(report: &Report, out: &Path) -> Result<()> {
     create_dir(out)?;
+    remove_config(out)?;
     write_json(&out.join("results.json"), report)?;
-    write_json(&out.join("config.json"), &report.config)?;
     write_fig5(&report.fig5, out)?;
     write_learning_curves(&report.table2, out)?;
     let criterion = report.config.table1.run.search.criterion.name();
     write_search_curves(&report.table1, criterion, out)?;
-    write_text(&out.join("REPORT.md"), &markdown(report))
+    write_text(&out.join("REPORT.md"), &markdown(report))?;
+    write_json(&out.join("config.json"), &report.config)
 }
 
 /// Writes `fig5.csv`, `fig5_ball_y.png` and `fig5_goal_corner_y.png`.

@@ -165,6 +165,19 @@ pub struct AgentExploreConfig {
     pub feature_noise: f32,
 }
 
+impl AgentExploreConfig {
+    /// Checks the settings (`field` names them in errors): episodes and steps positive and
+    /// within [`super::MAX_LOGGED_STEPS`] together, a valid hold, a finite non-negative noise.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first bad setting.
+    pub fn validate(&self, field: &'static str) -> Result<()> {
+        super::check_steps(field, self.episodes, self.steps)?;
+        super::check_hold(field, self.hold)?;
+        crate::config::non_negative(field, self.feature_noise)
+    }
+}
+
 impl Default for AgentExploreConfig {
     fn default() -> Self {
         Self {
@@ -276,6 +289,21 @@ impl Default for Table1Config {
     }
 }
 
+impl Table1Config {
+    /// Checks every setting before anything runs.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first bad setting.
+    pub fn validate(&self) -> Result<()> {
+        self.run.validate()?;
+        self.agents.validate("table1.agents")?;
+        if let Some(hold) = self.short_hold {
+            super::check_hold("table1.short_hold", hold)?;
+        }
+        Ok(())
+    }
+}
+
 /// One evaluated (lag, order, log|R̂|, criterion) of a search.
 pub type SearchPoint = (usize, usize, f64, f64);
 
@@ -325,10 +353,7 @@ fn identify_row(
 
 /// Runs Table 1 with `seed`.
 pub fn table1(config: &Table1Config, seed: u64, cancel: Option<&AtomicBool>) -> Result<Table1> {
-    config.run.validate()?;
-    if let Some(hold) = config.short_hold {
-        super::check_hold("table1.short_hold", hold)?;
-    }
+    config.validate()?;
     let mut rows = Vec::new();
     let mut search = Vec::new();
     for (row, id) in table1_rows(&config.run, &config.agents, seed, cancel)? {
@@ -396,6 +421,47 @@ pub struct Table2Config {
     pub first_seed: u64,
     /// The tasks.
     pub tasks: Vec<TaskKind>,
+}
+
+/// Most learning seeds one Table 2 may ask for.
+pub const MAX_SEEDS: usize = 100_000;
+
+impl Table2Config {
+    /// Checks every setting before anything runs: seeds in 1..=[`MAX_SEEDS`] and one task at
+    /// least, each at most once (an empty table would read as a finished run).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first bad setting.
+    pub fn validate(&self) -> Result<()> {
+        self.run.validate()?;
+        if self.seeds == 0 || self.seeds > MAX_SEEDS {
+            return Err(Error::InvalidConfig {
+                field: "table2.seeds",
+                reason: format!("must be in 1..={MAX_SEEDS}, got {}", self.seeds),
+            });
+        }
+        if self.first_seed.checked_add(self.seeds as u64).is_none() {
+            return Err(Error::InvalidConfig {
+                field: "table2.first_seed",
+                reason: format!("{} + {} seeds overflows", self.first_seed, self.seeds),
+            });
+        }
+        if self.tasks.is_empty() {
+            return Err(Error::InvalidConfig {
+                field: "table2.tasks",
+                reason: "must name at least one task".into(),
+            });
+        }
+        for (i, t) in self.tasks.iter().enumerate() {
+            if self.tasks[..i].contains(t) {
+                return Err(Error::InvalidConfig {
+                    field: "table2.tasks",
+                    reason: format!("{t:?} is listed twice"),
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for Table2Config {
@@ -471,10 +537,7 @@ pub fn table2(
     progress: Option<&ProgressBar>,
     cancel: Option<&AtomicBool>,
 ) -> Result<Table2> {
-    config.run.validate()?;
-    if config.seeds == 0 {
-        return Err(Error::InvalidConfig { field: "table2.seeds", reason: "must be > 0".into() });
-    }
+    config.validate()?;
     let jobs: Vec<(TaskKind, u64)> = config
         .tasks
         .iter()
@@ -564,6 +627,18 @@ pub struct Table3Config {
     pub steps: usize,
     /// Measurement noise (pixels) on both robots' features, on top of the noisy camera.
     pub feature_noise: f32,
+}
+
+impl Table3Config {
+    /// Checks every setting before anything runs.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first bad setting.
+    pub fn validate(&self) -> Result<()> {
+        self.run.validate()?;
+        super::check_steps("table3", self.episodes, self.steps)?;
+        crate::config::non_negative("table3.feature_noise", self.feature_noise)
+    }
 }
 
 impl Default for Table3Config {
@@ -663,7 +738,7 @@ pub fn explore_pair(
 
 /// Runs Table 3 and the model swap with `seed`.
 pub fn table3(config: &Table3Config, seed: u64, cancel: Option<&AtomicBool>) -> Result<Table3> {
-    config.run.validate()?;
+    config.validate()?;
     let mut soccer = config.run.soccer.clone();
     soccer.camera.noise = NoiseMode::Real;
     let [shooter_log, passer_log] = explore_pair(&soccer, config, seed, cancel)?;
@@ -736,6 +811,18 @@ pub struct Fig5Config {
     pub steps: usize,
 }
 
+impl Fig5Config {
+    /// Checks every setting before anything runs (a trace of 0 steps would report an RMS of 0,
+    /// which reads as a perfect prediction).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first bad setting.
+    pub fn validate(&self) -> Result<()> {
+        self.run.validate()?;
+        super::check_steps("fig5.steps", 1, self.steps)
+    }
+}
+
 impl Default for Fig5Config {
     fn default() -> Self {
         Self { run: RunConfig::default(), steps: 300 }
@@ -783,7 +870,7 @@ fn rms(v: &[f64]) -> f64 {
 
 /// Runs Fig. 5 with `seed`: identify on one exploration, trace the errors on another.
 pub fn fig5(config: &Fig5Config, seed: u64, cancel: Option<&AtomicBool>) -> Result<Fig5> {
-    config.run.validate()?;
+    config.validate()?;
     let mut run = config.run.clone();
     run.soccer.camera.noise = NoiseMode::Real;
     let (_, models) = explore_and_identify(&run, TaskKind::Shoot, seed)?;
