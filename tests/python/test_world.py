@@ -87,3 +87,21 @@ def test_batch_matches_single_worlds() -> None:
             np.testing.assert_array_equal(out[i, 1], w.features(1))
     with pytest.raises(cvasoccer.ShapeError):
         batch.step(np.zeros((2, 2), dtype=np.int64))
+
+
+def test_snapshot_json_is_checked_before_use() -> None:
+    world = cvasoccer.World(seed=4)
+    for _ in range(10):
+        world.step(2, 1)
+    text = world.snapshot().to_json()
+    back = cvasoccer._cvasoccer.Snapshot.from_json(text)
+    world.restore(back)
+    # One edited character: the checksum catches it, nothing reaches the physics.
+    i = text.index('\\"steps\\":') + 10
+    edited = text[:i] + ("2" if text[i] == "1" else "1") + text[i + 1 :]
+    with pytest.raises(cvasoccer.ConfigError, match="checksum"):
+        cvasoccer._cvasoccer.Snapshot.from_json(edited)
+    # A snapshot restores only into a world of the same configuration (camera included).
+    small = cvasoccer.World({"camera": {"width": 80, "height": 60}})
+    with pytest.raises(cvasoccer.ConfigError, match="camera"):
+        small.restore(back)

@@ -98,14 +98,15 @@ pub struct Snapshot {
 impl Snapshot {
     /// The snapshot as JSON.
     fn to_json(&self) -> PyResult<String> {
-        serde_json::to_string(&self.inner).map_err(|e| value_err(e.to_string()))
+        self.inner.to_json().map_err(sim_err)
     }
-    /// A snapshot from [`Snapshot::to_json`].
+    /// A snapshot from [`Snapshot::to_json`], checked (format, checksum, configuration, state).
     #[staticmethod]
-    fn from_json(s: &str) -> PyResult<Snapshot> {
-        serde_json::from_str(s)
-            .map(|inner| Snapshot { inner })
-            .map_err(|e| value_err(format!("not a serialised snapshot: {e}")))
+    fn from_json(py: Python<'_>, s: &str) -> PyResult<Snapshot> {
+        let s = s.to_owned();
+        detached(py, move || {
+            guard(|| SoccerSnapshot::from_json(&s).map(|inner| Snapshot { inner }).map_err(sim_err))
+        })
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
         Ok((slf.get_type().getattr("from_json")?, (slf.get().to_json()?,)))
@@ -192,10 +193,7 @@ impl World {
     }
     /// Restores a state from [`World::snapshot`].
     fn restore(&mut self, snapshot: &Snapshot) -> PyResult<()> {
-        guard(|| {
-            self.inner.restore(&snapshot.inner);
-            Ok(())
-        })
+        guard(|| self.inner.restore(&snapshot.inner).map_err(sim_err))
     }
 }
 

@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::camera::{Camera, CameraConfig, Frame};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::robot::Action;
 use crate::scene::{Pose2, Scene};
 use crate::vision::{Features, Vision, VisionConfig};
@@ -109,12 +109,33 @@ pub enum Viewers {
     None,
 }
 
-/// The full state of a [`Soccer`], restorable bit for bit.
+/// The full state of a [`Soccer`], restorable bit for bit, with the camera and vision settings
+/// it was taken under.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SoccerSnapshot {
     world: WorldSnapshot,
+    camera: CameraConfig,
+    vision: VisionConfig,
     eye_rngs: [ChaCha8Rng; NUM_ROBOTS],
     features: [Features; NUM_ROBOTS],
+}
+
+/// Format name and version of serialised snapshots ([`SoccerSnapshot::to_json`]).
+pub const SNAPSHOT_FORMAT: &str = "cvasoccer-snapshot";
+/// Version of the serialised snapshot format; other versions are refused.
+pub const SNAPSHOT_VERSION: u32 = 1;
+/// Largest serialised snapshot accepted (bytes); a snapshot of the default world is about
+/// 60 kB.
+pub const MAX_SNAPSHOT_BYTES: usize = 16 << 20;
+
+/// The serialised form: the state as a JSON string and its CRC-32.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Envelope {
+    format: String,
+    version: u32,
+    crc32: u32,
+    state: String,
 }
 
 /// The world with one [`Eye`] per robot.
@@ -227,6 +248,8 @@ impl Soccer {
     pub fn snapshot(&self) -> SoccerSnapshot {
         SoccerSnapshot {
             world: self.world.snapshot(),
+            camera: self.config.camera.clone(),
+            vision: self.config.vision.clone(),
             eye_rngs: [self.eyes[0].rng.clone(), self.eyes[1].rng.clone()],
             features: [self.eyes[0].features, self.eyes[1].features],
         }
@@ -234,13 +257,34 @@ impl Soccer {
 
     /// Restores a state taken by [`Soccer::snapshot`]; the continuation is bit-identical. The frame
     /// buffers keep their contents until the next observation renders new ones.
-    pub fn restore(&mut self, snapshot: &SoccerSnapshot) {
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when the snapshot was taken under another configuration (world,
+    /// camera or vision): build a world from [`SoccerSnapshot::config`] to restore it.
+    pub fn restore(&mut self, snapshot: &SoccerSnapshot) -> Result<()> {
+        let config = snapshot.config();
+        for (part, same) in [
+            ("world", config.world == self.config.world),
+            ("camera", config.camera == self.config.camera),
+            ("vision", config.vision == self.config.vision),
+        ] {
+            if !same {
+                return Err(Error::InvalidConfig {
+                    field: "snapshot",
+                    reason: format!(
+                        "taken under another {part} configuration than this world's; build a \
+                         world from the snapshot's config to restore it"
+                    ),
+                });
+            }
+        }
         self.world.restore(snapshot.world_snapshot());
         self.scene = self.world.scene();
         for (i, eye) in self.eyes.iter_mut().enumerate() {
             eye.rng = snapshot.eye_rngs[i].clone();
             eye.features = snapshot.features[i];
         }
+        Ok(())
     }
 }
 
@@ -249,5 +293,68 @@ impl SoccerSnapshot {
     #[must_use]
     pub fn world_snapshot(&self) -> &WorldSnapshot {
         &self.world
+    }
+
+    /// The configuration the snapshot was taken under.
+    #[must_use]
+    pub fn config(&self) -> SoccerConfig {
+        SoccerConfig {
+            world: self.world.config().clone(),
+            camera: self.camera.clone(),
+            vision: self.vision.clone(),
+        }
+    }
+
+    /// The snapshot as JSON: format name, version, the state and its CRC-32.
+    ///
+    /// # Errors
+    /// [`Error::Io`] if serialisation fails (it does not for a snapshot of a live world).
+    pub fn to_json(&self) -> Result<String> {
+        let fail =
+            |e: serde_json::Error| Error::Io { path: "snapshot".into(), message: e.to_string() };
+        let state = serde_json::to_string(self).map_err(fail)?;
+        let envelope = Envelope {
+            format: SNAPSHOT_FORMAT.into(),
+            version: SNAPSHOT_VERSION,
+            crc32: crc32fast::hash(state.as_bytes()),
+            state,
+        };
+        serde_json::to_string(&envelope).map_err(fail)
+    }
+
+    /// A snapshot from [`SoccerSnapshot::to_json`], checked before it can reach the physics:
+    /// at most [`MAX_SNAPSHOT_BYTES`], this format and version, an intact CRC-32 (any edit or
+    /// corruption is refused), a valid configuration, and a world state that fits a world built
+    /// from that configuration ([`WorldSnapshot::check`]). The checksum is not a signature: a
+    /// snapshot from an untrusted source is as unsafe as any pickle.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming what is wrong.
+    pub fn from_json(text: &str) -> Result<Self> {
+        let bad = |reason: String| Error::InvalidConfig { field: "snapshot", reason };
+        if text.len() > MAX_SNAPSHOT_BYTES {
+            return Err(bad(format!(
+                "{} bytes, more than the limit of {MAX_SNAPSHOT_BYTES}",
+                text.len()
+            )));
+        }
+        let envelope: Envelope = serde_json::from_str(text)
+            .map_err(|e| bad(format!("not a serialised snapshot: {e}")))?;
+        if envelope.format != SNAPSHOT_FORMAT || envelope.version != SNAPSHOT_VERSION {
+            return Err(bad(format!(
+                "format {:?} version {}, expected {SNAPSHOT_FORMAT:?} version {SNAPSHOT_VERSION}",
+                envelope.format, envelope.version
+            )));
+        }
+        if crc32fast::hash(envelope.state.as_bytes()) != envelope.crc32 {
+            return Err(bad(
+                "the checksum does not match: the snapshot was modified or corrupted".into()
+            ));
+        }
+        let snapshot: Self = serde_json::from_str(&envelope.state)
+            .map_err(|e| bad(format!("not a serialised snapshot: {e}")))?;
+        snapshot.config().validate()?;
+        snapshot.world.check()?;
+        Ok(snapshot)
     }
 }

@@ -242,6 +242,56 @@ pub struct WorldSnapshot {
 }
 
 impl WorldSnapshot {
+    /// Checks a snapshot that came from outside the process (see
+    /// [`crate::perception::SoccerSnapshot::from_json`]) against a world built afresh from its
+    /// own configuration: the configuration valid, the same handles, body, collider and joint
+    /// counts and solver parameters, every body where its collider is, and finite positions
+    /// and velocities inside the walls.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first mismatch.
+    pub fn check(&self) -> Result<()> {
+        let bad = |what: &str| invalid("snapshot", format!("{what} does not fit its world"));
+        self.config.validate()?;
+        let (fresh, handles, _) = build(&self.config, self.seed);
+        let p = &self.physics;
+        if self.handles != handles {
+            return Err(bad("the body handles"));
+        }
+        let params = |x: &IntegrationParameters| serde_json::to_value(x).ok();
+        if params(&p.integration_parameters) != params(&fresh.integration_parameters) {
+            return Err(bad("the solver parameters"));
+        }
+        if p.bodies.len() != fresh.bodies.len()
+            || p.colliders.len() != fresh.colliders.len()
+            || !p.impulse_joints.is_empty()
+            || p.multibody_joints.multibodies().count() != 0
+        {
+            return Err(bad("the number of bodies, colliders or joints"));
+        }
+        let (hl, hw) = (0.5 * self.config.field.length, 0.5 * self.config.field.width);
+        let reach = hl + self.config.field.goal_depth + self.config.field.wall_thickness;
+        let bodies = [handles.ball, handles.robots[0], handles.robots[1]];
+        let colliders =
+            [handles.ball_collider, handles.robot_colliders[0], handles.robot_colliders[1]];
+        for (b, c) in bodies.into_iter().zip(colliders) {
+            let (Some(body), Some(collider)) = (p.bodies.get(b), p.colliders.get(c)) else {
+                return Err(bad("a body or collider handle"));
+            };
+            let (t, v) = (body.translation(), body.linvel());
+            let finite = [t.x, t.y, v.x, v.y, body.angvel(), body.rotation().angle()]
+                .iter()
+                .all(|x| x.is_finite());
+            if !finite || t.x.abs() > reach || t.y.abs() > hw + self.config.field.wall_thickness {
+                return Err(bad("a body's position or velocity"));
+            }
+            if collider.parent() != Some(b) || (collider.translation() - t).length() > 1e-3 {
+                return Err(bad("a collider's attachment"));
+            }
+        }
+        Ok(())
+    }
+
     /// The step counter at the time of the snapshot.
     #[must_use]
     pub fn steps(&self) -> u64 {
