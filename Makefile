@@ -7,7 +7,7 @@ export OPENBLAS_NUM_THREADS := 1
 export RAYON_NUM_THREADS ?= 2
 export PYO3_PYTHON := $(abspath $(PY))
 
-.PHONY: test lint fmt test-rust test-python build-dev venv reproduce quick bench bench-python bench-sippy clean
+.PHONY: test lint fmt test-rust test-python build-dev venv reproduce quick bench bench-python bench-sippy fuzz soak clean
 
 ## Everything CI checks: formatting, clippy, Rust tests, Python build + tests + stub check.
 test: lint test-rust test-python
@@ -56,6 +56,15 @@ bench-sippy: venv
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --locked
 	$(PY) -m pip install --quiet --disable-pip-version-check sippy-unipi==1.0.1
 	$(PY) scripts/bench_sippy.py $(ARGS)
+
+## Longer property-based and mutation runs than `make test`'s (Hypothesis, snapshot mutations).
+fuzz: build-dev
+	CVASOCCER_HYPOTHESIS=fuzz $(PY) -m pytest -q tests/python/test_fuzz.py
+	CVASOCCER_FUZZ_CASES=100000 cargo test --release --locked -p cvasoccer-sim --test snapshot_safety
+
+## 10 million world steps with both cameras: steps/s, non-finite states, escapes, wall overlap.
+soak:
+	cargo run --release --locked -p cvasoccer-sim --bin soak -- $(ARGS)
 
 clean:
 	cargo clean

@@ -105,3 +105,10 @@ def test_snapshot_json_is_checked_before_use() -> None:
     small = cvasoccer.World({"camera": {"width": 80, "height": 60}})
     with pytest.raises(cvasoccer.ConfigError, match="camera"):
         small.restore(back)
+
+
+def test_a_batch_too_large_for_memory_is_refused_before_allocating() -> None:
+    with pytest.raises(cvasoccer.ConfigError, match="limit of 8192 MB"):
+        cvasoccer.WorldBatch(10**5)
+    with pytest.raises(cvasoccer.ConfigError, match="n at most"):
+        cvasoccer.WorldBatch(400, {"camera": {"width": 1024, "height": 1024}})

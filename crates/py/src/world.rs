@@ -204,6 +204,9 @@ pub struct WorldBatch {
     worlds: Vec<Soccer>,
 }
 
+/// Memory budget of one [`WorldBatch`] (bytes).
+const MAX_BATCH_BYTES: usize = 8 << 30;
+
 #[pymethods]
 impl WorldBatch {
     #[new]
@@ -213,6 +216,24 @@ impl WorldBatch {
             return Err(value_err("a batch needs at least one world".into()));
         }
         let config: SoccerConfig = parse_config(config_json)?;
+        // About 16 bytes per camera pixel (image, masks, depth and label buffers) and 100 kB of
+        // physics per world, against a budget of 8 GiB: refused before anything is allocated.
+        let pixels = config.camera.width * config.camera.height;
+        let per_world = 2 * 16 * pixels + 100_000;
+        if n > MAX_BATCH_BYTES / per_world {
+            return Err(crate::errors::raise(
+                "ConfigError",
+                format!(
+                    "a batch of {n} worlds with {}x{} cameras needs about {} MB, more than the \
+                     limit of {} MB (n at most {})",
+                    config.camera.width,
+                    config.camera.height,
+                    n.saturating_mul(per_world) >> 20,
+                    MAX_BATCH_BYTES >> 20,
+                    MAX_BATCH_BYTES / per_world
+                ),
+            ));
+        }
         let worlds = detached(py, || {
             (0..n)
                 .map(|i| Soccer::new(config.clone(), seed.wrapping_add(i as u64)).map_err(sim_err))

@@ -112,7 +112,10 @@ fn random_mutations_never_panic() {
     let json = live().snapshot().to_json().expect("to_json");
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let mut accepted = 0;
-    for _ in 0..2000 {
+    // `make fuzz` raises the count.
+    let cases =
+        std::env::var("CVASOCCER_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(2000);
+    for _ in 0..cases {
         let mut bytes = json.clone().into_bytes();
         for _ in 0..rng.random_range(1..4) {
             let i = rng.random_range(0..bytes.len());
