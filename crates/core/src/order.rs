@@ -653,18 +653,24 @@ fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64
         let mut sxx = Mat::<f64>::zeros(n, n);
         let mut sxz = Mat::<f64>::zeros(n, d);
         let mut diverged = false;
-        for (z, u) in zs.iter().zip(&inputs) {
+        // Chunks of CHUNK samples keep the state buffer in cache; the state carries over.
+        'segments: for (z, u) in zs.iter().zip(&inputs) {
             let rows = z.len() / d;
-            states.clear();
-            states.resize(rows * n, 0.0);
-            if !simulate_states(th, u, n, m, &mut states) {
-                diverged = true;
-                break;
+            let mut x = vec![0.0; n];
+            for start in (0..rows).step_by(CHUNK) {
+                let len = CHUNK.min(rows - start);
+                states.clear();
+                states.resize(len * n, 0.0);
+                let uc = &u[start * m..(start + len) * m];
+                if !simulate_states(th, uc, n, m, &mut x, &mut states) {
+                    diverged = true;
+                    break 'segments;
+                }
+                let xs = MatRef::from_row_major_slice(&states, len, n);
+                let zr = MatRef::from_row_major_slice(&z[start * d..(start + len) * d], len, d);
+                matmul(sxx.as_mut(), Accum::Add, xs.transpose(), xs, 1.0, Par::Seq);
+                matmul(sxz.as_mut(), Accum::Add, xs.transpose(), zr, 1.0, Par::Seq);
             }
-            let x = MatRef::from_row_major_slice(&states, rows, n);
-            let zr = MatRef::from_row_major_slice(z, rows, d);
-            matmul(sxx.as_mut(), Accum::Add, x.transpose(), x, 1.0, Par::Seq);
-            matmul(sxz.as_mut(), Accum::Add, x.transpose(), zr, 1.0, Par::Seq);
         }
         if diverged {
             continue;
@@ -700,17 +706,27 @@ fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64
 
 /// Samples per block of the simulation recursion (see [`simulate_states`]).
 const BLOCK: usize = 4;
+/// Samples simulated per call of [`simulate_states`] by [`simulation_criteria`] (a multiple of
+/// [`BLOCK`]).
+const CHUNK: usize = 4096;
 
-/// The zero-state simulation of one segment with the order-n model Θ = [A B; C D], from its
-/// standardised inputs `u` (row-major N×m): writes x(t) row by row into `states` (N×n,
-/// row-major); returns false when the simulation diverges (an entry above 1e100 in magnitude or
-/// not finite).
+/// The simulation of a stretch of samples with the order-n model Θ = [A B; C D], from the
+/// state `x` and the standardised inputs `u` (row-major N×m): writes x(t) row by row into
+/// `states` (N×n, row-major) and leaves the state after the stretch in `x`; returns false when
+/// the simulation diverges (an entry above 1e100 in magnitude or not finite).
 ///
 /// The recursion runs in blocks of four samples, x(t+j) = Aʲ x(t) + v_j with v_j =
 /// Σ_{i<j} A^{j−1−i} B u(t+i) for j = 1..=4: the forced parts v of every block come from one
 /// matrix product, and the four products with x(t) are independent, so only one lies on the
 /// chain from block to block. Orders up to 12 run on fixed-size arrays.
-fn simulate_states(th: MatRef<'_, f64>, u: &[f64], n: usize, m: usize, states: &mut [f64]) -> bool {
+fn simulate_states(
+    th: MatRef<'_, f64>,
+    u: &[f64],
+    n: usize,
+    m: usize,
+    x: &mut Vec<f64>,
+    states: &mut [f64],
+) -> bool {
     let rows = states.len() / n;
     let full = rows / BLOCK;
     let a = th.submatrix(0, 0, n, n);
@@ -733,25 +749,24 @@ fn simulate_states(th: MatRef<'_, f64>, u: &[f64], n: usize, m: usize, states: &
     macro_rules! fixed {
         ($($k:literal)*) => {
             match n {
-                $($k => recursion_fixed::<$k>(&powers, vt.as_ref(), states),)*
-                _ => recursion(&powers, vt.as_ref(), states),
+                $($k => recursion_fixed::<$k>(&powers, vt.as_ref(), x, states),)*
+                _ => recursion(&powers, vt.as_ref(), x, states),
             }
         };
     }
-    let x = fixed!(1 2 3 4 5 6 7 8 9 10 11 12);
+    fixed!(1 2 3 4 5 6 7 8 9 10 11 12);
     // The last rows % BLOCK samples one by one.
-    let mut x = x;
     for t in full * BLOCK..rows {
-        states[t * n..(t + 1) * n].copy_from_slice(&x);
+        states[t * n..(t + 1) * n].copy_from_slice(x);
         let ut = &u[t * m..(t + 1) * m];
-        x = (0..n)
+        *x = (0..n)
             .map(|i| {
                 let bu: f64 = (0..m).map(|k| b[(i, k)] * ut[k]).sum();
                 bu + (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>()
             })
             .collect();
     }
-    bounded(states) && bounded(&x)
+    bounded(states) && bounded(x)
 }
 
 /// Every entry finite and at most 1e100 in magnitude.
@@ -759,15 +774,14 @@ fn bounded(x: &[f64]) -> bool {
     x.iter().all(|v| v.abs() <= 1e100)
 }
 
-/// The blocked recursion of [`simulate_states`] over the full blocks (columns of `vt`); returns
-/// the state after them.
-fn recursion(powers: &[Mat<f64>], vt: MatRef<'_, f64>, states: &mut [f64]) -> Vec<f64> {
+/// The blocked recursion of [`simulate_states`] over the full blocks (columns of `vt`), from the
+/// state `x`, which it leaves at the state after them.
+fn recursion(powers: &[Mat<f64>], vt: MatRef<'_, f64>, x: &mut [f64], states: &mut [f64]) {
     let n = powers[0].nrows();
-    let mut x = vec![0.0; n];
     let mut next = vec![0.0; BLOCK * n];
     for blk in 0..vt.ncols() {
         let base = blk * BLOCK;
-        states[base * n..(base + 1) * n].copy_from_slice(&x);
+        states[base * n..(base + 1) * n].copy_from_slice(x);
         next.copy_from_slice(vt.col(blk).try_as_col_major().map_or(&[][..], |c| c.as_slice()));
         for (j, p) in powers.iter().enumerate() {
             for (c, &xv) in x.iter().enumerate() {
@@ -779,20 +793,21 @@ fn recursion(powers: &[Mat<f64>], vt: MatRef<'_, f64>, states: &mut [f64]) -> Ve
         states[(base + 1) * n..(base + BLOCK) * n].copy_from_slice(&next[..(BLOCK - 1) * n]);
         x.copy_from_slice(&next[(BLOCK - 1) * n..]);
     }
-    x
 }
 
 /// [`recursion`] for order N, on fixed-size arrays.
 fn recursion_fixed<const N: usize>(
     powers: &[Mat<f64>],
     vt: MatRef<'_, f64>,
+    state: &mut [f64],
     states: &mut [f64],
-) -> Vec<f64> {
+) {
     // pw[j][c] = column c of A^{j+1}.
     let pw: [[[f64; N]; N]; BLOCK] = std::array::from_fn(|j| {
         std::array::from_fn(|c| std::array::from_fn(|r| powers[j][(r, c)]))
     });
     let mut x = [0.0; N];
+    x.copy_from_slice(state);
     let (rows_v, cols_v) = (vt.nrows(), vt.ncols());
     debug_assert_eq!(rows_v, BLOCK * N);
     for blk in 0..cols_v {
@@ -815,7 +830,7 @@ fn recursion_fixed<const N: usize>(
         }
         x = xs[BLOCK - 1];
     }
-    x.to_vec()
+    state.copy_from_slice(&x);
 }
 
 #[cfg(test)]
@@ -874,7 +889,7 @@ mod tests {
     fn simulation_criterion_equals_the_direct_simulation() {
         // Segment lengths that are not multiples of the block, and enough orders for the
         // generic (n > 12) path.
-        let data = data(&[1203, 798, 4001], 3);
+        let data = data(&[1203, 798, 5001], 3);
         let scaling = Scaling::from_data_centred(&data, 1e-12, Centring::Always).expect("scaling");
         let mut engine = Engine::new(&data, scaling, 6, 6);
         engine.reshape(6, 6);
@@ -911,7 +926,11 @@ mod tests {
                 if i < n && j < n { 0.9 * th[(i, j)] / fro } else { th[(i, j)] }
             });
             let mut states = vec![0.0; rows * n];
-            assert!(simulate_states(th.as_ref(), &u, n, m, &mut states));
+            // In two stretches, the second from the state the first left.
+            let mut x0 = vec![0.0; n];
+            let (first, second) = states.split_at_mut(401 * n);
+            assert!(simulate_states(th.as_ref(), &u[..401 * m], n, m, &mut x0, first));
+            assert!(simulate_states(th.as_ref(), &u[401 * m..], n, m, &mut x0, second));
             let mut x = vec![0.0; n];
             for t in 0..rows {
                 for i in 0..n {
@@ -929,7 +948,8 @@ mod tests {
             let unstable = Mat::from_fn(n + 3, n + m, |i, j| {
                 if i < n && j < n { if i == j { 1.5 } else { 0.0 } } else { th[(i, j)] }
             });
-            assert!(!simulate_states(unstable.as_ref(), &u, n, m, &mut states));
+            let mut x0 = vec![0.0; n];
+            assert!(!simulate_states(unstable.as_ref(), &u, n, m, &mut x0, &mut states));
         }
     }
 }
