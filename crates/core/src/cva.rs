@@ -417,6 +417,14 @@ impl Scaling {
     /// # Errors
     /// As [`Scaling::from_data`].
     pub fn from_data_centred(data: &IoData, drop_tolerance: f64, centre: Centring) -> Result<Self> {
+        if data.n_samples() < 2 {
+            return Err(Error::TooFewSamples {
+                needed: 2,
+                got: data.n_samples(),
+                lag: 0,
+                horizon: 0,
+            });
+        }
         let n_total = data.n_samples() as f64;
         let mut s = Scaling {
             u_mean: vec![],

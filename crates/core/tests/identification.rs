@@ -283,3 +283,11 @@ fn outputs_of_extreme_magnitude_are_identified_like_unit_ones() {
     let err = identify(&io(&u, &yt), &SearchParams::default()).expect_err("subnormal channel");
     assert!(err.to_string().contains("channel 2"), "{err}");
 }
+
+#[test]
+fn a_single_sample_is_too_few_not_constant() {
+    let u = Mat::from_fn(1, 1, |_, _| 1.0);
+    let y = Mat::from_fn(1, 2, |_, j| j as f64 + 0.5);
+    let err = identify(&io(&u, &y), &SearchParams::default()).expect_err("one sample");
+    assert!(matches!(err, cvasoccer_core::Error::TooFewSamples { got: 1, .. }), "{err}");
+}
