@@ -240,3 +240,19 @@ def test_from_json_rejects_a_model_whose_parts_do_not_fit() -> None:
     doc["model"]["d"]["cols"] += 1
     with pytest.raises(ValueError, match="not a consistent model.*d"):
         cvasoccer.Model.from_json(json.dumps(doc))
+
+
+def test_ctrl_c_interrupts_identify() -> None:
+    import _thread
+    import threading
+
+    rng = np.random.default_rng(3)
+    u = rng.choice([-1.0, 0.0, 1.0], size=(1_000_000, 2))
+    y = rng.normal(size=(1_000_000, 11)) + np.cumsum(u, axis=0)[:, :1] * 0.01
+    timer = threading.Timer(0.05, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            cvasoccer.identify(u, y)
+    finally:
+        timer.cancel()

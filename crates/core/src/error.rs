@@ -32,6 +32,9 @@ pub enum Error {
     /// A vector handed to a model or learner has the wrong length.
     #[error("wrong dimension for {what}: expected {expected}, got {got}")]
     DimensionMismatch { what: &'static str, expected: usize, got: usize },
+    /// A long call was cancelled by its caller's flag.
+    #[error("cancelled")]
+    Cancelled,
     /// A linear-algebra step failed (a matrix that should be positive definite is not).
     #[error("numerical failure in {0}")]
     Numerical(String),

@@ -57,6 +57,7 @@ use crate::linalg::mm;
 use crate::model::{EstimatorKind, StateSpaceModel};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Default largest state order searched.
 pub const DEFAULT_MAX_ORDER: usize = 10;
@@ -392,6 +393,27 @@ fn criterion_minimum(table: &[SearchRow]) -> Option<&SearchRow> {
 /// [`Error::TooFewSamples`] when not even l = 1 has enough windows, [`Error::Empty`] when every
 /// output is constant.
 pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> {
+    identify_cancellable(data, params, None)
+}
+
+/// [`identify`], returning [`Error::Cancelled`] soon after `cancel` is raised (it is checked
+/// between the fits of the lag search, the stages of the past search and the orders of the
+/// simulation criterion).
+///
+/// # Errors
+/// As [`identify`], and [`Error::Cancelled`].
+pub fn identify_cancellable(
+    data: &IoData,
+    params: &SearchParams,
+    cancel: Option<&AtomicBool>,
+) -> Result<Identification> {
+    let check = || {
+        if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            Err(Error::Cancelled)
+        } else {
+            Ok(())
+        }
+    };
     params.validate()?;
     let scaling = Scaling::from_data_centred(data, params.drop_tolerance, params.centre)?;
     let (m, q) = (scaling.kept_inputs.len(), scaling.kept_outputs.len());
@@ -434,6 +456,7 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
             // Per lag: its fit, the criterion's best order and that order's log|R̂|.
             let mut fits: Vec<(LagFit, usize, f64)> = Vec::with_capacity(l_max);
             for l in 1..=l_max {
+                check()?;
                 let lf = engine.lag_fit(l, horizon(l), true, n_cap(l), params.method, eps)?;
                 let (n, _, ld) = eval_lag(&lf, &mut table)?;
                 canon.push(lf.canon.clone());
@@ -461,6 +484,7 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
             let mut prev: Option<(LagFit, usize, f64)> = None;
             let mut result = None;
             for l in 1..=l_max {
+                check()?;
                 let lf = match engine.lag_fit(l, horizon(l), false, n_cap(l), params.method, eps) {
                     Ok(lf) => lf,
                     Err(Error::TooFewSamples { .. }) if prev.is_some() => break,
@@ -499,6 +523,7 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
         PastRule::Search => None,
         PastRule::Fixed(p) => Some(p),
         PastRule::Arx => {
+            check()?;
             let (p, crit) = arx_past(&mut engine, data, m, q, params.max_past, eps)?;
             past_criterion = crit;
             Some(p)
@@ -524,7 +549,8 @@ pub fn identify(data: &IoData, params: &SearchParams) -> Result<Identification> 
         OrderRule::Search | OrderRule::Simulation if m == 0 => order.min(lf.max_order()),
         OrderRule::Search => order.min(lf.max_order()),
         OrderRule::Simulation => {
-            order_criterion = simulation_criteria(&engine, &lf, eps)?;
+            check()?;
+            order_criterion = simulation_criteria(&engine, &lf, eps, &check)?;
             first_minimum(&order_criterion).map_or(order.min(lf.max_order()), |i| i + 1)
         }
     };
@@ -627,7 +653,12 @@ fn arx_past(
 /// Only the state recursion runs sample by sample; the error follows from second moments,
 /// Σ‖y − C x − D u‖² = tr Σyyᵀ − 2 tr(Θ_y Σφyᵀ) + tr(Θ_y Σφφᵀ Θ_yᵀ) with φ = [x; u] and
 /// Θ_y = [C D], the moments with x formed by two matrix products over the simulated states.
-fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64>> {
+fn simulation_criteria(
+    engine: &Engine,
+    lf: &LagFit,
+    eps: f64,
+    check: &dyn Fn() -> Result<()>,
+) -> Result<Vec<f64>> {
     let (m, q) = (engine.m, engine.q);
     let d = m + q;
     let zs = engine.standardised();
@@ -648,6 +679,7 @@ fn simulation_criteria(engine: &Engine, lf: &LagFit, eps: f64) -> Result<Vec<f64
         {
             break;
         }
+        check()?;
         let of = lf.order_fit(n, eps)?;
         let th = of.theta.as_ref();
         let mut sxx = Mat::<f64>::zeros(n, n);
@@ -895,7 +927,7 @@ mod tests {
         engine.reshape(6, 6);
         let lf = engine.lag_fit(6, 6, false, 14, CvaMethod::default(), 0.0).expect("lag fit");
         assert_eq!(lf.max_order(), 14);
-        let crit = simulation_criteria(&engine, &lf, 0.0).expect("criteria");
+        let crit = simulation_criteria(&engine, &lf, 0.0, &|| Ok(())).expect("criteria");
         let tried: Vec<usize> = (1..=14).filter(|&n| crit[n - 1].is_finite()).collect();
         assert!(tried.len() >= 5, "orders tried: {tried:?}");
         // The true order wins.

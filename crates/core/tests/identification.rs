@@ -291,3 +291,28 @@ fn a_single_sample_is_too_few_not_constant() {
     let err = identify(&io(&u, &y), &SearchParams::default()).expect_err("one sample");
     assert!(matches!(err, cvasoccer_core::Error::TooFewSamples { got: 1, .. }), "{err}");
 }
+
+#[test]
+fn a_raised_cancel_flag_stops_identify() {
+    use std::sync::atomic::AtomicBool;
+    let mut r = rng(5);
+    let sys = random_stable_system(2, 3, 1, SIGMA, SIGMA, &mut r);
+    let (u, y) = generate(&sys, 2000, &mut r);
+    let data = io(&u, &y);
+    let raised = AtomicBool::new(true);
+    let err =
+        cvasoccer_core::order::identify_cancellable(&data, &SearchParams::default(), Some(&raised))
+            .expect_err("cancelled");
+    assert_eq!(err, cvasoccer_core::Error::Cancelled);
+    let lowered = AtomicBool::new(false);
+    let id = cvasoccer_core::order::identify_cancellable(
+        &data,
+        &SearchParams::default(),
+        Some(&lowered),
+    )
+    .expect("runs");
+    assert_eq!(
+        id.model.order(),
+        identify(&data, &SearchParams::default()).expect("runs").model.order()
+    );
+}

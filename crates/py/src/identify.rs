@@ -3,7 +3,8 @@
 use cvasoccer_core::cva::{Centring, CvaMethod, GainMethod, IoData, IoSegment};
 use cvasoccer_core::model::{EstimatorKind, StateEstimator, StateSpaceModel, X0Form};
 use cvasoccer_core::order::{
-    Criterion, Identification, LagRule, OrderRule, ParamCount, PastRule, SearchParams, identify,
+    Criterion, Identification, LagRule, OrderRule, ParamCount, PastRule, SearchParams,
+    identify_cancellable,
 };
 use cvasoccer_core::validation::{compare, residuals};
 use numpy::ndarray::Array1;
@@ -12,7 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{to_mat, to_numpy};
-use crate::errors::{core_err, detached, guard, value_err};
+use crate::errors::{cancellable, core_err, detached, guard, value_err};
 
 fn parse_criterion(s: &str) -> PyResult<Criterion> {
     match s.to_ascii_lowercase().as_str() {
@@ -168,7 +169,10 @@ pub fn identify_segments(
         ..SearchParams::default()
     };
     let data = guard(|| io_data(&segments))?;
-    let id = detached(py, || identify(&data, &params).map_err(core_err))?;
+    // Ctrl-C interrupts a long identification (KeyboardInterrupt).
+    let id = cancellable(py, |cancel| {
+        identify_cancellable(&data, &params, Some(cancel)).map_err(core_err)
+    })?;
     Ok(Model { id })
 }
 

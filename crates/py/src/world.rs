@@ -125,7 +125,8 @@ impl World {
     fn reset(&mut self, seed: u64) -> PyResult<()> {
         guard(|| self.inner.reset(seed).map_err(sim_err))
     }
-    /// One step with both robots' action indices (0..7); both cameras render.
+    /// One step with both robots' action indices (0..7); both cameras render. Releases the GIL
+    /// while it runs.
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -133,7 +134,8 @@ impl World {
         passer: i64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let actions = [action(shooter)?, action(passer)?];
-        let e = guard(|| self.inner.step(actions, Viewers::All).map_err(sim_err))?;
+        let inner = &mut self.inner;
+        let e = detached(py, || inner.step(actions, Viewers::All).map_err(sim_err))?;
         events_dict(py, &e)
     }
     /// Robot `robot`'s last camera frame, H × W × 3 uint8.
