@@ -104,7 +104,12 @@ def _action(name: str, a: Any) -> int:
 
 
 class World:
-    """The soccer world with both robots' cameras (robot 0: shooter, robot 1: passer)."""
+    """The soccer world with both robots' cameras (robot 0: shooter, robot 1: passer).
+
+    ``step`` releases the GIL, so worlds in different threads step in parallel. One world is
+    not shared: a call made from another thread while a step runs raises ``RuntimeError``
+    ("Already borrowed"); give each thread its own world.
+    """
 
     def __init__(self, config: dict[str, Any] | None = None, seed: int = 0) -> None:
         self._native = _cvasoccer.World(config_json(config, default_config()), seed)
@@ -170,6 +175,11 @@ class World:
 
 class WorldBatch:
     """``n`` worlds stepped in one call, without Python work per world.
+
+    Like :class:`World`, a batch belongs to one thread at a time: a call from another thread
+    while one runs raises ``RuntimeError`` ("Already borrowed"). A batch whose estimated
+    memory (about 16 bytes per camera pixel and 100 kB per world) exceeds 8 GiB is refused
+    with :class:`ConfigError` before anything is allocated.
 
     >>> import numpy as np, cvasoccer
     >>> batch = cvasoccer.WorldBatch(4, seed=0)
