@@ -496,7 +496,7 @@ fn channel_stats<'a, I: Iterator<Item = &'a [f64]>>(
     n_total: f64,
     drop_tolerance: f64,
     centre: Centring,
-    what: &str,
+    name: &'static str,
     ch: usize,
 ) -> Result<(f64, f64, bool)> {
     let lanes = |f: &dyn Fn(f64) -> f64| {
@@ -516,7 +516,7 @@ fn channel_stats<'a, I: Iterator<Item = &'a [f64]>>(
     };
     let max_abs = cols().flat_map(|c| c.iter()).fold(0.0_f64, |a, x| a.max(x.abs()));
     let too_small = |size: f64| Error::InvalidParameter {
-        name: if what == "u" { "u" } else { "y" },
+        name,
         reason: format!(
             "channel {ch} varies by {size:e}, too little to standardise in double precision; \
              rescale it"

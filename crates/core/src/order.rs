@@ -682,6 +682,7 @@ fn simulation_criteria(
         check()?;
         let of = lf.order_fit(n, eps)?;
         let th = of.theta.as_ref();
+        let sim = Simulator::new(th, n, m);
         let mut sxx = Mat::<f64>::zeros(n, n);
         let mut sxz = Mat::<f64>::zeros(n, d);
         let mut diverged = false;
@@ -694,7 +695,7 @@ fn simulation_criteria(
                 states.clear();
                 states.resize(len * n, 0.0);
                 let uc = &u[start * m..(start + len) * m];
-                if !simulate_states(th, uc, n, m, &mut x, &mut states) {
+                if !sim.run(uc, &mut x, &mut states) {
                     diverged = true;
                     break 'segments;
                 }
@@ -736,69 +737,81 @@ fn simulation_criteria(
     Ok(out)
 }
 
-/// Samples per block of the simulation recursion (see [`simulate_states`]).
+/// Samples per block of the simulation recursion (see [`Simulator`]).
 const BLOCK: usize = 4;
-/// Samples simulated per call of [`simulate_states`] by [`simulation_criteria`] (a multiple of
+/// Samples simulated per call of [`Simulator::run`] by [`simulation_criteria`] (a multiple of
 /// [`BLOCK`]).
 const CHUNK: usize = 4096;
 
-/// The simulation of a stretch of samples with the order-n model Θ = [A B; C D], from the
-/// state `x` and the standardised inputs `u` (row-major N×m): writes x(t) row by row into
-/// `states` (N×n, row-major) and leaves the state after the stretch in `x`; returns false when
-/// the simulation diverges (an entry above 1e100 in magnitude or not finite).
+/// The simulation of the order-n model Θ = [A B; C D] over stretches of samples, with what
+/// every stretch shares precomputed.
 ///
 /// The recursion runs in blocks of four samples, x(t+j) = Aʲ x(t) + v_j with v_j =
 /// Σ_{i<j} A^{j−1−i} B u(t+i) for j = 1..=4: the forced parts v of every block come from one
 /// matrix product, and the four products with x(t) are independent, so only one lies on the
 /// chain from block to block. Orders up to 12 run on fixed-size arrays.
-fn simulate_states(
-    th: MatRef<'_, f64>,
-    u: &[f64],
-    n: usize,
-    m: usize,
-    x: &mut Vec<f64>,
-    states: &mut [f64],
-) -> bool {
-    let rows = states.len() / n;
-    let full = rows / BLOCK;
-    let a = th.submatrix(0, 0, n, n);
-    let b = th.submatrix(0, n, n, m);
-    // powers[j] = A^{j+1}; ab[i] = Aⁱ B.
-    let mut powers = vec![a.to_owned()];
-    let mut ab = vec![b.to_owned()];
-    for j in 1..BLOCK {
-        powers.push(mm(a, powers[j - 1].as_ref()));
-        ab.push(mm(a, ab[j - 1].as_ref()));
+struct Simulator {
+    a: Mat<f64>,
+    b: Mat<f64>,
+    /// powers[j] = A^{j+1}.
+    powers: Vec<Mat<f64>>,
+    /// G (BLOCK·n × BLOCK·m): block (j, i) = A^{j−i} B for i ≤ j, so that Vᵀ = G Uᵀ holds in
+    /// column k the v_1..v_4 of block k, from the inputs of block k as one row of BLOCK·m.
+    g: Mat<f64>,
+}
+
+impl Simulator {
+    fn new(th: MatRef<'_, f64>, n: usize, m: usize) -> Self {
+        let a = th.submatrix(0, 0, n, n).to_owned();
+        let b = th.submatrix(0, n, n, m).to_owned();
+        // ab[i] = Aⁱ B.
+        let mut powers = vec![a.clone()];
+        let mut ab = vec![b.clone()];
+        for j in 1..BLOCK {
+            powers.push(mm(a.as_ref(), powers[j - 1].as_ref()));
+            ab.push(mm(a.as_ref(), ab[j - 1].as_ref()));
+        }
+        let g = Mat::from_fn(BLOCK * n, BLOCK * m, |r, c| {
+            let (j, i) = (r / n, c / m);
+            if i <= j { ab[j - i][(r % n, c % m)] } else { 0.0 }
+        });
+        Self { a, b, powers, g }
     }
-    // G (BLOCK·n × BLOCK·m): block (j, i) = A^{j−i} B for i ≤ j. Vᵀ = G Uᵀ, column b holding
-    // v_1..v_4 of block b, from the inputs of block b as one row of BLOCK·m.
-    let g = Mat::from_fn(BLOCK * n, BLOCK * m, |r, c| {
-        let (j, i) = (r / n, c / m);
-        if i <= j { ab[j - i][(r % n, c % m)] } else { 0.0 }
-    });
-    let ublocks = MatRef::from_row_major_slice(&u[..full * BLOCK * m], full, BLOCK * m);
-    let vt = mm(g.as_ref(), ublocks.transpose());
-    macro_rules! fixed {
-        ($($k:literal)*) => {
-            match n {
-                $($k => recursion_fixed::<$k>(&powers, vt.as_ref(), x, states),)*
-                _ => recursion(&powers, vt.as_ref(), x, states),
-            }
-        };
+
+    /// Simulates a stretch from the state `x` and the standardised inputs `u` (row-major
+    /// N×m): writes x(t) row by row into `states` (N×n, row-major) and leaves the state after
+    /// the stretch in `x`; returns false when the simulation diverges (an entry above 1e100 in
+    /// magnitude or not finite).
+    fn run(&self, u: &[f64], x: &mut Vec<f64>, states: &mut [f64]) -> bool {
+        let (n, m) = (self.b.nrows(), self.b.ncols());
+        let rows = states.len() / n;
+        let full = rows / BLOCK;
+        let ublocks = MatRef::from_row_major_slice(&u[..full * BLOCK * m], full, BLOCK * m);
+        let vt = mm(self.g.as_ref(), ublocks.transpose());
+        let powers = &self.powers;
+        macro_rules! fixed {
+            ($($k:literal)*) => {
+                match n {
+                    $($k => recursion_fixed::<$k>(powers, vt.as_ref(), x, states),)*
+                    _ => recursion(powers, vt.as_ref(), x, states),
+                }
+            };
+        }
+        fixed!(1 2 3 4 5 6 7 8 9 10 11 12);
+        // The last rows % BLOCK samples one by one.
+        let (a, b) = (&self.a, &self.b);
+        for t in full * BLOCK..rows {
+            states[t * n..(t + 1) * n].copy_from_slice(x);
+            let ut = &u[t * m..(t + 1) * m];
+            *x = (0..n)
+                .map(|i| {
+                    let bu: f64 = (0..m).map(|k| b[(i, k)] * ut[k]).sum();
+                    bu + (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>()
+                })
+                .collect();
+        }
+        bounded(states) && bounded(x)
     }
-    fixed!(1 2 3 4 5 6 7 8 9 10 11 12);
-    // The last rows % BLOCK samples one by one.
-    for t in full * BLOCK..rows {
-        states[t * n..(t + 1) * n].copy_from_slice(x);
-        let ut = &u[t * m..(t + 1) * m];
-        *x = (0..n)
-            .map(|i| {
-                let bu: f64 = (0..m).map(|k| b[(i, k)] * ut[k]).sum();
-                bu + (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>()
-            })
-            .collect();
-    }
-    bounded(states) && bounded(x)
 }
 
 /// Every entry finite and at most 1e100 in magnitude.
@@ -806,7 +819,7 @@ fn bounded(x: &[f64]) -> bool {
     x.iter().all(|v| v.abs() <= 1e100)
 }
 
-/// The blocked recursion of [`simulate_states`] over the full blocks (columns of `vt`), from the
+/// The blocked recursion of [`Simulator::run`] over the full blocks (columns of `vt`), from the
 /// state `x`, which it leaves at the state after them.
 fn recursion(powers: &[Mat<f64>], vt: MatRef<'_, f64>, x: &mut [f64], states: &mut [f64]) {
     let n = powers[0].nrows();
@@ -814,7 +827,9 @@ fn recursion(powers: &[Mat<f64>], vt: MatRef<'_, f64>, x: &mut [f64], states: &m
     for blk in 0..vt.ncols() {
         let base = blk * BLOCK;
         states[base * n..(base + 1) * n].copy_from_slice(x);
-        next.copy_from_slice(vt.col(blk).try_as_col_major().map_or(&[][..], |c| c.as_slice()));
+        for (slot, &v) in next.iter_mut().zip(vt.col(blk).iter()) {
+            *slot = v;
+        }
         for (j, p) in powers.iter().enumerate() {
             for (c, &xv) in x.iter().enumerate() {
                 for r in 0..n {
@@ -959,10 +974,11 @@ mod tests {
             });
             let mut states = vec![0.0; rows * n];
             // In two stretches, the second from the state the first left.
+            let sim = Simulator::new(th.as_ref(), n, m);
             let mut x0 = vec![0.0; n];
             let (first, second) = states.split_at_mut(401 * n);
-            assert!(simulate_states(th.as_ref(), &u[..401 * m], n, m, &mut x0, first));
-            assert!(simulate_states(th.as_ref(), &u[401 * m..], n, m, &mut x0, second));
+            assert!(sim.run(&u[..401 * m], &mut x0, first));
+            assert!(sim.run(&u[401 * m..], &mut x0, second));
             let mut x = vec![0.0; n];
             for t in 0..rows {
                 for i in 0..n {
@@ -981,7 +997,7 @@ mod tests {
                 if i < n && j < n { if i == j { 1.5 } else { 0.0 } } else { th[(i, j)] }
             });
             let mut x0 = vec![0.0; n];
-            assert!(!simulate_states(unstable.as_ref(), &u, n, m, &mut x0, &mut states));
+            assert!(!Simulator::new(unstable.as_ref(), n, m).run(&u, &mut x0, &mut states));
         }
     }
 }

@@ -56,7 +56,6 @@ pub fn sim_err(e: SimError) -> PyErr {
     }
 }
 
-/// Error for an array of the wrong shape or dtype, raised before any Rust call.
 /// Parses a JSON config: fields left out take the Rust defaults, a key that is not a setting is
 /// a `ConfigError` naming it.
 pub fn parse_config<T>(json: Option<&str>) -> PyResult<T>
@@ -70,6 +69,7 @@ where
     }
 }
 
+/// Error for an array of the wrong shape or dtype, raised before any Rust call.
 pub fn shape_err(message: String) -> PyErr {
     raise("ShapeError", message)
 }

@@ -103,9 +103,8 @@ impl Snapshot {
     /// A snapshot from [`Snapshot::to_json`], checked (format, checksum, configuration, state).
     #[staticmethod]
     fn from_json(py: Python<'_>, s: &str) -> PyResult<Snapshot> {
-        let s = s.to_owned();
-        detached(py, move || {
-            guard(|| SoccerSnapshot::from_json(&s).map(|inner| Snapshot { inner }).map_err(sim_err))
+        detached(py, || {
+            SoccerSnapshot::from_json(s).map(|inner| Snapshot { inner }).map_err(sim_err)
         })
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {

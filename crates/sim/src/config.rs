@@ -159,6 +159,16 @@ pub(crate) fn non_negative(name: &'static str, value: f32) -> Result<()> {
 }
 
 impl FieldConfig {
+    /// How far the point (x, y) lies outside the walled area, the field and the goal box
+    /// behind its mouth (m; negative inside).
+    #[must_use]
+    pub fn outside(&self, x: f32, y: f32) -> f32 {
+        let (hl, hw) = (0.5 * self.length, 0.5 * self.width);
+        let in_mouth = x > hl && y.abs() < 0.5 * self.goal_width;
+        let x_out = if in_mouth { x - hl - self.goal_depth } else { x.abs() - hl };
+        x_out.max(y.abs() - hw)
+    }
+
     /// Checks every size; returns the first problem found.
     pub fn validate(&self) -> Result<()> {
         positive("field.length", self.length)?;

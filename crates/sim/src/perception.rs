@@ -262,11 +262,10 @@ impl Soccer {
     /// [`Error::InvalidConfig`] when the snapshot was taken under another configuration (world,
     /// camera or vision): build a world from [`SoccerSnapshot::config`] to restore it.
     pub fn restore(&mut self, snapshot: &SoccerSnapshot) -> Result<()> {
-        let config = snapshot.config();
         for (part, same) in [
-            ("world", config.world == self.config.world),
-            ("camera", config.camera == self.config.camera),
-            ("vision", config.vision == self.config.vision),
+            ("world", snapshot.world.config() == &self.config.world),
+            ("camera", snapshot.camera == self.config.camera),
+            ("vision", snapshot.vision == self.config.vision),
         ] {
             if !same {
                 return Err(Error::InvalidConfig {
@@ -353,7 +352,9 @@ impl SoccerSnapshot {
         }
         let snapshot: Self = serde_json::from_str(&envelope.state)
             .map_err(|e| bad(format!("not a serialised snapshot: {e}")))?;
-        snapshot.config().validate()?;
+        // The world's configuration is validated by its check.
+        snapshot.camera.validate()?;
+        snapshot.vision.validate()?;
         snapshot.world.check()?;
         Ok(snapshot)
     }

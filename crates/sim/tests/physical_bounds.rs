@@ -18,7 +18,7 @@ fn fastest(c: &WorldConfig) -> f32 {
 fn worst_escape(config: WorldConfig, steps: usize, seed: u64) -> f32 {
     let mut world = World::new(config.clone(), seed).expect("valid config");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (hl, hw) = (0.5 * config.field.length, 0.5 * config.field.width);
+    let hl = 0.5 * config.field.length;
     let mut actions = [Action::Forward; 2];
     let mut worst = f32::NEG_INFINITY;
     for t in 0..steps {
@@ -26,12 +26,7 @@ fn worst_escape(config: WorldConfig, steps: usize, seed: u64) -> f32 {
             actions[rng.random_range(0..2)] = Action::ALL[rng.random_range(0..Action::COUNT)];
         }
         world.step(actions);
-        // How far a centre is outside the walled area: the field and the goal box behind it.
-        let outside = |x: f32, y: f32| {
-            let in_mouth = x > hl && y.abs() < 0.5 * config.field.goal_width;
-            let x_out = if in_mouth { x - hl - config.field.goal_depth } else { x.abs() - hl };
-            x_out.max(y.abs() - hw)
-        };
+        let outside = |x: f32, y: f32| config.field.outside(x, y);
         let [bx, by] = world.ball_position();
         assert!(bx.is_finite() && by.is_finite(), "step {t}: ball at ({bx}, {by})");
         worst = worst.max(outside(bx, by));

@@ -64,11 +64,6 @@ fn soak(config: &SoccerConfig, steps: u64, seed: u64) -> cvasoccer_sim::Result<T
     let field = &config.world.field;
     let (hl, hw) = (0.5 * field.length, 0.5 * field.width);
     let radius = config.world.ball.radius;
-    let outside = |x: f32, y: f32| {
-        let in_mouth = x > hl && y.abs() < 0.5 * field.goal_width;
-        let x_out = if in_mouth { x - hl - field.goal_depth } else { x.abs() - hl };
-        x_out.max(y.abs() - hw)
-    };
     let mut tally = Tally::default();
     let mut actions = [Action::Forward; 2];
     let mut hold = [0u32; 2];
@@ -92,7 +87,8 @@ fn soak(config: &SoccerConfig, steps: u64, seed: u64) -> cvasoccer_sim::Result<T
             && poses.iter().all(|p| p.x.is_finite() && p.y.is_finite() && p.heading.is_finite());
         if !finite {
             tally.non_finite += 1;
-        } else if poses.iter().any(|p| outside(p.x, p.y) > 0.0) || outside(bx, by) > 0.0 {
+        } else if poses.iter().any(|p| field.outside(p.x, p.y) > 0.0) || field.outside(bx, by) > 0.0
+        {
             tally.escapes += 1;
         }
         if bx.abs() <= hl {
