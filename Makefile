@@ -60,7 +60,7 @@ bench-sippy: venv
 ## Longer property-based and mutation runs than `make test`'s (Hypothesis, snapshot mutations).
 fuzz: build-dev
 	CVASOCCER_HYPOTHESIS=fuzz $(PY) -m pytest -q tests/python/test_fuzz.py
-	CVASOCCER_FUZZ_CASES=100000 cargo test --release --locked -p cvasoccer-sim --test snapshot_safety
+	CVASOCCER_FUZZ_CASES=100000 cargo test --release --locked -p cvasoccer-sim --test snapshot_safety --test mutated_configs -- --nocapture
 
 ## 10 million world steps with both cameras: steps/s, non-finite states, escapes, wall overlap.
 soak:

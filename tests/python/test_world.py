@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import pickle
+import zlib
 
 import numpy as np
 import pytest
@@ -97,10 +99,19 @@ def test_snapshot_json_is_checked_before_use() -> None:
     back = cvasoccer._cvasoccer.Snapshot.from_json(text)
     world.restore(back)
     # One edited character: the checksum catches it, nothing reaches the physics.
-    i = text.index('\\"steps\\":') + 10
+    i = text.index('\\"actions\\":\\"') + 15
     edited = text[:i] + ("2" if text[i] == "1" else "1") + text[i + 1 :]
     with pytest.raises(cvasoccer.ConfigError, match="checksum"):
         cvasoccer._cvasoccer.Snapshot.from_json(edited)
+    # The state is a journal that is replayed: an edit with a matching checksum ends elsewhere.
+    envelope = json.loads(text)
+    state = json.loads(envelope["state"])
+    first = state["world"]["actions"][0]
+    state["world"]["actions"] = ("3" if first == "2" else "2") + state["world"]["actions"][1:]
+    envelope["state"] = json.dumps(state, separators=(",", ":"))
+    envelope["crc32"] = zlib.crc32(envelope["state"].encode())
+    with pytest.raises(cvasoccer.ConfigError, match="does not reproduce"):
+        cvasoccer._cvasoccer.Snapshot.from_json(json.dumps(envelope))
     # A snapshot restores only into a world of the same configuration (camera included).
     small = cvasoccer.World({"camera": {"width": 80, "height": 60}})
     with pytest.raises(cvasoccer.ConfigError, match="camera"):

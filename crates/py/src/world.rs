@@ -96,11 +96,16 @@ pub struct Snapshot {
 
 #[pymethods]
 impl Snapshot {
-    /// The snapshot as JSON.
+    /// The snapshot as JSON: the world's journal since its last reset (each step's actions and
+    /// each placement), the settings, the noise generators and a CRC-32. ConfigError when the
+    /// world took more than 262,144 steps since its last reset.
     fn to_json(&self) -> PyResult<String> {
         self.inner.to_json().map_err(sim_err)
     }
-    /// A snapshot from [`Snapshot::to_json`], checked (format, checksum, configuration, state).
+    /// A snapshot from [`Snapshot::to_json`]: checked (format, checksum, configuration), then
+    /// rebuilt by replaying its journal in a fresh world, which must end at the recorded body
+    /// states. Nothing in the text reaches the physics unchecked; replaying takes about 4 µs per
+    /// recorded step.
     #[staticmethod]
     fn from_json(py: Python<'_>, s: &str) -> PyResult<Snapshot> {
         detached(py, || {

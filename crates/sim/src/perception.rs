@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::robot::Action;
 use crate::scene::{Pose2, Scene};
 use crate::vision::{Features, Vision, VisionConfig};
-use crate::world::{NUM_ROBOTS, StepEvents, World, WorldConfig, WorldSnapshot};
+use crate::world::{NUM_ROBOTS, StepEvents, World, WorldConfig, WorldRecord, WorldSnapshot};
 
 /// Seed offset of robot i's camera noise generator, so that the eyes and the world draw from
 /// independent streams of one user seed.
@@ -111,7 +111,7 @@ pub enum Viewers {
 
 /// The full state of a [`Soccer`], restorable bit for bit, with the camera and vision settings
 /// it was taken under.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 pub struct SoccerSnapshot {
     world: WorldSnapshot,
     camera: CameraConfig,
@@ -120,12 +120,26 @@ pub struct SoccerSnapshot {
     features: [Features; NUM_ROBOTS],
 }
 
+/// The serialised state: the world's record (its journal since the last reset), the camera and
+/// vision settings, the eyes' noise generators and their last features.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SoccerRecord {
+    world: WorldRecord,
+    camera: CameraConfig,
+    vision: VisionConfig,
+    eye_rngs: [ChaCha8Rng; NUM_ROBOTS],
+    features: [Features; NUM_ROBOTS],
+}
+
 /// Format name and version of serialised snapshots ([`SoccerSnapshot::to_json`]).
 pub const SNAPSHOT_FORMAT: &str = "cvasoccer-snapshot";
-/// Version of the serialised snapshot format; other versions are refused.
-pub const SNAPSHOT_VERSION: u32 = 1;
-/// Largest serialised snapshot accepted (bytes); a snapshot of the default world is about
-/// 60 kB.
+/// Version of the serialised snapshot format; other versions are refused. Version 2 carries the
+/// journal since the last reset instead of rapier's internal state.
+pub const SNAPSHOT_VERSION: u32 = 2;
+/// Largest serialised snapshot accepted (bytes). A snapshot is about 3 kB plus two bytes per
+/// step since the last reset (at most [`crate::world::MAX_JOURNAL_STEPS`]) and about 130 per
+/// placement.
 pub const MAX_SNAPSHOT_BYTES: usize = 16 << 20;
 
 /// The serialised form: the state as a JSON string and its CRC-32.
@@ -304,14 +318,24 @@ impl SoccerSnapshot {
         }
     }
 
-    /// The snapshot as JSON: format name, version, the state and its CRC-32.
+    /// The snapshot as JSON: format name, version, the state and its CRC-32. The state is the
+    /// world's journal since its last reset (see [`crate::world::WorldRecord`]), not rapier's
+    /// internal structures.
     ///
     /// # Errors
-    /// [`Error::Io`] if serialisation fails (it does not for a snapshot of a live world).
+    /// [`Error::InvalidConfig`] when the world took more than
+    /// [`crate::world::MAX_JOURNAL_STEPS`] steps since its last reset.
     pub fn to_json(&self) -> Result<String> {
         let fail =
             |e: serde_json::Error| Error::Io { path: "snapshot".into(), message: e.to_string() };
-        let state = serde_json::to_string(self).map_err(fail)?;
+        let record = SoccerRecord {
+            world: self.world.record()?,
+            camera: self.camera.clone(),
+            vision: self.vision.clone(),
+            eye_rngs: self.eye_rngs.clone(),
+            features: self.features,
+        };
+        let state = serde_json::to_string(&record).map_err(fail)?;
         let envelope = Envelope {
             format: SNAPSHOT_FORMAT.into(),
             version: SNAPSHOT_VERSION,
@@ -321,11 +345,11 @@ impl SoccerSnapshot {
         serde_json::to_string(&envelope).map_err(fail)
     }
 
-    /// A snapshot from [`SoccerSnapshot::to_json`], checked before it can reach the physics:
-    /// at most [`MAX_SNAPSHOT_BYTES`], this format and version, an intact CRC-32 (any edit or
-    /// corruption is refused), a valid configuration, and a world state that fits a world built
-    /// from that configuration ([`WorldSnapshot::check`]). The checksum is not a signature: a
-    /// snapshot from an untrusted source is as unsafe as any pickle.
+    /// A snapshot from [`SoccerSnapshot::to_json`]. Nothing in the text reaches the physics
+    /// directly: after the envelope checks (at most [`MAX_SNAPSHOT_BYTES`], this format and
+    /// version, an intact CRC-32) and the camera and vision settings, the world is rebuilt by
+    /// [`crate::world::WorldRecord::replay`] (its configuration validated, every placement
+    /// checked, the replayed body states equal to the recorded ones).
     ///
     /// # Errors
     /// [`Error::InvalidConfig`] naming what is wrong.
@@ -350,12 +374,19 @@ impl SoccerSnapshot {
                 "the checksum does not match: the snapshot was modified or corrupted".into()
             ));
         }
-        let snapshot: Self = serde_json::from_str(&envelope.state)
+        let record: SoccerRecord = serde_json::from_str(&envelope.state)
             .map_err(|e| bad(format!("not a serialised snapshot: {e}")))?;
-        // The world's configuration is validated by its check.
-        snapshot.camera.validate()?;
-        snapshot.vision.validate()?;
-        snapshot.world.check()?;
-        Ok(snapshot)
+        record.camera.validate()?;
+        record.vision.validate()?;
+        if !record.features.iter().all(|f| f.as_array().iter().all(|x| x.is_finite())) {
+            return Err(bad("a recorded feature is not finite".into()));
+        }
+        Ok(SoccerSnapshot {
+            world: record.world.replay()?,
+            camera: record.camera,
+            vision: record.vision,
+            eye_rngs: record.eye_rngs,
+            features: record.features,
+        })
     }
 }

@@ -20,6 +20,13 @@
 //! bit, and [`World::snapshot`] / [`World::restore`] capture the complete state (every rapier
 //! structure, including the solver's warm-start impulses in the contact manifolds, the step
 //! counter and the random generator), so a restored world continues bit-identically.
+//!
+//! Because the state after a reset depends only on the configuration and the seed, a world also
+//! keeps a journal of what happened since its last reset (every step's actions and every
+//! placement). A serialised snapshot ([`WorldRecord`]) carries that journal instead of rapier's
+//! internal structures: reading one builds a fresh world through the public API and replays the
+//! journal, so no byte of it reaches the physics unchecked, and the replayed state must match the
+//! body states recorded with it bit for bit.
 
 use std::fmt;
 
@@ -203,7 +210,7 @@ pub struct StepEvents {
 }
 
 /// Handles of the bodies and colliders; identical for every world built from the same config.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Handles {
     ball: RigidBodyHandle,
     ball_collider: ColliderHandle,
@@ -212,7 +219,7 @@ struct Handles {
 }
 
 /// The rapier structures that carry simulation state (everything except the pipeline's workspace).
-#[derive(Clone, Serialize, Deserialize)]
+#[derive(Clone)]
 struct Physics {
     integration_parameters: IntegrationParameters,
     islands: IslandManager,
@@ -226,12 +233,84 @@ struct Physics {
     ccd_solver: CCDSolver,
 }
 
+/// Most steps since the last reset that a world journals for serialised snapshots (about two
+/// and a half hours of simulated time at the default `dt`). A world that steps further without a
+/// reset still snapshots and restores in memory, but [`WorldSnapshot::record`] refuses it.
+pub const MAX_JOURNAL_STEPS: usize = 1 << 18;
+/// Most placements ([`World::set_ball`], [`World::set_robot_pose`], [`World::place`]) journaled
+/// since the last reset.
+pub const MAX_JOURNAL_EDITS: usize = 1 << 12;
+
+/// A placement, journaled with the number of steps taken before it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case", tag = "kind")]
+enum Edit {
+    /// [`World::set_ball`].
+    Ball { at: u64, position: [f32; 2], velocity: [f32; 2] },
+    /// [`World::set_robot_pose`].
+    Robot { at: u64, robot: usize, pose: Pose2 },
+    /// [`World::place`].
+    Place { at: u64, ball: [f32; 2], velocity: [f32; 2], robots: [Pose2; NUM_ROBOTS] },
+}
+
+impl Edit {
+    fn at(&self) -> u64 {
+        match *self {
+            Edit::Ball { at, .. } | Edit::Robot { at, .. } | Edit::Place { at, .. } => at,
+        }
+    }
+}
+
+/// What happened since the last reset: each step's action pair (7 a₀ + a₁) and each placement.
+/// It stops recording (and empties) once it would pass [`MAX_JOURNAL_STEPS`] or
+/// [`MAX_JOURNAL_EDITS`].
+#[derive(Debug, Clone, PartialEq)]
+struct Journal {
+    actions: Vec<u8>,
+    edits: Vec<Edit>,
+    complete: bool,
+}
+
+impl Journal {
+    fn new() -> Self {
+        Journal { actions: Vec::new(), edits: Vec::new(), complete: true }
+    }
+
+    fn overflow(&mut self) {
+        *self = Journal { actions: Vec::new(), edits: Vec::new(), complete: false };
+    }
+
+    fn step(&mut self, actions: [Action; NUM_ROBOTS]) {
+        if !self.complete {
+            return;
+        }
+        if self.actions.len() == MAX_JOURNAL_STEPS {
+            self.overflow();
+            return;
+        }
+        self.actions.push((actions[0].index() * Action::COUNT + actions[1].index()) as u8);
+    }
+
+    fn edit(&mut self, edit: Edit) {
+        if !self.complete {
+            return;
+        }
+        if self.edits.len() == MAX_JOURNAL_EDITS {
+            self.overflow();
+            return;
+        }
+        self.edits.push(edit);
+    }
+}
+
 /// The complete state of a [`World`], restorable with [`World::restore`].
 ///
 /// Holds clones of every rapier structure (bodies, colliders, island manager, broad and narrow
 /// phase with the contact manifolds and their warm-start impulses, joints, CCD solver, integration
-/// parameters), the configuration, the step counter and the random generator state.
-#[derive(Clone, Serialize, Deserialize)]
+/// parameters), the configuration, the step counter, the random generator state and the journal
+/// since the last reset. It lives in memory only; [`WorldSnapshot::record`] gives its
+/// serialisable form.
+#[derive(Clone)]
 pub struct WorldSnapshot {
     config: WorldConfig,
     seed: u64,
@@ -239,57 +318,72 @@ pub struct WorldSnapshot {
     steps: u64,
     handles: Handles,
     physics: Physics,
+    journal: Journal,
+}
+
+/// Positions and velocities of the ball and the robots, recorded with a [`WorldRecord`] so that
+/// a replay that does not reproduce them (a record from another build of the physics, or an
+/// edited one) is refused.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BodyStates {
+    /// x, y, vx, vy.
+    ball: [f32; 4],
+    /// x, y, heading, vx, vy, yaw rate.
+    robots: [[f32; 6]; NUM_ROBOTS],
+}
+
+impl BodyStates {
+    fn bits(&self) -> Vec<u32> {
+        self.ball.iter().chain(self.robots.iter().flatten()).map(|x| x.to_bits()).collect()
+    }
+}
+
+/// The serialisable form of a [`WorldSnapshot`]: the configuration, the seed of the last reset,
+/// the journal since (one pair of action digits per step, and the placements), the random
+/// generator state and the body states at the end. [`WorldRecord::replay`] rebuilds the
+/// snapshot from it through the world's public API.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldRecord {
+    config: WorldConfig,
+    seed: u64,
+    rng: ChaCha8Rng,
+    actions: String,
+    edits: Vec<Edit>,
+    end: BodyStates,
 }
 
 impl WorldSnapshot {
-    /// Checks a snapshot that came from outside the process (see
-    /// [`crate::perception::SoccerSnapshot::from_json`]) against a world built afresh from its
-    /// own configuration: the configuration valid, the same handles, body, collider and joint
-    /// counts and solver parameters, every body where its collider is, and finite positions
-    /// and velocities inside the walls.
+    /// The serialisable form: the journal since the last reset instead of rapier's structures.
     ///
     /// # Errors
-    /// [`Error::InvalidConfig`] naming the first mismatch.
-    pub fn check(&self) -> Result<()> {
-        let bad = |what: &str| invalid("snapshot", format!("{what} does not fit its world"));
-        self.config.validate()?;
-        let (fresh, handles, _) = build(&self.config, self.seed);
-        let p = &self.physics;
-        if self.handles != handles {
-            return Err(bad("the body handles"));
+    /// [`Error::InvalidConfig`] when the world took more than [`MAX_JOURNAL_STEPS`] steps or
+    /// [`MAX_JOURNAL_EDITS`] placements since its last reset.
+    pub fn record(&self) -> Result<WorldRecord> {
+        if !self.journal.complete {
+            return Err(invalid(
+                "snapshot",
+                format!(
+                    "the world took more than {MAX_JOURNAL_STEPS} steps or {MAX_JOURNAL_EDITS} \
+                     placements since its last reset, and a serialised snapshot replays them; \
+                     reset the world more often, or keep the snapshot in memory"
+                ),
+            ));
         }
-        let params = |x: &IntegrationParameters| serde_json::to_value(x).ok();
-        if params(&p.integration_parameters) != params(&fresh.integration_parameters) {
-            return Err(bad("the solver parameters"));
+        let mut actions = String::with_capacity(2 * self.journal.actions.len());
+        for &pair in &self.journal.actions {
+            actions.push(char::from(b'0' + pair / Action::COUNT as u8));
+            actions.push(char::from(b'0' + pair % Action::COUNT as u8));
         }
-        if p.bodies.len() != fresh.bodies.len()
-            || p.colliders.len() != fresh.colliders.len()
-            || !p.impulse_joints.is_empty()
-            || p.multibody_joints.multibodies().count() != 0
-        {
-            return Err(bad("the number of bodies, colliders or joints"));
-        }
-        let (hl, hw) = (0.5 * self.config.field.length, 0.5 * self.config.field.width);
-        let reach = hl + self.config.field.goal_depth + self.config.field.wall_thickness;
-        let bodies = [handles.ball, handles.robots[0], handles.robots[1]];
-        let colliders =
-            [handles.ball_collider, handles.robot_colliders[0], handles.robot_colliders[1]];
-        for (b, c) in bodies.into_iter().zip(colliders) {
-            let (Some(body), Some(collider)) = (p.bodies.get(b), p.colliders.get(c)) else {
-                return Err(bad("a body or collider handle"));
-            };
-            let (t, v) = (body.translation(), body.linvel());
-            let finite = [t.x, t.y, v.x, v.y, body.angvel(), body.rotation().angle()]
-                .iter()
-                .all(|x| x.is_finite());
-            if !finite || t.x.abs() > reach || t.y.abs() > hw + self.config.field.wall_thickness {
-                return Err(bad("a body's position or velocity"));
-            }
-            if collider.parent() != Some(b) || (collider.translation() - t).length() > 1e-3 {
-                return Err(bad("a collider's attachment"));
-            }
-        }
-        Ok(())
+        Ok(WorldRecord {
+            config: self.config.clone(),
+            seed: self.seed,
+            rng: self.rng.clone(),
+            actions,
+            edits: self.journal.edits.clone(),
+            end: body_states(&self.physics, &self.handles),
+        })
     }
 
     /// The step counter at the time of the snapshot.
@@ -303,6 +397,98 @@ impl WorldSnapshot {
     pub fn config(&self) -> &WorldConfig {
         &self.config
     }
+}
+
+impl WorldRecord {
+    /// The configuration of the recorded world.
+    #[must_use]
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+
+    /// Rebuilds the snapshot: validates the configuration, builds a world from it and the seed,
+    /// replays every placement (checked as [`World::place`] and friends check them) and every
+    /// step, restores the random generator, and requires the replayed body states to equal the
+    /// recorded ones bit for bit. Takes about as long as stepping the world that many times
+    /// without cameras.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first problem: the configuration, a malformed or too
+    /// long journal, a placement the world refuses, or a replay that ends elsewhere.
+    pub fn replay(&self) -> Result<WorldSnapshot> {
+        let bad = |reason: String| invalid("snapshot", reason);
+        let mut world = World::new(self.config.clone(), self.seed)?;
+        let digits = self.actions.as_bytes();
+        let steps = digits.len() / 2;
+        if !digits.len().is_multiple_of(2) || steps > MAX_JOURNAL_STEPS {
+            return Err(bad(format!(
+                "the journal holds {} action digits: expected an even number, at most {}",
+                digits.len(),
+                2 * MAX_JOURNAL_STEPS
+            )));
+        }
+        let action = |d: u8| {
+            d.checked_sub(b'0').and_then(|i| Action::from_index(usize::from(i))).ok_or_else(|| {
+                bad(format!(
+                    "the journal has the action {:?}; actions are the digits 0 to 6",
+                    char::from(d)
+                ))
+            })
+        };
+        let pairs: Vec<[Action; NUM_ROBOTS]> = digits
+            .chunks_exact(2)
+            .map(|p| Ok([action(p[0])?, action(p[1])?]))
+            .collect::<Result<_>>()?;
+        if self.edits.len() > MAX_JOURNAL_EDITS {
+            return Err(bad(format!(
+                "the journal holds {} placements, more than {MAX_JOURNAL_EDITS}",
+                self.edits.len()
+            )));
+        }
+        if self.edits.windows(2).any(|w| w[0].at() > w[1].at())
+            || self.edits.last().is_some_and(|e| e.at() > steps as u64)
+        {
+            return Err(bad(format!(
+                "the journal's placements are not in step order within its {steps} steps"
+            )));
+        }
+        let mut edits = self.edits.iter().peekable();
+        for t in 0..=steps {
+            while let Some(edit) = edits.next_if(|e| e.at() == t as u64) {
+                let placed = match *edit {
+                    Edit::Ball { position, velocity, .. } => world.set_ball(position, velocity),
+                    Edit::Robot { robot, pose, .. } => world.set_robot_pose(robot, pose),
+                    Edit::Place { ball, velocity, robots, .. } => {
+                        world.place(ball, velocity, robots)
+                    }
+                };
+                placed.map_err(|e| bad(format!("the placement before step {t} fails: {e}")))?;
+            }
+            if let Some(&pair) = pairs.get(t) {
+                world.step(pair);
+            }
+        }
+        world.rng = self.rng.clone();
+        if body_states(&world.physics, &world.handles).bits() != self.end.bits() {
+            return Err(bad(
+                "replaying its journal does not reproduce its recorded body states (an edited \
+                 snapshot, or one from another build of the physics)"
+                    .into(),
+            ));
+        }
+        Ok(world.snapshot())
+    }
+}
+
+fn body_states(physics: &Physics, handles: &Handles) -> BodyStates {
+    let ball = &physics.bodies[handles.ball];
+    let (t, v) = (ball.translation(), ball.linvel());
+    let robot = |i: usize| {
+        let b = &physics.bodies[handles.robots[i]];
+        let (t, v) = (b.translation(), b.linvel());
+        [t.x, t.y, b.rotation().angle(), v.x, v.y, b.angvel()]
+    };
+    BodyStates { ball: [t.x, t.y, v.x, v.y], robots: [robot(0), robot(1)] }
 }
 
 impl fmt::Debug for WorldSnapshot {
@@ -322,6 +508,7 @@ pub struct World {
     steps: u64,
     handles: Handles,
     physics: Physics,
+    journal: Journal,
     /// Workspace only (no simulation state); reused across steps, resets and restores.
     pipeline: PhysicsPipeline,
 }
@@ -344,7 +531,16 @@ impl World {
         let mut pipeline = PhysicsPipeline::new();
         pipeline.counters.disable();
         let (physics, handles, rng) = build(&config, seed);
-        Ok(World { config, seed, rng, steps: 0, handles, physics, pipeline })
+        Ok(World {
+            config,
+            seed,
+            rng,
+            steps: 0,
+            handles,
+            physics,
+            journal: Journal::new(),
+            pipeline,
+        })
     }
 
     /// Rebuilds the world in its start state, as [`World::new`] with the same config and `seed`
@@ -356,6 +552,7 @@ impl World {
         self.rng = rng;
         self.seed = seed;
         self.steps = 0;
+        self.journal = Journal::new();
     }
 
     /// The configuration.
@@ -383,7 +580,7 @@ impl World {
     }
 
     /// Advances the world by `dt`: robot `i` drives `actions[i]`, then the solver resolves all
-    /// contacts. Allocation-free.
+    /// contacts. Allocation-free apart from the journal (one byte per step, grown amortised).
     pub fn step(&mut self, actions: [Action; NUM_ROBOTS]) -> StepEvents {
         let before = self.ball_position();
         let mut events = StepEvents::default();
@@ -423,7 +620,8 @@ impl World {
             events.goal = y.abs() < 0.5 * self.config.field.goal_width - self.config.ball.radius;
         }
         events.ball_in_goal = after[0] > line;
-        self.steps += 1;
+        self.steps = self.steps.saturating_add(1);
+        self.journal.step(actions);
         events
     }
 
@@ -535,6 +733,7 @@ impl World {
         body.set_translation(Vector::new(position[0], position[1]), true);
         body.set_linvel(Vector::new(velocity[0], velocity[1]), true);
         body.set_angvel(0.0, true);
+        self.journal.edit(Edit::Ball { at: self.steps, position, velocity });
         Ok(())
     }
 
@@ -555,6 +754,7 @@ impl World {
         )
         .map_err(|(field, reason)| invalid(field, reason))?;
         self.place_robot(i, pose);
+        self.journal.edit(Edit::Robot { at: self.steps, robot: i, pose });
         Ok(())
     }
 
@@ -576,6 +776,7 @@ impl World {
         body.set_translation(Vector::new(ball[0], ball[1]), true);
         body.set_linvel(Vector::new(ball_velocity[0], ball_velocity[1]), true);
         body.set_angvel(0.0, true);
+        self.journal.edit(Edit::Place { at: self.steps, ball, velocity: ball_velocity, robots });
         Ok(())
     }
 
@@ -596,6 +797,7 @@ impl World {
             steps: self.steps,
             handles: self.handles,
             physics: self.physics.clone(),
+            journal: self.journal.clone(),
         }
     }
 
@@ -610,6 +812,7 @@ impl World {
         self.steps = snapshot.steps;
         self.handles = snapshot.handles;
         self.physics.clone_from(&snapshot.physics);
+        self.journal.clone_from(&snapshot.journal);
     }
 
     /// Draws a uniform number in `[0, 1)` from the world's seeded generator (advances its state;

@@ -5,7 +5,10 @@ use cvasoccer_sim::Error;
 use cvasoccer_sim::agents::{Agent, AgentView, MoveToBall, Passer, RandomWalk};
 use cvasoccer_sim::robot::{Action, car_step};
 use cvasoccer_sim::scene::Pose2;
-use cvasoccer_sim::world::{World, WorldConfig, WorldSnapshot, predicted_pose, robot_corners};
+use cvasoccer_sim::world::{
+    MAX_JOURNAL_EDITS, World, WorldConfig, WorldRecord, WorldSnapshot, predicted_pose,
+    robot_corners,
+};
 
 /// Both robots parked in the -y corners, out of the way of the ball.
 const PARKED: [Pose2; 2] = [Pose2::new(-1.6, -1.2, 0.0), Pose2::new(1.6, -1.2, 0.0)];
@@ -368,13 +371,59 @@ fn snapshot_restore_continues_bit_identically() {
     let mut a3 = saved_agents.clone();
     assert_eq!(continuation(&mut other, &mut a3, 300), reference);
 
-    // Through serde.
-    let json = serde_json::to_string(&snap).unwrap();
-    let back: WorldSnapshot = serde_json::from_str(&json).unwrap();
+    // Through serde: the record replays the journal since the reset.
+    let json = serde_json::to_string(&snap.record().unwrap()).unwrap();
+    let back = serde_json::from_str::<WorldRecord>(&json).unwrap().replay().unwrap();
     let mut third = World::new(WorldConfig::default(), 0).unwrap();
     third.restore(&back);
     let mut a4 = saved_agents;
     assert_eq!(continuation(&mut third, &mut a4, 300), reference);
+}
+
+#[test]
+fn a_record_with_placements_replays_bit_for_bit() {
+    let mut w = World::new(WorldConfig::default(), 5).unwrap();
+    let mut a = agents(&w, 5);
+    continuation(&mut w, &mut a, 30);
+    w.set_ball([0.4, -0.3], [1.5, 0.5]).unwrap();
+    continuation(&mut w, &mut a, 20);
+    w.set_robot_pose(1, Pose2 { x: -1.0, y: 0.6, heading: 2.0 }).unwrap();
+    w.place([0.2, 0.1], [-0.5, 0.0], [Pose2::new(-1.5, 0.0, 0.0), Pose2::new(1.0, 0.5, 3.0)])
+        .unwrap();
+    let _ = w.random_unit();
+    continuation(&mut w, &mut a, 40);
+    let in_memory = w.snapshot();
+    let record = in_memory.record().unwrap();
+    let saved = a.clone();
+    let reference = continuation(&mut w, &mut a, 200);
+    let json = serde_json::to_string(&record).unwrap();
+    let back = serde_json::from_str::<WorldRecord>(&json).unwrap().replay().unwrap();
+    assert_eq!(back.steps(), 90);
+    // The random generator comes back too.
+    let mut other = World::new(WorldConfig::default(), 77).unwrap();
+    let mut twin = World::new(WorldConfig::default(), 78).unwrap();
+    other.restore(&back);
+    twin.restore(&in_memory);
+    assert_eq!(other.random_unit().to_bits(), twin.random_unit().to_bits());
+    other.restore(&back);
+    let mut a2 = saved;
+    assert_eq!(continuation(&mut other, &mut a2, 200), reference);
+}
+
+#[test]
+fn a_world_placed_too_often_since_its_reset_refuses_to_serialise() {
+    let mut w = World::new(WorldConfig::default(), 0).unwrap();
+    for _ in 0..=MAX_JOURNAL_EDITS {
+        w.set_ball([0.3, 0.2], [0.0, 0.0]).unwrap();
+    }
+    let err = w.snapshot().record().unwrap_err().to_string();
+    assert!(err.contains("placements since its last reset"), "{err}");
+    // In memory it still snapshots, and a reset starts a new journal.
+    let snap = w.snapshot();
+    w.restore(&snap);
+    w.reset(0);
+    w.step([Action::Forward, Action::Stop]);
+    assert_eq!(w.snapshot().record().unwrap().replay().unwrap().steps(), 1);
 }
 
 #[test]
