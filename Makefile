@@ -7,10 +7,11 @@ export OPENBLAS_NUM_THREADS := 1
 export RAYON_NUM_THREADS ?= 2
 export PYO3_PYTHON := $(abspath $(PY))
 
-.PHONY: test lint fmt test-rust test-python build-dev venv reproduce quick bench bench-python bench-sippy fuzz soak clean
+.PHONY: test lint fmt test-rust test-python test-wheel wheel build-dev venv reproduce quick bench bench-python bench-sippy fuzz soak clean
 
-## Everything CI checks: formatting, clippy, Rust tests, Python build + tests + stub check.
-test: lint test-rust test-python
+## Everything CI checks: formatting, clippy, Rust tests, Python build + tests + stub check, and the
+## wheel and sdist installed into clean virtualenvs.
+test: lint test-rust test-python test-wheel
 
 venv: $(VENV)/.installed
 $(VENV)/.installed: requirements-dev.txt
@@ -29,12 +30,22 @@ test-rust:
 	cargo test --locked
 
 build-dev: venv
-	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --quiet --locked
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --locked
 
 test-python: build-dev
 	$(PY) -m pytest -q
 	$(PY) -m mypy
 	$(PY) -m mypy.stubtest cvasoccer._cvasoccer --allowlist tests/stubtest-allowlist.txt
+
+## An abi3 wheel (CPython >= 3.10) and an sdist in dist/.
+wheel: venv
+	rm -rf dist
+	$(VENV)/bin/maturin build --release --locked --quiet --out dist
+	$(VENV)/bin/maturin sdist --out dist
+
+## Each installed into a clean virtualenv with its declared dependencies; a smoke test in each.
+test-wheel: wheel
+	CARGO_TARGET_DIR=$(abspath target) scripts/test_wheel.sh dist
 
 ## The paper's experiments on built-in defaults; writes results/.
 reproduce:
