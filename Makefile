@@ -49,10 +49,10 @@ test-wheel: wheel
 
 ## The paper's experiments on built-in defaults; writes results/.
 reproduce:
-	cargo run --release --locked -p cvasoccer-sim --bin reproduce
+	cargo run --release --locked -p cvasoccer-experiments --bin reproduce
 
 quick:
-	cargo run --release --locked -p cvasoccer-sim --bin reproduce -- --quick --out results/quick
+	cargo run --release --locked -p cvasoccer-experiments --bin reproduce -- --quick --out results/quick
 
 bench:
 	cargo bench --locked -p cvasoccer-benches
@@ -75,7 +75,7 @@ fuzz: build-dev
 
 ## 10 million world steps with both cameras: steps/s, non-finite states, escapes, wall overlap.
 soak:
-	cargo run --release --locked -p cvasoccer-sim --bin soak -- $(ARGS)
+	cargo run --release --locked -p cvasoccer-experiments --bin soak -- $(ARGS)
 
 clean:
 	cargo clean

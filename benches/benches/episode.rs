@@ -6,7 +6,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use cvasoccer_sim::experiment::{
+use cvasoccer_experiments::{
     LearnConfig, RunConfig, StateBuilder, StateKind, explore_and_identify, make_learner,
 };
 use cvasoccer_sim::robot::Action;

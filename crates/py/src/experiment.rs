@@ -1,11 +1,9 @@
 //! The paper's experiments for Python: results come back as JSON (parsed by the package).
 
-use cvasoccer_sim::experiment::tables::{
+use cvasoccer_experiments::tables::{
     Fig5Config, Table1Config, Table2Config, Table3Config, fig5, table1, table2, table3,
 };
-use cvasoccer_sim::experiment::{
-    Object, RunConfig, StateBuilder as SimStateBuilder, StateKind, run,
-};
+use cvasoccer_experiments::{Object, RunConfig, StateBuilder as SimStateBuilder, StateKind, run};
 use cvasoccer_sim::vision::{FEATURE_DIM, Features};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;

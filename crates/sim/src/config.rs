@@ -136,7 +136,11 @@ pub(crate) fn within(name: &'static str, value: f32, lo: f32, hi: f32) -> Result
     }
 }
 
-pub(crate) fn positive(name: &'static str, value: f32) -> Result<()> {
+/// `Ok` if `value` is finite and > 0, else an [`Error::InvalidConfig`] naming `name`.
+///
+/// # Errors
+/// As described.
+pub fn positive(name: &'static str, value: f32) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
@@ -147,7 +151,11 @@ pub(crate) fn positive(name: &'static str, value: f32) -> Result<()> {
     }
 }
 
-pub(crate) fn non_negative(name: &'static str, value: f32) -> Result<()> {
+/// `Ok` if `value` is finite and ≥ 0, else an [`Error::InvalidConfig`] naming `name`.
+///
+/// # Errors
+/// As described.
+pub fn non_negative(name: &'static str, value: f32) -> Result<()> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {

@@ -9,13 +9,14 @@
 //! - [`camera`]: a pinhole camera and software rasterizer,
 //! - [`vision`]: HSV colour segmentation and image features,
 //! - [`perception`]: each robot's camera and vision mounted on the world ([`perception::Soccer`]),
-//! - [`task`] and [`experiment`]: the shooting and passing tasks and the paper's experiments.
+//! - [`task`]: the shooting and passing tasks.
+//!
+//! The paper's pipeline and experiments, built on this world, are in `cvasoccer-experiments`.
 
 pub mod agents;
 pub mod camera;
 pub mod config;
 pub mod error;
-pub mod experiment;
 pub mod image_io;
 pub mod perception;
 pub mod robot;

@@ -1,13 +1,13 @@
 //! Quick probes of the tasks and the learning pipeline, for tuning and diagnosis.
 //!
 //! ```text
-//! cargo run --release -p cvasoccer-sim --example probe -- shoot 3000   # or pass; episodes
-//! cargo run --release -p cvasoccer-sim --example probe -- ceiling      # scripted-policy ceilings
-//! cargo run --release -p cvasoccer-sim --example probe -- ceiling2     # image steering vs launch timing
-//! cargo run --release -p cvasoccer-sim --example probe -- oracle       # tabular Q on hand-made states
-//! cargo run --release -p cvasoccer-sim --example probe -- fails        # how greedy shooting episodes end
-//! cargo run --release -p cvasoccer-sim --example probe -- ident        # identification variants
-//! cargo run --release -p cvasoccer-sim --example probe -- rewrite DIR  # report from results.json
+//! cargo run --release -p cvasoccer-experiments --example probe -- shoot 3000   # or pass; episodes
+//! cargo run --release -p cvasoccer-experiments --example probe -- ceiling      # scripted-policy ceilings
+//! cargo run --release -p cvasoccer-experiments --example probe -- ceiling2     # image steering vs launch timing
+//! cargo run --release -p cvasoccer-experiments --example probe -- oracle       # tabular Q on hand-made states
+//! cargo run --release -p cvasoccer-experiments --example probe -- fails        # how greedy shooting episodes end
+//! cargo run --release -p cvasoccer-experiments --example probe -- ident        # identification variants
+//! cargo run --release -p cvasoccer-experiments --example probe -- rewrite DIR  # report from results.json
 //! ```
 //! Learning settings come from environment variables (unset: the defaults): K (k-means
 //! codewords), TILES=1 (tile coding), AEND (final learning rate, 0: constant), KB/KG
@@ -20,8 +20,8 @@
 //! LAMBDA, CUT; the fails probe SEED, N (evaluation trials), EPIS, CELLS=1 (only count the
 //! quantiser's cells); the ident probe MAXLAG (the best criterion at
 //! every lag up to it, instead of the noise and criterion variants).
+use cvasoccer_experiments::*;
 use cvasoccer_sim::agents::*;
-use cvasoccer_sim::experiment::*;
 use cvasoccer_sim::perception::SoccerConfig;
 use cvasoccer_sim::robot::Action;
 use cvasoccer_sim::task::*;
@@ -44,9 +44,9 @@ fn main() {
             // Rewrites the report files of a finished reproduction from its results.json.
             let dir = std::path::PathBuf::from(args.get(2).map_or("results", String::as_str));
             let text = std::fs::read_to_string(dir.join("results.json")).unwrap();
-            let report: cvasoccer_sim::experiment::report::Report =
+            let report: cvasoccer_experiments::report::Report =
                 serde_json::from_str(&text).unwrap();
-            cvasoccer_sim::experiment::report::write_report(&report, &dir).unwrap();
+            cvasoccer_experiments::report::write_report(&report, &dir).unwrap();
         }
         _ => learn(&args),
     }
@@ -95,7 +95,7 @@ fn learning_from_env(l: &mut LearnConfig) {
         let od: Vec<usize> =
             std::env::var("OD").unwrap().split(',').map(|x| x.parse().unwrap()).collect();
         l.quantizer =
-            QuantizerKind::ObjectBins(cvasoccer_sim::experiment::quantize::ObjectBinsConfig {
+            QuantizerKind::ObjectBins(cvasoccer_experiments::quantize::ObjectBinsConfig {
                 bins: ob,
                 dims: od,
             });
@@ -107,7 +107,7 @@ fn learning_from_env(l: &mut LearnConfig) {
         });
     } else if kb > 0 {
         l.quantizer =
-            QuantizerKind::PerObject(cvasoccer_sim::experiment::quantize::ObjectKMeansConfig {
+            QuantizerKind::PerObject(cvasoccer_experiments::quantize::ObjectKMeansConfig {
                 k: vec![kb, envf("KG", 5.0) as usize],
                 max_iter: 50,
             });
@@ -639,7 +639,7 @@ fn task_from_env() -> TaskConfig {
 
 /// Table 2 for one task over SEEDS seeds, with the learning settings of the environment.
 fn table2_probe(args: &[String]) {
-    use cvasoccer_sim::experiment::tables::{Table2Config, table2};
+    use cvasoccer_experiments::tables::{Table2Config, table2};
     let task = if args.get(2).map(String::as_str) == Some("pass") {
         TaskKind::Pass
     } else {

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use font8x8::{BASIC_FONTS, UnicodeFonts};
 
-use crate::error::Result;
-use crate::image_io::write_rgb_png;
+use cvasoccer_sim::error::Result;
+use cvasoccer_sim::image_io::write_rgb_png;
 
 /// One series of a plot.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,7 +2,7 @@
 //! actions, checking after every step that nothing became non-finite and no body left the walls.
 //!
 //! ```text
-//! cargo run --release -p cvasoccer-sim --bin soak -- [--steps N] [--worlds K] [--seed S]
+//! cargo run --release -p cvasoccer-experiments --bin soak -- [--steps N] [--worlds K] [--seed S]
 //! ```
 //! Prints steps/s, the number of non-finite states and of escapes (a body centre outside the
 //! field and goal box), and the deepest overlap of the ball with a wall; exits 1 if any state
@@ -11,13 +11,12 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
+use clap::Parser;
 use cvasoccer_sim::perception::{Soccer, SoccerConfig, Viewers};
 use cvasoccer_sim::robot::Action;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-
-const USAGE: &str = "usage: soak [--steps N] [--worlds K] [--seed S]";
 
 /// Steps per episode before a reset (a goal resets at once).
 const EPISODE: u64 = 600;
@@ -32,30 +31,19 @@ struct Tally {
     goals: u64,
 }
 
-fn parse_args() -> Result<(u64, usize, u64), String> {
-    let (mut steps, mut worlds, mut seed) = (10_000_000u64, 8usize, 0u64);
-    let mut it = std::env::args().skip(1);
-    let number = |flag: &str, v: Option<String>| -> Result<u64, String> {
-        let v = v.ok_or_else(|| format!("{flag} needs a number"))?;
-        match v.parse::<u64>() {
-            Ok(n) if n > 0 => Ok(n),
-            _ => Err(format!("{flag} needs a positive integer, got {v:?}")),
-        }
-    };
-    while let Some(arg) = it.next() {
-        match arg.as_str() {
-            "--steps" => steps = number("--steps", it.next())?,
-            "--worlds" => {
-                worlds = usize::try_from(number("--worlds", it.next())?)
-                    .map_err(|e| e.to_string())?
-                    .min(1024);
-            }
-            "--seed" => seed = number("--seed", it.next())?,
-            "-h" | "--help" => return Err(USAGE.to_owned()),
-            other => return Err(format!("unknown argument {other:?}\n{USAGE}")),
-        }
-    }
-    Ok((steps, worlds, seed))
+/// Soak test of the world with both cameras: NaNs, escapes, wall overlap, steps/s.
+#[derive(Debug, Parser)]
+#[command(name = "soak")]
+struct Args {
+    /// World steps in all.
+    #[arg(long, default_value_t = 10_000_000, value_parser = clap::value_parser!(u64).range(1..))]
+    steps: u64,
+    /// Worlds stepped in parallel.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    worlds: u64,
+    /// Seed of the first world (world k gets seed + k).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
 }
 
 fn soak(config: &SoccerConfig, steps: u64, seed: u64) -> cvasoccer_sim::Result<Tally> {
@@ -108,18 +96,12 @@ fn soak(config: &SoccerConfig, steps: u64, seed: u64) -> cvasoccer_sim::Result<T
 }
 
 fn main() -> ExitCode {
-    let (steps, worlds, seed) = match parse_args() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
-    };
+    let Args { steps, worlds, seed } = Args::parse();
     let config = SoccerConfig::default();
     let t = Instant::now();
-    let per = steps.div_ceil(worlds as u64);
+    let per = steps.div_ceil(worlds);
     let tallies: cvasoccer_sim::Result<Vec<Tally>> =
-        (0..worlds as u64).into_par_iter().map(|w| soak(&config, per, seed + w)).collect();
+        (0..worlds).into_par_iter().map(|w| soak(&config, per, seed.wrapping_add(w))).collect();
     let tallies = match tallies {
         Ok(t) => t,
         Err(e) => {

@@ -2,10 +2,10 @@
 //! whatever the number of threads, and settings are checked before anything runs.
 
 use cvasoccer_core::rl::KMeansConfig;
-use cvasoccer_sim::experiment::tables::{
+use cvasoccer_experiments::tables::{
     AgentExploreConfig, OtherBehaviour, Table1Config, Table2Config, explore_other, table1, table2,
 };
-use cvasoccer_sim::experiment::{
+use cvasoccer_experiments::{
     Decisions, QuantizerKind, RunConfig, Selection, StateBuilder, StateKind, evaluate,
     explore_and_identify, fit_learner, learn_with, run, train,
 };
@@ -152,7 +152,7 @@ fn a_raised_cancel_flag_stops_a_run() {
 
 #[test]
 fn fewer_episodes_shrink_the_decay_schedules_in_proportion() {
-    use cvasoccer_sim::experiment::LearnConfig;
+    use cvasoccer_experiments::LearnConfig;
     let d = LearnConfig::default();
     assert_eq!(
         (d.episodes, d.q.epsilon_decay_episodes, d.q.alpha_decay_episodes),

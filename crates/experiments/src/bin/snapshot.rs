@@ -2,12 +2,14 @@
 //! camera view, its colour masks and a top-down view as PNG files.
 //!
 //! ```text
-//! cargo run --release -p cvasoccer-sim --bin snapshot -- --out DIR [--real] [--seed N] [--steps N]
+//! cargo run --release -p cvasoccer-experiments --bin snapshot -- --out DIR [--real] [--seed N] [--steps N]
 //! ```
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::Parser;
+use clap::builder::TypedValueParser as _;
 use cvasoccer_sim::agents::{Agent, AgentView, MoveToBall, Passer};
 use cvasoccer_sim::camera::NoiseMode;
 use cvasoccer_sim::image_io::{draw_top_down, write_mask_png, write_rgb_png};
@@ -16,39 +18,23 @@ use cvasoccer_sim::scene::Pose2;
 use cvasoccer_sim::vision::ColourClass;
 use cvasoccer_sim::world::{PASSER, SHOOTER};
 
-const USAGE: &str = "usage: snapshot --out DIR [--real] [--seed N] [--steps N]";
-
+/// Runs the live world for a few steps and writes each robot's camera view, its colour masks
+/// and a top-down view as PNG files.
+#[derive(Debug, Parser)]
+#[command(name = "snapshot")]
 struct Args {
+    /// Output directory.
+    #[arg(long, value_name = "DIR", value_parser = clap::builder::NonEmptyStringValueParser::new().map(PathBuf::from))]
     out: PathBuf,
+    /// The camera's `real` noise mode (default: `sim`).
+    #[arg(long)]
     real: bool,
+    /// Seed of the world and the passer.
+    #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Steps before the pictures are taken.
+    #[arg(long, default_value_t = 0)]
     steps: u32,
-}
-
-fn parse_args() -> Result<Args, String> {
-    let mut out = None;
-    let mut real = false;
-    let mut seed = 0u64;
-    let mut steps = 0u32;
-    let mut it = std::env::args().skip(1);
-    while let Some(arg) = it.next() {
-        match arg.as_str() {
-            "--out" => out = Some(PathBuf::from(it.next().ok_or("--out needs a directory")?)),
-            "--real" => real = true,
-            "--seed" => {
-                let v = it.next().ok_or("--seed needs a number")?;
-                seed = v.parse().map_err(|e| format!("bad --seed {v:?}: {e}"))?;
-            }
-            "--steps" => {
-                let v = it.next().ok_or("--steps needs a number")?;
-                steps = v.parse().map_err(|e| format!("bad --steps {v:?}: {e}"))?;
-            }
-            "-h" | "--help" => return Err(USAGE.to_owned()),
-            other => return Err(format!("unknown argument {other:?}\n{USAGE}")),
-        }
-    }
-    let out = out.ok_or_else(|| format!("missing --out\n{USAGE}"))?;
-    Ok(Args { out, real, seed, steps })
 }
 
 fn run(args: &Args) -> cvasoccer_sim::Result<()> {
@@ -101,13 +87,7 @@ fn run(args: &Args) -> cvasoccer_sim::Result<()> {
 }
 
 fn main() -> ExitCode {
-    let args = match parse_args() {
-        Ok(a) => a,
-        Err(msg) => {
-            eprintln!("{msg}");
-            return ExitCode::from(2);
-        }
-    };
+    let args = Args::parse();
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

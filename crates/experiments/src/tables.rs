@@ -20,14 +20,14 @@ use super::{
     ExplorationLog, LoggedStep, MIN_SEGMENT, Object, Outcomes, RunConfig, RunResult, StateKind,
     cancelled, explore_and_identify, learn_with,
 };
-use crate::agents::{Agent, AgentView, MoveToBall, Passer, RandomWalk};
-use crate::camera::NoiseMode;
-use crate::error::{Error, Result};
-use crate::perception::{Soccer, SoccerConfig, Viewers};
-use crate::robot::Action;
-use crate::scene::Pose2;
-use crate::task::{TaskKind, add_feature_noise};
-use crate::world::{NUM_ROBOTS, PASSER, SHOOTER};
+use cvasoccer_sim::agents::{Agent, AgentView, MoveToBall, Passer, RandomWalk};
+use cvasoccer_sim::camera::NoiseMode;
+use cvasoccer_sim::error::{Error, Result};
+use cvasoccer_sim::perception::{Soccer, SoccerConfig, Viewers};
+use cvasoccer_sim::robot::Action;
+use cvasoccer_sim::scene::Pose2;
+use cvasoccer_sim::task::{TaskKind, add_feature_noise};
+use cvasoccer_sim::world::{NUM_ROBOTS, PASSER, SHOOTER};
 
 // ------------------------------------------------------------------------------------------------
 // Identification summaries
@@ -161,7 +161,7 @@ pub struct AgentExploreConfig {
     /// The observer's random actions are held for `hold[0]..=hold[1]` steps.
     pub hold: [u32; 2],
     /// Measurement noise (pixels) on the observer's features, see
-    /// [`crate::task::add_feature_noise`].
+    /// [`cvasoccer_sim::task::add_feature_noise`].
     pub feature_noise: f32,
 }
 
@@ -174,7 +174,7 @@ impl AgentExploreConfig {
     pub fn validate(&self, field: &'static str) -> Result<()> {
         super::check_steps(field, self.episodes, self.steps)?;
         super::check_hold(field, self.hold)?;
-        crate::config::non_negative(field, self.feature_noise)
+        cvasoccer_sim::config::non_negative(field, self.feature_noise)
     }
 }
 
@@ -184,7 +184,7 @@ impl Default for AgentExploreConfig {
             episodes: 120,
             steps: 150,
             hold: [2, 8],
-            feature_noise: crate::task::TaskConfig::default().feature_noise,
+            feature_noise: cvasoccer_sim::task::TaskConfig::default().feature_noise,
         }
     }
 }
@@ -382,7 +382,7 @@ fn table1_rows(
 ) -> Result<Vec<(ModelRow, Identification)>> {
     let log = super::explore(
         &run.soccer,
-        &crate::task::TaskConfig::of(TaskKind::Shoot),
+        &cvasoccer_sim::task::TaskConfig::of(TaskKind::Shoot),
         &run.explore,
         seed | super::EXPLORE_STREAM,
     )?;
@@ -637,7 +637,7 @@ impl Table3Config {
     pub fn validate(&self) -> Result<()> {
         self.run.validate()?;
         super::check_steps("table3", self.episodes, self.steps)?;
-        crate::config::non_negative("table3.feature_noise", self.feature_noise)
+        cvasoccer_sim::config::non_negative("table3.feature_noise", self.feature_noise)
     }
 }
 
@@ -647,7 +647,7 @@ impl Default for Table3Config {
             run: RunConfig::default(),
             episodes: 120,
             steps: 150,
-            feature_noise: crate::task::TaskConfig::default().feature_noise,
+            feature_noise: cvasoccer_sim::task::TaskConfig::default().feature_noise,
         }
     }
 }
@@ -877,7 +877,7 @@ pub fn fig5(config: &Fig5Config, seed: u64, cancel: Option<&AtomicBool>) -> Resu
     cancelled(cancel)?;
     let fresh = super::explore(
         &run.soccer,
-        &crate::task::TaskConfig::of(TaskKind::Shoot),
+        &cvasoccer_sim::task::TaskConfig::of(TaskKind::Shoot),
         &run.explore,
         seed.wrapping_add(0x0F15) | super::EVAL_STREAM,
     )?;

@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::FlagKind;
-use crate::error::{Error, Result};
+use cvasoccer_sim::error::{Error, Result};
 
 /// Settings of an [`ObjectQuantizer`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -33,6 +33,7 @@
 //! kind (memory without a model, to tell what coasting owes to the model). Identification uses
 //! only in-view segments.
 
+pub mod cli;
 pub mod plot;
 pub mod quantize;
 pub mod report;
@@ -52,12 +53,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::agents::{Agent, AgentView, RandomWalk};
-use crate::error::{Error, Result};
-use crate::perception::SoccerConfig;
-use crate::robot::Action;
-use crate::task::{Outcome, Task, TaskConfig, TaskKind};
-use crate::vision::{BALL_DIM, Features, GOAL_DIM, ROBOT_DIM};
+use cvasoccer_sim::agents::{Agent, AgentView, RandomWalk};
+use cvasoccer_sim::error::{Error, Result};
+use cvasoccer_sim::perception::SoccerConfig;
+use cvasoccer_sim::robot::Action;
+use cvasoccer_sim::task::{Outcome, Task, TaskConfig, TaskKind};
+use cvasoccer_sim::vision::{BALL_DIM, Features, GOAL_DIM, ROBOT_DIM};
 
 /// An object a robot observes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

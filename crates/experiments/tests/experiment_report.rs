@@ -2,10 +2,11 @@
 //! written and `results.json` has the documented structure.
 
 use cvasoccer_core::rl::BinConfig;
-use cvasoccer_sim::experiment::QuantizerKind;
-use cvasoccer_sim::experiment::plot::LinePlot;
-use cvasoccer_sim::experiment::report::{CliArgs, ReproduceConfig, reproduce, write_text};
-use cvasoccer_sim::experiment::tables::mean_std;
+use cvasoccer_experiments::QuantizerKind;
+use cvasoccer_experiments::cli::CliArgs;
+use cvasoccer_experiments::plot::LinePlot;
+use cvasoccer_experiments::report::{ReproduceConfig, reproduce, write_text};
+use cvasoccer_experiments::tables::mean_std;
 
 fn tiny() -> ReproduceConfig {
     let mut c = ReproduceConfig::tiny();
@@ -56,7 +57,7 @@ fn tiny_reproduction_writes_a_complete_report() {
     }
     // ...and the same agents again from the explorations with short holds.
     assert_eq!(report.table1.short_hold, Some([1, 3]));
-    let agents = |rows: &[cvasoccer_sim::experiment::tables::ModelRow]| -> Vec<String> {
+    let agents = |rows: &[cvasoccer_experiments::tables::ModelRow]| -> Vec<String> {
         rows.iter().map(|r| r.agent.clone()).collect()
     };
     assert_eq!(agents(&report.table1.short_hold_rows), agents(&report.table1.rows));
@@ -254,7 +255,7 @@ fn line_plot_draws_its_series() {
 
 #[test]
 fn line_plot_writes_its_title_labels_ticks_and_legend() {
-    use cvasoccer_sim::experiment::plot::INK;
+    use cvasoccer_experiments::plot::INK;
     let bare = LinePlot::new(320, 200).with("", vec![(0.0, 0.0), (3000.0, 1.0)], [200, 40, 40]);
     let labelled = bare.clone().title("Learning").labels("episode", "success").with(
         "CVA states",
@@ -279,7 +280,7 @@ fn line_plot_writes_its_title_labels_ticks_and_legend() {
     assert_eq!(ink_in(&bare, b.left as usize + 1..320, 0..b.top as usize - 1), 0);
     assert!(ink_in(&labelled, l.left as usize + 1..320, 0..l.top as usize - 1) > 20);
     // The legend names the named series only: ink in the area's top-right corner.
-    let corner = |a: cvasoccer_sim::experiment::plot::Area| {
+    let corner = |a: cvasoccer_experiments::plot::Area| {
         (a.right as usize - 100..a.right as usize, a.top as usize + 2..a.top as usize + 20)
     };
     let (x, y) = corner(l);
@@ -293,11 +294,11 @@ fn line_plot_writes_its_title_labels_ticks_and_legend() {
 /// 72.9 %). A change to the pipeline that loses what the CVA states add fails here.
 #[test]
 fn quick_passing_cva_states_beat_the_current_features() {
-    use cvasoccer_sim::experiment::StateKind;
+    use cvasoccer_experiments::StateKind;
     use cvasoccer_sim::task::TaskKind;
     let mut config = ReproduceConfig::quick().table2;
     config.tasks = vec![TaskKind::Pass];
-    let t = cvasoccer_sim::experiment::tables::table2(&config, None, None).unwrap();
+    let t = cvasoccer_experiments::tables::table2(&config, None, None).unwrap();
     let cell = |state| t.cells.iter().find(|c| c.state == state).unwrap();
     let (current, cva) = (cell(StateKind::Current), cell(StateKind::Cva));
     assert_eq!(current.success.len(), 2);

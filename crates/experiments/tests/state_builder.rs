@@ -1,7 +1,7 @@
 //! The learner's state vectors: visibility flags, and the CVA estimators coasting through
 //! observations that are missing.
 
-use cvasoccer_sim::experiment::{
+use cvasoccer_experiments::{
     FLAG_LOST, FLAG_PREDICTED, FLAG_SEEN, RunConfig, StateBuilder, StateKind, explore_and_identify,
 };
 use cvasoccer_sim::task::TaskKind;
@@ -209,7 +209,7 @@ fn a_longer_hold_after_coasting_holds_the_last_seen_state() {
 
 #[test]
 fn a_builder_from_models_given_by_hand_builds_the_same_vectors_and_checks_their_shape() {
-    use cvasoccer_sim::experiment::Object;
+    use cvasoccer_experiments::Object;
     use cvasoccer_sim::vision::Features;
     let mut cfg = RunConfig::default();
     cfg.explore.episodes = 20;

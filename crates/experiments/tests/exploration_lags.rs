@@ -5,7 +5,7 @@
 //! linear model use; when actions change at every step, one lag is nearly all there is.
 
 use cvasoccer_core::order::{LagRule, SearchParams, identify};
-use cvasoccer_sim::experiment::{ExploreConfig, MIN_SEGMENT, Object, RunConfig, explore};
+use cvasoccer_experiments::{ExploreConfig, MIN_SEGMENT, Object, RunConfig, explore};
 use cvasoccer_sim::task::{TaskConfig, TaskKind};
 
 /// log|R̂| at l = 1 minus at l = 2 (per output, at each lag's best order) for the goal and the

@@ -3,7 +3,7 @@
 //! CSV traces and PNG line plots. Also the command-line options shared by the binaries.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -16,151 +16,15 @@ use super::tables::{
     Table3, Table3Config, fig5, table1, table2, table3,
 };
 use super::{Object, Outcomes, QuantizerKind, RunConfig, StateKind};
-use crate::error::{Error, Result};
-use crate::task::TaskKind;
-
-// ------------------------------------------------------------------------------------------------
-// Command line
-
-/// Options shared by the experiment binaries (parsed by hand, no argument crate).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct CliArgs {
-    /// `--quick`: the small configuration.
-    pub quick: bool,
-    /// `--out DIR` (default `results`).
-    pub out: PathBuf,
-    /// `--seeds N`: number of learning seeds (Table 2).
-    pub seeds: Option<usize>,
-    /// `--threads N`: size of the rayon pool (default: all cores).
-    pub threads: Option<usize>,
-    /// `--config FILE`: the settings, as JSON (a run's `config.json`, or any part of one: what it
-    /// leaves out takes the built-in default). Not with `--quick`.
-    pub config: Option<PathBuf>,
-}
-
-/// The usage line of the experiment binaries.
-pub const USAGE: &str = "options: [--quick | --config FILE] [--out DIR] [--seeds N] [--threads N]";
-
-impl CliArgs {
-    /// Parses the arguments after the program name.
-    pub fn parse(args: impl IntoIterator<Item = String>) -> std::result::Result<Self, String> {
-        let mut out = Self {
-            quick: false,
-            out: PathBuf::from("results"),
-            seeds: None,
-            threads: None,
-            config: None,
-        };
-        let mut it = args.into_iter();
-        let number = |flag: &str, v: Option<String>| -> std::result::Result<usize, String> {
-            let v = v.ok_or_else(|| format!("{flag} needs a number"))?;
-            match v.parse::<usize>() {
-                Ok(n) if n > 0 => Ok(n),
-                _ => Err(format!("{flag} needs a positive integer, got {v:?}")),
-            }
-        };
-        while let Some(arg) = it.next() {
-            match arg.as_str() {
-                "--quick" => out.quick = true,
-                "--out" => match it.next() {
-                    Some(dir) if !dir.is_empty() => out.out = PathBuf::from(dir),
-                    _ => return Err("--out needs a directory".into()),
-                },
-                "--seeds" => out.seeds = Some(number("--seeds", it.next())?),
-                "--threads" => out.threads = Some(number("--threads", it.next())?),
-                "--config" => {
-                    out.config = Some(PathBuf::from(it.next().ok_or("--config needs a file")?));
-                }
-                "-h" | "--help" => return Err(USAGE.to_owned()),
-                other => return Err(format!("unknown argument {other:?}; {USAGE}")),
-            }
-        }
-        if out.quick && out.config.is_some() {
-            return Err(format!("--quick and --config are exclusive; {USAGE}"));
-        }
-        Ok(out)
-    }
-
-    /// The whole life of an experiment binary: parses the process arguments (exit code 2 with
-    /// the usage on a bad one), prepares the output directory and thread pool, runs `body`, and
-    /// reports an error on stderr with exit code 1.
-    pub fn run_main(body: impl FnOnce(&CliArgs) -> Result<()>) -> std::process::ExitCode {
-        let args = match CliArgs::parse(std::env::args().skip(1)) {
-            Ok(a) => a,
-            Err(e) => {
-                eprintln!("{e}");
-                return std::process::ExitCode::from(2);
-            }
-        };
-        match args.prepare().and_then(|()| body(&args)) {
-            Ok(()) => std::process::ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e}");
-                std::process::ExitCode::FAILURE
-            }
-        }
-    }
-
-    /// Sets up the rayon pool (if `--threads` was given) and creates the output directory.
-    pub fn prepare(&self) -> Result<()> {
-        if let Some(n) = self.threads {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build_global()
-                .map_err(|e| Error::InvalidConfig { field: "--threads", reason: e.to_string() })?;
-        }
-        create_dir(&self.out)
-    }
-
-    /// The reproduction settings these options ask for: the `--config` file's, the small ones
-    /// (`--quick`) or the defaults, with `--seeds` applied.
-    ///
-    /// # Errors
-    /// [`Error::Io`] if the file cannot be read or is not a valid configuration (the message
-    /// says where), [`Error::InvalidConfig`] naming a key that is not a setting. The values
-    /// are checked when the experiment runs.
-    pub fn config(&self) -> Result<ReproduceConfig> {
-        let mut c = match (&self.config, self.quick) {
-            (Some(path), _) => ReproduceConfig::from_json_file(path)?,
-            (None, true) => ReproduceConfig::quick(),
-            (None, false) => ReproduceConfig::default(),
-        };
-        if let Some(s) = self.seeds {
-            c.table2.seeds = s;
-        }
-        Ok(c)
-    }
-
-    /// [`CliArgs::config`], checked ([`ReproduceConfig::validate`]), before a run: removes the
-    /// output directory's `config.json`, which [`CliArgs::finish`] writes again once every
-    /// result is written. A directory holds a complete run exactly when it has a
-    /// `config.json`, and `--config DIR/config.json` runs that experiment again.
-    ///
-    /// # Errors
-    /// As [`CliArgs::config`], [`Error::InvalidConfig`] naming a bad value, and [`Error::Io`]
-    /// if the old `config.json` cannot be removed.
-    pub fn start(&self) -> Result<ReproduceConfig> {
-        let config = self.config()?;
-        config.validate()?;
-        remove_config(&self.out)?;
-        Ok(config)
-    }
-
-    /// Marks the run in the output directory complete: writes its `config.json`.
-    ///
-    /// # Errors
-    /// [`Error::Io`] if the file cannot be written.
-    pub fn finish(&self, config: &ReproduceConfig) -> Result<()> {
-        write_json(&self.out.join("config.json"), config)
-    }
-}
+use cvasoccer_sim::error::{Error, Result};
+use cvasoccer_sim::task::TaskKind;
 
 fn io_err(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Io { path: path.display().to_string(), message: e.to_string() }
 }
 
-/// Removes `dir/config.json` if there is one (see [`CliArgs::start`]).
-fn remove_config(dir: &Path) -> Result<()> {
+/// Removes `dir/config.json` if there is one (see [`crate::cli::CliArgs::start`]).
+pub(crate) fn remove_config(dir: &Path) -> Result<()> {
     let path = dir.join("config.json");
     match std::fs::remove_file(&path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_err(&path, e)),
@@ -168,13 +32,13 @@ fn remove_config(dir: &Path) -> Result<()> {
     }
 }
 
-fn create_dir(dir: &Path) -> Result<()> {
+pub(crate) fn create_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))
 }
 
-/// Writes `text` to `path`, whole or not at all ([`crate::image_io::write_atomic`]).
+/// Writes `text` to `path`, whole or not at all ([`cvasoccer_sim::image_io::write_atomic`]).
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
-    crate::image_io::write_atomic(path, |w| std::io::Write::write_all(w, text.as_bytes()))
+    cvasoccer_sim::image_io::write_atomic(path, |w| std::io::Write::write_all(w, text.as_bytes()))
 }
 
 /// Writes `value` as pretty JSON to `path`.
@@ -292,9 +156,8 @@ impl ReproduceConfig {
         }
         let mut merged =
             serde_json::to_value(Self::default()).map_err(|e| invalid(e.to_string()))?;
-        crate::config::merge_json(&mut merged, &given, "").map_err(|key| Error::InvalidConfig {
-            field: "--config",
-            reason: format!("{key} is not a setting"),
+        cvasoccer_sim::config::merge_json(&mut merged, &given, "").map_err(|key| {
+            Error::InvalidConfig { field: "--config", reason: format!("{key} is not a setting") }
         })?;
         // A wrong value is named by its path (`table2.seeds: invalid type ...`).
         serde_path_to_error::deserialize(merged).map_err(|e| invalid(e.to_string()))
@@ -419,7 +282,7 @@ pub fn reproduce(
 }
 
 /// Writes `results.json`, `REPORT.md`, the CSV and the PNG plots into `out`, and `config.json`
-/// last: a directory with a `config.json` holds a complete run (see [`CliArgs::start`]).
+/// last: a directory with a `config.json` holds a complete run (see [`crate::cli::CliArgs::start`]).
 pub fn write_report(report: &Report, out: &Path) -> Result<()> {
     create_dir(out)?;
     remove_config(out)?;
@@ -1081,7 +944,7 @@ mod tests {
 
     #[test]
     fn the_settings_paragraph_reads_the_run_configuration() {
-        use crate::experiment::quantize::ObjectBinsConfig;
+        use crate::quantize::ObjectBinsConfig;
         let mut run = RunConfig::default();
         let text = table2_settings(&run);
         assert!(text.contains("`action_repeat` = 3"), "{text}");
