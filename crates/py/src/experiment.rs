@@ -37,6 +37,16 @@ pub fn run_config_with_episodes(config_json: &str, episodes: usize) -> PyResult<
     serde_json::to_string(&config).map_err(|e| value_err(e.to_string()))
 }
 
+/// The run configuration `config_json` with every field filled in, as JSON, after the checks a
+/// run makes before it starts (`RunConfig::validate`): an unknown key or a value out of range is
+/// a `ConfigError` naming it.
+#[pyfunction]
+pub fn check_run_config(config_json: &str) -> PyResult<String> {
+    let config: RunConfig = parse_config(Some(config_json))?;
+    config.validate().map_err(sim_err)?;
+    serde_json::to_string(&config).map_err(|e| value_err(e.to_string()))
+}
+
 /// One learning run (explore, identify, learn, evaluate); returns the result as JSON.
 /// Releases the GIL; Ctrl-C cancels it.
 #[pyfunction]

@@ -28,6 +28,7 @@ fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(experiment::default_run_config, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::run_experiment, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::run_config_with_episodes, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::check_run_config, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::default_table_config, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::run_table, m)?)?;
     m.add_class::<experiment::StateBuilder>()?;
