@@ -23,6 +23,7 @@ from cvasoccer.errors import (
     NumericalError,
     ShapeError,
     TooFewSamplesError,
+    WorkerError,
 )
 from cvasoccer.identification import Estimator, Model, identify
 from cvasoccer.world import (
@@ -54,6 +55,7 @@ __all__ = [
     "ShapeError",
     "Snapshot",
     "TooFewSamplesError",
+    "WorkerError",
     "World",
     "WorldBatch",
     "default_config",

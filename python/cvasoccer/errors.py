@@ -23,6 +23,7 @@ __all__ = [
     "ConfigError",
     "NumericalError",
     "InternalError",
+    "WorkerError",
 ]
 
 
@@ -56,3 +57,8 @@ class NumericalError(CvaSoccerError, ArithmeticError):
 
 class InternalError(CvaSoccerError, RuntimeError):
     """A bug in cvasoccer (a Rust panic, caught at the boundary). Please report it."""
+
+
+class WorkerError(CvaSoccerError, RuntimeError):
+    """A process running a sweep's trial died (killed, out of memory) more often than the sweep
+    reruns it; the trial is not recorded as complete."""

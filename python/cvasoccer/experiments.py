@@ -13,11 +13,17 @@ Every call releases the GIL and can be stopped with Ctrl-C (``KeyboardInterrupt`
 from __future__ import annotations
 
 import json
+import os
+from collections.abc import Iterable, Mapping
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 
-from cvasoccer import _cvasoccer
+from cvasoccer import _cvasoccer, _sweep
+from cvasoccer._sweep import Runner as Runner
+from cvasoccer._sweep import State as State
+from cvasoccer._sweep import Task as Task
 from cvasoccer.errors import InvalidInputError
 from cvasoccer.world import config_json
 
@@ -26,14 +32,13 @@ __all__ = [
     "default_table_config",
     "fig5",
     "run",
+    "sweep",
     "table1",
     "table2",
     "table3",
     "with_episodes",
 ]
 
-Task = Literal["shoot", "pass"]
-State = Literal["current", "cva"]
 Table = Literal["table1", "table2", "table3", "fig5"]
 
 
@@ -125,3 +130,74 @@ def fig5(seed: int = 0, config: dict[str, Any] | None = None) -> dict[str, Any]:
     for key in ("ball_y", "goal_corner_y"):
         result[key] = np.asarray(result[key], dtype=np.float64)
     return result
+
+
+def sweep(
+    grid: Mapping[str, Iterable[Any]] | Iterable[Mapping[str, Any]],
+    seeds: Iterable[int],
+    out: str | os.PathLike[str],
+    *,
+    task: Task = "shoot",
+    state: State = "cva",
+    config: dict[str, Any] | None = None,
+    executor: object = None,
+    max_workers: int | None = None,
+    retries: int = 2,
+    runner: Runner | None = None,
+    progress: bool = True,
+) -> list[dict[str, Any]]:
+    """Learning runs (:func:`run`) over a grid of settings × ``seeds``, in parallel, saved in the
+    folder ``out`` as they finish; a second call with the same arguments runs only what is
+    missing.
+
+    ``grid`` is a dict of setting paths to lists of values, whose Cartesian product is taken
+    (the last key varies fastest), or a list of override dicts, one per point. A path is dotted
+    (``"learn.q.lambda"``; an enum setting takes its whole value, ``"learn.quantizer":
+    {"Bins": {...}}``); ``"task"`` and ``"state"`` vary the task and the state kind (otherwise
+    ``task`` and ``state``), and ``"episodes"`` the training length through
+    :func:`with_episodes`. Each point is applied over ``config`` (defaults filled in), and a
+    trial is a point and a seed. Every trial's config is checked before any runs: a key that is
+    not a setting, or a value a run would refuse, is a ``ConfigError`` naming it.
+
+    ``executor``: ``None`` (a pool of ``max_workers`` processes, default one per CPU, each
+    single-threaded), any ``concurrent.futures.Executor``, a ``dask.distributed.Client``,
+    ``"ray"`` (``ray.init()`` unless Ray is initialised; ``RAY_ADDRESS`` selects a cluster) or
+    the ``ray`` module. Results come back to this process, which writes every file, so workers
+    need no shared disk. A trial whose worker dies is rerun up to ``retries`` times (by Ray
+    itself on Ray; on Dask by the scheduler, up to its ``allowed-failures``), then the sweep
+    raises ``WorkerError``. A trial that raises stops the sweep with that error: what has not
+    started is cancelled (on Ray what runs too), what finishes is recorded. ``runner`` is what
+    each trial calls instead of :func:`run`: a picklable function with its signature.
+
+    Files: ``out/trials/<task>-<state>-seed<seed>-<hash>/config.json`` (the full config, written
+    before the trial starts) and ``results.json`` (the overrides, seed, run time and the run's
+    whole result), written when the trial has finished, so a folder without it is rerun;
+    ``out/results.jsonl`` holds the table, rewritten (also after an error or Ctrl-C) from the
+    finished trials, in grid order. Every file is replaced atomically. The hash is that of the
+    task, state, seed and full config, so a changed setting is a new trial.
+
+    Returns the table: per trial, in grid order (points outer, seeds inner), a dict of the
+    trial's folder name, its overrides, ``task``, ``state``, ``seed``, ``success_rate``,
+    ``outcomes``, ``episodes``, ``kept`` (the episode whose policy was evaluated),
+    ``input_dim`` and ``models``, the values exactly as the run returned them. Progress goes to
+    stderr, one line per finished trial, unless ``progress`` is false. A script that uses the
+    default pool must guard its entry point with ``if __name__ == "__main__":``.
+
+    Example (a script)::
+
+        import cvasoccer.experiments as ex
+        rows = ex.sweep({"learn.q.lambda": [0.9, 1.0], "state": ["current", "cva"]},
+                        seeds=range(1, 11), out="sweeps/lambda")
+
+    Bad input is refused before anything is written:
+
+    >>> sweep({"learn.episodez": [1, 2]}, seeds=[1], out="unused")
+    Traceback (most recent call last):
+    ...
+    cvasoccer.errors.ConfigError: grid point 0 {'learn.episodez': 1}: unknown config field 'learn.episodez'
+    """
+    if not isinstance(retries, int) or isinstance(retries, bool) or retries < 0:
+        raise InvalidInputError(f"retries must be an integer >= 0, got {retries!r}")
+    trials = _sweep.expand(grid, seeds, task, state, config)
+    make_backend = _sweep.backend(executor, max_workers, retries)
+    return _sweep.run_sweep(trials, Path(out), make_backend, runner or run, retries, progress)
