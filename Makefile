@@ -30,6 +30,7 @@ test-rust:
 	cargo test --locked
 
 build-dev: venv
+	rm -f python/cvasoccer/_cvasoccer.cpython-*.so  # a pre-abi3 build would shadow the abi3 one
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --locked
 
 test-python: build-dev

@@ -3,6 +3,7 @@
 //! System identification and learning for vision-based state space construction
 //! (Uchibe, Asada and Hosoda, ICCV 1998):
 //!
+//! - [`data`]: input/output records in segments, missing samples, channel scaling,
 //! - [`cva`]: canonical variate analysis (Larimore) of input/output data,
 //! - [`order`]: information criteria (AIC, AICc, BIC) and the lag search,
 //! - [`model`]: the identified state-space model, prediction and the online [`model::StateEstimator`],
@@ -12,6 +13,7 @@
 //! Nothing here knows about soccer, physics or Python.
 
 pub mod cva;
+pub mod data;
 pub mod error;
 pub mod kalman;
 mod linalg;

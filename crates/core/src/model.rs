@@ -16,7 +16,7 @@
 //!
 //! - [`EstimatorKind::Kalman`] (the default): the recursive predictor
 //!   x̂(t+1) = A x̂(t) + B ũ(t) + K (ỹ(t) − C x̂(t) − D ũ(t)), started at x̂(0) = 0 (the state of
-//!   a past at the channels' offsets, see [`crate::cva::Centring`]) and reset at t = l to the window estimate J p(l) of the first full
+//!   a past at the channels' offsets, see [`crate::data::Centring`]) and reset at t = l to the window estimate J p(l) of the first full
 //!   past, so that it does not spend a slow transient forgetting the zero start. Its memory is
 //!   infinite, as the optimal predictor's is. A missing observation is the time update alone,
 //!   x̂(t+1) = A x̂ + B ũ ([`StateEstimator::coast`]).
@@ -35,9 +35,21 @@
 use faer::{Mat, MatRef};
 use serde::{Deserialize, Serialize};
 
-use crate::cva::{CvaMethod, IoData, IoSegment, Scaling, mm};
+use crate::data::{IoData, IoSegment, Scaling};
 use crate::error::{Error, Result};
 use crate::kalman::{all_finite, spectral_radius};
+use crate::linalg::mm;
+
+/// Which canonical correlation analysis defines the state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum CvaMethod {
+    /// Larimore's CVA for systems with inputs: the future inputs are projected out of past and
+    /// future before the CCA (conditional covariances Σpp|uf, Σpf|uf, Σff|uf).
+    #[default]
+    FutureInputsRemoved,
+    /// The paper's steps 1–5 literally: CCA of p(t) and f(t).
+    PaperLiteral,
+}
 
 /// How a model estimates its state from data (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -837,7 +849,7 @@ impl StateSpaceModel {
             return Err(Error::TooFewSamples { needed: 1, got: 0, lag: self.lag, horizon: 1 });
         }
         let s = 1.0 / count as f64;
-        crate::cva::scale_in_place(&mut cov, s);
+        crate::linalg::scale_in_place(&mut cov, s);
         Ok(cov)
     }
 }

@@ -1,0 +1,453 @@
+//! The settings of a learning run: the objects, the state kinds and quantisers, exploration and
+//! learning, and their checks.
+
+use cvasoccer_core::cva::Centring;
+use cvasoccer_core::order::{LagRule, OrderRule, PastRule, SearchParams};
+use cvasoccer_core::rl::{BinConfig, KMeansConfig, QConfig, TileConfig};
+use serde::{Deserialize, Serialize};
+
+use crate::*;
+use cvasoccer_sim::error::{Error, Result};
+use cvasoccer_sim::perception::SoccerConfig;
+use cvasoccer_sim::task::{TaskConfig, TaskKind};
+use cvasoccer_sim::vision::{BALL_DIM, Features, GOAL_DIM, ROBOT_DIM};
+
+/// An object a robot observes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Object {
+    /// The ball: (cx, cy, area, radius).
+    Ball,
+    /// The goal: 4 corners, centre, area.
+    Goal,
+    /// The other robot: (cx, cy, area, width, height).
+    Robot,
+}
+
+impl Object {
+    /// Number of image features of the object.
+    #[must_use]
+    pub const fn dim(self) -> usize {
+        match self {
+            Object::Ball => BALL_DIM,
+            Object::Goal => GOAL_DIM,
+            Object::Robot => ROBOT_DIM,
+        }
+    }
+
+    /// Lowercase name.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Object::Ball => "ball",
+            Object::Goal => "goal",
+            Object::Robot => "robot",
+        }
+    }
+
+    /// The object's features in `f`, or `None` when it is out of view.
+    #[must_use]
+    pub fn features(self, f: &Features) -> Option<&[f32]> {
+        match self {
+            Object::Ball => f.ball_visible.then_some(&f.ball[..]),
+            Object::Goal => f.goal_visible.then_some(&f.goal[..]),
+            Object::Robot => f.robot_visible.then_some(&f.robot[..]),
+        }
+    }
+
+    /// The objects a learner of `task` observes: the ball and the goal when shooting, the ball
+    /// and the shooter when passing.
+    #[must_use]
+    pub const fn observed_in(task: TaskKind) -> [Object; 2] {
+        match task {
+            TaskKind::Shoot => [Object::Ball, Object::Goal],
+            TaskKind::Pass => [Object::Ball, Object::Robot],
+        }
+    }
+}
+
+/// What the learner learns on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum StateKind {
+    /// The paper's baseline: the current image features only.
+    Current,
+    /// The concatenated CVA state estimates (the paper's method).
+    Cva,
+}
+
+impl StateKind {
+    /// Both kinds, baseline first.
+    pub const ALL: [StateKind; 2] = [StateKind::Current, StateKind::Cva];
+
+    /// Lowercase name.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            StateKind::Current => "current",
+            StateKind::Cva => "cva",
+        }
+    }
+
+    /// Its name in tables and plots ("current features", "CVA states").
+    #[must_use]
+    pub const fn label(self) -> &'static str {
+        match self {
+            StateKind::Current => "current features",
+            StateKind::Cva => "CVA states",
+        }
+    }
+}
+
+/// How the continuous vectors become Q-learning states.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum QuantizerKind {
+    /// Per-dimension bins at quantiles of the exploration data (the baseline scheme).
+    Bins(BinConfig),
+    /// Vector quantisation: k-means codewords on the standardised exploration vectors.
+    KMeans(KMeansConfig),
+    /// Tile coding with a linear Q function.
+    Tiles(TileConfig),
+    /// One k-means codebook per observed object; the state is the tuple of codewords.
+    PerObject(quantize::ObjectKMeansConfig),
+    /// Per-object quantile bins on the leading dimensions of each object, plus "out of view".
+    ObjectBins(quantize::ObjectBinsConfig),
+    /// One scheme per task.
+    ByTask {
+        /// The shooting task's scheme.
+        shoot: Box<QuantizerKind>,
+        /// The passing task's scheme.
+        pass: Box<QuantizerKind>,
+    },
+}
+
+impl QuantizerKind {
+    /// Lowercase name.
+    #[must_use]
+    pub const fn name(&self) -> &'static str {
+        match self {
+            QuantizerKind::Bins(_) => "bins",
+            QuantizerKind::KMeans(_) => "kmeans",
+            QuantizerKind::Tiles(_) => "tiles",
+            QuantizerKind::PerObject(_) => "per_object",
+            QuantizerKind::ObjectBins(_) => "object_bins",
+            QuantizerKind::ByTask { .. } => "by_task",
+        }
+    }
+
+    /// The scheme used for `task`.
+    #[must_use]
+    pub fn for_task(&self, task: TaskKind) -> &QuantizerKind {
+        match (self, task) {
+            (QuantizerKind::ByTask { shoot, .. }, TaskKind::Shoot) => shoot.for_task(task),
+            (QuantizerKind::ByTask { pass, .. }, TaskKind::Pass) => pass.for_task(task),
+            (q, _) => q,
+        }
+    }
+}
+
+impl Default for QuantizerKind {
+    /// Tile coding with a linear Q function over the whole state vector for both tasks: 8
+    /// tilings of 6 tiles per dimension when shooting, of 8 when passing.
+    ///
+    /// Shooting, 3000 training episodes, decisions every 3 frames, current / CVA (%), seeds
+    /// 1–10: 6 tiles 81.6 ± 3.5 / 88.3 ± 2.8, the CVA states ahead on every seed (seeds
+    /// 11–20: 83.3 ± 3.6 / 88.7 ± 4.8, again on every seed); 5 tiles 83.0 / 86.9; 8 tiles
+    /// 77.7 / 85.7.
+    /// The current features do best with coarser tiles: 3 tiles 86.3 / 84.0, 4 tiles
+    /// 86.9 / 81.8 (seeds 11–20: 85.9 / 86.8). The earlier default, 5 quantile bins on the
+    /// ball's leading state plus "out of view" and the goal's visibility, gave 80.1 / 82.3 with
+    /// decisions every 6 frames and 74.8 / 83.0 every 3.
+    fn default() -> Self {
+        QuantizerKind::ByTask {
+            shoot: Box::new(QuantizerKind::Tiles(TileConfig {
+                tiles_per_dim: 6,
+                ..TileConfig::default()
+            })),
+            pass: Box::new(QuantizerKind::Tiles(TileConfig::default())),
+        }
+    }
+}
+
+/// Checks that an action hold `[lo, hi]` (steps) has `1 <= lo <= hi`.
+/// Most steps one exploration may log (episodes × steps per episode): about 1.2 GB of log.
+/// Larger settings are refused before anything is allocated.
+pub const MAX_LOGGED_STEPS: usize = 10_000_000;
+
+/// `episodes` and `steps` positive, their product at most [`MAX_LOGGED_STEPS`].
+pub(crate) fn check_steps(field: &'static str, episodes: usize, steps: usize) -> Result<()> {
+    let total = episodes.checked_mul(steps);
+    if episodes == 0 || steps == 0 || total.is_none_or(|t| t > MAX_LOGGED_STEPS) {
+        return Err(Error::InvalidConfig {
+            field,
+            reason: format!(
+                "{episodes} episodes of {steps} steps: both must be > 0 and their product at most \
+                 {MAX_LOGGED_STEPS}"
+            ),
+        });
+    }
+    Ok(())
+}
+
+pub(crate) fn check_hold(field: &'static str, hold: [u32; 2]) -> Result<()> {
+    if hold[0] >= 1 && hold[0] <= hold[1] {
+        Ok(())
+    } else {
+        Err(Error::InvalidConfig {
+            field,
+            reason: format!("must be [lo, hi] with 1 <= lo <= hi steps, got {hold:?}"),
+        })
+    }
+}
+
+/// Exploration settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ExploreConfig {
+    /// Exploration episodes of the task.
+    pub episodes: usize,
+    /// Each random action is held for `hold[0]..=hold[1]` steps (persistent excitation with
+    /// realistic motor commands).
+    pub hold: [u32; 2],
+}
+
+impl Default for ExploreConfig {
+    fn default() -> Self {
+        Self { episodes: 150, hold: [2, 8] }
+    }
+}
+
+/// Learning and evaluation settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LearnConfig {
+    /// Training episodes.
+    pub episodes: usize,
+    /// Greedy evaluation trials.
+    pub eval_trials: usize,
+    /// Learner settings: Sarsa(λ) by default, the paper's Q-learning with `q.sarsa = false`.
+    pub q: QConfig,
+    /// State quantisation.
+    pub quantizer: QuantizerKind,
+    /// Points of the learning curve (success rate over the episodes between them).
+    pub curve_points: usize,
+    /// The learner uses at most this many leading canonical states of each object's model (the
+    /// CVA states come ordered by canonical correlation: the paper's "priority of the state
+    /// vectors"). Default 3: passing with Sarsa(λ 0.9), seeds 1–20, 71.0 % against 66.4 % with 4
+    /// (seeds 1–10: 70.4 against 66.7; 11–20: 71.5 against 66.0).
+    pub max_state_dims: usize,
+    /// The learner decides every `action_repeat` steps and holds its action in between (≥ 1).
+    /// One camera frame moves the image by a fraction of a pixel, so a decision per frame gives
+    /// Q-learning differences it cannot resolve; the estimator still sees every frame. Default
+    /// 3 (seeds 1–10, 3000 episodes, current / CVA, %): shooting (8 × 6 tiles) 81.6 / 88.3,
+    /// against 82.5 / 88.6 with 2 and 84.4 / 88.0 with 4 (and 4500 episodes); passing
+    /// 66.7 / 75.4, against 65.8 / 73.9 with 4 and 65.3 / 73.0 with 6.
+    pub action_repeat: u32,
+    /// With a tabular learner, hold each action (after the first `action_repeat` steps) until the
+    /// discrete state changes, at most `max_hold` steps: one decision per state transition, the
+    /// action-based state space of Asada et al.'s vision-based learning (the paper's ref. \[6\]).
+    /// A frame-rate decision in a coarse state repeats the same state many times, which smears
+    /// its values over the actions and makes waiting look costly.
+    pub hold_until_state_changes: bool,
+    /// Longest hold (steps) when `hold_until_state_changes` is set.
+    pub max_hold: u32,
+    /// Probability of a uniformly random action at each decision of the evaluation (0: the
+    /// greedy policy). On aliased states a deterministic policy can lock into a loop (standing
+    /// still while the ball is out of view never changes the state); a little randomness
+    /// breaks it. Reported with the results.
+    pub eval_epsilon: f64,
+    /// With CVA states, each object's estimator coasts through up to this many consecutive
+    /// steps out of view, on the Kalman time update (see [`StateBuilder::coasting`]); 0
+    /// restarts it as soon as the object is lost, the paper's reading. Default 60 (2 s). With
+    /// Peng's Q(λ) and 4 states it lifted passing from 59 to 67 %, where the receiver is out of
+    /// view while the passer turns to the ball (30 or 150 steps gave 63 %); with the default
+    /// Sarsa(λ 0.9) and 3 states the gain is 1.3 points (seeds 1–20: 71.0 against 69.7 %).
+    pub coast_steps: u32,
+    /// Both state kinds hold an object's last seen block through up to this many consecutive
+    /// steps out of view (see [`StateBuilder::holding`]): memory without a model, an ablation of
+    /// `coast_steps`, which takes precedence for CVA states. 0 (the default) holds nothing.
+    pub hold_steps: u32,
+    /// Policy selection: from episode `select_from` on, every `select_every` training episodes
+    /// and at the end, the greedy policy is scored on `select_trials` validation episodes (a
+    /// seed stream of their own, the same episodes at every check) and the best-scoring values
+    /// are the ones evaluated. Training itself is not changed by it. 0 (the default) turns it
+    /// off: the final values are evaluated, the paper's reading. Shooting, seeds 1–10, with
+    /// checks every 300 episodes from 1500 on 100 validation episodes: current / CVA
+    /// 76.8 / 75.5 % against 75.4 / 75.5 % without, for 20 % more time; the seeds that do
+    /// badly do so at every check.
+    pub select_every: usize,
+    /// First training episode count at which the policy is scored (see `select_every`).
+    pub select_from: usize,
+    /// Validation episodes per check (see `select_every`).
+    pub select_trials: usize,
+}
+
+impl LearnConfig {
+    /// The same settings for `episodes` training episodes, with the decay schedules of α, ε
+    /// and the temperature stretched or shrunk in proportion, so that they end at the same
+    /// fraction of the training (the defaults: ε over the first 70 %, α over all of it).
+    #[must_use]
+    pub fn with_episodes(mut self, episodes: usize) -> Self {
+        let old = self.episodes.max(1);
+        let scale = |n: usize| (n as u128 * episodes as u128 / old as u128) as usize;
+        self.q.alpha_decay_episodes = scale(self.q.alpha_decay_episodes);
+        self.q.epsilon_decay_episodes = scale(self.q.epsilon_decay_episodes);
+        self.q.temperature_decay_episodes = scale(self.q.temperature_decay_episodes);
+        if self.select_every > 0 {
+            self.select_every = scale(self.select_every).max(1);
+        }
+        self.select_from = scale(self.select_from);
+        self.episodes = episodes;
+        self
+    }
+
+    /// The policy selection these settings ask for, its validation episodes starting from seed
+    /// `seed`; `None` when `select_every` is 0 or no check comes before the end of training.
+    #[must_use]
+    pub fn selection(&self, seed: u64) -> Option<Selection> {
+        let s = Selection {
+            every: self.select_every,
+            from: self.select_from,
+            trials: self.select_trials,
+            seed,
+            epsilon: self.eval_epsilon,
+        };
+        (self.select_every > 0 && s.chooses_in(self.episodes)).then_some(s)
+    }
+}
+
+impl Default for LearnConfig {
+    fn default() -> Self {
+        Self {
+            // Shooting (current / CVA, %): 84.0 / 91.0 on seeds 1–10 and 85.6 / 89.9 on
+            // seeds 11–20, against 81.6 / 88.3 and 83.3 / 88.7 after 3000 episodes and
+            // 86.9 / 90.6 and 86.0 / 89.8 after 6000 (the schedules in proportion).
+            episodes: 4500,
+            eval_trials: 500,
+            q: QConfig {
+                alpha: 0.1,
+                gamma: 0.97,
+                // λ = 1 (Monte Carlo returns through the traces), seeds 1–10, current / CVA,
+                // with the earlier shooting bins and decisions every 6 frames: shooting
+                // 80.1 / 82.3 % against 78.8 / 79.8 % with λ 0.9, passing 65.3 / 73.0 %
+                // against 57.0 / 71.2 %; shooting seeds 11–20: 77.8 / 81.1 % against
+                // 76.8 / 72.4 %.
+                lambda: 1.0,
+                initial_q: 0.3,
+                epsilon_start: 0.3,
+                epsilon_end: 0.02,
+                epsilon_decay_episodes: 3150,
+                alpha_end: Some(0.01),
+                alpha_decay_episodes: 4500,
+                cut_traces: false,
+                // Sarsa(λ) (λ 0.9): shooting, seeds 1–20, current / CVA 77.8 / 79.8 % against
+                // 76.1 / 74.0 % for Peng's Q(λ); passing level (seeds 1–10). `false` is the
+                // paper's Q-learning.
+                sarsa: true,
+                ..QConfig::default()
+            },
+            quantizer: QuantizerKind::default(),
+            curve_points: 20,
+            max_state_dims: 3,
+            action_repeat: 3,
+            hold_until_state_changes: false,
+            max_hold: 30,
+            eval_epsilon: 0.0,
+            coast_steps: 60,
+            hold_steps: 0,
+            select_every: 0,
+            select_from: 1500,
+            select_trials: 100,
+        }
+    }
+}
+
+/// Everything one learning run needs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RunConfig {
+    /// World, cameras and vision.
+    pub soccer: SoccerConfig,
+    /// Exploration.
+    pub explore: ExploreConfig,
+    /// Identification (lag and order search); the default takes the lag by
+    /// [`LagRule::Parsimonious`].
+    pub search: SearchParams,
+    /// Learning and evaluation.
+    pub learn: LearnConfig,
+    /// The shooting task's settings (its `kind` is ignored).
+    pub shoot: TaskConfig,
+    /// The passing task's settings (its `kind` is ignored).
+    pub pass: TaskConfig,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            soccer: SoccerConfig::default(),
+            explore: ExploreConfig::default(),
+            // The smallest lag within 0.1 nats per output of the best: l = 2 for every object of
+            // the world, where AIC alone takes `max_lag` (see the report's Table 1 notes). The
+            // model keeps the search's order n and is refitted with the VARX-chosen past for an
+            // accurate Kalman gain; its states come from the recursive Kalman predictor, which
+            // also carries an object through missing views.
+            search: SearchParams {
+                lag_rule: LagRule::Parsimonious,
+                past: PastRule::Arx,
+                order_rule: OrderRule::Search,
+                centre: Centring::Always,
+                ..SearchParams::default()
+            },
+            learn: LearnConfig::default(),
+            shoot: TaskConfig::of(TaskKind::Shoot),
+            pass: TaskConfig::of(TaskKind::Pass),
+        }
+    }
+}
+
+impl RunConfig {
+    /// The settings of task `kind`.
+    #[must_use]
+    pub fn task(&self, kind: TaskKind) -> TaskConfig {
+        let base = match kind {
+            TaskKind::Shoot => &self.shoot,
+            TaskKind::Pass => &self.pass,
+        };
+        TaskConfig { kind, ..base.clone() }
+    }
+
+    /// Checks every setting before anything runs.
+    pub fn validate(&self) -> Result<()> {
+        self.soccer.validate()?;
+        self.search.validate()?;
+        self.learn.q.validate()?;
+        self.shoot.validate()?;
+        self.pass.validate()?;
+        let longest = self.shoot.max_steps.max(self.pass.max_steps) as usize;
+        check_steps("explore.episodes", self.explore.episodes, longest)?;
+        check_hold("explore.hold", self.explore.hold)?;
+        if !(0.0..=1.0).contains(&self.learn.eval_epsilon) {
+            return Err(Error::InvalidConfig {
+                field: "learn.eval_epsilon",
+                reason: format!("must be in [0, 1], got {}", self.learn.eval_epsilon),
+            });
+        }
+        if self.learn.eval_trials == 0 {
+            return Err(Error::InvalidConfig {
+                field: "learn.eval_trials",
+                reason: "must be > 0".into(),
+            });
+        }
+        if self.learn.episodes == 0 {
+            return Err(Error::InvalidConfig {
+                field: "learn.episodes",
+                reason: "must be > 0".into(),
+            });
+        }
+        if self.learn.select_every > 0 && self.learn.select_trials == 0 {
+            return Err(Error::InvalidConfig {
+                field: "learn.select_trials",
+                reason: "must be > 0 when learn.select_every > 0 (0 turns selection off)".into(),
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,132 @@
+//! One learning run end to end (explore, identify, learn, evaluate) and its random streams.
+
+use std::sync::atomic::AtomicBool;
+
+use serde::{Deserialize, Serialize};
+
+use crate::*;
+use cvasoccer_sim::error::Result;
+use cvasoccer_sim::task::{Task, TaskKind};
+
+/// Seed streams of one run, kept apart so that exploration, training and evaluation never
+/// share an episode start.
+pub(crate) const EXPLORE_STREAM: u64 = 1 << 40;
+const TRAIN_STREAM: u64 = 2 << 40;
+pub(crate) const EVAL_STREAM: u64 = 3 << 40;
+const SELECT_STREAM: u64 = 4 << 40;
+
+/// The seed of the first evaluation episode of run `seed` (episode i starts from this + i).
+#[must_use]
+pub const fn evaluation_seed(seed: u64) -> u64 {
+    seed | EVAL_STREAM
+}
+
+/// Result of one learning run (one task, one state kind, one seed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// The task.
+    pub task: TaskKind,
+    /// What the learner learned on.
+    pub state: StateKind,
+    /// The run's seed.
+    pub seed: u64,
+    /// Greedy success rate over the evaluation trials.
+    pub success_rate: f64,
+    /// How the evaluation trials ended.
+    #[serde(default)]
+    pub outcomes: Outcomes,
+    /// Learning curve.
+    pub train: TrainResult,
+    /// Dimension of the learner's input vector.
+    pub input_dim: usize,
+    /// (object, lag, order, log|R̂|) of the models used (CVA runs).
+    pub models: Vec<(Object, usize, usize, f64)>,
+}
+
+/// Explores and identifies the models of `task` for `seed` (shared by both state kinds).
+pub fn explore_and_identify(
+    config: &RunConfig,
+    task: TaskKind,
+    seed: u64,
+) -> Result<(ExplorationLog, ObjectModels)> {
+    let log = explore(&config.soccer, &config.task(task), &config.explore, seed | EXPLORE_STREAM)?;
+    let models = identify_objects(&log, &Object::observed_in(task), &config.search)?;
+    Ok((log, models))
+}
+
+/// One learning run on an existing exploration log and models.
+pub fn learn_with(
+    config: &RunConfig,
+    task: TaskKind,
+    state: StateKind,
+    seed: u64,
+    log: &ExplorationLog,
+    models: &ObjectModels,
+    cancel: Option<&AtomicBool>,
+) -> Result<RunResult> {
+    let mut builder = StateBuilder::new(state, task, models, config.learn.max_state_dims)
+        .coasting(config.learn.coast_steps)
+        .holding(config.learn.hold_steps);
+    let rows = builder.replay(log)?;
+    let (mut learner, key) = fit_learner(&config.learn, task, &rows, &builder.blocks(), seed)?;
+    let decisions = Decisions {
+        repeat: config.learn.action_repeat,
+        max_hold: config.learn.max_hold,
+        key: if config.learn.hold_until_state_changes { key.as_deref() } else { None },
+    };
+    let mut env = Task::new(config.soccer.clone(), config.task(task), seed)?;
+    let selection = config.learn.selection(seed | SELECT_STREAM);
+    let train = train(
+        &mut env,
+        &mut builder,
+        learner.as_mut(),
+        &decisions,
+        config.learn.episodes,
+        config.learn.curve_points,
+        seed | TRAIN_STREAM,
+        selection.as_ref(),
+        cancel,
+    )?;
+    let outcomes = evaluate(
+        &mut env,
+        &mut builder,
+        learner.as_mut(),
+        &decisions,
+        config.learn.eval_trials,
+        config.learn.eval_epsilon,
+        evaluation_seed(seed),
+        cancel,
+    )?;
+    let success_rate = outcomes.success_rate();
+    let models = match state {
+        StateKind::Cva => models
+            .models
+            .iter()
+            .map(|(o, id)| (*o, id.model.lag(), id.model.order(), id.model.log_det_r()))
+            .collect(),
+        StateKind::Current => Vec::new(),
+    };
+    Ok(RunResult {
+        task,
+        state,
+        seed,
+        success_rate,
+        outcomes,
+        train,
+        input_dim: builder.dim(),
+        models,
+    })
+}
+
+/// The whole pipeline for one task, state kind and seed.
+pub fn run(
+    config: &RunConfig,
+    task: TaskKind,
+    state: StateKind,
+    seed: u64,
+    cancel: Option<&AtomicBool>,
+) -> Result<RunResult> {
+    config.validate()?;
+    let (log, models) = explore_and_identify(config, task, seed)?;
+    learn_with(config, task, state, seed, &log, &models, cancel)
+}

@@ -1,0 +1,285 @@
+//! Stage 3: the state the learner sees — CVA states or current features, per object with its
+//! visibility flag, coasting out of view.
+
+use cvasoccer_core::model::{StateEstimator, StateSpaceModel};
+
+use crate::*;
+use cvasoccer_sim::error::{Error, Result};
+use cvasoccer_sim::task::TaskKind;
+use cvasoccer_sim::vision::{Features, GOAL_DIM};
+
+/// Turns observations into the learner's input vectors, online.
+#[derive(Debug, Clone)]
+pub struct StateBuilder {
+    kind: StateKind,
+    objects: Vec<Object>,
+    estimators: Vec<StateEstimator>,
+    max_dims: usize,
+    /// Longest run of missing observations an estimator coasts through (0: reset at once).
+    coast_steps: u32,
+    /// Longest run of missing observations through which the last seen block is held.
+    hold_steps: u32,
+    /// The last block built while each object was in view (held only while the object's flag
+    /// has not fallen to [`FLAG_LOST`] since).
+    last_seen: Vec<f64>,
+    /// Consecutive steps each object has been out of view.
+    unseen: Vec<u32>,
+    y: Vec<f64>,
+    out: Vec<f64>,
+}
+
+/// Visibility flag of an object in view.
+pub const FLAG_SEEN: f64 = 1.0;
+/// Visibility flag of an object out of view whose state the model predicts (coasting).
+pub const FLAG_PREDICTED: f64 = 0.5;
+/// Visibility flag of an object out of view with no state.
+pub const FLAG_LOST: f64 = 0.0;
+
+/// What a visibility flag says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum FlagKind {
+    Seen,
+    Predicted,
+    Lost,
+}
+
+impl FlagKind {
+    /// The kind of `flag` (nearest of [`FLAG_SEEN`], [`FLAG_PREDICTED`], [`FLAG_LOST`]).
+    pub(crate) fn of(flag: f64) -> Self {
+        if flag > 0.5 * (FLAG_SEEN + FLAG_PREDICTED) {
+            FlagKind::Seen
+        } else if flag > 0.5 * (FLAG_PREDICTED + FLAG_LOST) {
+            FlagKind::Predicted
+        } else {
+            FlagKind::Lost
+        }
+    }
+}
+
+/// Goal features kept by the baseline: centre and area (the corners add no information a
+/// 3-parameter view of a fixed panel does not have, and would outweigh the ball in the quantiser).
+const GOAL_CURRENT: [usize; 3] = [8, 9, 10];
+
+impl StateBuilder {
+    /// The baseline: current features of `objects`.
+    #[must_use]
+    pub fn current(objects: &[Object]) -> Self {
+        Self::with(StateKind::Current, objects.to_vec(), Vec::new(), usize::MAX)
+    }
+
+    /// The paper's method: the leading `max_dims` CVA states of every identified object.
+    #[must_use]
+    pub fn cva(models: &ObjectModels, max_dims: usize) -> Self {
+        Self::with(
+            StateKind::Cva,
+            models.models.iter().map(|(o, _)| *o).collect(),
+            models.models.iter().map(|(_, id)| id.model.estimator()).collect(),
+            max_dims.max(1),
+        )
+    }
+
+    /// CVA states from a model per object, in the order given (for models identified or
+    /// loaded elsewhere). Each model must take the 2 inputs (v, φ) and give its object's
+    /// outputs (4 for the ball, 11 for the goal, 5 for a robot).
+    pub fn cva_with(objects: &[(Object, &StateSpaceModel)], max_dims: usize) -> Result<Self> {
+        for (o, m) in objects {
+            if m.n_inputs() != 2 || m.n_outputs() != o.dim() {
+                return Err(Error::InvalidConfig {
+                    field: "models",
+                    reason: format!(
+                        "the {} model must have 2 inputs and {} outputs, has {} and {}",
+                        o.name(),
+                        o.dim(),
+                        m.n_inputs(),
+                        m.n_outputs()
+                    ),
+                });
+            }
+        }
+        Ok(Self::with(
+            StateKind::Cva,
+            objects.iter().map(|(o, _)| *o).collect(),
+            objects.iter().map(|(_, m)| m.estimator()).collect(),
+            max_dims.max(1),
+        ))
+    }
+
+    fn with(
+        kind: StateKind,
+        objects: Vec<Object>,
+        estimators: Vec<StateEstimator>,
+        max_dims: usize,
+    ) -> Self {
+        let n = objects.len();
+        let mut b = Self {
+            kind,
+            objects,
+            estimators,
+            max_dims,
+            coast_steps: 0,
+            hold_steps: 0,
+            last_seen: Vec::new(),
+            unseen: vec![0; n],
+            y: Vec::with_capacity(GOAL_DIM),
+            out: Vec::new(),
+        };
+        b.out = vec![0.0; b.dim()];
+        b.last_seen = b.out.clone();
+        b
+    }
+
+    /// Builds a vector of `kind` for the objects of `task` (at most `max_dims` states per
+    /// object for [`StateKind::Cva`]).
+    #[must_use]
+    pub fn new(kind: StateKind, task: TaskKind, models: &ObjectModels, max_dims: usize) -> Self {
+        match kind {
+            StateKind::Current => Self::current(&Object::observed_in(task)),
+            StateKind::Cva => Self::cva(models, max_dims),
+        }
+    }
+
+    /// Lets each CVA estimator coast through up to `steps` consecutive missing observations
+    /// ([`StateEstimator::coast`]): the object's block then holds the model's predicted state
+    /// and the flag [`FLAG_PREDICTED`]. After that, or with `steps` = 0 (the paper's reading),
+    /// the estimator restarts and the block is zeros with [`FLAG_LOST`]. The baseline has no
+    /// model and ignores this. A new builder does not coast; the experiments set
+    /// [`LearnConfig::coast_steps`] (default 60).
+    #[must_use]
+    pub fn coasting(mut self, steps: u32) -> Self {
+        self.coast_steps = steps;
+        self
+    }
+
+    /// Holds an object's last seen block (with the flag [`FLAG_PREDICTED`]) through up to
+    /// `steps` consecutive missing observations, for either state kind: memory without a model.
+    /// An ablation of [`StateBuilder::coasting`], which takes precedence for CVA states (a
+    /// longer hold then holds the last seen block once coasting ends); with it the baseline's
+    /// current features become "the last features seen". The CVA estimator restarts when the
+    /// object comes back.
+    #[must_use]
+    pub fn holding(mut self, steps: u32) -> Self {
+        self.hold_steps = steps;
+        self
+    }
+
+    fn block_dim(&self, k: usize) -> usize {
+        match self.kind {
+            StateKind::Cva => self.estimators[k].state_dim().min(self.max_dims),
+            StateKind::Current => match self.objects[k] {
+                Object::Goal => GOAL_CURRENT.len(),
+                o => o.dim(),
+            },
+        }
+    }
+
+    /// (start, length) of each object's block (its states and its visibility flag).
+    #[must_use]
+    pub fn blocks(&self) -> Vec<(usize, usize)> {
+        let mut at = 0;
+        (0..self.objects.len())
+            .map(|k| {
+                let len = self.block_dim(k) + 1;
+                at += len;
+                (at - len, len)
+            })
+            .collect()
+    }
+
+    /// Length of the vectors built.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        (0..self.objects.len()).map(|k| self.block_dim(k) + 1).sum()
+    }
+
+    /// Which kind of state is built.
+    #[must_use]
+    pub fn kind(&self) -> StateKind {
+        self.kind
+    }
+
+    /// Forgets the past (start of an episode).
+    pub fn reset(&mut self) {
+        self.estimators.iter_mut().for_each(StateEstimator::reset);
+        self.unseen.iter_mut().for_each(|c| *c = 0);
+        self.out.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    /// The learner's vector after observing `features`, with `u` the command that led to them.
+    pub fn push(&mut self, u: &[f64; 2], features: &Features) -> Result<&[f64]> {
+        let mut at = 0;
+        for k in 0..self.objects.len() {
+            let d = self.block_dim(k);
+            let object = self.objects[k];
+            match object.features(features) {
+                Some(f) => {
+                    match self.kind {
+                        StateKind::Cva => {
+                            self.y.clear();
+                            self.y.extend(f.iter().map(|&v| f64::from(v)));
+                            let mu = self.estimators[k].push(u, &self.y)?;
+                            self.out[at..at + d].copy_from_slice(&mu[..d]);
+                        }
+                        StateKind::Current => {
+                            for (j, slot) in self.out[at..at + d].iter_mut().enumerate() {
+                                let idx = if object == Object::Goal { GOAL_CURRENT[j] } else { j };
+                                *slot = f64::from(f[idx]);
+                            }
+                        }
+                    }
+                    self.out[at + d] = FLAG_SEEN;
+                    self.unseen[k] = 0;
+                    if self.hold_steps > 0 {
+                        self.last_seen[at..at + d].copy_from_slice(&self.out[at..at + d]);
+                    }
+                }
+                None => {
+                    self.unseen[k] = self.unseen[k].saturating_add(1);
+                    let coast = self.unseen[k] <= self.coast_steps;
+                    // The previous step's flag: lost since the object was last seen, or not.
+                    let held = FlagKind::of(self.out[at + d]) != FlagKind::Lost;
+                    let hold = held && self.unseen[k] <= self.hold_steps;
+                    match self.estimators.get_mut(k) {
+                        Some(e) if coast && e.is_ready() => {
+                            let mu = e.coast(u)?;
+                            self.out[at..at + d].copy_from_slice(&mu[..d]);
+                            self.out[at + d] = FLAG_PREDICTED;
+                        }
+                        other => {
+                            // The estimator restarts when the object comes back.
+                            if let Some(e) = other {
+                                e.reset();
+                            }
+                            if hold {
+                                self.out[at..at + d].copy_from_slice(&self.last_seen[at..at + d]);
+                                self.out[at + d] = FLAG_PREDICTED;
+                            } else {
+                                self.out[at..at + d].iter_mut().for_each(|v| *v = 0.0);
+                                self.out[at + d] = FLAG_LOST;
+                            }
+                        }
+                    }
+                }
+            }
+            at += d + 1;
+        }
+        Ok(&self.out)
+    }
+
+    /// The last vector built.
+    #[must_use]
+    pub fn last(&self) -> &[f64] {
+        &self.out
+    }
+
+    /// Replays the exploration log and returns every vector built (the quantiser's fitting data).
+    pub fn replay(&mut self, log: &ExplorationLog) -> Result<Vec<Vec<f64>>> {
+        let mut rows = Vec::with_capacity(log.n_steps());
+        for episode in &log.episodes {
+            self.reset();
+            for step in episode {
+                rows.push(self.push(&step.u, &step.features)?.to_vec());
+            }
+        }
+        Ok(rows)
+    }
+}
