@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use font8x8::{BASIC_FONTS, UnicodeFonts};
+use font8x8::{BASIC_FONTS, GREEK_FONTS, LATIN_FONTS, UnicodeFonts};
 
 use cvasoccer_sim::error::Result;
 use cvasoccer_sim::image_io::write_rgb_png;
@@ -324,24 +324,23 @@ impl Canvas {
         }
     }
 
-    /// Text with its top-left corner at (x, y); characters without a glyph are left blank.
+    /// Text with its top-left corner at (x, y) (see [`glyph_rows`] for the characters drawn).
     fn text(&mut self, s: &str, x: usize, y: usize, c: [u8; 3]) {
-        for (i, ch) in s.chars().enumerate() {
-            self.glyph(ch, |gx, gy| (x + i * GLYPH + gx, y + gy), c);
+        for (i, rows) in text_glyphs(s).into_iter().enumerate() {
+            self.glyph(&rows, |gx, gy| (x + i * GLYPH + gx, y + gy), c);
         }
     }
 
     /// Text written upwards, its baseline on the right, starting at (x, bottom).
     fn text_up(&mut self, s: &str, x: usize, bottom: usize, c: [u8; 3]) {
-        for (i, ch) in s.chars().enumerate() {
+        for (i, rows) in text_glyphs(s).into_iter().enumerate() {
             let start = bottom.saturating_sub(i * GLYPH);
-            self.glyph(ch, |gx, gy| (x + gy, start.saturating_sub(gx)), c);
+            self.glyph(&rows, |gx, gy| (x + gy, start.saturating_sub(gx)), c);
         }
     }
 
-    /// Sets the pixels of `ch`'s glyph, placing glyph pixel (column, row) at `at(column, row)`.
-    fn glyph(&mut self, ch: char, at: impl Fn(usize, usize) -> (usize, usize), c: [u8; 3]) {
-        let Some(rows) = BASIC_FONTS.get(ch) else { return };
+    /// Sets the pixels of a glyph, placing glyph pixel (column, row) at `at(column, row)`.
+    fn glyph(&mut self, rows: &[u8; 8], at: impl Fn(usize, usize) -> (usize, usize), c: [u8; 3]) {
         for (gy, bits) in rows.iter().enumerate() {
             for gx in 0..GLYPH {
                 if bits >> gx & 1 == 1 {
@@ -353,9 +352,64 @@ impl Canvas {
     }
 }
 
+/// The 8×8 glyph of `ch`: ASCII, Latin-1 (±, ½, ², ×) and Greek (λ, μ, σ) from font8x8, the
+/// minus sign and dashes as a hyphen, an ellipsis as three dots, and an outlined box for any
+/// other character, so that nothing drops out silently.
+fn glyph_rows(ch: char) -> [u8; 8] {
+    const ELLIPSIS: [u8; 8] = [0, 0, 0, 0, 0, 0, 0x49, 0];
+    const MISSING: [u8; 8] = [0x7E, 0x42, 0x42, 0x42, 0x42, 0x42, 0x7E, 0];
+    let dash = matches!(ch, '\u{2212}' | '\u{2013}' | '\u{2014}');
+    let ch = if dash { '-' } else { ch };
+    if ch == '\u{2026}' {
+        return ELLIPSIS;
+    }
+    BASIC_FONTS
+        .get(ch)
+        .or_else(|| LATIN_FONTS.get(ch))
+        .or_else(|| GREEK_FONTS.get(ch))
+        .unwrap_or(MISSING)
+}
+
+/// One glyph per character cell of `s`: a combining circumflex (R̂) puts a hat on the cell
+/// before it instead of taking a cell.
+fn text_glyphs(s: &str) -> Vec<[u8; 8]> {
+    // A short bar over the letter's centre columns.
+    const HAT: u8 = 0x1C;
+    let mut out: Vec<[u8; 8]> = Vec::new();
+    for ch in s.chars() {
+        match (ch, out.last_mut()) {
+            ('\u{0302}', Some(last)) => {
+                // Lower the letter one row (its bottom row is the font's blank one) and put
+                // the hat in the top row.
+                last.rotate_right(1);
+                last[0] = HAT;
+            }
+            _ => out.push(glyph_rows(ch)),
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
-    use super::ticks;
+    use super::{glyph_rows, text_glyphs, ticks};
+
+    #[test]
+    fn the_report_symbols_have_glyphs() {
+        let blank = [0u8; 8];
+        let missing = glyph_rows('\u{2603}');
+        for ch in ['λ', 'μ', 'σ', '±', '½', '²', '×', '−', '–', '…', 'a', 'R'] {
+            let g = glyph_rows(ch);
+            assert!(g != blank && g != missing, "{ch:?} has no glyph");
+        }
+        assert_ne!(missing, blank, "an unknown character is drawn as a box, not dropped");
+        // R̂ is one cell: the R with a hat.
+        let hat = text_glyphs("R\u{0302}");
+        assert_eq!(hat.len(), 1);
+        let pixels = |g: &[u8; 8]| g.iter().map(|r| r.count_ones()).sum::<u32>();
+        assert!(pixels(&hat[0]) > pixels(&glyph_rows('R')));
+        assert_eq!(text_glyphs("log|R\u{0302}|").len(), 6);
+    }
 
     fn labels(range: (f64, f64)) -> Vec<String> {
         ticks(range).into_iter().map(|t| t.1).collect()
