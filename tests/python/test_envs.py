@@ -1,4 +1,5 @@
-"""The Gymnasium, vector and PettingZoo environments: API checkers, spaces, seeding, rewards."""
+"""The Gymnasium and PettingZoo environments: API checkers, spaces, seeding, rewards (the vector
+environment: test_vector_env.py)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,6 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 from gymnasium.utils.env_checker import check_env
-from gymnasium.vector import SyncVectorEnv
 from pettingzoo.test import parallel_api_test  # type: ignore[import-untyped]
 
 import cvasoccer
@@ -26,7 +26,6 @@ from cvasoccer.envs import (
     PassEnv,
     ShootEnv,
     SoccerEnv,
-    SoccerVectorEnv,
     StateTracker,
     explore,
     identify_objects,
@@ -423,71 +422,6 @@ def test_exploration_log_segments_are_in_view_runs() -> None:
         explore("shoot", episodes=0)
     with pytest.raises(cvasoccer.InvalidInputError):
         explore("shoot", hold=(3, 2))
-
-
-# Vector environment --------------------------------------------------------------------------
-
-
-def test_vector_env_matches_sync_vector_env_bit_for_bit() -> None:
-    n, cfg = 3, {"max_steps": 20}
-    ours = SoccerVectorEnv(n, "shoot", task_config=cfg)
-    ref = SyncVectorEnv([lambda: SoccerEnv("shoot", task_config=cfg) for _ in range(n)])
-    o1, _ = ours.reset(seed=9)
-    o2, _ = ref.reset(seed=9)
-    assert o1.shape == (n, 23) and o1.dtype == np.float32
-    np.testing.assert_array_equal(o1, o2)
-    rng = np.random.default_rng(0)
-    ended = 0
-    for _ in range(50):  # several autoresets (episodes of at most 20 steps)
-        a = rng.integers(0, 7, size=n)
-        s1, s2 = ours.step(a), ref.step(a)
-        for x, y in zip(s1[:4], s2[:4], strict=True):
-            np.testing.assert_array_equal(x, y)
-        ended += int(s1[2].sum() + s1[3].sum())
-        assert np.all(s1[4]["outcome"][s1[4]["_outcome"]] != "")
-    assert ended >= n * 2
-    ref.close()
-
-
-def test_vector_env_through_make_vec_and_state_mode(
-    models: dict[str, dict[str, cvasoccer.Model]],
-) -> None:
-    envs = gym.make_vec("cvasoccer/Pass-v0", num_envs=2)
-    assert isinstance(envs.unwrapped, SoccerVectorEnv)
-    obs, _ = envs.reset(seed=0)
-    assert obs.shape == (2, 23)
-    st = SoccerVectorEnv(4, "pass", "state", models=models["pass"])
-    single = SoccerEnv("pass", "state", models=models["pass"])
-    assert single.observation_space.shape is not None
-    o, _ = st.reset(seed=[5, 6, 7, 8])
-    assert o.shape == (4, single.observation_space.shape[0]) and o.dtype == np.float32
-    np.testing.assert_array_equal(o[2], single.reset(seed=7)[0])
-    a = np.full(4, 2)
-    for _ in range(10):
-        o, *_ = st.step(a)
-        s, *_ = single.step(2)
-        np.testing.assert_array_equal(o[2], s)
-
-
-def test_vector_env_determinism_and_bad_actions() -> None:
-    a, b = SoccerVectorEnv(2, "shoot", "image"), SoccerVectorEnv(2, "shoot", "image")
-    oa, _ = a.reset(seed=1)
-    ob, _ = b.reset(seed=1)
-    assert oa.shape == (2, 120, 160, 3) and oa.dtype == np.uint8
-    assert np.array_equal(oa, ob) and not np.array_equal(oa[0], oa[1])
-    for k in range(20):
-        act = np.array([k % 7, (3 * k) % 7])
-        assert np.array_equal(a.step(act)[0], b.step(act)[0])
-    with pytest.raises(cvasoccer.ShapeError):
-        a.step(np.zeros(3, dtype=np.int64))
-    with pytest.raises(cvasoccer.InvalidInputError):
-        a.step(np.array([0, 7]))
-    with pytest.raises(cvasoccer.InvalidInputError):
-        a.step(np.array([0.0, 1.0]))
-    with pytest.raises(cvasoccer.InvalidInputError):
-        SoccerVectorEnv(0)
-    with pytest.raises(cvasoccer.InvalidInputError, match="reset"):
-        SoccerVectorEnv(1).step(np.zeros(1, dtype=np.int64))
 
 
 # PettingZoo ----------------------------------------------------------------------------------

@@ -8,6 +8,7 @@ mod convert;
 mod errors;
 mod experiment;
 mod identify;
+mod task_batch;
 mod world;
 
 use pyo3::prelude::*;
@@ -25,6 +26,7 @@ fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::Snapshot>()?;
     m.add_class::<world::WorldBatch>()?;
     m.add_class::<world::TaskEnv>()?;
+    m.add_class::<task_batch::TaskBatch>()?;
     m.add_function(wrap_pyfunction!(experiment::default_run_config, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::run_experiment, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::run_config_with_episodes, m)?)?;

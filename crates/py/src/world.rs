@@ -33,7 +33,7 @@ pub fn parse_kind(kind: &str) -> PyResult<TaskKind> {
     }
 }
 
-fn action(i: i64) -> PyResult<Action> {
+pub(crate) fn action(i: i64) -> PyResult<Action> {
     usize::try_from(i)
         .ok()
         .and_then(Action::from_index)
@@ -203,6 +203,36 @@ impl World {
     }
 }
 
+/// Refuses, before anything is allocated, a batch of `n` worlds with `config`'s cameras whose
+/// estimated memory exceeds [`MAX_BATCH_BYTES`]: about 16 bytes per camera pixel (image, masks,
+/// depth and label buffers) for both cameras and 100 kB of physics per world, plus
+/// `extra_per_world` bytes (output buffers). `what` names the batch's members in the message.
+pub(crate) fn check_batch_memory(
+    n: usize,
+    what: &str,
+    config: &SoccerConfig,
+    extra_per_world: usize,
+) -> PyResult<()> {
+    let pixels = config.camera.width.saturating_mul(config.camera.height);
+    let per_world =
+        pixels.saturating_mul(2 * 16).saturating_add(100_000).saturating_add(extra_per_world);
+    if n > MAX_BATCH_BYTES / per_world {
+        return Err(crate::errors::raise(
+            "ConfigError",
+            format!(
+                "a batch of {n} {what} with {}x{} cameras needs about {} MB, more than the \
+                 limit of {} MB (n at most {})",
+                config.camera.width,
+                config.camera.height,
+                n.saturating_mul(per_world) >> 20,
+                MAX_BATCH_BYTES >> 20,
+                MAX_BATCH_BYTES / per_world
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Many worlds stepped in one call (no Python work per world).
 #[pyclass(module = "cvasoccer._cvasoccer")]
 #[derive(Debug)]
@@ -222,24 +252,7 @@ impl WorldBatch {
             return Err(value_err("a batch needs at least one world".into()));
         }
         let config: SoccerConfig = parse_config(config_json)?;
-        // About 16 bytes per camera pixel (image, masks, depth and label buffers) and 100 kB of
-        // physics per world, against a budget of 8 GiB: refused before anything is allocated.
-        let pixels = config.camera.width * config.camera.height;
-        let per_world = 2 * 16 * pixels + 100_000;
-        if n > MAX_BATCH_BYTES / per_world {
-            return Err(crate::errors::raise(
-                "ConfigError",
-                format!(
-                    "a batch of {n} worlds with {}x{} cameras needs about {} MB, more than the \
-                     limit of {} MB (n at most {})",
-                    config.camera.width,
-                    config.camera.height,
-                    n.saturating_mul(per_world) >> 20,
-                    MAX_BATCH_BYTES >> 20,
-                    MAX_BATCH_BYTES / per_world
-                ),
-            ));
-        }
+        check_batch_memory(n, "worlds", &config, 0)?;
         let worlds = detached(py, || {
             (0..n)
                 .map(|i| Soccer::new(config.clone(), seed.wrapping_add(i as u64)).map_err(sim_err))
@@ -296,6 +309,24 @@ impl WorldBatch {
     }
 }
 
+/// The world and task configurations of a task of `kind` (`"shoot"` or `"pass"`): JSON with
+/// fields left out taking the defaults (the task's own defaults when no task JSON is given).
+pub(crate) fn task_configs(
+    kind: &str,
+    world_config_json: Option<&str>,
+    task_config_json: Option<&str>,
+) -> PyResult<(SoccerConfig, TaskConfig)> {
+    let kind = parse_kind(kind)?;
+    let soccer: SoccerConfig = parse_config(world_config_json)?;
+    let mut task: TaskConfig = if task_config_json.is_some() {
+        parse_config(task_config_json)?
+    } else {
+        TaskConfig::of(kind)
+    };
+    task.kind = kind;
+    Ok((soccer, task))
+}
+
 /// A shooting or passing episode seen by the learner.
 #[pyclass(module = "cvasoccer._cvasoccer")]
 #[derive(Debug)]
@@ -321,14 +352,7 @@ impl TaskEnv {
         task_config_json: Option<&str>,
         seed: u64,
     ) -> PyResult<Self> {
-        let kind = parse_kind(kind)?;
-        let soccer: SoccerConfig = parse_config(world_config_json)?;
-        let mut task: TaskConfig = if task_config_json.is_some() {
-            parse_config(task_config_json)?
-        } else {
-            TaskConfig::of(kind)
-        };
-        task.kind = kind;
+        let (soccer, task) = task_configs(kind, world_config_json, task_config_json)?;
         guard(|| Task::new(soccer, task, seed).map(|inner| TaskEnv { inner }).map_err(sim_err))
     }
     /// Starts an episode.

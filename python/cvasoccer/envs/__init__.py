@@ -2,7 +2,8 @@
 multi-agent environment also needs ``pettingzoo``).
 
 Importing this module registers ``cvasoccer/Shoot-v0`` and ``cvasoccer/Pass-v0`` with Gymnasium
-(:class:`SoccerEnv`; ``gymnasium.make_vec`` builds a :class:`SoccerVectorEnv`). The shooter and
+(:class:`SoccerEnv`; ``gymnasium.make_vec`` builds a :class:`SoccerVectorEnv`, which steps all
+its copies in one native call, in any of Gymnasium's three autoreset modes). The shooter and
 the passer together form the PettingZoo environment :class:`SoccerParallelEnv`
 (:func:`parallel_env`), exported here when ``pettingzoo`` is installed.
 

@@ -52,6 +52,7 @@ __all__ = [
     "default_coast_steps",
     "explore",
     "identify_objects",
+    "native_batch",
     "native_task",
     "state_models",
 ]
@@ -97,6 +98,29 @@ def native_task(
         config_json(world_config, default_config()),
         config_json(task_config, default_task_config(task)),
         seed,
+    )
+
+
+def native_batch(
+    n: int,
+    task: str,
+    world_config: dict[str, Any] | None = None,
+    task_config: dict[str, Any] | None = None,
+    *,
+    autoreset: str = "next_step",
+    frames: bool = False,
+) -> _cvasoccer.TaskBatch:
+    """``n`` native tasks stepped as one batch (see :class:`cvasoccer._cvasoccer.TaskBatch`),
+    with configs validated against the Rust defaults."""
+    check_task(task)
+    return _cvasoccer.TaskBatch(
+        n,
+        task,
+        config_json(world_config, default_config()),
+        config_json(task_config, default_task_config(task)),
+        0,
+        autoreset,
+        frames,
     )
 
 

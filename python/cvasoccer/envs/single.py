@@ -206,9 +206,13 @@ class ObservationSetup:
         assert self.models is not None
         return StateTracker(OBJECTS[self.task], self.models, *self._tracker_args)
 
+    def tracker(self) -> StateTracker | None:
+        """A new state tracker in the ``"state"`` mode, ``None`` in the others."""
+        return None if self.models is None else self._tracker()
+
     def observer(self) -> Observer:
         """A new observer, with a state tracker of its own in the ``"state"`` mode."""
-        return Observer(self.mode, None if self.models is None else self._tracker())
+        return Observer(self.mode, self.tracker())
 
 
 class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
