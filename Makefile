@@ -50,6 +50,7 @@ bench-python: venv
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --locked
 	$(PY) scripts/bench_numpy_cva.py
 	$(PY) scripts/bench_python_world.py
+	$(PY) scripts/bench_vector_env.py
 
 ## cvasoccer against SIPPY's CVA on known-order systems (installs sippy-unipi into the venv).
 bench-sippy: venv
