@@ -4,7 +4,7 @@
 //! online estimator, Kalman and window kinds, with an observation (`push`) and without (`coast`).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use cvasoccer_benches::bench_data;
+use cvasoccer_testkit::bench_data;
 use cvasoccer_core::cva::{CvaParams, IoData, covariances, fit};
 use cvasoccer_core::model::EstimatorKind;
 use cvasoccer_core::order::{OrderRule, PastRule, SearchParams, identify};

@@ -1,16 +1,13 @@
-//! Shared helpers for the identification tests: the system generator of the benchmark crate
-//! (included by path so both use one source) and small conversions.
+//! Shared helpers for the identification tests: the system generators of `cvasoccer-testkit`
+//! (which the benchmarks use too) and small conversions.
 #![allow(dead_code)]
-
-#[path = "../../../../benches/src/lib.rs"]
-pub mod systems;
 
 use cvasoccer_core::cva::IoData;
 use faer::Mat;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-pub use systems::*;
+pub use cvasoccer_testkit::*;
 
 /// A seeded generator.
 pub fn rng(seed: u64) -> ChaCha8Rng {

@@ -1,4 +1,4 @@
-//! Data generators shared by the identification benchmarks and tests: random stable state-space
+//! Data generators shared by the tests and benchmarks: random stable state-space
 //! systems of known order with motor-command-like inputs, their true Kalman predictors, and a
 //! rolling-ball-like system.
 //!
