@@ -4,10 +4,10 @@
 //! online estimator, Kalman and window kinds, with an observation (`push`) and without (`coast`).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use cvasoccer_testkit::bench_data;
 use cvasoccer_core::cva::{CvaParams, IoData, covariances, fit};
 use cvasoccer_core::model::EstimatorKind;
 use cvasoccer_core::order::{OrderRule, PastRule, SearchParams, identify};
+use cvasoccer_testkit::bench_data;
 use std::hint::black_box;
 
 fn identification(c: &mut Criterion) {
