@@ -94,11 +94,10 @@ fn learning_from_env(l: &mut LearnConfig) {
     if !ob.is_empty() {
         let od: Vec<usize> =
             std::env::var("OD").unwrap().split(',').map(|x| x.parse().unwrap()).collect();
-        l.quantizer =
-            QuantizerKind::ObjectBins(cvasoccer_experiments::quantize::ObjectBinsConfig {
-                bins: ob,
-                dims: od,
-            });
+        l.quantizer = QuantizerKind::ObjectBins(cvasoccer_core::rl::objects::ObjectBinsConfig {
+            bins: ob,
+            dims: od,
+        });
     } else if bins > 0 {
         let lead = envf("LEAD", 0.0) as usize;
         l.quantizer = QuantizerKind::Bins(cvasoccer_core::rl::BinConfig {
@@ -106,11 +105,10 @@ fn learning_from_env(l: &mut LearnConfig) {
             leading_dims: (lead > 0).then_some(lead),
         });
     } else if kb > 0 {
-        l.quantizer =
-            QuantizerKind::PerObject(cvasoccer_experiments::quantize::ObjectKMeansConfig {
-                k: vec![kb, envf("KG", 5.0) as usize],
-                max_iter: 50,
-            });
+        l.quantizer = QuantizerKind::PerObject(cvasoccer_core::rl::objects::ObjectKMeansConfig {
+            k: vec![kb, envf("KG", 5.0) as usize],
+            max_iter: 50,
+        });
     } else if k > 0 {
         l.quantizer = QuantizerKind::KMeans(cvasoccer_core::rl::KMeansConfig {
             k,

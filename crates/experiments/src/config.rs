@@ -107,9 +107,9 @@ pub enum QuantizerKind {
     /// Tile coding with a linear Q function.
     Tiles(TileConfig),
     /// One k-means codebook per observed object; the state is the tuple of codewords.
-    PerObject(quantize::ObjectKMeansConfig),
+    PerObject(cvasoccer_core::rl::objects::ObjectKMeansConfig),
     /// Per-object quantile bins on the leading dimensions of each object, plus "out of view".
-    ObjectBins(quantize::ObjectBinsConfig),
+    ObjectBins(cvasoccer_core::rl::objects::ObjectBinsConfig),
     /// One scheme per task.
     ByTask {
         /// The shooting task's scheme.

@@ -54,11 +54,11 @@ pub fn fit_learner(
             (Box::new(LinearTileQ::new(TileCoder::fit_rows(c, rows)?, n, q)?), None)
         }
         QuantizerKind::PerObject(c) => {
-            let qz = quantize::ObjectQuantizer::fit(c, blocks, rows, &mut rng)?;
+            let qz = cvasoccer_core::rl::objects::ObjectQuantizer::fit(c, blocks, rows, &mut rng)?;
             (Box::new(TabularQ::new(qz.clone(), n, q)?), Some(Box::new(qz)))
         }
         QuantizerKind::ObjectBins(c) => {
-            let qz = quantize::ObjectBinQuantizer::fit(c, blocks, rows)?;
+            let qz = cvasoccer_core::rl::objects::ObjectBinQuantizer::fit(c, blocks, rows)?;
             (Box::new(TabularQ::new(qz.clone(), n, q)?), Some(Box::new(qz)))
         }
         QuantizerKind::ByTask { .. } => {

@@ -13,7 +13,7 @@
 //!    [`LearnConfig::action_repeat`] camera frames (see [`Decisions`]).
 //!
 //! The paper's experiments (Tables 1–3, Fig. 5) are in [`tables`]; [`report`] runs them all and
-//! writes the report; [`quantize`] holds the per-object quantisers (codebooks and bins).
+//! writes the report. The per-object quantisers (codebooks and bins) are in `cvasoccer_core::rl::objects`.
 //!
 //! ## The input convention
 //! The input logged with observation y(t) is the command executed during the step that produced
@@ -39,7 +39,6 @@ mod explore;
 mod identify;
 mod learn;
 pub mod plot;
-pub mod quantize;
 pub mod report;
 mod run;
 mod state;
@@ -52,5 +51,6 @@ pub use learn::*;
 pub use run::*;
 pub use state::*;
 
+pub use cvasoccer_core::rl::{FLAG_LOST, FLAG_PREDICTED, FLAG_SEEN};
 pub(crate) use learn::cancelled;
 pub(crate) use run::{EVAL_STREAM, EXPLORE_STREAM};

@@ -689,7 +689,7 @@ mod tests {
 
     #[test]
     fn the_settings_paragraph_reads_the_run_configuration() {
-        use crate::quantize::ObjectBinsConfig;
+        use cvasoccer_core::rl::objects::ObjectBinsConfig;
         let mut run = RunConfig::default();
         let text = table2_settings(&run);
         assert!(text.contains("`action_repeat` = 3"), "{text}");

@@ -2,6 +2,7 @@
 //! visibility flag, coasting out of view.
 
 use cvasoccer_core::model::{StateEstimator, StateSpaceModel};
+use cvasoccer_core::rl::{FLAG_LOST, FLAG_PREDICTED, FLAG_SEEN, FlagKind};
 
 use crate::*;
 use cvasoccer_sim::error::{Error, Result};
@@ -26,34 +27,6 @@ pub struct StateBuilder {
     unseen: Vec<u32>,
     y: Vec<f64>,
     out: Vec<f64>,
-}
-
-/// Visibility flag of an object in view.
-pub const FLAG_SEEN: f64 = 1.0;
-/// Visibility flag of an object out of view whose state the model predicts (coasting).
-pub const FLAG_PREDICTED: f64 = 0.5;
-/// Visibility flag of an object out of view with no state.
-pub const FLAG_LOST: f64 = 0.0;
-
-/// What a visibility flag says.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum FlagKind {
-    Seen,
-    Predicted,
-    Lost,
-}
-
-impl FlagKind {
-    /// The kind of `flag` (nearest of [`FLAG_SEEN`], [`FLAG_PREDICTED`], [`FLAG_LOST`]).
-    pub(crate) fn of(flag: f64) -> Self {
-        if flag > 0.5 * (FLAG_SEEN + FLAG_PREDICTED) {
-            FlagKind::Seen
-        } else if flag > 0.5 * (FLAG_PREDICTED + FLAG_LOST) {
-            FlagKind::Predicted
-        } else {
-            FlagKind::Lost
-        }
-    }
 }
 
 /// Goal features kept by the baseline: centre and area (the corners add no information a

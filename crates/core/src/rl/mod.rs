@@ -46,12 +46,17 @@
 
 mod config;
 mod learner;
+pub mod objects;
 mod quantize;
 mod tiles;
 mod traces;
 
 pub use config::{Exploration, QConfig, argmax_with_random_ties};
 pub use learner::{Learner, LinearTileQ, TabularQ};
+pub use objects::{
+    FLAG_LOST, FLAG_PREDICTED, FLAG_SEEN, FlagKind, ObjectBinQuantizer, ObjectBinsConfig,
+    ObjectKMeansConfig, ObjectQuantizer,
+};
 pub use quantize::{
     AnyQuantizer, BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, MAX_STATES, Quantizer,
     QuantizerConfig, Standardizer,

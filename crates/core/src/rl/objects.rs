@@ -6,12 +6,43 @@
 //! the task, and a few codewords on the goal, which mostly tells where the shooter faces). The
 //! state count is the product of the budgets.
 
-use cvasoccer_core::rl::{BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Quantizer};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::FlagKind;
-use cvasoccer_sim::error::{Error, Result};
+use super::{BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, Quantizer};
+use crate::error::{Error, Result};
+
+/// Visibility flag of an object in view.
+pub const FLAG_SEEN: f64 = 1.0;
+/// Visibility flag of an object out of view whose state a model predicts (coasting).
+pub const FLAG_PREDICTED: f64 = 0.5;
+/// Visibility flag of an object out of view with no state.
+pub const FLAG_LOST: f64 = 0.0;
+
+/// What a visibility flag says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FlagKind {
+    /// In view ([`FLAG_SEEN`]).
+    Seen,
+    /// Out of view, its state predicted ([`FLAG_PREDICTED`]).
+    Predicted,
+    /// Out of view with no state ([`FLAG_LOST`]).
+    Lost,
+}
+
+impl FlagKind {
+    /// The kind of `flag` (nearest of [`FLAG_SEEN`], [`FLAG_PREDICTED`], [`FLAG_LOST`]).
+    #[must_use]
+    pub fn of(flag: f64) -> Self {
+        if flag > 0.5 * (FLAG_SEEN + FLAG_PREDICTED) {
+            FlagKind::Seen
+        } else if flag > 0.5 * (FLAG_PREDICTED + FLAG_LOST) {
+            FlagKind::Predicted
+        } else {
+            FlagKind::Lost
+        }
+    }
+}
 
 /// Settings of an [`ObjectQuantizer`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -46,8 +77,8 @@ impl BlockCells {
         if len == blocks.len() {
             return Ok(());
         }
-        Err(Error::InvalidConfig {
-            field,
+        Err(Error::InvalidParameter {
+            name: field,
             reason: format!("needs one entry per object ({}), got {len}", blocks.len()),
         })
     }
@@ -57,8 +88,8 @@ impl BlockCells {
     fn new(blocks: &[(usize, usize)], cells: Vec<usize>, field: &'static str) -> Result<Self> {
         let input_dim = blocks.iter().map(|b| b.0 + b.1).max().unwrap_or(0);
         let n_states = cells.iter().try_fold(1usize, |n, &c| n.checked_mul(c)).ok_or(
-            Error::InvalidConfig {
-                field,
+            Error::InvalidParameter {
+                name: field,
                 reason: "the product of the cell counts overflows".into(),
             },
         )?;
@@ -69,10 +100,10 @@ impl BlockCells {
     fn state(
         &self,
         x: &[f64],
-        mut cell: impl FnMut(usize, &[f64]) -> cvasoccer_core::Result<usize>,
-    ) -> cvasoccer_core::Result<usize> {
+        mut cell: impl FnMut(usize, &[f64]) -> Result<usize>,
+    ) -> Result<usize> {
         if x.len() != self.input_dim {
-            return Err(cvasoccer_core::Error::DimensionMismatch {
+            return Err(Error::DimensionMismatch {
                 what: "quantizer input",
                 expected: self.input_dim,
                 got: x.len(),
@@ -127,7 +158,7 @@ impl Quantizer for ObjectQuantizer {
         self.layout.n_states
     }
 
-    fn quantize(&self, x: &[f64]) -> cvasoccer_core::Result<usize> {
+    fn quantize(&self, x: &[f64]) -> Result<usize> {
         self.layout.state(x, |i, block| self.codebooks[i].quantize(block))
     }
 }
@@ -184,8 +215,8 @@ impl ObjectBinQuantizer {
         let mut predicted = Vec::with_capacity(blocks.len());
         for ((&(start, len), &b), &d) in blocks.iter().zip(&config.bins).zip(&config.dims) {
             if d + 1 > len {
-                return Err(Error::InvalidConfig {
-                    field: "quantizer.dims",
+                return Err(Error::InvalidParameter {
+                    name: "quantizer.dims",
                     reason: format!("an object block has {} states, asked for {d}", len - 1),
                 });
             }
@@ -201,9 +232,9 @@ impl ObjectBinQuantizer {
                     .map(|r| r[start..start + d].to_vec())
                     .collect();
                 if seen.is_empty() {
-                    return Err(Error::Core(cvasoccer_core::Error::Empty(
+                    return Err(Error::Empty(
                         "an object was never in view in the quantiser's fitting data".into(),
-                    )));
+                    ));
                 }
                 Some(BinQuantizer::fit_rows(
                     &BinConfig { bins_per_dim: b, leading_dims: None },
@@ -238,7 +269,7 @@ impl Quantizer for ObjectBinQuantizer {
         self.layout.n_states
     }
 
-    fn quantize(&self, x: &[f64]) -> cvasoccer_core::Result<usize> {
+    fn quantize(&self, x: &[f64]) -> Result<usize> {
         self.layout.state(x, |i, block| {
             let offset = match FlagKind::of(block[block.len() - 1]) {
                 FlagKind::Seen => 1,
@@ -345,9 +376,9 @@ mod tests {
         let (blocks, rows) = rows();
         let err = |c: ObjectBinsConfig| ObjectBinQuantizer::fit(&c, &blocks, &rows).unwrap_err();
         let e = err(ObjectBinsConfig { bins: vec![3], dims: vec![1, 1] });
-        assert!(matches!(e, Error::InvalidConfig { field: "quantizer.bins", .. }), "{e:?}");
+        assert!(matches!(e, Error::InvalidParameter { name: "quantizer.bins", .. }), "{e:?}");
         let e = err(ObjectBinsConfig { bins: vec![3, 3], dims: vec![3, 1] });
-        assert!(matches!(e, Error::InvalidConfig { field: "quantizer.dims", .. }), "{e:?}");
+        assert!(matches!(e, Error::InvalidParameter { name: "quantizer.dims", .. }), "{e:?}");
         let never: Vec<Vec<f64>> = rows.iter().map(|r| vec![r[0], r[1], 0.0, r[3], r[4]]).collect();
         let c = ObjectBinsConfig { bins: vec![3, 3], dims: vec![1, 1] };
         assert!(ObjectBinQuantizer::fit(&c, &blocks, &never).is_err());
