@@ -6,9 +6,11 @@ from typing import Any, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskBatch", "TaskEnv", "World", "WorldBatch", "__version__", "check_run_config", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "run_config_with_episodes", "run_experiment", "run_table", "split_missing"]
+__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskBatch", "TaskEnv", "World", "WorldBatch", "__version__", "check_run_config", "constants", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "run_config_with_episodes", "run_experiment", "run_table", "split_missing"]
 
 __version__: str
+
+def constants() -> dict[str, Any]: ...
 
 def identify_segments(
     segments: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]],

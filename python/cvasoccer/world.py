@@ -34,17 +34,16 @@ __all__ = [
     "default_task_config",
 ]
 
+#: Constants shared with the native side, read from their Rust definitions.
+_CONSTANTS: dict[str, Any] = _cvasoccer.constants()
+
 #: The 7 actions as (v, φ): index i is ``ACTIONS[i]``.
-ACTIONS: tuple[tuple[int, int], ...] = ((0, 0), (1, 1), (1, 0), (1, -1), (-1, 1), (-1, 0), (-1, -1))
+ACTIONS: tuple[tuple[int, int], ...] = tuple(
+    (int(v), int(phi)) for v, phi in _CONSTANTS["actions"]
+)
 
 #: Names of the 23 feature values returned by ``features()``.
-FEATURE_NAMES: tuple[str, ...] = (
-    "ball_cx", "ball_cy", "ball_area", "ball_radius",
-    "goal_x1", "goal_y1", "goal_x2", "goal_y2", "goal_x3", "goal_y3", "goal_x4", "goal_y4",
-    "goal_cx", "goal_cy", "goal_area",
-    "robot_cx", "robot_cy", "robot_area", "robot_width", "robot_height",
-    "ball_visible", "goal_visible", "robot_visible",
-)  # fmt: skip
+FEATURE_NAMES: tuple[str, ...] = tuple(_CONSTANTS["feature_names"])
 
 Snapshot = _cvasoccer.Snapshot
 

@@ -4,6 +4,7 @@
 //! over the core and the simulator. The Python package `cvasoccer` wraps these with
 //! validation and documentation.
 
+mod constants;
 mod convert;
 mod errors;
 mod experiment;
@@ -16,6 +17,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(constants::constants, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify_segments, m)?)?;
     m.add_function(wrap_pyfunction!(identify::split_missing, m)?)?;
     m.add_class::<identify::Model>()?;

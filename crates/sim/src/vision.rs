@@ -36,6 +36,32 @@ pub const GOAL_DIM: usize = 11;
 pub const ROBOT_DIM: usize = 5;
 /// Length of [`Features::as_array`]: ball, goal and robot vectors, then the three visibility flags.
 pub const FEATURE_DIM: usize = BALL_DIM + GOAL_DIM + ROBOT_DIM + 3;
+/// Names of the values of [`Features::as_array`], in order.
+pub const FEATURE_NAMES: [&str; FEATURE_DIM] = [
+    "ball_cx",
+    "ball_cy",
+    "ball_area",
+    "ball_radius",
+    "goal_x1",
+    "goal_y1",
+    "goal_x2",
+    "goal_y2",
+    "goal_x3",
+    "goal_y3",
+    "goal_x4",
+    "goal_y4",
+    "goal_cx",
+    "goal_cy",
+    "goal_area",
+    "robot_cx",
+    "robot_cy",
+    "robot_area",
+    "robot_width",
+    "robot_height",
+    "ball_visible",
+    "goal_visible",
+    "robot_visible",
+];
 
 /// Bits kept per RGB channel by the colour lookup table.
 pub const LUT_BITS: u32 = 5;

@@ -62,17 +62,19 @@ TaskName = Literal["shoot", "pass"]
 #: The two tasks.
 TASKS: tuple[str, ...] = ("shoot", "pass")
 
+_CONSTANTS: dict[str, Any] = _cvasoccer.constants()
+
 #: The objects the learner of each task observes (shooter: ball and goal; passer: ball and robot).
-OBJECTS: dict[str, tuple[str, ...]] = {"shoot": ("ball", "goal"), "pass": ("ball", "robot")}
+OBJECTS: dict[str, tuple[str, ...]] = {k: tuple(v) for k, v in _CONSTANTS["objects"].items()}
 
 #: Where each object's features sit in the 23-value feature vector.
-OBJECT_SLICES: dict[str, slice] = {"ball": slice(0, 4), "goal": slice(4, 15), "robot": slice(15, 20)}
+OBJECT_SLICES: dict[str, slice] = {k: slice(a, b) for k, (a, b) in _CONSTANTS["object_slices"].items()}
 
 #: Index of each object's visibility flag in the feature vector.
-OBJECT_FLAGS: dict[str, int] = {"ball": 20, "goal": 21, "robot": 22}
+OBJECT_FLAGS: dict[str, int] = dict(_CONSTANTS["object_flags"])
 
-#: Shortest in-view segment used for identification (as in the Rust pipeline).
-MIN_SEGMENT = 12
+#: Shortest in-view segment used for identification (the Rust pipeline's).
+MIN_SEGMENT: int = _CONSTANTS["min_segment"]
 
 #: The input (v, φ) of every action index, as a float64 table.
 ACTION_INPUTS: npt.NDArray[np.float64] = np.asarray(ACTIONS, dtype=np.float64)
@@ -280,11 +282,11 @@ def state_models(
 
 
 #: Visibility flag of an object in view.
-FLAG_SEEN = 1.0
+FLAG_SEEN: float = _CONSTANTS["flags"]["seen"]
 #: Visibility flag of an object out of view whose state the model predicts.
-FLAG_PREDICTED = 0.5
+FLAG_PREDICTED: float = _CONSTANTS["flags"]["predicted"]
 #: Visibility flag of an object out of view with no state (zeros).
-FLAG_LOST = 0.0
+FLAG_LOST: float = _CONSTANTS["flags"]["lost"]
 
 
 @functools.cache
