@@ -27,7 +27,7 @@ fmt:
 	cargo fmt --all
 
 test-rust:
-	cargo test --locked
+	cargo test --release --locked
 
 build-dev: venv
 	rm -f python/cvasoccer/_cvasoccer.cpython-*.so  # a pre-abi3 build would shadow the abi3 one
