@@ -7,7 +7,7 @@ the test elsewhere that covers it.
 from __future__ import annotations
 
 import json
-import zlib
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -15,6 +15,9 @@ import pytest
 
 import cvasoccer
 import cvasoccer.experiments as ex
+
+#: The ``reseal`` fixture of conftest.py.
+Reseal = Callable[[str, Callable[[dict[str, Any]], None]], str]
 
 
 def small_model() -> cvasoccer.Model:
@@ -64,18 +67,16 @@ def test_a_world_batch_too_large_for_memory_is_refused() -> None:
         cvasoccer.WorldBatch(10**5)
 
 
-def test_a_tampered_snapshot_is_refused_and_never_reaches_the_physics() -> None:
+def test_a_tampered_snapshot_is_refused_and_never_reaches_the_physics(reseal: Reseal) -> None:
     world = cvasoccer.World({"camera": {"width": 32, "height": 24}}, seed=2)
     for _ in range(5):
         world.step(2, 1)
-    envelope = json.loads(world.snapshot().to_json())
-    state = json.loads(envelope["state"])
     # rapier's internals are not part of a snapshot: smuggling them in is an unknown field.
-    state["world"]["physics"] = {"bvh": [1, 2, 3]}
-    envelope["state"] = json.dumps(state, separators=(",", ":"))
-    envelope["crc32"] = zlib.crc32(envelope["state"].encode())
+    def smuggle(state: dict[str, Any]) -> None:
+        state["world"]["physics"] = {"bvh": [1, 2, 3]}
+
     with pytest.raises(cvasoccer.ConfigError, match="unknown field"):
-        cvasoccer.Snapshot.from_json(json.dumps(envelope))
+        cvasoccer.Snapshot.from_json(reseal(world.snapshot().to_json(), smuggle))
 
 
 def test_a_finished_episode_refuses_steps_with_a_clear_error() -> None:

@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 import pickle
-import zlib
+from typing import Any
 
 import numpy as np
 import pytest
 
 import cvasoccer
+
+#: The ``reseal`` fixture of conftest.py.
+Reseal = Callable[[str, Callable[[dict[str, Any]], None]], str]
 
 
 def run(world: cvasoccer.World, n: int) -> np.ndarray:
@@ -91,7 +95,7 @@ def test_batch_matches_single_worlds() -> None:
         batch.step(np.zeros((2, 2), dtype=np.int64))
 
 
-def test_snapshot_json_is_checked_before_use() -> None:
+def test_snapshot_json_is_checked_before_use(reseal: Reseal) -> None:
     world = cvasoccer.World(seed=4)
     for _ in range(10):
         world.step(2, 1)
@@ -104,14 +108,12 @@ def test_snapshot_json_is_checked_before_use() -> None:
     with pytest.raises(cvasoccer.ConfigError, match="checksum"):
         cvasoccer._cvasoccer.Snapshot.from_json(edited)
     # The state is a journal that is replayed: an edit with a matching checksum ends elsewhere.
-    envelope = json.loads(text)
-    state = json.loads(envelope["state"])
-    first = state["world"]["actions"][0]
-    state["world"]["actions"] = ("3" if first == "2" else "2") + state["world"]["actions"][1:]
-    envelope["state"] = json.dumps(state, separators=(",", ":"))
-    envelope["crc32"] = zlib.crc32(envelope["state"].encode())
+    def flip_first_action(state: dict[str, Any]) -> None:
+        actions = state["world"]["actions"]
+        state["world"]["actions"] = ("3" if actions[0] == "2" else "2") + actions[1:]
+
     with pytest.raises(cvasoccer.ConfigError, match="does not reproduce"):
-        cvasoccer._cvasoccer.Snapshot.from_json(json.dumps(envelope))
+        cvasoccer._cvasoccer.Snapshot.from_json(reseal(text, flip_first_action))
     # A snapshot restores only into a world of the same configuration (camera included).
     small = cvasoccer.World({"camera": {"width": 80, "height": 60}})
     with pytest.raises(cvasoccer.ConfigError, match="camera"):
