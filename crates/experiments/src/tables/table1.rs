@@ -1,0 +1,157 @@
+//! Table 1: the identified lag, order and log|R̂| of each observed object in simulation.
+
+use std::sync::atomic::AtomicBool;
+
+use cvasoccer_core::order::{Identification, SearchParams, identify};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::*;
+use crate::{ExplorationLog, MIN_SEGMENT, Object, RunConfig, cancelled};
+use cvasoccer_sim::error::Result;
+use cvasoccer_sim::task::TaskKind;
+
+// ------------------------------------------------------------------------------------------------
+// Table 1
+
+/// Settings of Table 1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Table1Config {
+    /// World, exploration (ball and goal rows) and identification settings.
+    pub run: RunConfig,
+    /// Exploration with another robot in view (the robot rows).
+    pub agents: AgentExploreConfig,
+    /// The table once more, with the observer's random actions held `short_hold[0]..=
+    /// short_hold[1]` steps (in all four rows) instead of `run.explore.hold` and `agents.hold`;
+    /// `None` skips it. Default 1–3 steps: the goal's lag depends on how long exploratory
+    /// actions are held (see [`Table1::short_hold_rows`]).
+    pub short_hold: Option<[u32; 2]>,
+}
+
+impl Default for Table1Config {
+    fn default() -> Self {
+        Self {
+            run: RunConfig::default(),
+            agents: AgentExploreConfig::default(),
+            short_hold: Some([1, 3]),
+        }
+    }
+}
+
+impl Table1Config {
+    /// Checks every setting before anything runs.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first bad setting.
+    pub fn validate(&self) -> Result<()> {
+        self.run.validate()?;
+        self.agents.validate("table1.agents")?;
+        if let Some(hold) = self.short_hold {
+            crate::check_hold("table1.short_hold", hold)?;
+        }
+        Ok(())
+    }
+}
+
+/// One evaluated (lag, order, log|R̂|, criterion) of a search.
+pub type SearchPoint = (usize, usize, f64, f64);
+
+/// Table 1: identified dimensions of the goal, the ball, a random-walk and a move-to-ball robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table1 {
+    /// Our rows: goal, ball, random walk, move to the ball.
+    pub rows: Vec<ModelRow>,
+    /// The paper's rows, in the same order.
+    pub paper: Vec<PaperRow>,
+    /// Search curves: (agent, [(lag, order, log|R̂|, criterion)]) for the plots.
+    pub search: Vec<(String, Vec<SearchPoint>)>,
+    /// The same rows from explorations whose actions are held [`Table1Config::short_hold`]
+    /// steps (empty if that is `None`). The goal's image moves only with the observer's own
+    /// actions; while an action is held, the goal's last image displacement predicts the next,
+    /// which a second lag lets a linear model use. With actions held 1–3 steps the goal takes the
+    /// paper's l = 1 and the ball keeps l = 2.
+    #[serde(default)]
+    pub short_hold_rows: Vec<ModelRow>,
+    /// The hold (steps) of `short_hold_rows`' explorations.
+    #[serde(default)]
+    pub short_hold: Option<[u32; 2]>,
+}
+
+/// The paper's Table 1.
+pub const PAPER_TABLE1: [PaperRow; 4] = [
+    paper(1, 2, -0.001, 121.0),
+    paper(2, 4, 0.232, 138.0),
+    paper(3, 6, 1.22, 232.0),
+    paper(3, 6, -0.463, 79.0),
+];
+
+fn search_curve(id: &Identification) -> Vec<SearchPoint> {
+    id.table.iter().map(|r| (r.lag, r.order, r.log_det_r, r.criterion)).collect()
+}
+
+pub(crate) fn identify_row(
+    agent: &str,
+    log: &ExplorationLog,
+    object: Object,
+    search: &SearchParams,
+) -> Result<(ModelRow, Identification)> {
+    let data = log.io_data(object, MIN_SEGMENT)?;
+    let id = identify(&data, search)?;
+    Ok((ModelRow::of(agent, &id, &data)?, id))
+}
+
+/// Runs Table 1 with `seed`.
+pub fn table1(config: &Table1Config, seed: u64, cancel: Option<&AtomicBool>) -> Result<Table1> {
+    config.validate()?;
+    let mut rows = Vec::new();
+    let mut search = Vec::new();
+    for (row, id) in table1_rows(&config.run, &config.agents, seed, cancel)? {
+        search.push((row.agent.clone(), search_curve(&id)));
+        rows.push(row);
+    }
+    let short_hold_rows = match config.short_hold {
+        Some(hold) => {
+            let mut run = config.run.clone();
+            run.explore.hold = hold;
+            let agents = AgentExploreConfig { hold, ..config.agents.clone() };
+            table1_rows(&run, &agents, seed, cancel)?.into_iter().map(|(row, _)| row).collect()
+        }
+        None => Vec::new(),
+    };
+    let short_hold = config.short_hold;
+    Ok(Table1 { rows, paper: PAPER_TABLE1.to_vec(), search, short_hold_rows, short_hold })
+}
+
+/// Table 1's four identifications: goal, ball, random walk, move to the ball.
+fn table1_rows(
+    run: &RunConfig,
+    agents: &AgentExploreConfig,
+    seed: u64,
+    cancel: Option<&AtomicBool>,
+) -> Result<Vec<(ModelRow, Identification)>> {
+    let log = crate::explore(
+        &run.soccer,
+        &cvasoccer_sim::task::TaskConfig::of(TaskKind::Shoot),
+        &run.explore,
+        seed | crate::EXPLORE_STREAM,
+    )?;
+    cancelled(cancel)?;
+    let jobs: [(&str, Option<OtherBehaviour>, Object); 4] = [
+        ("goal", None, Object::Goal),
+        ("ball", None, Object::Ball),
+        ("random walk", Some(OtherBehaviour::RandomWalk), Object::Robot),
+        ("move to the ball", Some(OtherBehaviour::MoveToBall), Object::Robot),
+    ];
+    let results: Vec<Result<(ModelRow, Identification)>> = jobs
+        .par_iter()
+        .map(|&(name, behaviour, object)| match behaviour {
+            None => identify_row(name, &log, object, &run.search),
+            Some(b) => {
+                let other = explore_other(&run.soccer, b, agents, seed ^ 0x7AB1E1, cancel)?;
+                identify_row(name, &other, object, &run.search)
+            }
+        })
+        .collect();
+    results.into_iter().collect()
+}

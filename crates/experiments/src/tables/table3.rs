@@ -1,0 +1,203 @@
+//! Table 3: identification with the noisy camera from both robots' viewpoints, and the model swap.
+
+use std::sync::atomic::AtomicBool;
+
+use cvasoccer_core::order::Identification;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::*;
+use crate::{ExplorationLog, LoggedStep, MIN_SEGMENT, Object, RunConfig, cancelled};
+use cvasoccer_sim::agents::{Agent, AgentView, Passer, RandomWalk};
+use cvasoccer_sim::camera::NoiseMode;
+use cvasoccer_sim::error::Result;
+use cvasoccer_sim::perception::{Soccer, SoccerConfig, Viewers};
+use cvasoccer_sim::robot::Action;
+use cvasoccer_sim::task::add_feature_noise;
+use cvasoccer_sim::world::NUM_ROBOTS;
+
+// ------------------------------------------------------------------------------------------------
+// Table 3 and the model swap
+
+/// Settings of Table 3.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Table3Config {
+    /// World and identification settings; the camera is switched to [`NoiseMode::Real`].
+    pub run: RunConfig,
+    /// Episodes (both robots move, both cameras record).
+    pub episodes: usize,
+    /// Steps per episode.
+    pub steps: usize,
+    /// Measurement noise (pixels) on both robots' features, on top of the noisy camera.
+    pub feature_noise: f32,
+}
+
+impl Table3Config {
+    /// Checks every setting before anything runs.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the first bad setting.
+    pub fn validate(&self) -> Result<()> {
+        self.run.validate()?;
+        crate::check_steps("table3", self.episodes, self.steps)?;
+        cvasoccer_sim::config::non_negative("table3.feature_noise", self.feature_noise)
+    }
+}
+
+impl Default for Table3Config {
+    fn default() -> Self {
+        Self {
+            run: RunConfig::default(),
+            episodes: 120,
+            steps: 150,
+            feature_noise: cvasoccer_sim::task::TaskConfig::default().feature_noise,
+        }
+    }
+}
+
+/// Table 3 and the model swap.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table3 {
+    /// From the shooter: ball, goal, passer.
+    pub shooter: Vec<ModelRow>,
+    /// From the passer: ball, shooter.
+    pub passer: Vec<ModelRow>,
+    /// The paper's rows from the shooter (ball, goal, passer).
+    pub paper_shooter: Vec<PaperRow>,
+    /// The paper's rows from the passer (ball, shooter).
+    pub paper_passer: Vec<PaperRow>,
+    /// Model swap: one row per (object, model owner → data owner).
+    pub swap: Vec<SwapRow>,
+}
+
+/// One-step prediction error of a model on one robot's observations.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SwapRow {
+    /// "ball" or "other robot".
+    pub object: String,
+    /// Whose model ("shooter" or "passer").
+    pub model_of: String,
+    /// Whose observations.
+    pub data_of: String,
+    /// Mean squared one-step error summed over the channels (pixels²).
+    pub mse: f64,
+    /// log det of the error covariance (pixels).
+    pub log_det: f64,
+}
+
+/// The paper's Table 3, from the shooter (ball, goal, passer).
+pub const PAPER_TABLE3_SHOOTER: [PaperRow; 3] =
+    [paper(4, 4, 1.88, 284.0), paper(1, 3, -1.73, -817.0), paper(5, 4, 3.43, 329.0)];
+/// The paper's Table 3, from the passer (ball, shooter).
+pub const PAPER_TABLE3_PASSER: [PaperRow; 2] = [paper(4, 4, 1.36, 173.0), paper(5, 4, 2.17, 284.0)];
+
+/// Both robots move — the shooter with held random actions, the passer passing the ball to it
+/// with the scripted [`Passer`] — and both cameras record. Returns the shooter's and the
+/// passer's logs.
+pub fn explore_pair(
+    soccer: &SoccerConfig,
+    config: &Table3Config,
+    seed: u64,
+    cancel: Option<&AtomicBool>,
+) -> Result<[ExplorationLog; NUM_ROBOTS]> {
+    let mut world = Soccer::new(soccer.clone(), seed)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7AB3);
+    let mut logs = [ExplorationLog::default(), ExplorationLog::default()];
+    let (robot, radius) = (soccer.world.robot.clone(), soccer.world.ball.radius);
+    for e in 0..config.episodes {
+        cancelled(cancel)?;
+        let s = seed.wrapping_add(e as u64);
+        world.reset(s)?;
+        place_pair(&mut world, &mut rng)?;
+        let mut agents: [Box<dyn Agent>; NUM_ROBOTS] = [
+            Box::new(RandomWalk::with_hold(s ^ 0xC33, 2, 8)),
+            Box::new(Passer::new(robot.clone(), radius, s ^ 0xD44)),
+        ];
+        let mut eps = [Vec::new(), Vec::new()];
+        let mut noise = [
+            ChaCha8Rng::seed_from_u64(s ^ 0x0B5E_4015),
+            ChaCha8Rng::seed_from_u64(s ^ 0x0B5E_4016),
+        ];
+        let mut u = [[0.0, 0.0]; NUM_ROBOTS];
+        for _ in 0..config.steps {
+            let mut actions = [Action::Stop; NUM_ROBOTS];
+            for i in 0..NUM_ROBOTS {
+                let f = world.features(i).copied().unwrap_or_default();
+                let f = add_feature_noise(&f, config.feature_noise, &mut noise[i]);
+                eps[i].push(LoggedStep { u: u[i], features: f });
+                actions[i] = agents[i].act(&AgentView::of(world.world(), i));
+            }
+            world.step(actions, Viewers::All)?;
+            for i in 0..NUM_ROBOTS {
+                u[i] = actions[i].input();
+            }
+        }
+        for i in 0..NUM_ROBOTS {
+            logs[i].episodes.push(std::mem::take(&mut eps[i]));
+        }
+    }
+    Ok(logs)
+}
+
+/// Runs Table 3 and the model swap with `seed`.
+pub fn table3(config: &Table3Config, seed: u64, cancel: Option<&AtomicBool>) -> Result<Table3> {
+    config.validate()?;
+    let mut soccer = config.run.soccer.clone();
+    soccer.camera.noise = NoiseMode::Real;
+    let [shooter_log, passer_log] = explore_pair(&soccer, config, seed, cancel)?;
+    let search = &config.run.search;
+    type View<'a> = (&'a str, &'a ExplorationLog, Vec<(&'a str, Object)>);
+    let views: [View<'_>; 2] = [
+        (
+            "shooter",
+            &shooter_log,
+            vec![("ball", Object::Ball), ("goal", Object::Goal), ("passer", Object::Robot)],
+        ),
+        ("passer", &passer_log, vec![("ball", Object::Ball), ("shooter", Object::Robot)]),
+    ];
+    let mut tables: Vec<Vec<(ModelRow, Identification, Object)>> = Vec::new();
+    for (_, log, objects) in &views {
+        let mut rows = Vec::new();
+        for &(name, object) in objects {
+            cancelled(cancel)?;
+            let (row, id) = identify_row(name, log, object, search)?;
+            rows.push((row, id, object));
+        }
+        tables.push(rows);
+    }
+    // The swap: the ball and the other robot, each model on both robots' data.
+    let mut swap = Vec::new();
+    for (object, label) in [(Object::Ball, "ball"), (Object::Robot, "other robot")] {
+        for (mi, model_of) in ["shooter", "passer"].iter().enumerate() {
+            let Some((_, id, _)) = tables[mi].iter().find(|(_, _, o)| *o == object) else {
+                continue;
+            };
+            for (di, data_of) in ["shooter", "passer"].iter().enumerate() {
+                let data = views[di].1.io_data(object, MIN_SEGMENT)?;
+                let cov = id.model.one_step_error_covariance(&data)?;
+                swap.push(SwapRow {
+                    object: label.to_owned(),
+                    model_of: (*model_of).to_owned(),
+                    data_of: (*data_of).to_owned(),
+                    mse: mse(cov.nrows(), |i, j| cov[(i, j)]),
+                    log_det: log_det_kept(
+                        cov.nrows(),
+                        |i, j| cov[(i, j)],
+                        id.model.dropped_outputs(),
+                    ),
+                });
+            }
+        }
+    }
+    let strip =
+        |v: &Vec<(ModelRow, Identification, Object)>| v.iter().map(|r| r.0.clone()).collect();
+    Ok(Table3 {
+        shooter: strip(&tables[0]),
+        passer: strip(&tables[1]),
+        paper_shooter: PAPER_TABLE3_SHOOTER.to_vec(),
+        paper_passer: PAPER_TABLE3_PASSER.to_vec(),
+        swap,
+    })
+}
