@@ -34,6 +34,7 @@
 //! only in-view segments.
 
 pub mod cli;
+mod diagnostic;
 mod config;
 mod explore;
 mod identify;
@@ -45,6 +46,7 @@ mod state;
 pub mod tables;
 
 pub use config::*;
+pub use diagnostic::*;
 pub use explore::*;
 pub use identify::*;
 pub use learn::*;

@@ -15,7 +15,7 @@ use super::tables::{
     Fig5, Fig5Config, ModelRow, PaperRow, Table1, Table1Config, Table2, Table2Cell, Table2Config,
     Table3, Table3Config, fig5, table1, table2, table3,
 };
-use super::{Object, Outcomes, QuantizerKind, RunConfig, StateKind};
+use super::{Diagnostic, DiagnosticConfig, Object, Outcomes, QuantizerKind, RunConfig, StateKind};
 use cvasoccer_sim::error::{Error, Result};
 use cvasoccer_sim::task::TaskKind;
 
@@ -77,6 +77,8 @@ pub struct ReproduceConfig {
     pub table3: Table3Config,
     /// Fig. 5.
     pub fig5: Fig5Config,
+    /// The scripted-shooter diagnostic of the task settings.
+    pub diagnostic: DiagnosticConfig,
 }
 
 impl Default for ReproduceConfig {
@@ -87,6 +89,7 @@ impl Default for ReproduceConfig {
             table2: Table2Config::default(),
             table3: Table3Config::default(),
             fig5: Fig5Config::default(),
+            diagnostic: DiagnosticConfig::default(),
         }
     }
 }
@@ -100,7 +103,8 @@ impl ReproduceConfig {
         self.table1.validate()?;
         self.table2.validate()?;
         self.table3.validate()?;
-        self.fig5.validate()
+        self.fig5.validate()?;
+        self.diagnostic.validate()
     }
 
     /// The small version (`--quick`): fewer seeds, episodes and trials.
@@ -118,6 +122,7 @@ impl ReproduceConfig {
         c.table3.run = run.clone();
         c.table3.episodes = 40;
         c.fig5.run = run;
+        c.diagnostic.trials = 40;
         c
     }
 
@@ -318,6 +323,33 @@ pub fn write_fig5(f: &Fig5, out: &Path) -> Result<()> {
         .with("", pts(&f.goal_corner_y), PLOT_COLOURS[1])
         .y_range(-6.0, 14.0)
         .write(&out.join("fig5_goal_corner_y.png"))
+}
+
+/// Writes `diagnostic.csv` (one row per kick speed, one column per scripted shooter) and
+/// `diagnostic.png` (success against kick speed).
+pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
+    let mut csv = String::from("kick_speed_m_s");
+    for p in &d.policies {
+        let _ = write!(csv, ",{}_success_pct", p.name());
+    }
+    csv.push('\n');
+    for point in &d.points {
+        let _ = write!(csv, "{:.3}", point.speed);
+        for s in &point.success {
+            let _ = write!(csv, ",{s:.2}");
+        }
+        csv.push('\n');
+    }
+    write_text(&out.join("diagnostic.csv"), &csv)?;
+    let mut plot = LinePlot::new(560, 320)
+        .title("Scripted shooters against the kick speed")
+        .labels("kick speed (m/s)", "success (%)")
+        .y_range(0.0, 100.0);
+    for (j, (p, colour)) in d.policies.iter().zip(PLOT_COLOURS).enumerate() {
+        let pts = d.points.iter().map(|q| (f64::from(q.speed), q.success[j])).collect();
+        plot = plot.with(p.name(), pts, colour);
+    }
+    plot.write(&out.join("diagnostic.png"))
 }
 
 /// Writes `learning_<task>.png`: mean success per block of training episodes, one line per state

@@ -466,3 +466,43 @@ fn detour(from: [f32; 2], to: [f32; 2], obstacle: [f32; 2], clearance: f32) -> [
     let margin = 1.25 * clearance;
     [obstacle[0] + side * nx * margin, obstacle[1] + side * ny * margin]
 }
+
+/// Drives to and fro along its heading line: forward for a random `hold[0]..=hold[1]` steps, then
+/// backward for as many, and so on, from a random phase. A receiver that keeps moving across the
+/// passer's line of fire.
+#[derive(Debug, Clone)]
+pub struct Patrol {
+    rng: ChaCha8Rng,
+    hold: [u32; 2],
+    forward: bool,
+    left: u32,
+}
+
+impl Patrol {
+    /// A patrol holding each direction for `hold` steps (bounds sorted, at least 1 step).
+    #[must_use]
+    pub fn new(hold: [u32; 2], seed: u64) -> Self {
+        let hold = [hold[0].min(hold[1]).max(1), hold[0].max(hold[1]).max(1)];
+        let mut p = Self { rng: ChaCha8Rng::seed_from_u64(seed), hold, forward: true, left: 0 };
+        p.reset(seed);
+        p
+    }
+}
+
+impl Agent for Patrol {
+    fn act(&mut self, _obs: &AgentView) -> Action {
+        if self.left == 0 {
+            self.forward = !self.forward;
+            self.left = self.rng.random_range(self.hold[0]..=self.hold[1]);
+        }
+        self.left -= 1;
+        if self.forward { Action::Forward } else { Action::Backward }
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+        self.forward = self.rng.random_bool(0.5);
+        // Start part-way through the first leg, so the receiver is not always at a turn.
+        self.left = self.rng.random_range(1..=self.hold[1]);
+    }
+}

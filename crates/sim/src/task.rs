@@ -1,24 +1,30 @@
 //! The paper's two tasks as episodes: shooting a rolling ball and passing.
 //!
-//! - **Shooting** ([`TaskKind::Shoot`]): the learner is the shooter (robot 0). Each episode starts
-//!   the moment the passer (robot 1) has kicked. The shooter stands 0.9–1.3 m from the goal centre
-//!   (off the goal axis by up to ±0.3 rad of bearing), facing the goal (±0.15 rad). The passer
-//!   stands to one side, 0.6–0.9 m from a point 0.40–0.55 m ahead of the shooter, and kicks the
-//!   ball across the shooter's path through that point (kick direction 1.22–1.92 rad from the
-//!   shooter's heading, 0.6–0.9 m/s, 5 cm aiming noise). The ball comes into the shooter's view
-//!   only shortly before it crosses; if nobody touches it, it rolls on into the side wall. The
-//!   shooter must meet the rolling ball and push it into the goal. Reward 1 on a goal.
-//!   Optionally ([`TaskConfig::weak_kick_fraction`]) some kicks are weak and the ball stops
-//!   beside the path.
+//! - **Shooting** ([`TaskKind::Shoot`]): the learner is the shooter (robot 0), and the passer
+//!   (robot 1) passes the ball to it. The shooter stands 0.9–1.3 m from the goal centre (off the
+//!   goal axis by up to ±0.3 rad of bearing), facing the goal (±0.15 rad). The ball lies to one
+//!   side, 0.6–0.9 m from a point 0.40–0.55 m ahead of the shooter, and the passer stands behind
+//!   it on the line to that point, 0.15–0.45 m back ([`PassStyle::RunUp`], the default): it drives
+//!   at the ball and at its first touch kicks it across the shooter's path through the point
+//!   (kick direction 1.22–1.92 rad from the shooter's heading, 0.6–0.9 m/s, 5 cm aiming noise),
+//!   then stops. The ball comes into the shooter's view only shortly before it crosses; if nobody
+//!   touches it, it rolls on into the side wall. The shooter must meet the rolling ball and push it
+//!   into the goal. Reward 1 on a goal. [`PassStyle::Launched`] starts the ball rolling at the first
+//!   step instead, from a passer that stands still. Optionally
+//!   ([`TaskConfig::weak_kick_fraction`]) some kicks are weak and the ball stops beside the path.
 //! - **Passing** ([`TaskKind::Pass`]): the learner is the passer (robot 1). The ball lies in front of
 //!   it and the shooter (robot 0) waits 1.0–1.6 m away; the passer must push the ball so that it
 //!   reaches the shooter (the ball touches the shooter or its centre comes within
-//!   [`TaskConfig::pass_radius`] of the shooter's centre). Reward 1 on a completed pass.
+//!   [`TaskConfig::pass_radius`] of the shooter's centre). Reward 1 on a completed pass. The
+//!   receiver stands side-on to the ball and patrols to and fro across the line of fire
+//!   ([`Receiver::Patrol`], the default; [`Receiver::Still`]: it stands still, facing the ball).
 //!
 //! An episode ends on success, when the ball leaves play (touches a wall outside the goal mouth, or
-//! goes into the goal when passing), or after [`TaskConfig::max_steps`] steps. The other robot
-//! stands still. Only the learner's camera is rendered at each step, and the learner measures its
-//! features with [`TaskConfig::feature_noise`] pixels of noise ([`add_feature_noise`]).
+//! goes into the goal when passing), or after [`TaskConfig::max_steps`] steps. Only the learner's
+//! camera is rendered at each step, and the learner measures its features with
+//! [`TaskConfig::feature_noise`] pixels of noise ([`add_feature_noise`]). A visibility gap
+//! ([`TaskConfig::gap_start`], [`TaskConfig::gap_length`]) hides the ball from the learner for a
+//! few steps of every episode.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -27,7 +33,8 @@ use serde::{Deserialize, Serialize};
 use crate::config::positive;
 use crate::error::{Error, Result};
 use crate::perception::{Soccer, SoccerConfig, Viewers};
-use crate::robot::Action;
+use crate::agents::{Agent, AgentView, Patrol};
+use crate::robot::{Action, wrap_angle};
 use crate::scene::Pose2;
 use crate::vision::Features;
 use crate::world::{NUM_ROBOTS, PASSER, SHOOTER, StepEvents};
@@ -65,6 +72,36 @@ impl TaskKind {
     }
 }
 
+/// How the ball comes to the shooter in a shooting episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PassStyle {
+    /// The passer runs up to the resting ball and kicks it: the ball lies in front of the
+    /// passer, which drives straight at it from [`TaskConfig::run_up`] away; at its first touch
+    /// the ball leaves with the episode's kick velocity, and the passer stops. The shooter acts
+    /// from the first step and can see the passer coming.
+    #[default]
+    #[serde(alias = "RunUp")]
+    RunUp,
+    /// The ball rolls from the first step, from in front of a passer that stands still.
+    #[serde(alias = "Launched")]
+    Launched,
+}
+
+/// What the receiver (the shooter) does in a passing episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Receiver {
+    /// It drives to and fro across the passer's line of fire ([`Patrol`]): it starts side-on
+    /// to the ball and the passer has to lead it.
+    #[default]
+    #[serde(alias = "Patrol")]
+    Patrol,
+    /// It stands still, facing the ball.
+    #[serde(alias = "Still")]
+    Still,
+}
+
 /// Episode settings. Ranges `[lo, hi]` are sampled uniformly at every episode start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -97,8 +134,23 @@ pub struct TaskConfig {
     /// Shooting: range of the distance (m, along the kick) before the path at which a weakly
     /// kicked ball stops.
     pub weak_kick_short: [f32; 2],
+    /// Shooting: how the ball comes to the shooter.
+    pub pass_style: PassStyle,
+    /// Shooting with [`PassStyle::RunUp`]: range of the gap (m) between the passer's front and
+    /// the resting ball at the start.
+    pub run_up: [f32; 2],
+    /// Passing: the receiver's behaviour.
+    pub receiver: Receiver,
+    /// Passing with [`Receiver::Patrol`]: range of the number of steps the receiver drives in one
+    /// direction before it turns back.
+    pub patrol_hold: [u32; 2],
     /// Passing: the ball counts as received within this distance (m) of the shooter's centre.
     pub pass_radius: f32,
+    /// Range of the first step of a visibility gap: the learner sees no ball over
+    /// `gap_length` steps from there, as if it were hidden. Drawn for every episode.
+    pub gap_start: [u32; 2],
+    /// Range of the length (steps) of the visibility gap; `[0, 0]` (the default): no gap.
+    pub gap_length: [u32; 2],
     /// Standard deviation (pixels) of the measurement noise added to the learner's image
     /// features, see [`add_feature_noise`]; 0 for the bare vision output.
     pub feature_noise: f32,
@@ -119,7 +171,13 @@ impl Default for TaskConfig {
             kick_angle: [1.22, 1.92],
             weak_kick_fraction: 0.0,
             weak_kick_short: [0.15, 0.35],
+            pass_style: PassStyle::RunUp,
+            run_up: [0.15, 0.45],
+            receiver: Receiver::Patrol,
+            patrol_hold: [15, 30],
             pass_radius: 0.40,
+            gap_start: [0, 0],
+            gap_length: [0, 0],
             feature_noise: 1.0,
         }
     }
@@ -140,6 +198,22 @@ fn check_range(field: &'static str, range: [f32; 2]) -> Result<()> {
         })
     }
 }
+
+fn check_steps_range(field: &'static str, range: [u32; 2], lo: u32) -> Result<()> {
+    if range[0] >= lo && range[0] <= range[1] && range[1] <= MAX_TASK_STEPS {
+        Ok(())
+    } else {
+        Err(Error::InvalidConfig {
+            field,
+            reason: format!(
+                "must be [lo, hi] steps with {lo} <= lo <= hi <= {MAX_TASK_STEPS}, got {range:?}"
+            ),
+        })
+    }
+}
+
+/// Largest accepted step count in a task's step ranges (patrol holds, visibility gaps).
+pub const MAX_TASK_STEPS: u32 = 1_000_000;
 
 impl TaskConfig {
     /// The default settings of task `kind`.
@@ -179,6 +253,11 @@ impl TaskConfig {
             });
         }
         check_range("task.weak_kick_short", self.weak_kick_short)?;
+        check_range("task.run_up", self.run_up)?;
+        crate::config::within("task.run_up[1]", self.run_up[1], 0.0, 2.0)?;
+        check_steps_range("task.patrol_hold", self.patrol_hold, 1)?;
+        check_steps_range("task.gap_start", self.gap_start, 0)?;
+        check_steps_range("task.gap_length", self.gap_length, 0)?;
         positive("task.pass_radius", self.pass_radius)?;
         crate::config::non_negative("task.feature_noise", self.feature_noise)?;
         Ok(())
@@ -215,6 +294,19 @@ impl Transition {
     }
 }
 
+/// An episode's start: the placement and the kick waiting for the passer's touch.
+struct Start {
+    ball: [f32; 2],
+    velocity: [f32; 2],
+    robots: [Pose2; NUM_ROBOTS],
+    kick: Option<[f32; 2]>,
+}
+
+/// Draws uniformly from `lo..=hi` steps.
+fn uniform_steps(rng: &mut ChaCha8Rng, range: [u32; 2]) -> u32 {
+    if range[1] > range[0] { rng.random_range(range[0]..=range[1]) } else { range[0] }
+}
+
 /// Largest number of attempts at drawing a valid start placement.
 const MAX_PLACEMENT_TRIES: usize = 200;
 
@@ -227,6 +319,12 @@ pub struct Task {
     done: bool,
     noise_rng: ChaCha8Rng,
     features: Features,
+    /// The kick velocity waiting for the passer's first touch ([`PassStyle::RunUp`]).
+    kick: Option<[f32; 2]>,
+    /// The receiver's behaviour when passing with [`Receiver::Patrol`].
+    patrol: Option<Patrol>,
+    /// Steps `[from, to)` of the episode in which the learner sees no ball.
+    gap: (u32, u32),
 }
 
 impl Task {
@@ -241,6 +339,9 @@ impl Task {
             done: false,
             noise_rng: ChaCha8Rng::seed_from_u64(seed),
             features: Features::default(),
+            kick: None,
+            patrol: None,
+            gap: (0, 0),
         };
         task.reset(seed)?;
         Ok(task)
@@ -252,13 +353,14 @@ impl Task {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_7A5C);
         let mut last_err = None;
         for _ in 0..MAX_PLACEMENT_TRIES {
-            let (ball, velocity, robots) = match self.config.kind {
+            let start = match self.config.kind {
                 TaskKind::Shoot => self.shoot_start(&mut rng),
                 TaskKind::Pass => self.pass_start(&mut rng),
             };
-            match self.soccer.world_mut().place(ball, velocity, robots) {
+            match self.soccer.world_mut().place(start.ball, start.velocity, start.robots) {
                 Ok(()) => {
                     last_err = None;
+                    self.kick = start.kick;
                     break;
                 }
                 Err(e) => last_err = Some(e),
@@ -267,6 +369,11 @@ impl Task {
         if let Some(e) = last_err {
             return Err(e);
         }
+        let c = &self.config;
+        self.patrol = (c.kind == TaskKind::Pass && c.receiver == Receiver::Patrol)
+            .then(|| Patrol::new(c.patrol_hold, seed ^ 0x0FA7_0001));
+        let from = uniform_steps(&mut rng, c.gap_start);
+        self.gap = (from, from.saturating_add(uniform_steps(&mut rng, c.gap_length)));
         self.steps = 0;
         self.done = false;
         self.noise_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0B5E_4015);
@@ -275,13 +382,19 @@ impl Task {
         Ok(())
     }
 
-    /// The learner's measured features: its eye's output plus the measurement noise.
+    /// The learner's measured features: its eye's output plus the measurement noise, without
+    /// the ball during the episode's visibility gap (the noise is drawn either way, so a gap does
+    /// not change the noise of later steps).
     fn measure(&mut self) {
         let eye = self.soccer.features(self.learner()).copied().unwrap_or_default();
         self.features = add_feature_noise(&eye, self.config.feature_noise, &mut self.noise_rng);
+        if (self.gap.0..self.gap.1).contains(&self.steps) {
+            self.features.ball = Default::default();
+            self.features.ball_visible = false;
+        }
     }
 
-    fn shoot_start(&self, rng: &mut ChaCha8Rng) -> ([f32; 2], [f32; 2], [Pose2; NUM_ROBOTS]) {
+    fn shoot_start(&self, rng: &mut ChaCha8Rng) -> Start {
         let world = &self.soccer.config().world;
         let c = &self.config;
         let goal_x = world.field.length / 2.0;
@@ -312,11 +425,29 @@ impl Task {
             let travel = ((tx - bx).hypot(ty - by) - uniform(rng, c.weak_kick_short)).max(0.05);
             speed = world.ball.damping.max(1e-3) * travel;
         }
-        let robots = [Pose2::new(sx, sy, heading), Pose2::new(px, py, dir)];
-        ([bx, by], [speed * dir.cos(), speed * dir.sin()], robots)
+        let velocity = [speed * dir.cos(), speed * dir.sin()];
+        match c.pass_style {
+            PassStyle::Launched => Start {
+                ball: [bx, by],
+                velocity,
+                robots: [Pose2::new(sx, sy, heading), Pose2::new(px, py, dir)],
+                kick: None,
+            },
+            PassStyle::RunUp => {
+                // The same ball start, at rest; the passer stands `run_up` further back.
+                let back = uniform(rng, c.run_up);
+                let (qx, qy) = (px - back * dir.cos(), py - back * dir.sin());
+                Start {
+                    ball: [bx, by],
+                    velocity: [0.0, 0.0],
+                    robots: [Pose2::new(sx, sy, heading), Pose2::new(qx, qy, dir)],
+                    kick: Some(velocity),
+                }
+            }
+        }
     }
 
-    fn pass_start(&self, rng: &mut ChaCha8Rng) -> ([f32; 2], [f32; 2], [Pose2; NUM_ROBOTS]) {
+    fn pass_start(&self, rng: &mut ChaCha8Rng) -> Start {
         let world = &self.soccer.config().world;
         let (hl, hw) = (world.field.length / 2.0, world.field.width / 2.0);
         let px = rng.random_range(-hl + 0.5..=hl - 1.2);
@@ -329,12 +460,18 @@ impl Task {
         let bearing = heading + rng.random_range(-0.8_f32..=0.8);
         let dist = rng.random_range(1.0_f32..=1.6);
         let (sx, sy) = (bx + dist * bearing.cos(), by + dist * bearing.sin());
-        let shooter_heading = (by - sy).atan2(bx - sx);
+        let mut shooter_heading = (by - sy).atan2(bx - sx);
+        if self.config.receiver == Receiver::Patrol {
+            // Side-on to the ball: its patrol runs across the line of fire.
+            let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+            shooter_heading = wrap_angle(shooter_heading + side * std::f32::consts::FRAC_PI_2);
+        }
         let robots = [Pose2::new(sx, sy, shooter_heading), Pose2::new(px, py, heading)];
-        ([bx, by], [0.0, 0.0], robots)
+        Start { ball: [bx, by], velocity: [0.0, 0.0], robots, kick: None }
     }
 
-    /// The learner's action for one step; the other robot stands still.
+    /// The learner's action for one step; the other robot acts by the task's script (the
+    /// passer's run-up and kick, the receiver's patrol) or stands still.
     ///
     /// Stepping a finished episode is an error (call [`Task::reset`]).
     pub fn step(&mut self, action: Action) -> Result<Transition> {
@@ -343,10 +480,21 @@ impl Task {
         }
         let learner = self.learner();
         let mut actions = [Action::Stop; NUM_ROBOTS];
+        if self.kick.is_some() {
+            actions[PASSER] = Action::Forward;
+        }
+        if let Some(patrol) = &mut self.patrol {
+            actions[SHOOTER] = patrol.act(&AgentView::of(self.soccer.world(), SHOOTER));
+        }
         actions[learner] = action;
         let events = self.soccer.step(actions, Viewers::Only(learner))?;
-        self.measure();
+        if events.ball_touched[PASSER]
+            && let Some(velocity) = self.kick.take()
+        {
+            self.soccer.world_mut().kick(velocity)?;
+        }
         self.steps += 1;
+        self.measure();
         let outcome = self.judge(&events);
         self.done = outcome.is_some();
         let reward = if outcome == Some(Outcome::Success) { 1.0 } else { 0.0 };
@@ -393,6 +541,12 @@ impl Task {
     #[must_use]
     pub fn features(&self) -> &Features {
         &self.features
+    }
+
+    /// Whether the passer's kick is still to come ([`PassStyle::RunUp`]).
+    #[must_use]
+    pub fn kick_pending(&self) -> bool {
+        self.kick.is_some()
     }
 
     /// Steps taken in this episode.

@@ -251,12 +251,17 @@ enum Edit {
     Robot { at: u64, robot: usize, pose: Pose2 },
     /// [`World::place`].
     Place { at: u64, ball: [f32; 2], velocity: [f32; 2], robots: [Pose2; NUM_ROBOTS] },
+    /// [`World::kick`].
+    Kick { at: u64, velocity: [f32; 2] },
 }
 
 impl Edit {
     fn at(&self) -> u64 {
         match *self {
-            Edit::Ball { at, .. } | Edit::Robot { at, .. } | Edit::Place { at, .. } => at,
+            Edit::Ball { at, .. }
+            | Edit::Robot { at, .. }
+            | Edit::Place { at, .. }
+            | Edit::Kick { at, .. } => at,
         }
     }
 }
@@ -461,6 +466,7 @@ impl WorldRecord {
                     Edit::Place { ball, velocity, robots, .. } => {
                         world.place(ball, velocity, robots)
                     }
+                    Edit::Kick { velocity, .. } => world.kick(velocity),
                 };
                 placed.map_err(|e| bad(format!("the placement before step {t} fails: {e}")))?;
             }
@@ -734,6 +740,19 @@ impl World {
         body.set_linvel(Vector::new(velocity[0], velocity[1]), true);
         body.set_angvel(0.0, true);
         self.journal.edit(Edit::Ball { at: self.steps, position, velocity });
+        Ok(())
+    }
+
+    /// Gives the ball velocity `velocity` where it is (a kick: the ball may be touching a robot,
+    /// unlike [`World::set_ball`], which checks a new placement). Errors if the velocity is not
+    /// finite or faster than [`MAX_BALL_SPEED`](crate::config::MAX_BALL_SPEED); the world is
+    /// unchanged then.
+    pub fn kick(&mut self, velocity: [f32; 2]) -> Result<()> {
+        check_ball_velocity("kick velocity", velocity)?;
+        let body = &mut self.physics.bodies[self.handles.ball];
+        body.set_linvel(Vector::new(velocity[0], velocity[1]), true);
+        body.set_angvel(0.0, true);
+        self.journal.edit(Edit::Kick { at: self.steps, velocity });
         Ok(())
     }
 

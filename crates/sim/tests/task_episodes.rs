@@ -3,7 +3,9 @@
 
 use cvasoccer_sim::perception::SoccerConfig;
 use cvasoccer_sim::robot::Action;
-use cvasoccer_sim::task::{Outcome, Task, TaskConfig, TaskKind, add_feature_noise};
+use cvasoccer_sim::task::{
+    Outcome, PassStyle, Receiver, Task, TaskConfig, TaskKind, add_feature_noise,
+};
 use cvasoccer_sim::vision::Features;
 use cvasoccer_sim::world::{PASSER, SHOOTER};
 use rand::SeedableRng;
@@ -23,9 +25,9 @@ fn run(env: &mut Task, seed: u64, action: Action) -> Outcome {
 }
 
 #[test]
-fn shooting_starts_with_the_ball_rolling_across_the_shooters_path() {
-    let mut env = task(TaskKind::Shoot);
-    let c = TaskConfig::default();
+fn launched_shooting_starts_with_the_ball_rolling_across_the_shooters_path() {
+    let c = TaskConfig { pass_style: PassStyle::Launched, ..TaskConfig::default() };
+    let mut env = Task::new(SoccerConfig::default(), c.clone(), 0).unwrap();
     for seed in 0..40 {
         env.reset(seed).unwrap();
         let w = env.soccer().world();
@@ -54,6 +56,116 @@ fn shooting_starts_with_the_ball_rolling_across_the_shooters_path() {
     }
 }
 
+/// The ball at the moment of the kick, the steps until then, and whether it then crossed the
+/// shooter's heading line ahead of the shooter, with the shooter standing still.
+fn kick_and_cross(env: &mut Task, seed: u64) -> Option<(u32, f32, bool)> {
+    env.reset(seed).unwrap();
+    let s = env.soccer().world().robot_pose(SHOOTER);
+    let (ch, sh) = (s.heading.cos(), s.heading.sin());
+    let lateral = |b: [f32; 2]| -(b[0] - s.x) * sh + (b[1] - s.y) * ch;
+    let ahead = |b: [f32; 2]| (b[0] - s.x) * ch + (b[1] - s.y) * sh;
+    let start = lateral(env.soccer().world().ball_position());
+    let mut kick = None;
+    loop {
+        let t = env.step(Action::Stop).unwrap();
+        let w = env.soccer().world();
+        if kick.is_none() && !env.kick_pending() {
+            kick = Some((env.steps(), w.ball_speed()));
+        }
+        let b = w.ball_position();
+        if kick.is_some() && lateral(b) * start <= 0.0 {
+            return kick.map(|(k, v)| (k, v, ahead(b) > 0.0));
+        }
+        if t.done() {
+            return kick.map(|(k, v)| (k, v, false));
+        }
+    }
+}
+
+#[test]
+fn the_passer_runs_up_and_kicks_the_ball_across_the_shooters_path() {
+    let mut env = task(TaskKind::Shoot);
+    let c = TaskConfig::default();
+    assert_eq!(c.pass_style, PassStyle::RunUp);
+    let (mut crossed, n) = (0, 60);
+    for seed in 0..n {
+        env.reset(seed).unwrap();
+        let w = env.soccer().world();
+        assert_eq!(w.ball_velocity(), [0.0, 0.0], "the ball rests until the kick");
+        assert!(env.kick_pending());
+        // The passer faces the ball from behind, run_up plus a small gap away.
+        let p = w.robot_pose(PASSER);
+        let [bx, by] = w.ball_position();
+        let (ahead, left) = (
+            (bx - p.x) * p.heading.cos() + (by - p.y) * p.heading.sin(),
+            -(bx - p.x) * p.heading.sin() + (by - p.y) * p.heading.cos(),
+        );
+        assert!(left.abs() < 1e-3, "{left}");
+        let front = 0.5 * w.config().robot.length + w.config().ball.radius;
+        assert!(ahead > front + c.run_up[0] && ahead < front + c.run_up[1] + 0.05, "{ahead}");
+        let (steps, speed, cross) = kick_and_cross(&mut env, seed).expect("the passer kicks");
+        // The run-up at 0.5 m/s takes 0.3–1 s; the kick leaves at the configured speed.
+        assert!((8..=32).contains(&steps), "kick after {steps} steps (seed {seed})");
+        assert!(speed >= c.kick_speed[0] - 0.02 && speed <= c.kick_speed[1] + 0.02, "{speed}");
+        crossed += usize::from(cross);
+    }
+    assert!(crossed * 10 >= n as usize * 9, "{crossed}/{n} kicks crossed ahead of the shooter");
+}
+
+#[test]
+fn the_receiver_patrols_across_the_line_of_fire() {
+    let mut env = task(TaskKind::Pass);
+    assert_eq!(TaskConfig::default().receiver, Receiver::Patrol);
+    let mut spans = Vec::new();
+    for seed in 0..10 {
+        env.reset(seed).unwrap();
+        let s0 = env.soccer().world().robot_pose(SHOOTER);
+        let [bx, by] = env.soccer().world().ball_position();
+        // Side-on to the ball.
+        let to_ball = (by - s0.y).atan2(bx - s0.x);
+        let off = cvasoccer_sim::robot::wrap_angle(s0.heading - to_ball).abs();
+        assert!((off - std::f32::consts::FRAC_PI_2).abs() < 1e-3, "{off}");
+        let (mut lo, mut hi) = (0.0_f32, 0.0_f32);
+        for _ in 0..90 {
+            if env.step(Action::Stop).unwrap().done() {
+                break;
+            }
+            let s = env.soccer().world().robot_pose(SHOOTER);
+            let along = (s.x - s0.x) * s0.heading.cos() + (s.y - s0.y) * s0.heading.sin();
+            (lo, hi) = (lo.min(along), hi.max(along));
+        }
+        spans.push(hi - lo);
+    }
+    // It moves both ways along its heading, by tenths of a metre, within the field.
+    assert!(spans.iter().all(|&d| d > 0.15 && d < 2.0), "{spans:?}");
+    let still = TaskConfig { receiver: Receiver::Still, ..TaskConfig::of(TaskKind::Pass) };
+    let mut env = Task::new(SoccerConfig::default(), still, 0).unwrap();
+    let s0 = env.soccer().world().robot_pose(SHOOTER);
+    for _ in 0..30 {
+        env.step(Action::Stop).unwrap();
+    }
+    let s = env.soccer().world().robot_pose(SHOOTER);
+    assert!((s.x - s0.x).hypot(s.y - s0.y) < 1e-4);
+}
+
+#[test]
+fn a_visibility_gap_hides_the_ball_and_nothing_else() {
+    let gap = TaskConfig { gap_start: [3, 3], gap_length: [5, 5], ..TaskConfig::of(TaskKind::Pass) };
+    let mut a = Task::new(SoccerConfig::default(), gap, 1).unwrap();
+    let mut b = Task::new(SoccerConfig::default(), TaskConfig::of(TaskKind::Pass), 1).unwrap();
+    for t in 1..=12 {
+        a.step(Action::Stop).unwrap();
+        b.step(Action::Stop).unwrap();
+        let (fa, fb) = (a.features(), b.features());
+        assert!(fb.ball_visible);
+        assert_eq!(fa.ball_visible, !(3..8).contains(&t), "step {t}");
+        if fa.ball_visible {
+            assert_eq!(fa.ball, fb.ball, "the noise after a gap is the same (step {t})");
+        }
+        assert_eq!(fa.robot, fb.robot);
+    }
+}
+
 #[test]
 fn timing_matters_when_shooting() {
     let mut env = task(TaskKind::Shoot);
@@ -65,8 +177,22 @@ fn timing_matters_when_shooting() {
         forward += usize::from(run(&mut env, seed, Action::Forward) == Outcome::Success);
     }
     assert_eq!(stop, 0);
-    // Driving straight at once scores some but not all of the time.
-    assert!((4..24).contains(&forward), "forward scored {forward}/24");
+    // Driving straight at once mostly meets the ball too early; waiting the right number of
+    // steps first (different for every episode) scores far more often.
+    let mut timed = 0;
+    for seed in 100..124 {
+        timed += usize::from((0..60).step_by(3).any(|wait| {
+            env.reset(seed).unwrap();
+            loop {
+                let a = if env.steps() < wait { Action::Stop } else { Action::Forward };
+                if let Some(o) = env.step(a).unwrap().outcome {
+                    return o == Outcome::Success;
+                }
+            }
+        }));
+    }
+    assert!(forward < 8, "forward at once scored {forward}/24");
+    assert!(timed >= forward + 8, "the best wait scored {timed}/24, forward at once {forward}");
 }
 
 #[test]
