@@ -46,9 +46,10 @@ fn bench(c: &mut Criterion) {
     {
         let mut learn = LearnConfig::default();
         learn.q.sarsa = sarsa;
-        let mut builder = StateBuilder::new(state, TaskKind::Shoot, &models, learn.max_state_dims)
-            .coasting(learn.coast_steps)
-            .holding(learn.hold_steps);
+        let mut builder =
+            StateBuilder::new(state, TaskKind::Shoot, &models, learn.max_state_dims, 0)
+                .coasting(learn.coast_steps)
+                .holding(learn.hold_steps);
         let rows = builder.replay(&log).expect("replay");
         let mut learner =
             make_learner(&learn, TaskKind::Shoot, &rows, &builder.blocks(), 1).expect("learner");

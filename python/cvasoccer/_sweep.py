@@ -31,12 +31,12 @@ from cvasoccer.errors import ConfigError, InvalidInputError, WorkerError
 from cvasoccer.world import _merge
 
 Task = Literal["shoot", "pass"]
-State = Literal["current", "cva"]
+State = Literal["current", "current_full", "memory", "window", "cva"]
 #: What a trial calls: ``run``'s signature (task, state, seed, full config) -> result dict.
 Runner = Callable[[Task, State, int, dict[str, Any]], dict[str, Any]]
 
 _TASKS: tuple[Task, ...] = ("shoot", "pass")
-_STATES: tuple[State, ...] = ("current", "cva")
+_STATES: tuple[State, ...] = ("current", "current_full", "memory", "window", "cva")
 #: Grid keys that are not config paths: the task, the state and the training length (applied
 #: with ``with_episodes``, so the decay schedules scale with it).
 _SPECIAL = ("task", "state", "episodes")

@@ -691,7 +691,7 @@ fn fails() {
     };
     for state in [StateKind::Current, StateKind::Cva] {
         if std::env::var("CELLS").is_ok() {
-            let mut builder = StateBuilder::new(state, task, &models, run.learn.max_state_dims)
+            let mut builder = StateBuilder::new(state, task, &models, run.learn.max_state_dims, 0)
                 .coasting(run.learn.coast_steps)
                 .holding(run.learn.hold_steps);
             let rows = builder.replay(&log).unwrap();

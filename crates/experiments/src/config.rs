@@ -54,46 +54,87 @@ impl Object {
         }
     }
 
-    /// The objects a learner of `task` observes: the ball and the goal when shooting, the ball
-    /// and the shooter when passing.
+    /// The objects a learner of `task` observes: the ball, the goal and the passer when
+    /// shooting, the ball and the receiver when passing.
     #[must_use]
-    pub const fn observed_in(task: TaskKind) -> [Object; 2] {
+    pub const fn observed_in(task: TaskKind) -> &'static [Object] {
         match task {
-            TaskKind::Shoot => [Object::Ball, Object::Goal],
-            TaskKind::Pass => [Object::Ball, Object::Robot],
+            TaskKind::Shoot => &[Object::Ball, Object::Goal, Object::Robot],
+            TaskKind::Pass => &[Object::Ball, Object::Robot],
         }
     }
 }
 
-/// What the learner learns on.
+/// What the learner learns on: the paper's baseline, the CVA states, and the baselines that tell
+/// what CVA adds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum StateKind {
-    /// The paper's baseline: the current image features only.
+    /// The paper's baseline: the current image features as the paper had them, the position
+    /// and size of each object (the goal by its centre and area).
+    #[serde(alias = "Current")]
     Current,
+    /// Every current image feature of each observed object (the goal's corners too).
+    CurrentFull,
+    /// [`StateKind::CurrentFull`] with last-seen memory: an object out of view keeps its last
+    /// seen features (flagged) for as many steps as the CVA states coast
+    /// ([`LearnConfig::coast_steps`]).
+    Memory,
+    /// The raw stacked past window p(t) of each object, [u(t), y(t), …, u(t−l+1), y(t−l+1)] over
+    /// its identified lag l: the information the CVA states compress, uncompressed.
+    Window,
     /// The concatenated CVA state estimates (the paper's method).
+    #[serde(alias = "Cva")]
     Cva,
 }
 
 impl StateKind {
-    /// Both kinds, baseline first.
-    pub const ALL: [StateKind; 2] = [StateKind::Current, StateKind::Cva];
+    /// Every kind, the paper's baseline first and the CVA states last.
+    pub const ALL: [StateKind; 5] = [
+        StateKind::Current,
+        StateKind::CurrentFull,
+        StateKind::Memory,
+        StateKind::Window,
+        StateKind::Cva,
+    ];
+
+    /// The two kinds of the paper's Table 2.
+    pub const PAPER: [StateKind; 2] = [StateKind::Current, StateKind::Cva];
 
     /// Lowercase name.
     #[must_use]
     pub const fn name(self) -> &'static str {
         match self {
             StateKind::Current => "current",
+            StateKind::CurrentFull => "current_full",
+            StateKind::Memory => "memory",
+            StateKind::Window => "window",
             StateKind::Cva => "cva",
         }
     }
 
-    /// Its name in tables and plots ("current features", "CVA states").
+    /// Its name in tables and plots ("current features", "CVA states", …).
     #[must_use]
     pub const fn label(self) -> &'static str {
         match self {
             StateKind::Current => "current features",
+            StateKind::CurrentFull => "all current features",
+            StateKind::Memory => "current + last seen",
+            StateKind::Window => "past window",
             StateKind::Cva => "CVA states",
         }
+    }
+
+    /// Whether the kind is built from the identified models (their states or lags).
+    #[must_use]
+    pub const fn uses_models(self) -> bool {
+        matches!(self, StateKind::Window | StateKind::Cva)
+    }
+
+    /// The kind named `name` ([`StateKind::name`]).
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
     }
 }
 

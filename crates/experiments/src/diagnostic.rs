@@ -210,22 +210,31 @@ impl DiagnosticConfig {
         self.task.validate()?;
         let bad = |field, reason: String| Err(Error::InvalidConfig { field, reason });
         if self.speeds.is_empty() || self.speeds.len() > 100 {
-            return bad("diagnostic.speeds", format!("needs 1 to 100 speeds, got {}", self.speeds.len()));
+            return bad(
+                "diagnostic.speeds",
+                format!("needs 1 to 100 speeds, got {}", self.speeds.len()),
+            );
         }
         if !(self.spread.is_finite() && self.spread >= 0.0) {
-            return bad("diagnostic.spread", format!("must be finite and >= 0, got {}", self.spread));
+            return bad(
+                "diagnostic.spread",
+                format!("must be finite and >= 0, got {}", self.spread),
+            );
         }
         for &v in &self.speeds {
             let range = self.range(v);
-            TaskConfig { kick_speed: range, ..self.task.clone() }
-                .validate()
-                .map_err(|e| Error::InvalidConfig {
+            TaskConfig { kick_speed: range, ..self.task.clone() }.validate().map_err(|e| {
+                Error::InvalidConfig {
                     field: "diagnostic.speeds",
                     reason: format!("speed {v} m/s: {e}"),
-                })?;
+                }
+            })?;
         }
         if self.trials == 0 || self.trials > 1_000_000 {
-            return bad("diagnostic.trials", format!("must be in 1..=1000000, got {}", self.trials));
+            return bad(
+                "diagnostic.trials",
+                format!("must be in 1..=1000000, got {}", self.trials),
+            );
         }
         Ok(())
     }

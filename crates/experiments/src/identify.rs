@@ -4,7 +4,7 @@ use cvasoccer_core::order::{Identification, SearchParams, identify};
 use serde::{Deserialize, Serialize};
 
 use crate::*;
-use cvasoccer_sim::error::Result;
+use cvasoccer_sim::error::{Error, Result};
 
 /// The identified model of each observed object.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -25,7 +25,9 @@ pub fn identify_objects(
     let mut models = Vec::with_capacity(objects.len());
     for &object in objects {
         let data = log.io_data(object, MIN_SEGMENT)?;
-        models.push((object, identify(&data, search)?));
+        let id = identify(&data, search)
+            .map_err(|source| Error::Identify { object: object.name(), source })?;
+        models.push((object, id));
     }
     Ok(ObjectModels { models })
 }

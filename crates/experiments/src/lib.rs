@@ -34,8 +34,8 @@
 //! only in-view segments.
 
 pub mod cli;
-mod diagnostic;
 mod config;
+mod diagnostic;
 mod explore;
 mod identify;
 mod learn;

@@ -260,7 +260,8 @@ pub fn reproduce(
     let t1 = table1(&config.table1, config.seed, cancel)?;
     seconds.insert("table1".to_owned(), t.elapsed().as_secs_f64());
     let t = Instant::now();
-    let runs = (config.table2.seeds * config.table2.tasks.len() * StateKind::ALL.len()) as u64;
+    let runs =
+        (config.table2.seeds * config.table2.tasks.len() * config.table2.states.len()) as u64;
     let bar = progress.then(|| progress_bar(runs, "table 2 runs"));
     let t2 = table2(&config.table2, bar.as_ref(), cancel)?;
     if let Some(b) = &bar {
@@ -437,8 +438,10 @@ pub fn table1_markdown(t: &Table1) -> String {
 /// The Markdown of Table 2.
 #[must_use]
 pub fn table2_markdown(t: &Table2) -> String {
-    let mut s = String::from(
-        "**Table 2: success rates (%) of the greedy policy, mean ± std over seeds**\n\n",
+    let mut s = format!(
+        "**Table 2: success rates (%) of the greedy policy, mean ± std over seeds {}–{} ({} \
+         seeds of the protocol)**\n\n",
+        t.seeds[0], t.seeds[1], t.seed_role
     );
     s.push_str("| task | current features (ours) | CVA states (ours) | paper current | paper CVA | seeds | s per run (current / CVA) |\n|---|---|---|---|---|---|---|\n");
     for &(task, pc, pv) in &t.paper {
@@ -459,7 +462,37 @@ pub fn table2_markdown(t: &Table2) -> String {
             v.seconds
         );
     }
+    s.push_str(&kinds_markdown(t));
     s.push_str(&outcomes_markdown(t));
+    s
+}
+
+/// Every state kind run, one row each, with the per-seed success rates: the baselines beside
+/// the paper's two kinds. Empty when only the paper's two kinds ran.
+fn kinds_markdown(t: &Table2) -> String {
+    let kinds: Vec<StateKind> =
+        StateKind::ALL.into_iter().filter(|&k| t.cells.iter().any(|c| c.state == k)).collect();
+    if kinds.iter().all(|k| StateKind::PAPER.contains(k)) {
+        return String::new();
+    }
+    let mut s = String::from("\n| task | state | success (%) | per seed |\n|---|---|---|---|\n");
+    for task in TaskKind::ALL {
+        for &k in &kinds {
+            if let Some(c) = t.cell(task, k) {
+                let per: Vec<String> =
+                    c.success.iter().map(|v| format!("{:.0}", 100.0 * v)).collect();
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {:.1} ± {:.1} | {} |",
+                    task.name(),
+                    k.label(),
+                    100.0 * c.mean,
+                    100.0 * c.std,
+                    per.join(" ")
+                );
+            }
+        }
+    }
     s
 }
 

@@ -64,9 +64,13 @@ pub fn learn_with(
     models: &ObjectModels,
     cancel: Option<&AtomicBool>,
 ) -> Result<RunResult> {
-    let mut builder = StateBuilder::new(state, task, models, config.learn.max_state_dims)
-        .coasting(config.learn.coast_steps)
-        .holding(config.learn.hold_steps);
+    let learn = &config.learn;
+    let mut builder =
+        StateBuilder::new(state, task, models, learn.max_state_dims, learn.coast_steps)
+            .coasting(learn.coast_steps);
+    if learn.hold_steps > 0 {
+        builder = builder.holding(learn.hold_steps);
+    }
     let rows = builder.replay(log)?;
     let (mut learner, key) = fit_learner(&config.learn, task, &rows, &builder.blocks(), seed)?;
     let decisions = Decisions {
@@ -98,13 +102,14 @@ pub fn learn_with(
         cancel,
     )?;
     let success_rate = outcomes.success_rate();
-    let models = match state {
-        StateKind::Cva => models
+    let models = if state.uses_models() {
+        models
             .models
             .iter()
             .map(|(o, id)| (*o, id.model.lag(), id.model.order(), id.model.log_det_r()))
-            .collect(),
-        StateKind::Current => Vec::new(),
+            .collect()
+    } else {
+        Vec::new()
     };
     Ok(RunResult {
         task,

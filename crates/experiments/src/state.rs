@@ -25,6 +25,8 @@ pub struct StateBuilder {
     last_seen: Vec<f64>,
     /// Consecutive steps each object has been out of view.
     unseen: Vec<u32>,
+    /// [`StateKind::Window`]: each object's lag l (empty for the other kinds).
+    lags: Vec<usize>,
     y: Vec<f64>,
     out: Vec<f64>,
 }
@@ -38,6 +40,38 @@ impl StateBuilder {
     #[must_use]
     pub fn current(objects: &[Object]) -> Self {
         Self::with(StateKind::Current, objects.to_vec(), Vec::new(), usize::MAX)
+    }
+
+    /// A state of `kind` that needs no model ([`StateKind::Current`], [`StateKind::CurrentFull`],
+    /// [`StateKind::Memory`], the last holding for `memory_steps` steps), or `None` for a kind
+    /// built from models.
+    #[must_use]
+    pub fn without_models(kind: StateKind, objects: &[Object], memory_steps: u32) -> Option<Self> {
+        match kind {
+            StateKind::Current | StateKind::CurrentFull => {
+                Some(Self::with(kind, objects.to_vec(), Vec::new(), usize::MAX))
+            }
+            StateKind::Memory => Some(
+                Self::with(kind, objects.to_vec(), Vec::new(), usize::MAX).holding(memory_steps),
+            ),
+            StateKind::Window | StateKind::Cva => None,
+        }
+    }
+
+    /// [`StateKind::Window`]: the stacked past of each object over its lag in `models` (the
+    /// lag search's l).
+    #[must_use]
+    pub fn window(models: &ObjectModels) -> Self {
+        let mut b = Self::with(
+            StateKind::Window,
+            models.models.iter().map(|(o, _)| *o).collect(),
+            Vec::new(),
+            usize::MAX,
+        );
+        b.lags = models.models.iter().map(|(_, id)| id.search_lag.max(1)).collect();
+        b.out = vec![0.0; b.dim()];
+        b.last_seen = b.out.clone();
+        b
     }
 
     /// The paper's method: the leading `max_dims` CVA states of every identified object.
@@ -93,6 +127,7 @@ impl StateBuilder {
             hold_steps: 0,
             last_seen: Vec::new(),
             unseen: vec![0; n],
+            lags: Vec::new(),
             y: Vec::with_capacity(GOAL_DIM),
             out: Vec::new(),
         };
@@ -102,12 +137,21 @@ impl StateBuilder {
     }
 
     /// Builds a vector of `kind` for the objects of `task` (at most `max_dims` states per
-    /// object for [`StateKind::Cva`]).
+    /// object for [`StateKind::Cva`]; [`StateKind::Memory`] holds the last seen features for
+    /// `memory_steps` steps).
     #[must_use]
-    pub fn new(kind: StateKind, task: TaskKind, models: &ObjectModels, max_dims: usize) -> Self {
+    pub fn new(
+        kind: StateKind,
+        task: TaskKind,
+        models: &ObjectModels,
+        max_dims: usize,
+        memory_steps: u32,
+    ) -> Self {
         match kind {
-            StateKind::Current => Self::current(&Object::observed_in(task)),
             StateKind::Cva => Self::cva(models, max_dims),
+            StateKind::Window => Self::window(models),
+            other => Self::without_models(other, Object::observed_in(task), memory_steps)
+                .expect("a kind without models"),
         }
     }
 
@@ -142,6 +186,8 @@ impl StateBuilder {
                 Object::Goal => GOAL_CURRENT.len(),
                 o => o.dim(),
             },
+            StateKind::CurrentFull | StateKind::Memory => self.objects[k].dim(),
+            StateKind::Window => self.lags[k] * (2 + self.objects[k].dim()),
         }
     }
 
@@ -196,6 +242,27 @@ impl StateBuilder {
                             for (j, slot) in self.out[at..at + d].iter_mut().enumerate() {
                                 let idx = if object == Object::Goal { GOAL_CURRENT[j] } else { j };
                                 *slot = f64::from(f[idx]);
+                            }
+                        }
+                        StateKind::CurrentFull | StateKind::Memory => {
+                            for (slot, &v) in self.out[at..at + d].iter_mut().zip(f) {
+                                *slot = f64::from(v);
+                            }
+                        }
+                        StateKind::Window => {
+                            // Newest first: shift the window by one step and write u(t), y(t).
+                            let w = 2 + f.len();
+                            let fresh = FlagKind::of(self.out[at + d]) != FlagKind::Seen;
+                            let block = &mut self.out[at..at + d];
+                            if fresh {
+                                // Back in view: the past before it is unknown, zeros.
+                                block.iter_mut().for_each(|v| *v = 0.0);
+                            }
+                            block.copy_within(0..d - w, w);
+                            block[0] = u[0];
+                            block[1] = u[1];
+                            for (slot, &v) in block[2..w].iter_mut().zip(f) {
+                                *slot = f64::from(v);
                             }
                         }
                     }

@@ -122,8 +122,13 @@ fn bad_settings_fail_before_running() {
     cfg.shoot.max_steps = 5;
     let e = run(&cfg, TaskKind::Shoot, StateKind::Current, 1, None).unwrap_err();
     assert!(e.to_string().contains("never in view for 12 consecutive steps"), "{e}");
+    // With 40-step episodes the shooter sees too little of the passer to identify it, and the
+    // error says which object.
     cfg.shoot.max_steps = 40;
-    let r = run(&cfg, TaskKind::Shoot, StateKind::Current, 1, None).unwrap();
+    let e = run(&cfg, TaskKind::Shoot, StateKind::Current, 1, None).unwrap_err();
+    assert!(e.to_string().contains("identifying the robot's model"), "{e}");
+    cfg.pass.max_steps = 40;
+    let r = run(&cfg, TaskKind::Pass, StateKind::Current, 1, None).unwrap();
     assert!(r.train.steps <= 40 * 40, "{} steps", r.train.steps);
     let mut cfg = tiny();
     cfg.learn.episodes = 0;
@@ -175,7 +180,7 @@ fn selection_keeps_the_best_checked_policy() {
     let cfg = tiny();
     let task = TaskKind::Shoot;
     let (log, models) = explore_and_identify(&cfg, task, 3).unwrap();
-    let mut builder = StateBuilder::new(StateKind::Current, task, &models, 4);
+    let mut builder = StateBuilder::new(StateKind::Current, task, &models, 4, 0);
     let rows = builder.replay(&log).unwrap();
     let blocks = builder.blocks();
     let fit = || fit_learner(&cfg.learn, task, &rows, &blocks, 3).unwrap().0;
@@ -203,7 +208,7 @@ fn selection_keeps_the_best_checked_policy() {
         // The learner holds the kept values: scoring it again on the validation episodes gives
         // the best score; they are the final ones only if the last check was kept.
         let mut env2 = Task::new(cfg.soccer.clone(), cfg.task(task), 3).unwrap();
-        let mut b2 = StateBuilder::new(StateKind::Current, task, &models, 4);
+        let mut b2 = StateBuilder::new(StateKind::Current, task, &models, 4, 0);
         let again =
             evaluate(&mut env2, &mut b2, picky.as_mut(), &decisions, 12, 0.0, 77, None).unwrap();
         assert_eq!(again.trials(), 12);

@@ -16,8 +16,9 @@ fn coasting_predicts_the_goal_through_gaps_and_then_gives_up() {
     cfg.explore.episodes = 40;
     let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 3).unwrap();
     let coast: u32 = 8;
-    let mut full = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4);
-    let mut gapped = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4).coasting(coast);
+    let mut full = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4, 0);
+    let mut gapped =
+        StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4, 0).coasting(coast);
     let blocks = full.blocks();
     // The goal is the second object of the shooting task.
     let (start, len) = blocks[1];
@@ -105,7 +106,7 @@ fn without_coasting_and_for_the_baseline_an_object_out_of_view_is_lost_at_once()
     cfg.explore.episodes = 20;
     let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 4).unwrap();
     for kind in [StateKind::Cva, StateKind::Current] {
-        let mut b = StateBuilder::new(kind, TaskKind::Shoot, &models, 4)
+        let mut b = StateBuilder::new(kind, TaskKind::Shoot, &models, 4, 0)
             .coasting(if kind == StateKind::Current { 50 } else { 0 });
         let blocks = b.blocks();
         let mut flags = Vec::new();
@@ -129,7 +130,7 @@ fn holding_keeps_the_last_seen_features_for_a_while() {
     cfg.explore.episodes = 20;
     let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 5).unwrap();
     let hold = 5;
-    let mut b = StateBuilder::new(StateKind::Current, TaskKind::Shoot, &models, 4).holding(hold);
+    let mut b = StateBuilder::new(StateKind::Current, TaskKind::Shoot, &models, 4, 0).holding(hold);
     let (start, len) = b.blocks()[1];
     let flag = start + len - 1;
     let (mut held, mut lost) = (0, 0);
@@ -170,7 +171,7 @@ fn a_longer_hold_after_coasting_holds_the_last_seen_state() {
     cfg.explore.episodes = 20;
     let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 6).unwrap();
     let (coast, hold) = (3, 7);
-    let mut b = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4)
+    let mut b = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4, 0)
         .coasting(coast)
         .holding(hold);
     let (start, len) = b.blocks()[1];
@@ -215,7 +216,7 @@ fn a_builder_from_models_given_by_hand_builds_the_same_vectors_and_checks_their_
     cfg.explore.episodes = 20;
     let (log, models) = explore_and_identify(&cfg, TaskKind::Pass, 5).unwrap();
     let given: Vec<(Object, &_)> = models.models.iter().map(|(o, id)| (*o, &id.model)).collect();
-    let mut a = StateBuilder::new(StateKind::Cva, TaskKind::Pass, &models, 3).coasting(10);
+    let mut a = StateBuilder::new(StateKind::Cva, TaskKind::Pass, &models, 3, 0).coasting(10);
     let mut b = StateBuilder::cva_with(&given, 3).unwrap().coasting(10);
     assert_eq!(a.blocks(), b.blocks());
     let mut steps = 0;

@@ -47,6 +47,13 @@ pub fn core_err(e: CoreError) -> PyErr {
 pub fn sim_err(e: SimError) -> PyErr {
     match e {
         SimError::Core(inner) => core_err(inner),
+        SimError::Identify { object, source } => {
+            let e = core_err(source);
+            Python::attach(|py| {
+                let message = format!("identifying the {object}'s model: {}", e.value(py));
+                PyErr::from_type(e.get_type(py), message)
+            })
+        }
         SimError::InvalidConfig { .. } => raise("ConfigError", e.to_string()),
         SimError::EpisodeOver => raise("InvalidInputError", e.to_string()),
         SimError::Cancelled => {

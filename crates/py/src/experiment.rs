@@ -13,11 +13,10 @@ use crate::identify::Model;
 use crate::world::parse_kind;
 
 fn parse_state(s: &str) -> PyResult<StateKind> {
-    match s {
-        "current" => Ok(StateKind::Current),
-        "cva" => Ok(StateKind::Cva),
-        _ => Err(value_err(format!("state must be 'current' or 'cva', got {s:?}"))),
-    }
+    StateKind::from_name(s).ok_or_else(|| {
+        let names: Vec<String> = StateKind::ALL.iter().map(|k| format!("'{}'", k.name())).collect();
+        value_err(format!("state must be one of {}, got {s:?}", names.join(", ")))
+    })
 }
 
 /// Default configuration of one learning run, as JSON.
@@ -151,10 +150,21 @@ impl StateBuilder {
         if dims == 0 {
             return Err(value_err("max_state_dims must be >= 1 or None, got 0".into()));
         }
-        let inner = match parse_state(state)? {
-            StateKind::Current if models.is_empty() => SimStateBuilder::current(&objects),
-            StateKind::Current => {
-                return Err(value_err("the current features take no models".into()));
+        let kind = parse_state(state)?;
+        let inner = match kind {
+            StateKind::Window => {
+                return Err(value_err(
+                    "the 'window' state needs each object's identified lag: run it through a \
+                     run config (learn.state), not a StateBuilder"
+                        .into(),
+                ));
+            }
+            StateKind::Current | StateKind::CurrentFull | StateKind::Memory => {
+                if !models.is_empty() {
+                    return Err(value_err(format!("the {state:?} state takes no models")));
+                }
+                SimStateBuilder::without_models(kind, &objects, hold_steps)
+                    .expect("a kind without models")
             }
             StateKind::Cva => {
                 if models.len() != objects.len() {

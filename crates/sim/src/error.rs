@@ -10,6 +10,14 @@ pub enum Error {
     /// An error from the identification or learning core.
     #[error(transparent)]
     Core(#[from] cvasoccer_core::Error),
+    /// Identifying an observed object's model failed (too little in-view data, say).
+    #[error("identifying the {object}'s model: {source}")]
+    Identify {
+        /// The object ("ball", "goal", "robot").
+        object: &'static str,
+        /// What the identification reported.
+        source: cvasoccer_core::Error,
+    },
     /// A long run was cancelled (Ctrl-C from Python, or the caller's flag).
     #[error("cancelled")]
     Cancelled,

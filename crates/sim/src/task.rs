@@ -30,10 +30,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::agents::{Agent, AgentView, Patrol};
 use crate::config::positive;
 use crate::error::{Error, Result};
 use crate::perception::{Soccer, SoccerConfig, Viewers};
-use crate::agents::{Agent, AgentView, Patrol};
 use crate::robot::{Action, wrap_angle};
 use crate::scene::Pose2;
 use crate::vision::Features;

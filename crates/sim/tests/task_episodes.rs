@@ -150,7 +150,8 @@ fn the_receiver_patrols_across_the_line_of_fire() {
 
 #[test]
 fn a_visibility_gap_hides_the_ball_and_nothing_else() {
-    let gap = TaskConfig { gap_start: [3, 3], gap_length: [5, 5], ..TaskConfig::of(TaskKind::Pass) };
+    let gap =
+        TaskConfig { gap_start: [3, 3], gap_length: [5, 5], ..TaskConfig::of(TaskKind::Pass) };
     let mut a = Task::new(SoccerConfig::default(), gap, 1).unwrap();
     let mut b = Task::new(SoccerConfig::default(), TaskConfig::of(TaskKind::Pass), 1).unwrap();
     for t in 1..=12 {

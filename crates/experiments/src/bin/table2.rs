@@ -9,7 +9,6 @@
 
 use std::process::ExitCode;
 
-use cvasoccer_experiments::StateKind;
 use cvasoccer_experiments::cli::CliArgs;
 use cvasoccer_experiments::report::{
     progress_bar, summarize_table2, table2_markdown, write_json, write_learning_curves,
@@ -23,7 +22,7 @@ fn main() -> ExitCode {
         |args| {
             let config = args.start()?;
             let t2 = &config.table2;
-            let n = (t2.seeds * t2.tasks.len() * StateKind::ALL.len()) as u64;
+            let n = (t2.seeds * t2.tasks.len() * t2.states.len()) as u64;
             let bar = progress_bar(n, "table 2 runs");
             let t = table2(t2, Some(&bar), None)?;
             bar.finish_and_clear();

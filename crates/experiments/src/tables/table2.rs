@@ -27,6 +27,61 @@ pub struct Table2Config {
     pub first_seed: u64,
     /// The tasks.
     pub tasks: Vec<TaskKind>,
+    /// The state kinds compared (default: the paper's two, [`StateKind::PAPER`]).
+    pub states: Vec<StateKind>,
+    /// The seed ranges of the protocol: Table 2 says which its seeds belong to.
+    pub protocol: Protocol,
+}
+
+/// The seeds of the protocol: every default is chosen on the tuning seeds, with the same budget
+/// for every state kind, and the reported tables run on the report seeds, which played no part
+/// in any choice. The two ranges are disjoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Protocol {
+    /// First and last tuning seed (inclusive).
+    pub tuning: [u64; 2],
+    /// First and last report seed (inclusive).
+    pub report: [u64; 2],
+}
+
+impl Default for Protocol {
+    fn default() -> Self {
+        Self { tuning: [101, 140], report: [1, 20] }
+    }
+}
+
+impl Protocol {
+    /// Checks that both ranges are ordered and disjoint.
+    pub fn validate(&self) -> Result<()> {
+        let [a, b] = self.tuning;
+        let [c, d] = self.report;
+        if a > b || c > d || (a <= d && c <= b) {
+            return Err(Error::InvalidConfig {
+                field: "table2.protocol",
+                reason: format!(
+                    "tuning seeds {a}..={b} and report seeds {c}..={d} must be ordered, \
+                     disjoint ranges"
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Which range seeds `first..first + n` belong to: `"report"`, `"tuning"`, or `"other"`
+    /// (partly or wholly outside both).
+    #[must_use]
+    pub fn role(&self, first: u64, n: usize) -> &'static str {
+        let last = first.saturating_add((n as u64).saturating_sub(1));
+        let inside = |r: [u64; 2]| first >= r[0] && last <= r[1];
+        if inside(self.report) {
+            "report"
+        } else if inside(self.tuning) {
+            "tuning"
+        } else {
+            "other"
+        }
+    }
 }
 
 /// Most learning seeds one Table 2 may ask for.
@@ -52,6 +107,21 @@ impl Table2Config {
                 reason: format!("{} + {} seeds overflows", self.first_seed, self.seeds),
             });
         }
+        self.protocol.validate()?;
+        if self.states.is_empty() {
+            return Err(Error::InvalidConfig {
+                field: "table2.states",
+                reason: "must name at least one state kind".into(),
+            });
+        }
+        for (i, k) in self.states.iter().enumerate() {
+            if self.states[..i].contains(k) {
+                return Err(Error::InvalidConfig {
+                    field: "table2.states",
+                    reason: format!("{} is listed twice", k.name()),
+                });
+            }
+        }
         if self.tasks.is_empty() {
             return Err(Error::InvalidConfig {
                 field: "table2.tasks",
@@ -72,7 +142,15 @@ impl Table2Config {
 
 impl Default for Table2Config {
     fn default() -> Self {
-        Self { run: RunConfig::default(), seeds: 10, first_seed: 1, tasks: TaskKind::ALL.to_vec() }
+        let protocol = Protocol::default();
+        Self {
+            run: RunConfig::default(),
+            seeds: (protocol.report[1] - protocol.report[0] + 1) as usize,
+            first_seed: protocol.report[0],
+            tasks: TaskKind::ALL.to_vec(),
+            states: StateKind::PAPER.to_vec(),
+            protocol,
+        }
     }
 }
 
@@ -107,6 +185,12 @@ pub struct Table2 {
     pub runs: Vec<RunResult>,
     /// The paper's success rates (%): (task, current, CVA).
     pub paper: Vec<(TaskKind, f64, f64)>,
+    /// The seeds run: first and last.
+    #[serde(default)]
+    pub seeds: [u64; 2],
+    /// Which seeds of the protocol these are: `"report"`, `"tuning"` or `"other"`.
+    #[serde(default)]
+    pub seed_role: String,
 }
 
 impl Table2 {
@@ -155,7 +239,7 @@ pub fn table2(
             cancelled(cancel)?;
             let (log, models) = explore_and_identify(&config.run, task, seed)?;
             let mut out = Vec::new();
-            for state in StateKind::ALL {
+            for &state in &config.states {
                 let t = std::time::Instant::now();
                 let r = learn_with(&config.run, task, state, seed, &log, &models, cancel)?;
                 out.push((r, t.elapsed().as_secs_f64()));
@@ -176,7 +260,7 @@ pub fn table2(
     }
     let mut cells = Vec::new();
     for &task in &config.tasks {
-        for state in StateKind::ALL {
+        for &state in &config.states {
             let idx: Vec<usize> = (0..runs.len())
                 .filter(|&i| runs[i].task == task && runs[i].state == state)
                 .collect();
@@ -198,7 +282,13 @@ pub fn table2(
             });
         }
     }
-    Ok(Table2 { cells, runs, paper: PAPER_TABLE2.to_vec() })
+    Ok(Table2 {
+        cells,
+        runs,
+        paper: PAPER_TABLE2.to_vec(),
+        seeds: [config.first_seed, config.first_seed + config.seeds as u64 - 1],
+        seed_role: config.protocol.role(config.first_seed, config.seeds).to_string(),
+    })
 }
 
 fn mean_curve<'a>(curves: impl Iterator<Item = &'a [(usize, f64)]>) -> Vec<(usize, f64)> {
