@@ -50,7 +50,7 @@ pub fn explore_and_identify(
     seed: u64,
 ) -> Result<(ExplorationLog, ObjectModels)> {
     let log = explore(&config.soccer, &config.task(task), &config.explore, seed | EXPLORE_STREAM)?;
-    let models = identify_objects(&log, &Object::observed_in(task), &config.search)?;
+    let models = identify_objects(&log, Object::observed_in(task), &config.search)?;
     Ok((log, models))
 }
 
