@@ -11,7 +11,8 @@
 //!   ball's line to the goal.
 //!
 //! A setting in which the reactive shooter fails and the oracle succeeds needs what the current
-//! image lacks: the ball's motion. [`diagnose`] scores every policy over a grid of kick speeds.
+//! image lacks: the ball's motion. [`diagnose`] scores every policy over a grid of kick speeds and
+//! visibility gaps.
 
 use std::sync::atomic::AtomicBool;
 
@@ -184,6 +185,9 @@ pub struct DiagnosticConfig {
     pub speeds: Vec<f32>,
     /// Half-width (m/s) of each grid point's speed range.
     pub spread: f32,
+    /// The visibility gaps of the grid, each `[gap_start, gap_length]` (see
+    /// [`TaskConfig::gap_start`]); every speed runs with each. `[[0, 0], [0, 0]]`: no gap.
+    pub gaps: Vec<[[u32; 2]; 2]>,
     /// Episodes per policy and grid point.
     pub trials: usize,
     /// First episode seed; every policy plays the same episodes.
@@ -195,8 +199,9 @@ impl Default for DiagnosticConfig {
         Self {
             soccer: SoccerConfig::default(),
             task: TaskConfig::of(TaskKind::Shoot),
-            speeds: vec![0.3, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0],
-            spread: 0.1,
+            speeds: vec![0.3, 0.5, 0.675, 0.85, 1.0, 1.25, 1.5, 2.0],
+            spread: 0.125,
+            gaps: vec![[[0, 0], [0, 0]], [[10, 20], [25, 45]]],
             trials: 200,
             first_seed: 900_000,
         }
@@ -239,16 +244,22 @@ impl DiagnosticConfig {
         Ok(())
     }
 
+    fn with_gap(&self, task: &TaskConfig, gap: [[u32; 2]; 2]) -> TaskConfig {
+        TaskConfig { gap_start: gap[0], gap_length: gap[1], ..task.clone() }
+    }
+
     fn range(&self, v: f32) -> [f32; 2] {
         [(v - self.spread).max(0.01), v + self.spread]
     }
 }
 
-/// One grid point of the diagnostic.
+/// One grid point of the diagnostic: a kick speed range and a visibility gap.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DiagnosticPoint {
     /// The centre of the point's kick speed range (m/s).
     pub speed: f32,
+    /// The point's visibility gap, `[gap_start, gap_length]`.
+    pub gap: [[u32; 2]; 2],
     /// Success rate (%) of each policy of [`Scripted::ALL`], in that order.
     pub success: Vec<f64>,
 }
@@ -273,14 +284,17 @@ impl Diagnostic {
     }
 }
 
-/// Scores every scripted policy at every speed of the grid, in parallel over the points.
+/// Scores every scripted policy at every gap and speed of the grid, in parallel over the
+/// points.
 pub fn diagnose(config: &DiagnosticConfig, cancel: Option<&AtomicBool>) -> Result<Diagnostic> {
     config.validate()?;
-    let points = config
-        .speeds
+    let grid: Vec<([[u32; 2]; 2], f32)> =
+        config.gaps.iter().flat_map(|&g| config.speeds.iter().map(move |&v| (g, v))).collect();
+    let points = grid
         .par_iter()
-        .map(|&v| {
-            let task = TaskConfig { kick_speed: config.range(v), ..config.task.clone() };
+        .map(|&(gap, v)| {
+            let task =
+                TaskConfig { kick_speed: config.range(v), ..config.with_gap(&config.task, gap) };
             let success = Scripted::ALL
                 .iter()
                 .map(|&p| {
@@ -288,7 +302,7 @@ pub fn diagnose(config: &DiagnosticConfig, cancel: Option<&AtomicBool>) -> Resul
                     success_rate(&config.soccer, &task, p, config.first_seed, config.trials)
                 })
                 .collect::<Result<Vec<_>>>()?;
-            Ok(DiagnosticPoint { speed: v, success })
+            Ok(DiagnosticPoint { speed: v, gap, success })
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(Diagnostic { config: config.clone(), policies: Scripted::ALL.to_vec(), points })

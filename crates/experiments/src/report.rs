@@ -10,12 +10,14 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
-use super::plot::{LinePlot, PLOT_COLOURS};
+use super::plot::{INK, LinePlot, PLOT_COLOURS};
 use super::tables::{
     Fig5, Fig5Config, ModelRow, PaperRow, Table1, Table1Config, Table2, Table2Cell, Table2Config,
     Table3, Table3Config, fig5, table1, table2, table3,
 };
-use super::{Diagnostic, DiagnosticConfig, Object, Outcomes, QuantizerKind, RunConfig, StateKind};
+use super::{
+    Diagnostic, DiagnosticConfig, Object, Outcomes, QuantizerKind, RunConfig, StateKind, diagnose,
+};
 use cvasoccer_sim::error::{Error, Result};
 use cvasoccer_sim::task::TaskKind;
 
@@ -223,6 +225,8 @@ pub struct Report {
     pub table3: Table3,
     /// Fig. 5.
     pub fig5: Fig5,
+    /// The scripted-shooter diagnostic of the task settings.
+    pub diagnostic: Diagnostic,
     /// Wall time (s) of each part.
     pub seconds: std::collections::BTreeMap<String, f64>,
 }
@@ -257,6 +261,9 @@ pub fn reproduce(
     remove_config(out)?;
     let mut seconds = std::collections::BTreeMap::new();
     let t = Instant::now();
+    let diagnostic = diagnose(&config.diagnostic, cancel)?;
+    seconds.insert("diagnostic".to_owned(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
     let t1 = table1(&config.table1, config.seed, cancel)?;
     seconds.insert("table1".to_owned(), t.elapsed().as_secs_f64());
     let t = Instant::now();
@@ -281,6 +288,7 @@ pub fn reproduce(
         table2: t2,
         table3: t3,
         fig5: f5,
+        diagnostic,
         seconds,
     };
     write_report(&report, out)?;
@@ -294,6 +302,7 @@ pub fn write_report(report: &Report, out: &Path) -> Result<()> {
     remove_config(out)?;
     write_json(&out.join("results.json"), report)?;
     write_fig5(&report.fig5, out)?;
+    write_diagnostic(&report.diagnostic, out)?;
     write_learning_curves(&report.table2, out)?;
     let criterion = report.config.table1.run.search.criterion.name();
     write_search_curves(&report.table1, criterion, out)?;
@@ -329,28 +338,76 @@ pub fn write_fig5(f: &Fig5, out: &Path) -> Result<()> {
 /// Writes `diagnostic.csv` (one row per kick speed, one column per scripted shooter) and
 /// `diagnostic.png` (success against kick speed).
 pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
-    let mut csv = String::from("kick_speed_m_s");
+    let mut csv =
+        String::from("kick_speed_m_s,gap_start_lo,gap_start_hi,gap_length_lo,gap_length_hi");
     for p in &d.policies {
         let _ = write!(csv, ",{}_success_pct", p.name());
     }
     csv.push('\n');
-    for point in &d.points {
-        let _ = write!(csv, "{:.3}", point.speed);
-        for s in &point.success {
+    for q in &d.points {
+        let [[a, b], [c, e]] = q.gap;
+        let _ = write!(csv, "{:.3},{a},{b},{c},{e}", q.speed);
+        for s in &q.success {
             let _ = write!(csv, ",{s:.2}");
         }
         csv.push('\n');
     }
     write_text(&out.join("diagnostic.csv"), &csv)?;
-    let mut plot = LinePlot::new(560, 320)
+    let mut plot = LinePlot::new(640, 360)
         .title("Scripted shooters against the kick speed")
         .labels("kick speed (m/s)", "success (%)")
         .y_range(0.0, 100.0);
-    for (j, (p, colour)) in d.policies.iter().zip(PLOT_COLOURS).enumerate() {
-        let pts = d.points.iter().map(|q| (f64::from(q.speed), q.success[j])).collect();
-        plot = plot.with(p.name(), pts, colour);
+    let mut gaps: Vec<[[u32; 2]; 2]> = Vec::new();
+    for q in &d.points {
+        if !gaps.contains(&q.gap) {
+            gaps.push(q.gap);
+        }
+    }
+    let mut colour = PLOT_COLOURS.iter().cycle();
+    for gap in &gaps {
+        let tag = if gap[1] == [0, 0] {
+            String::new()
+        } else {
+            format!(", hidden {}-{} steps", gap[1][0], gap[1][1])
+        };
+        for (j, p) in d.policies.iter().enumerate() {
+            let pts = d
+                .points
+                .iter()
+                .filter(|q| q.gap == *gap)
+                .map(|q| (f64::from(q.speed), q.success[j]))
+                .collect();
+            plot = plot.with(format!("{}{tag}", p.name()), pts, *colour.next().unwrap_or(&INK));
+        }
     }
     plot.write(&out.join("diagnostic.png"))
+}
+
+/// The Markdown of the diagnostic: success (%) per kick speed, one column per policy and gap.
+#[must_use]
+pub fn diagnostic_markdown(d: &Diagnostic) -> String {
+    let mut s = format!(
+        "**Scripted shooters, success (%) over {} episodes per point (episode seeds from {})**\n\n",
+        d.config.trials, d.config.first_seed
+    );
+    s.push_str("| kick speed (m/s) | visibility gap (start, length; steps) |");
+    for p in &d.policies {
+        let _ = write!(s, " {} |", p.name());
+    }
+    s.push_str("\n|---|---|");
+    s.push_str(&"---|".repeat(d.policies.len()));
+    s.push('\n');
+    for q in &d.points {
+        let [[a, b], [c, e]] = q.gap;
+        let gap =
+            if [c, e] == [0, 0] { "none".to_owned() } else { format!("{a}–{b}, {c}–{e}") };
+        let _ = write!(s, "| {:.2} ± {:.2} | {gap} |", q.speed, d.config.spread);
+        for v in &q.success {
+            let _ = write!(s, " {v:.1} |");
+        }
+        s.push('\n');
+    }
+    s
 }
 
 /// Writes `learning_<task>.png`: mean success per block of training episodes, one line per state
@@ -554,6 +611,9 @@ fn markdown(r: &Report) -> String {
         "Wall time: {}.\n",
         r.seconds.iter().map(|(k, v)| format!("{k} {v:.1} s")).collect::<Vec<_>>().join(", ")
     );
+    s.push_str("## The task diagnostic\n\n");
+    s.push_str(&diagnostic_markdown(&r.diagnostic));
+    s.push_str(DIAGNOSTIC_NOTES);
     s.push_str("## Table 1\n\n");
     s.push_str(&table1_markdown(&r.table1));
     s.push_str(TABLE1_NOTES);
@@ -728,6 +788,18 @@ fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
         QuantizerKind::ByTask { .. } => "per task (see `config.json`)".into(),
     }
 }
+
+const DIAGNOSTIC_NOTES: &str = "
+Before any learner runs: scripted shooters on the shooting task (the passer runs up and kicks),
+one steering by the ball's current image x and standing still while it sees no ball
+(reactive), one that keeps steering by the last seen image x for up to 1 s (memory), and one
+that knows the ball's true position and velocity and steers for a point just behind its
+predicted position on its line to the goal (oracle). A setting in which the reactive shooter
+fails and the oracle does not needs the ball's motion, which the current image lacks; the rows
+with a visibility gap (the ball hidden from the shooter for a stretch of steps while it rolls)
+are such a setting. `diagnostic.png` draws the table.
+
+";
 
 const TABLE2_NOTES: &str = "
 The outcome table above shows where the episodes are lost. The ablations behind the defaults

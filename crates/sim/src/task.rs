@@ -222,6 +222,22 @@ impl TaskConfig {
         Self { kind, ..Self::default() }
     }
 
+    /// The anticipation setting of task `kind`: kicks of 0.55–0.8 m/s, and the ball hidden
+    /// from the learner for 25–45 steps from step 10–20 of every episode, while it rolls. It
+    /// was fixed from scripted shooters alone, before any learner ran: a shooter steering by
+    /// the current image scores about a third of its shots here, one that knows the ball's
+    /// motion most of them (the `diagnose` binary with `configs/diagnostic_anticipation.json`
+    /// measures both).
+    #[must_use]
+    pub fn anticipation(kind: TaskKind) -> Self {
+        Self {
+            kick_speed: [0.55, 0.8],
+            gap_start: [10, 20],
+            gap_length: [25, 45],
+            ..Self::of(kind)
+        }
+    }
+
     /// Checks every setting; returns the first problem found.
     pub fn validate(&self) -> Result<()> {
         if self.max_steps == 0 {
