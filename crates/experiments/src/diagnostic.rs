@@ -241,6 +241,15 @@ impl DiagnosticConfig {
                 format!("must be in 1..=1000000, got {}", self.trials),
             );
         }
+        if self.gaps.is_empty() || self.gaps.len() > 100 {
+            return bad("diagnostic.gaps", format!("needs 1 to 100 gaps, got {}", self.gaps.len()));
+        }
+        for g in &self.gaps {
+            self.with_gap(&self.task, *g).validate().map_err(|e| Error::InvalidConfig {
+                field: "diagnostic.gaps",
+                reason: format!("gap {g:?}: {e}"),
+            })?;
+        }
         Ok(())
     }
 

@@ -4,8 +4,16 @@
 use cvasoccer_experiments::{DiagnosticConfig, Scripted, diagnose};
 use cvasoccer_sim::task::{TaskConfig, TaskKind};
 
+/// 40 episodes of each shooter at kicks of 0.55–0.8 m/s and `task`'s visibility gap.
 fn quick(task: TaskConfig) -> DiagnosticConfig {
-    DiagnosticConfig { task, speeds: vec![0.675], spread: 0.125, trials: 40, ..Default::default() }
+    DiagnosticConfig {
+        gaps: vec![[task.gap_start, task.gap_length]],
+        task,
+        speeds: vec![0.675],
+        spread: 0.125,
+        trials: 40,
+        ..Default::default()
+    }
 }
 
 #[test]
@@ -29,6 +37,11 @@ fn bad_diagnostic_settings_are_refused() {
         (DiagnosticConfig { speeds: vec![50.0], ..Default::default() }, "diagnostic.speeds"),
         (DiagnosticConfig { spread: -1.0, ..Default::default() }, "diagnostic.spread"),
         (DiagnosticConfig { trials: 0, ..Default::default() }, "diagnostic.trials"),
+        (DiagnosticConfig { gaps: vec![], ..Default::default() }, "diagnostic.gaps"),
+        (
+            DiagnosticConfig { gaps: vec![[[5, 2], [0, 0]]], ..Default::default() },
+            "diagnostic.gaps",
+        ),
     ] {
         let e = diagnose(&c, None).unwrap_err().to_string();
         assert!(e.contains(field), "{e}");
