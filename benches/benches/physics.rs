@@ -39,7 +39,7 @@ fn bench_world_step(c: &mut Criterion) {
 
     // Robot 0 chases the ball (frequent robot-ball contacts), robot 1 drives in circles.
     let mut world = World::new(WorldConfig::default(), 0).expect("default config is valid");
-    let mut chaser = MoveToBall::new(world.config().robot.clone());
+    let mut chaser = MoveToBall::new(world.config().robots[0].clone());
     let mut n = 0;
     group.bench_function("step_chasing_ball", |b| {
         b.iter(|| {

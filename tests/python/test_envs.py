@@ -400,7 +400,7 @@ def test_bad_models_are_rejected(models: dict[str, dict[str, cvasoccer.Model]]) 
         SoccerEnv(
             "shoot",
             "state",
-            world_config={"camera": {"tilt_deg": 80.0}},
+            world_config={"world": {"robots": [{"camera_tilt_deg": 80.0}, {}]}},
             explore_episodes=1,
         )
 

@@ -56,7 +56,19 @@ world_overrides = st.fixed_dictionaries(
         "ball": st.fixed_dictionaries(
             {}, optional={"restitution": values, "mass": values, "radius": values}
         ),
-        "robot": st.fixed_dictionaries({}, optional={"speed": values, "mass": values}),
+        "robots": st.lists(
+            st.fixed_dictionaries(
+                {},
+                optional={
+                    "speed": values,
+                    "mass": values,
+                    "max_steer": values,
+                    "camera_tilt_deg": values,
+                },
+            ),
+            min_size=2,
+            max_size=2,
+        ),
         "ball_start_velocity": st.lists(values, min_size=2, max_size=2),
     },
 )

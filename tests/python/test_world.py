@@ -41,9 +41,40 @@ def test_driving_forward_moves_the_robot() -> None:
     x0 = world.poses[0, 0]
     for _ in range(30):
         world.step(2, 0)
-    speed = cvasoccer.default_config()["world"]["robot"]["speed"]
+    speed = cvasoccer.default_config()["world"]["robots"][0]["speed"]
     assert world.poses[0, 0] - x0 == pytest.approx(speed, rel=0.1)
     assert world.steps == 30 and world.time == pytest.approx(1.0)
+
+
+def test_each_robot_has_its_own_body() -> None:
+    shooter, passer = cvasoccer.default_config()["world"]["robots"]
+    assert passer["speed"] < shooter["speed"]
+    assert passer["max_steer"] != shooter["max_steer"]
+    assert passer["camera_tilt_deg"] != shooter["camera_tilt_deg"]
+    # Each drives at its own speed: one second forward covers `speed` metres.
+    world = cvasoccer.World(seed=0)
+    world.place_robot(0, -1.5, -1.0, 0.0)
+    world.place_robot(1, -1.5, 1.0, 0.0)
+    x0 = world.poses[:, 0].copy()
+    for _ in range(30):
+        world.step(2, 2)
+    covered = world.poses[:, 0] - x0
+    assert covered[0] == pytest.approx(shooter["speed"], rel=0.01)
+    assert covered[1] == pytest.approx(passer["speed"], rel=0.01)
+    # An entry is merged into that robot's own defaults.
+    w = cvasoccer.World({"world": {"robots": [{}, {"speed": 0.3}]}})
+    robots = w.config["world"]["robots"]
+    assert robots[0] == shooter
+    assert robots[1] == {**passer, "speed": 0.3}
+
+
+def test_bad_robot_settings_name_the_robot_and_the_field() -> None:
+    with pytest.raises(cvasoccer.ConfigError, match=r"robots\[1\]\.camera_tilt_deg"):
+        cvasoccer.World({"world": {"robots": [{}, {"camera_tilt_deg": 95.0}]}})
+    with pytest.raises(cvasoccer.ConfigError, match=r"robots\[0\]\.max_steer"):
+        cvasoccer.World({"world": {"robots": [{"max_steer": 2.0}, {}]}})
+    with pytest.raises(cvasoccer.ConfigError, match="exactly 2 robots"):
+        cvasoccer.World({"world": {"robots": [{}]}})
 
 
 def test_determinism_and_snapshot_restore() -> None:

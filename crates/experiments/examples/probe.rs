@@ -214,7 +214,7 @@ fn ceiling() {
         ];
         tc.weak_kick_fraction = envf("WEAK", 0.0) as f32;
         let mut env = Task::new(SoccerConfig::default(), tc, 0).unwrap();
-        let robot = env.soccer().config().world.robot.clone();
+        let robot = env.soccer().config().world.robots[env.learner()].clone();
         let mut agent = MoveToBall::new(robot.clone());
         let mut rw = RandomActions::new(3);
         let (mut mtb, mut rnd, mut fwd, mut stop, mut best_wait) = (0, 0, 0, 0, 0);

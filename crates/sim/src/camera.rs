@@ -4,7 +4,7 @@
 //!
 //! The camera sits on a robot at [`RobotConfig::camera_height`] above the floor and
 //! [`RobotConfig::camera_forward`] ahead of the robot centre, looks along the robot heading and is
-//! pitched down by `|tilt_deg|` (a negative tilt looks down, as in the paper's −26°).
+//! pitched by [`RobotConfig::camera_tilt_deg`] (a negative tilt looks down, as in the paper's −26°).
 //! Camera axes: x right, y down, z forward (the optical axis). Intrinsics:
 //! `fx = (W/2) / tan(hfov/2)`, `fy = (H/2) / tan(vfov/2)`, principal point at the image centre
 //! `(W/2, H/2)`. Pixel `(i, j)` covers `[i, i+1) × [j, j+1)`; its centre is `(i + 0.5, j + 0.5)`, so
@@ -75,7 +75,8 @@ pub enum NoiseMode {
     Real,
 }
 
-/// Camera settings. Defaults follow the paper (section 5.2): 67° × 60° field of view, −26° tilt.
+/// Camera settings. Defaults follow the paper (section 5.2): 67° × 60° field of view. The tilt
+/// belongs to the mount on each robot ([`RobotConfig::camera_tilt_deg`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct CameraConfig {
@@ -87,8 +88,6 @@ pub struct CameraConfig {
     pub hfov_deg: f32,
     /// Vertical field of view (degrees), in (0, 180).
     pub vfov_deg: f32,
-    /// Pitch of the optical axis (degrees); negative looks down. In (−90, 90).
-    pub tilt_deg: f32,
     /// Near clipping distance along the optical axis (m).
     pub near: f32,
     /// Clean or noisy rendering.
@@ -110,7 +109,6 @@ impl Default for CameraConfig {
             height: 120,
             hfov_deg: 67.0,
             vfov_deg: 60.0,
-            tilt_deg: -26.0,
             near: 0.01,
             noise: NoiseMode::Sim,
             pixel_noise: 6.0,
@@ -140,12 +138,6 @@ impl CameraConfig {
                     reason: format!("must be finite and in (0, 180), got {fov}"),
                 });
             }
-        }
-        if !(self.tilt_deg.is_finite() && self.tilt_deg.abs() < 90.0) {
-            return Err(Error::InvalidConfig {
-                field: "camera.tilt_deg",
-                reason: format!("must be finite and in (-90, 90), got {}", self.tilt_deg),
-            });
         }
         positive("camera.near", self.near)?;
         non_negative("camera.pixel_noise", self.pixel_noise)?;
@@ -309,6 +301,8 @@ pub struct Camera {
     config: CameraConfig,
     camera_height: f32,
     camera_forward: f32,
+    /// Pitch of the optical axis (rad), from the mount.
+    tilt: f32,
     fx: f32,
     fy: f32,
     cx: f32,
@@ -339,6 +333,7 @@ impl Camera {
             config: config.clone(),
             camera_height: robot.camera_height,
             camera_forward: robot.camera_forward,
+            tilt: robot.camera_tilt_deg.to_radians(),
             fx,
             fy,
             cx: w as f32 / 2.0,
@@ -389,7 +384,7 @@ impl Camera {
     fn view(&self, pose: &Pose2, pan: f32, tilt: f32, roll: f32) -> View {
         let origin = self.position(pose);
         let (sh, ch) = (pose.heading + pan).sin_cos();
-        let (sp, cp) = (self.config.tilt_deg.to_radians() + tilt).sin_cos();
+        let (sp, cp) = (self.tilt + tilt).sin_cos();
         let forward = [cp * ch, cp * sh, sp];
         let right0 = [sh, -ch, 0.0];
         let up0 = [-sp * ch, -sp * sh, cp];

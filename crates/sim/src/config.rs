@@ -65,7 +65,12 @@ impl Default for BallConfig {
     }
 }
 
-/// A car-like robot with four-wheel steering and a camera.
+/// A car-like robot with four-wheel steering and a camera: its own body, drive and camera mount.
+///
+/// Each robot of the world has its own (`WorldConfig::robots`). The two default bodies differ in
+/// motor speed, steering limit and camera tilt, as the paper's two physical robots did (section
+/// 5.2 gives those differences as the reason a model identified from one robot's view does not
+/// fit the other's): [`RobotConfig::shooter`] and [`RobotConfig::passer`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct RobotConfig {
@@ -87,10 +92,22 @@ pub struct RobotConfig {
     pub camera_height: f32,
     /// Camera position ahead of the robot centre (m).
     pub camera_forward: f32,
+    /// Pitch of the camera's optical axis (degrees); negative looks down. In (−90, 90).
+    pub camera_tilt_deg: f32,
 }
 
 impl Default for RobotConfig {
+    /// The shooter's body ([`RobotConfig::shooter`]).
     fn default() -> Self {
+        Self::shooter()
+    }
+}
+
+impl RobotConfig {
+    /// The shooter (robot 0): 0.5 m/s, 0.35 rad steering (turning radius 0.384 m), camera tilted
+    /// −26° as in the paper.
+    #[must_use]
+    pub fn shooter() -> Self {
         Self {
             length: 0.40,
             width: 0.30,
@@ -101,11 +118,25 @@ impl Default for RobotConfig {
             max_steer: 0.35,
             camera_height: 0.30,
             camera_forward: 0.15,
+            camera_tilt_deg: -26.0,
         }
     }
-}
 
-impl RobotConfig {
+    /// The passer (robot 1): the shooter's body with a 20 % slower motor (0.4 m/s), a larger
+    /// steering limit (0.40 rad: turning radius 0.329 m, so that the slower car still turns
+    /// around the ball near a wall) and a camera tilted 4° further down (−30°: the top of the
+    /// image is the horizon, the ball it pushes stays longer in view).
+    #[must_use]
+    pub fn passer() -> Self {
+        Self { speed: 0.4, max_steer: 0.40, camera_tilt_deg: -30.0, ..Self::shooter() }
+    }
+
+    /// The default body of robot `i` (0 = shooter, any other = passer).
+    #[must_use]
+    pub fn default_for(i: usize) -> Self {
+        if i == 0 { Self::shooter() } else { Self::passer() }
+    }
+
     /// Minimum turning radius (m) of the four-wheel-steering car: R = L / (2 tan δ).
     #[must_use]
     pub fn turning_radius(&self) -> f32 {
@@ -213,26 +244,81 @@ impl BallConfig {
     }
 }
 
+/// The name of robot setting `field` for error messages: `robots[0].field`, `robots[1].field`, or
+/// `robot.field` for a robot outside a world.
+macro_rules! robot_field {
+    ($which:expr, $field:literal) => {
+        match $which {
+            Some(0) => concat!("robots[0].", $field),
+            Some(1) => concat!("robots[1].", $field),
+            _ => concat!("robot.", $field),
+        }
+    };
+}
+pub(crate) use robot_field;
+
 impl RobotConfig {
-    /// Checks every size; returns the first problem found.
+    /// Checks every setting; returns the first problem found, naming the field `robot.<name>`.
     pub fn validate(&self) -> Result<()> {
-        positive("robot.length", self.length)?;
-        positive("robot.width", self.width)?;
-        positive("robot.height", self.height)?;
-        within("robot.mass", self.mass, MIN_MASS, MAX_MASS)?;
-        positive("robot.wheelbase", self.wheelbase)?;
-        positive("robot.speed", self.speed)?;
-        positive("robot.max_steer", self.max_steer)?;
-        positive("robot.camera_height", self.camera_height)?;
-        non_negative("robot.camera_forward", self.camera_forward)?;
+        self.validate_as(None)
+    }
+
+    /// As [`RobotConfig::validate`], naming the field `robots[i].<name>` for `which = Some(i)`.
+    pub fn validate_as(&self, which: Option<usize>) -> Result<()> {
+        positive(robot_field!(which, "length"), self.length)?;
+        positive(robot_field!(which, "width"), self.width)?;
+        positive(robot_field!(which, "height"), self.height)?;
+        within(robot_field!(which, "mass"), self.mass, MIN_MASS, MAX_MASS)?;
+        positive(robot_field!(which, "wheelbase"), self.wheelbase)?;
+        positive(robot_field!(which, "speed"), self.speed)?;
+        positive(robot_field!(which, "max_steer"), self.max_steer)?;
+        positive(robot_field!(which, "camera_height"), self.camera_height)?;
+        non_negative(robot_field!(which, "camera_forward"), self.camera_forward)?;
         if self.max_steer >= std::f32::consts::FRAC_PI_2 {
             return Err(Error::InvalidConfig {
-                field: "robot.max_steer",
+                field: robot_field!(which, "max_steer"),
                 reason: format!("must be below pi/2, got {}", self.max_steer),
+            });
+        }
+        if !(self.camera_tilt_deg.is_finite() && self.camera_tilt_deg.abs() < 90.0) {
+            return Err(Error::InvalidConfig {
+                field: robot_field!(which, "camera_tilt_deg"),
+                reason: format!("must be finite and in (-90, 90), got {}", self.camera_tilt_deg),
             });
         }
         Ok(())
     }
+}
+
+/// The default bodies of both robots: `[shooter, passer]`.
+#[must_use]
+pub fn default_robots() -> [RobotConfig; 2] {
+    [RobotConfig::shooter(), RobotConfig::passer()]
+}
+
+/// Deserialises `WorldConfig::robots`: a list of exactly two objects, each merged key by key
+/// into that robot's own default body, so `[{}, {"speed": 0.3}]` changes only the passer's speed
+/// and keeps its other defaults. A key that is not a robot setting is an error naming it.
+pub(crate) fn deserialize_robots<'de, D>(d: D) -> std::result::Result<[RobotConfig; 2], D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    use serde::de::Error as _;
+    let given = Vec::<serde_json::Value>::deserialize(d)?;
+    if given.len() != 2 {
+        return Err(D::Error::custom(format!(
+            "robots: must list exactly 2 robots (shooter, passer), got {}",
+            given.len()
+        )));
+    }
+    let mut out = default_robots();
+    for (i, (slot, over)) in out.iter_mut().zip(&given).enumerate() {
+        let mut base = serde_json::to_value(&*slot).map_err(D::Error::custom)?;
+        merge_json(&mut base, over, &format!("robots[{i}]"))
+            .map_err(|key| D::Error::custom(format!("unknown setting `{key}`")))?;
+        *slot = serde_json::from_value(base).map_err(D::Error::custom)?;
+    }
+    Ok(out)
 }
 
 /// Merges `over` into `base` key by key; an object of another enum variant replaces the

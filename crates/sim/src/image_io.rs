@@ -169,11 +169,12 @@ impl Canvas<'_> {
 
 /// Draws `scene` seen from above into a new frame at `px_per_m` pixels per metre: the field, walls,
 /// goal, ball, robots (a black tick marks each heading) and each robot's view cone (the rays at
-/// ±hfov/2 from its camera, out to the walls' distance scale).
+/// ±hfov/2 from its camera, out to the walls' distance scale). Robot `i`'s camera sits as
+/// `robots[i]` says (the last entry for robots beyond the list; no cone if `robots` is empty).
 pub fn draw_top_down(
     scene: &Scene,
     camera: &CameraConfig,
-    robot: &RobotConfig,
+    robots: &[RobotConfig],
     px_per_m: f32,
 ) -> Result<Frame> {
     scene.field.validate()?;
@@ -209,7 +210,7 @@ pub fn draw_top_down(
         |x, y| (x - b.x).powi(2) + (y - b.y).powi(2) <= b.radius * b.radius,
     );
     let half_fov = camera.hfov_deg.to_radians() / 2.0;
-    for body in &scene.robots {
+    for (i, body) in scene.robots.iter().enumerate() {
         let p = body.pose;
         let (s, c) = p.heading.sin_cos();
         let (l2, w2) = (body.length / 2.0, body.width / 2.0);
@@ -221,6 +222,7 @@ pub fn draw_top_down(
             u.abs() <= l2 && v.abs() <= w2
         });
         cv.line([p.x, p.y], [p.x + l2 * c, p.y + l2 * s], HEADING_RGB);
+        let Some(robot) = robots.get(i).or(robots.last()) else { continue };
         let eye = [p.x + robot.camera_forward * c, p.y + robot.camera_forward * s];
         for side in [-1.0f32, 1.0] {
             let a = p.heading + side * half_fov;

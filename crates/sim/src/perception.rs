@@ -26,7 +26,8 @@ const EYE_SEED_OFFSET: u64 = 0x9E37_79B9_7F4A_7C15;
 pub struct SoccerConfig {
     /// Physics, field and robots.
     pub world: WorldConfig,
-    /// Both robots' cameras (the paper's robots carry the same camera).
+    /// Both robots' cameras (the paper's robots carry the same camera; each robot's mount and
+    /// tilt are in its `world.robots` entry).
     pub camera: CameraConfig,
     /// Colour thresholds.
     pub vision: VisionConfig,
@@ -51,10 +52,15 @@ pub struct Eye {
 }
 
 impl Eye {
-    /// An eye for a robot of `world`, with noise stream `seed`.
-    pub fn new(config: &SoccerConfig, seed: u64) -> Result<Self> {
+    /// An eye on robot `robot` of the world (its camera mount), with noise stream `seed`. Errors
+    /// if `robot` is not a robot index.
+    pub fn new(config: &SoccerConfig, robot: usize, seed: u64) -> Result<Self> {
+        let mount = config.world.robots.get(robot).ok_or_else(|| crate::Error::InvalidConfig {
+            field: "robot index",
+            reason: format!("must be < {NUM_ROBOTS}, got {robot}"),
+        })?;
         Ok(Self {
-            camera: Camera::new(&config.camera, &config.world.robot)?,
+            camera: Camera::new(&config.camera, mount)?,
             vision: Vision::new(&config.vision)?,
             rng: ChaCha8Rng::seed_from_u64(seed),
             features: Features::default(),
@@ -170,7 +176,8 @@ impl Soccer {
     pub fn new(config: SoccerConfig, seed: u64) -> Result<Self> {
         config.validate()?;
         let world = World::new(config.world.clone(), seed)?;
-        let eyes = [Eye::new(&config, eye_seed(seed, 0))?, Eye::new(&config, eye_seed(seed, 1))?];
+        let eyes =
+            [Eye::new(&config, 0, eye_seed(seed, 0))?, Eye::new(&config, 1, eye_seed(seed, 1))?];
         let scene = world.scene();
         let mut soccer = Self { config, world, eyes, scene };
         soccer.observe(Viewers::All)?;

@@ -55,7 +55,7 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// A scene with the ball at `ball` and robots at `poses`, all with the given configs.
+    /// A scene with the ball at `ball` and robots at `poses`, all with the body `robot`.
     #[must_use]
     pub fn new(
         field: &FieldConfig,
@@ -64,16 +64,36 @@ impl Scene {
         ball_xy: [f32; 2],
         poses: &[Pose2],
     ) -> Self {
+        Self::with_bodies(field, ball, std::slice::from_ref(robot), ball_xy, poses)
+    }
+
+    /// A scene with the ball at `ball` and robot `i` at `poses[i]` with the body `robots[i]`
+    /// (the last body for any robot beyond `robots`; `robots` must not be empty).
+    ///
+    /// # Panics
+    /// If `robots` is empty and `poses` is not.
+    #[must_use]
+    pub fn with_bodies(
+        field: &FieldConfig,
+        ball: &BallConfig,
+        robots: &[RobotConfig],
+        ball_xy: [f32; 2],
+        poses: &[Pose2],
+    ) -> Self {
         Self {
             field: field.clone(),
             ball: BallState { x: ball_xy[0], y: ball_xy[1], radius: ball.radius },
             robots: poses
                 .iter()
-                .map(|&pose| RobotBody {
-                    pose,
-                    length: robot.length,
-                    width: robot.width,
-                    height: robot.height,
+                .enumerate()
+                .map(|(i, &pose)| {
+                    let robot = &robots[i.min(robots.len() - 1)];
+                    RobotBody {
+                        pose,
+                        length: robot.length,
+                        width: robot.width,
+                        height: robot.height,
+                    }
                 })
                 .collect(),
         }

@@ -303,7 +303,7 @@ impl Task {
         let err: f32 = rng.sample::<f32, _>(rand_distr::StandardNormal) * c.aim_noise;
         let (tx, ty) = (cx - err * kick.sin(), cy + err * kick.cos());
         let dir = (ty - py).atan2(tx - px);
-        let gap = 0.5 * world.robot.length + 0.02;
+        let gap = 0.5 * world.robots[PASSER].length + 0.02;
         let radius = world.ball.radius;
         let (bx, by) = (px + (gap + radius) * dir.cos(), py + (gap + radius) * dir.sin());
         let mut speed = uniform(rng, c.kick_speed);

@@ -67,8 +67,12 @@ pub struct WorldConfig {
     pub field: FieldConfig,
     /// The ball.
     pub ball: BallConfig,
-    /// Both robots.
-    pub robot: RobotConfig,
+    /// Each robot's body, drive and camera mount: `[shooter, passer]` (robot 0, robot 1). In JSON
+    /// a list of two objects, each merged into that robot's own defaults
+    /// ([`RobotConfig::shooter`], [`RobotConfig::passer`]): `[{}, {"speed": 0.3}]` changes only
+    /// the passer's speed.
+    #[serde(deserialize_with = "crate::config::deserialize_robots")]
+    pub robots: [RobotConfig; NUM_ROBOTS],
     /// Duration of one world step (s); default 1/30 s, the camera rate.
     pub dt: f32,
     /// Physics steps per world step (each of `dt / substeps`); default 1. The robots' commands are
@@ -99,7 +103,7 @@ impl Default for WorldConfig {
         Self {
             field: FieldConfig::default(),
             ball: BallConfig::default(),
-            robot: RobotConfig::default(),
+            robots: crate::config::default_robots(),
             dt: 1.0 / 30.0,
             substeps: 1,
             friction: 0.2,
@@ -120,7 +124,9 @@ impl WorldConfig {
     pub fn validate(&self) -> Result<()> {
         self.field.validate()?;
         self.ball.validate()?;
-        self.robot.validate()?;
+        for (i, robot) in self.robots.iter().enumerate() {
+            robot.validate_as(Some(i))?;
+        }
         positive("world.dt", self.dt)?;
         if self.dt > MAX_DT {
             return Err(invalid(
@@ -144,33 +150,37 @@ impl WorldConfig {
         // The robots have no continuous collision detection: one substep must not carry a
         // robot further than half of its own half-width or of a wall's thickness, so that
         // it cannot pass through a wall, the goal or the other robot.
-        let travel = self.robot.speed * self.dt / self.substeps as f32;
-        let limit =
-            0.5 * (0.5 * self.robot.width.min(self.robot.length)).min(self.field.wall_thickness);
-        if travel > limit {
-            return Err(invalid(
-                "robot.speed",
-                format!(
-                    "{} m/s moves a robot {travel:.4} m per physics step of {:.4} s, more than \
-                     {limit:.4} m (half the smaller of its half-width and the wall \
-                     thickness); lower the speed or raise world.substeps",
-                    self.robot.speed,
-                    self.dt / self.substeps as f32
-                ),
-            ));
+        for (i, robot) in self.robots.iter().enumerate() {
+            let travel = robot.speed * self.dt / self.substeps as f32;
+            let limit = 0.5 * (0.5 * robot.width.min(robot.length)).min(self.field.wall_thickness);
+            if travel > limit {
+                return Err(invalid(
+                    crate::config::robot_field!(Some(i), "speed"),
+                    format!(
+                        "{} m/s moves robot {i} {travel:.4} m per physics step of {:.4} s, more \
+                         than {limit:.4} m (half the smaller of its half-width and the wall \
+                         thickness); lower the speed or raise world.substeps",
+                        robot.speed,
+                        self.dt / self.substeps as f32
+                    ),
+                ));
+            }
         }
         check_ball_velocity("world.ball_start_velocity", self.ball_start_velocity)?;
         non_negative("world.start_jitter", self.start_jitter)?;
         non_negative("world.start_heading_jitter", self.start_heading_jitter)?;
         let robots = [self.shooter_start, self.passer_start];
-        check_placement(&self.field, &self.ball, &self.robot, self.ball_start, &robots)
+        check_placement(&self.field, &self.ball, &self.robots, self.ball_start, &robots)
             .map_err(|(field, reason)| invalid(field, reason))
     }
 
-    /// Yaw rate (rad/s) of a robot at full steering: speed / turning radius.
+    /// Yaw rate (rad/s) of robot `i` at full steering: speed / turning radius.
+    ///
+    /// # Panics
+    /// If `i >= NUM_ROBOTS`.
     #[must_use]
-    pub fn max_yaw_rate(&self) -> f32 {
-        Action::ForwardLeft.velocity(&self.robot).1
+    pub fn max_yaw_rate(&self, i: usize) -> f32 {
+        Action::ForwardLeft.velocity(&self.robots[i]).1
     }
 }
 
@@ -587,7 +597,7 @@ impl World {
         let h = self.physics.integration_parameters.dt;
         for _ in 0..self.config.substeps {
             for (i, action) in actions.iter().enumerate() {
-                let (speed, omega) = action.velocity(&self.config.robot);
+                let (speed, omega) = action.velocity(&self.config.robots[i]);
                 let body = &mut self.physics.bodies[self.handles.robots[i]];
                 let heading = body.rotation().angle();
                 let (dx, dy, _) = arc_displacement(heading, speed, omega, h);
@@ -631,22 +641,24 @@ impl World {
         let ball = self.ball_position();
         let walls = wall_boxes(&cfg.field);
         for (i, &pose) in poses.iter().enumerate() {
-            let gap = disc_robot_distance(ball, pose, &cfg.robot) - cfg.ball.radius;
+            let rc = &cfg.robots[i];
+            let gap = disc_robot_distance(ball, pose, rc) - cfg.ball.radius;
             events.ball_touched[i] |= gap <= TOUCH_DISTANCE;
             // Only a robot whose bounding circle reaches the field boundary can touch a wall.
-            let reach = 0.5 * cfg.robot.length.hypot(cfg.robot.width) + TOUCH_DISTANCE;
+            let reach = 0.5 * rc.length.hypot(rc.width) + TOUCH_DISTANCE;
             let near_wall = pose.x.abs() + reach >= 0.5 * cfg.field.length
                 || pose.y.abs() + reach >= 0.5 * cfg.field.width;
             if near_wall && !events.robot_hit_wall[i] {
-                let rb = RobotBox::new(pose, &cfg.robot);
+                let rb = RobotBox::new(pose, rc);
                 events.robot_hit_wall[i] =
                     walls.iter().any(|w| rb.gap(&RobotBox::aabb(*w)) <= TOUCH_DISTANCE);
             }
         }
-        let reach = cfg.robot.length.hypot(cfg.robot.width) + TOUCH_DISTANCE;
+        let [r0, r1] = &cfg.robots;
+        let reach = 0.5 * (r0.length.hypot(r0.width) + r1.length.hypot(r1.width)) + TOUCH_DISTANCE;
         if (poses[0].x - poses[1].x).hypot(poses[0].y - poses[1].y) <= reach {
-            let a = RobotBox::new(poses[0], &cfg.robot);
-            let b = RobotBox::new(poses[1], &cfg.robot);
+            let a = RobotBox::new(poses[0], r0);
+            let b = RobotBox::new(poses[1], r1);
             events.robots_collided |= a.gap(&b) <= TOUCH_DISTANCE;
         }
     }
@@ -708,10 +720,10 @@ impl World {
     /// The geometry a camera sees now.
     #[must_use]
     pub fn scene(&self) -> Scene {
-        Scene::new(
+        Scene::with_bodies(
             &self.config.field,
             &self.config.ball,
-            &self.config.robot,
+            &self.config.robots,
             self.ball_position(),
             &self.robot_poses(),
         )
@@ -724,7 +736,7 @@ impl World {
         check_placement(
             &self.config.field,
             &self.config.ball,
-            &self.config.robot,
+            &self.config.robots,
             position,
             &self.robot_poses(),
         )
@@ -748,7 +760,7 @@ impl World {
         check_placement(
             &self.config.field,
             &self.config.ball,
-            &self.config.robot,
+            &self.config.robots,
             self.ball_position(),
             &poses,
         )
@@ -767,7 +779,7 @@ impl World {
         robots: [Pose2; NUM_ROBOTS],
     ) -> Result<()> {
         check_ball_velocity("ball velocity", ball_velocity)?;
-        check_placement(&self.config.field, &self.config.ball, &self.config.robot, ball, &robots)
+        check_placement(&self.config.field, &self.config.ball, &self.config.robots, ball, &robots)
             .map_err(|(field, reason)| invalid(field, reason))?;
         for (i, pose) in robots.into_iter().enumerate() {
             self.place_robot(i, pose);
@@ -911,10 +923,9 @@ fn build(config: &WorldConfig, seed: u64) -> (Physics, Handles, ChaCha8Rng) {
         &mut bodies,
     );
 
-    let rc = &config.robot;
     let mut robots = [ball; NUM_ROBOTS];
     let mut robot_colliders = [ball_collider; NUM_ROBOTS];
-    for (i, pose) in robot_starts.iter().enumerate() {
+    for (i, (pose, rc)) in robot_starts.iter().zip(&config.robots).enumerate() {
         robots[i] =
             bodies.insert(RigidBodyBuilder::dynamic().pose(pose_of(*pose)).can_sleep(false));
         robot_colliders[i] = colliders.insert_with_parent(
@@ -957,7 +968,7 @@ fn draw_start(config: &WorldConfig, rng: &mut ChaCha8Rng) -> ([f32; 2], [Pose2; 
         for r in &mut robots {
             *r = Pose2::new(r.x + u(j), r.y + u(j), crate::robot::wrap_angle(r.heading + u(jh)));
         }
-        if check_placement(&config.field, &config.ball, &config.robot, ball, &robots).is_ok() {
+        if check_placement(&config.field, &config.ball, &config.robots, ball, &robots).is_ok() {
             return (ball, robots);
         }
     }
@@ -1025,15 +1036,15 @@ impl RobotBox {
 }
 
 /// Separating-axis test between two robot boxes.
-fn robots_overlap(p: Pose2, q: Pose2, robot: &RobotConfig) -> bool {
-    RobotBox::new(p, robot).gap(&RobotBox::new(q, robot)) < 0.0
+fn robots_overlap(p: Pose2, q: Pose2, robots: &[RobotConfig; NUM_ROBOTS]) -> bool {
+    RobotBox::new(p, &robots[0]).gap(&RobotBox::new(q, &robots[1])) < 0.0
 }
 
 /// Checks a placement; returns the offending item and a reason.
 fn check_placement(
     field: &FieldConfig,
     ball: &BallConfig,
-    robot: &RobotConfig,
+    robot_configs: &[RobotConfig; NUM_ROBOTS],
     ball_xy: [f32; 2],
     robots: &[Pose2; NUM_ROBOTS],
 ) -> std::result::Result<(), (&'static str, String)> {
@@ -1052,7 +1063,7 @@ fn check_placement(
         ));
     }
     const NAMES: [&str; NUM_ROBOTS] = ["shooter pose", "passer pose"];
-    for (i, pose) in robots.iter().enumerate() {
+    for (i, (pose, robot)) in robots.iter().zip(robot_configs).enumerate() {
         let finite = pose.x.is_finite() && pose.y.is_finite() && pose.heading.is_finite();
         if !finite || robot_corners(*pose, robot).iter().any(|c| c[0].abs() > hl || c[1].abs() > hw)
         {
@@ -1068,7 +1079,7 @@ fn check_placement(
             return Err((NAMES[i], format!("robot at {pose:?} overlaps the ball at {ball_xy:?}")));
         }
     }
-    if robots_overlap(robots[0], robots[1], robot) {
+    if robots_overlap(robots[0], robots[1], robot_configs) {
         return Err((
             "passer pose",
             format!("robots at {:?} and {:?} overlap", robots[0], robots[1]),
@@ -1078,9 +1089,12 @@ fn check_placement(
 }
 
 /// The pose robot `i` would reach from `pose` on an empty floor after one world step of `action`
-/// (the car model integrated over the configured substeps).
+/// (its car model integrated over the configured substeps).
+///
+/// # Panics
+/// If `i >= NUM_ROBOTS`.
 #[must_use]
-pub fn predicted_pose(config: &WorldConfig, pose: Pose2, action: Action) -> Pose2 {
+pub fn predicted_pose(config: &WorldConfig, i: usize, pose: Pose2, action: Action) -> Pose2 {
     let h = config.dt / config.substeps as f32;
-    (0..config.substeps).fold(pose, |p, _| car_step(p, action, &config.robot, h))
+    (0..config.substeps).fold(pose, |p, _| car_step(p, action, &config.robots[i], h))
 }

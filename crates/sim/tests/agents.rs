@@ -76,40 +76,46 @@ fn random_actions_are_uniform() {
 
 #[test]
 fn steering_controller_turns_the_right_way() {
-    let cfg = WorldConfig::default().robot;
-    let at = Pose2::new(0.0, 0.0, 0.0);
-    assert_eq!(steer_towards(at, [1.0, 0.0], &cfg, 0.1), Action::Forward);
-    assert_eq!(steer_towards(at, [1.0, 1.0], &cfg, 0.1), Action::ForwardLeft);
-    assert_eq!(steer_towards(at, [1.0, -1.0], &cfg, 0.1), Action::ForwardRight);
-    assert_eq!(steer_towards(at, [-1.0, 0.5], &cfg, 0.1), Action::ForwardLeft);
-    // Inside the left turning circle: back up, swinging the nose to the left.
-    let r = cfg.turning_radius();
-    assert_eq!(steer_towards(at, [0.05, 0.9 * r], &cfg, 0.1), Action::BackwardRight);
-    assert_eq!(steer_towards(at, [0.05, -0.9 * r], &cfg, 0.1), Action::BackwardLeft);
+    for cfg in WorldConfig::default().robots {
+        let at = Pose2::new(0.0, 0.0, 0.0);
+        assert_eq!(steer_towards(at, [1.0, 0.0], &cfg, 0.1), Action::Forward);
+        assert_eq!(steer_towards(at, [1.0, 1.0], &cfg, 0.1), Action::ForwardLeft);
+        assert_eq!(steer_towards(at, [1.0, -1.0], &cfg, 0.1), Action::ForwardRight);
+        assert_eq!(steer_towards(at, [-1.0, 0.5], &cfg, 0.1), Action::ForwardLeft);
+        // Inside the left turning circle: back up, swinging the nose to the left.
+        let r = cfg.turning_radius();
+        assert_eq!(steer_towards(at, [0.05, 0.9 * r], &cfg, 0.1), Action::BackwardRight);
+        assert_eq!(steer_towards(at, [0.05, -0.9 * r], &cfg, 0.1), Action::BackwardLeft);
+    }
 }
 
 #[test]
-fn move_to_ball_reaches_the_ball_from_several_starts() {
+fn move_to_ball_reaches_the_ball_from_several_starts_with_either_body() {
     let cfg = WorldConfig::default();
     let far = Pose2::new(1.6, -1.2, 0.0);
-    let starts = [
-        Pose2::new(-1.0, 0.0, 0.0),       // facing the ball
-        Pose2::new(-1.0, 0.0, PI),        // facing away
-        Pose2::new(0.35, 0.3, 0.0),       // ball behind on the right
-        Pose2::new(0.0, -0.35, 0.0),      // ball inside the left turning circle
-        Pose2::new(1.0, 1.0, PI / 2.0),   // far, facing a wall
-        Pose2::new(-1.6, 1.1, -PI / 4.0), // from a corner
-    ];
-    for start in starts {
-        let mut w = World::new(cfg.clone(), 0).unwrap();
-        w.place([0.0, 0.0], [0.0, 0.0], [start, far]).unwrap();
-        let mut agent = MoveToBall::new(cfg.robot.clone());
-        let reached = (0..300).find(|_| {
-            let a = agent.act(&AgentView::of(&w, 0));
-            w.step([a, Action::Stop]).ball_touched[0]
-        });
-        assert!(reached.is_some(), "never reached the ball from {start:?}");
-        eprintln!("from {start:?}: {} steps", reached.unwrap());
+    for i in 0..2 {
+        let starts = [
+            Pose2::new(-1.0, 0.0, 0.0),       // facing the ball
+            Pose2::new(-1.0, 0.0, PI),        // facing away
+            Pose2::new(0.35, 0.3, 0.0),       // ball behind on the right
+            Pose2::new(0.0, -0.35, 0.0),      // ball inside the left turning circle
+            Pose2::new(1.0, 1.0, PI / 2.0),   // far, facing a wall
+            Pose2::new(-1.6, 1.1, -PI / 4.0), // from a corner
+        ];
+        for start in starts {
+            let mut w = World::new(cfg.clone(), 0).unwrap();
+            let mut poses = [far; 2];
+            poses[i] = start;
+            w.place([0.0, 0.0], [0.0, 0.0], poses).unwrap();
+            let mut agent = MoveToBall::new(cfg.robots[i].clone());
+            let reached = (0..300).find(|_| {
+                let mut a = [Action::Stop; 2];
+                a[i] = agent.act(&AgentView::of(&w, i));
+                w.step(a).ball_touched[i]
+            });
+            assert!(reached.is_some(), "robot {i} never reached the ball from {start:?}");
+            eprintln!("robot {i} from {start:?}: {} steps", reached.unwrap());
+        }
     }
 }
 
@@ -135,7 +141,7 @@ fn pass_trial(seed: u64) -> bool {
             break;
         }
     }
-    let mut passer = Passer::new(cfg.robot.clone(), cfg.ball.radius, seed);
+    let mut passer = Passer::new(cfg.robots[1].clone(), cfg.ball.radius, seed);
     for _ in 0..600 {
         let a = passer.act(&AgentView::of(&w, 1));
         let ev = w.step([Action::Stop, a]);
@@ -159,10 +165,10 @@ fn passer_delivers_the_ball_to_the_shooter() {
 #[test]
 fn passer_is_deterministic_and_aims_with_noise() {
     let cfg = WorldConfig::default();
-    let mut a = Passer::new(cfg.robot.clone(), cfg.ball.radius, 5);
-    let mut b = Passer::new(cfg.robot.clone(), cfg.ball.radius, 5);
+    let mut a = Passer::new(cfg.robots[1].clone(), cfg.ball.radius, 5);
+    let mut b = Passer::new(cfg.robots[1].clone(), cfg.ball.radius, 5);
     assert_eq!(a.aim_error(), b.aim_error());
-    let noise = cfg.robot.clone();
+    let noise = cfg.robots[1].clone();
     let errors: Vec<f32> =
         (0..50).map(|s| Passer::new(noise.clone(), cfg.ball.radius, s).aim_error()).collect();
     assert!(errors.iter().all(|e| e.abs() <= 0.15));

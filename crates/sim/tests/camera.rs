@@ -47,10 +47,6 @@ fn bad_configs_are_rejected_with_the_field_named() {
     assert_eq!(invalid_field(&CameraConfig { hfov_deg: 180.0, ..d.clone() }), "camera.hfov_deg");
     assert_eq!(invalid_field(&CameraConfig { hfov_deg: 0.0, ..d.clone() }), "camera.hfov_deg");
     assert_eq!(invalid_field(&CameraConfig { vfov_deg: f32::NAN, ..d.clone() }), "camera.vfov_deg");
-    assert_eq!(
-        invalid_field(&CameraConfig { tilt_deg: f32::INFINITY, ..d.clone() }),
-        "camera.tilt_deg"
-    );
     assert_eq!(invalid_field(&CameraConfig { near: 0.0, ..d.clone() }), "camera.near");
     assert_eq!(
         invalid_field(&CameraConfig { pixel_noise: -1.0, ..d.clone() }),
@@ -62,6 +58,11 @@ fn bad_configs_are_rejected_with_the_field_named() {
     );
     let bad_robot = RobotConfig { camera_height: f32::NAN, ..RobotConfig::default() };
     assert!(matches!(Camera::new(&d, &bad_robot), Err(Error::InvalidConfig { .. })));
+    let bad_tilt = RobotConfig { camera_tilt_deg: f32::INFINITY, ..RobotConfig::default() };
+    assert!(matches!(
+        Camera::new(&d, &bad_tilt),
+        Err(Error::InvalidConfig { field: "robot.camera_tilt_deg", .. })
+    ));
 }
 
 #[test]

@@ -22,10 +22,10 @@ fn run(noise: NoiseMode, seed: u64, steps: usize) -> (u64, u64, [usize; 2]) {
     let mut config = SoccerConfig::default();
     config.camera.noise = noise;
     let mut soccer = Soccer::new(config, seed).unwrap();
-    let robot = soccer.config().world.robot.clone();
+    let [shooter, passer_body] = soccer.config().world.robots.clone();
     let radius = soccer.config().world.ball.radius;
-    let mut chaser = MoveToBall::new(robot.clone());
-    let mut passer = Passer::new(robot, radius, seed);
+    let mut chaser = MoveToBall::new(shooter);
+    let mut passer = Passer::new(passer_body, radius, seed);
     let (mut frames, mut features) = (FNV_OFFSET, FNV_OFFSET);
     let mut seen = [0; 2];
     for _ in 0..steps {
@@ -68,7 +68,7 @@ fn real_frames_and_features_of_a_seeded_run_are_pinned() {
     );
 }
 
-const GOLDEN_SIM_FRAMES: u64 = 0x1b29_a406_e420_c838;
-const GOLDEN_SIM_FEATURES: u64 = 0xedf9_8359_691e_5fc3;
-const GOLDEN_REAL_FRAMES: u64 = 0xade3_55ba_e784_a78a;
-const GOLDEN_REAL_FEATURES: u64 = 0xcc18_3cec_d270_4f45;
+const GOLDEN_SIM_FRAMES: u64 = 0xdec3_9ee0_e951_5433;
+const GOLDEN_SIM_FEATURES: u64 = 0x2acd_970d_2e91_f1c0;
+const GOLDEN_REAL_FRAMES: u64 = 0xdf38_9ad5_718a_4330;
+const GOLDEN_REAL_FEATURES: u64 = 0x4d8b_7909_d43e_5932;

@@ -7,9 +7,10 @@ use cvasoccer_sim::world::{MAX_DT, MAX_SUBSTEPS, World, WorldConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// The fastest robot speed `c` accepts (the travel bound of `WorldConfig::validate`).
-fn fastest(c: &WorldConfig) -> f32 {
-    let limit = 0.5 * (0.5 * c.robot.width.min(c.robot.length)).min(c.field.wall_thickness);
+/// The fastest speed `c` accepts for robot `i` (the travel bound of `WorldConfig::validate`).
+fn fastest(c: &WorldConfig, i: usize) -> f32 {
+    let r = &c.robots[i];
+    let limit = 0.5 * (0.5 * r.width.min(r.length)).min(c.field.wall_thickness);
     0.999 * limit * c.substeps as f32 / c.dt
 }
 
@@ -54,9 +55,11 @@ fn bodies_stay_in_the_field_at_the_extremes_of_every_bound() {
             c.ball_angular_damping = 0.0;
             c.friction = 0.0;
             c.ball.mass = ball_mass;
-            c.robot.mass = robot_mass;
+            for i in 0..2 {
+                c.robots[i].mass = robot_mass;
+                c.robots[i].speed = fastest(&c, i);
+            }
             c.ball_start_velocity = [0.8 * MAX_BALL_SPEED, 0.6 * MAX_BALL_SPEED];
-            c.robot.speed = fastest(&c);
             cases.push(c);
         }
     }
@@ -86,14 +89,17 @@ fn values_past_the_bounds_are_refused_naming_the_field() {
     c.ball_start_velocity = [MAX_BALL_SPEED, 0.1];
     cases.push((c, "world.ball_start_velocity"));
     let mut c = base.clone();
-    c.robot.speed = fastest(&base) * 1.01 / 0.999;
-    cases.push((c, "robot.speed"));
+    c.robots[0].speed = fastest(&base, 0) * 1.01 / 0.999;
+    cases.push((c, "robots[0].speed"));
+    let mut c = base.clone();
+    c.robots[1].speed = fastest(&base, 1) * 1.01 / 0.999;
+    cases.push((c, "robots[1].speed"));
     let mut c = base.clone();
     c.ball.mass = MAX_MASS * 2.0;
     cases.push((c, "ball.mass"));
     let mut c = base.clone();
-    c.robot.mass = MIN_MASS / 2.0;
-    cases.push((c, "robot.mass"));
+    c.robots[1].mass = MIN_MASS / 2.0;
+    cases.push((c, "robots[1].mass"));
     let mut c = base.clone();
     c.field.length = 1e6;
     cases.push((c, "field.length"));

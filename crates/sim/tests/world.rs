@@ -24,66 +24,102 @@ fn speed(v: [f32; 2]) -> f32 {
 // ---------------------------------------------------------------------------------------------
 // Kinematics
 
-#[test]
-fn straight_drive_covers_speed_times_time() {
-    let mut w = world();
-    let start = Pose2::new(-1.5, -0.5, 0.0);
-    w.place([0.9, 1.0], [0.0, 0.0], [start, Pose2::new(1.5, 1.0, 0.0)]).unwrap();
-    let n = 60;
-    for _ in 0..n {
-        w.step([Action::Forward, Action::Stop]);
-    }
-    let p = w.robot_pose(0);
-    let t = n as f32 * w.config().dt;
-    let expected = w.config().robot.speed * t;
-    assert!(
-        (p.x - start.x - expected).abs() < 1e-3,
-        "covered {} m, expected {expected}",
-        p.x - start.x
-    );
-    assert!((p.y - start.y).abs() < 1e-4 && p.heading.abs() < 1e-4, "{p:?}");
-    // Backward covers the same distance the other way.
-    for _ in 0..n {
-        w.step([Action::Backward, Action::Stop]);
-    }
-    let q = w.robot_pose(0);
-    assert!((q.x - start.x).abs() < 2e-3, "{q:?}");
-    // The parked passer did not move.
-    assert_eq!(w.robot_pose(1), Pose2::new(1.5, 1.0, 0.0));
+/// Robot `i` at `pose`, the other parked out of its way.
+fn place_one(w: &mut World, i: usize, pose: Pose2, ball: [f32; 2]) {
+    let mut poses = PARKED;
+    poses[i] = pose;
+    w.place(ball, [0.0, 0.0], poses).unwrap();
+}
+
+/// Robot `i` drives `action`, the other stops.
+fn drive(i: usize, action: Action) -> [Action; 2] {
+    let mut a = [Action::Stop; 2];
+    a[i] = action;
+    a
 }
 
 #[test]
-fn full_circle_has_the_turning_radius() {
-    let mut w = world();
-    let cfg = w.config().clone();
-    let start = Pose2::new(-0.5, -0.6, 0.0);
-    w.place([1.5, 1.2], [0.0, 0.0], [start, Pose2::new(-1.6, 1.2, 0.0)]).unwrap();
-    let omega = cfg.max_yaw_rate();
-    let steps = (2.0 * std::f32::consts::PI / omega / cfg.dt).round() as usize;
-    let mut model = start;
-    let mut points = Vec::with_capacity(steps);
-    let mut max_dev = 0.0_f32;
-    for _ in 0..steps {
-        w.step([Action::ForwardLeft, Action::Stop]);
-        model = car_step(model, Action::ForwardLeft, &cfg.robot, cfg.dt);
-        let p = w.robot_pose(0);
-        max_dev = max_dev.max((p.x - model.x).hypot(p.y - model.y));
-        points.push([p.x, p.y]);
+fn the_default_robots_have_different_bodies() {
+    let [s, p] = WorldConfig::default().robots;
+    assert!(p.speed < s.speed, "the passer is the slower robot");
+    assert_ne!(p.max_steer, s.max_steer);
+    assert_ne!(p.camera_tilt_deg, s.camera_tilt_deg);
+}
+
+#[test]
+fn each_robot_drives_at_its_own_top_speed() {
+    let mut top = [0.0_f32; 2];
+    for i in 0..2 {
+        let mut w = world();
+        let start = Pose2::new(-1.5, -0.5 + 0.9 * i as f32, 0.0);
+        place_one(&mut w, i, start, [0.9, 1.0]);
+        let n = 60;
+        for _ in 0..n {
+            w.step(drive(i, Action::Forward));
+            top[i] = top[i].max(speed(w.robot_velocity(i).0));
+        }
+        let p = w.robot_pose(i);
+        let t = n as f32 * w.config().dt;
+        let expected = w.config().robots[i].speed * t;
+        assert!(
+            (p.x - start.x - expected).abs() < 1e-3,
+            "robot {i} covered {} m, expected {expected}",
+            p.x - start.x
+        );
+        assert!((p.y - start.y).abs() < 1e-4 && p.heading.abs() < 1e-4, "{p:?}");
+        let v = w.config().robots[i].speed;
+        assert!((top[i] - v).abs() < 1e-3 * v, "robot {i}: top speed {} vs {v}", top[i]);
+        // Backward covers the same distance the other way.
+        for _ in 0..n {
+            w.step(drive(i, Action::Backward));
+        }
+        let q = w.robot_pose(i);
+        assert!((q.x - start.x).abs() < 2e-3, "{q:?}");
+        // The parked robot did not move.
+        assert_eq!(w.robot_pose(1 - i), PARKED[1 - i]);
     }
-    let r = cfg.robot.turning_radius();
-    // The centre of rotation is on the robot's left at distance R.
-    let centre = [start.x, start.y + r];
-    let mean = points.iter().map(|p| (p[0] - centre[0]).hypot(p[1] - centre[1])).sum::<f32>()
-        / points.len() as f32;
-    assert!((mean - r).abs() < 0.02 * r, "radius {mean} vs turning radius {r}");
-    for p in &points {
-        let d = (p[0] - centre[0]).hypot(p[1] - centre[1]);
-        assert!((d - r).abs() < 0.03 * r, "point {p:?} at {d} from the centre");
+    // The measured speeds tell the two bodies apart.
+    assert!(top[1] < 0.9 * top[0], "top speeds {top:?}");
+}
+
+#[test]
+fn full_circle_has_each_robots_turning_radius() {
+    let mut radii = [0.0_f32; 2];
+    for i in 0..2 {
+        let mut w = world();
+        let cfg = w.config().clone();
+        let start = Pose2::new(-0.5, -0.6, 0.0);
+        place_one(&mut w, i, start, [1.5, 1.2]);
+        let omega = cfg.max_yaw_rate(i);
+        let steps = (2.0 * std::f32::consts::PI / omega / cfg.dt).round() as usize;
+        let mut model = start;
+        let mut points = Vec::with_capacity(steps);
+        let mut max_dev = 0.0_f32;
+        for _ in 0..steps {
+            w.step(drive(i, Action::ForwardLeft));
+            model = car_step(model, Action::ForwardLeft, &cfg.robots[i], cfg.dt);
+            let p = w.robot_pose(i);
+            max_dev = max_dev.max((p.x - model.x).hypot(p.y - model.y));
+            points.push([p.x, p.y]);
+        }
+        let r = cfg.robots[i].turning_radius();
+        // The centre of rotation is on the robot's left at distance R.
+        let centre = [start.x, start.y + r];
+        let mean = points.iter().map(|p| (p[0] - centre[0]).hypot(p[1] - centre[1])).sum::<f32>()
+            / points.len() as f32;
+        assert!((mean - r).abs() < 0.02 * r, "robot {i}: radius {mean} vs turning radius {r}");
+        for p in &points {
+            let d = (p[0] - centre[0]).hypot(p[1] - centre[1]);
+            assert!((d - r).abs() < 0.03 * r, "point {p:?} at {d} from the centre");
+        }
+        // Back near the start after one period, and the world followed the car model closely.
+        let end = w.robot_pose(i);
+        assert!((end.x - start.x).hypot(end.y - start.y) < 0.05, "{end:?}");
+        assert!(max_dev < 2e-3, "world deviates from the car model by {max_dev} m");
+        radii[i] = mean;
     }
-    // Back near the start after one period, and the world followed the car model closely.
-    let end = w.robot_pose(0);
-    assert!((end.x - start.x).hypot(end.y - start.y) < 0.05, "{end:?}");
-    assert!(max_dev < 2e-3, "world deviates from the car model by {max_dev} m");
+    // The passer's larger steering limit gives it the tighter circle.
+    assert!(radii[1] < 0.9 * radii[0], "measured radii {radii:?}");
 }
 
 #[test]
@@ -99,7 +135,7 @@ fn steering_sign_convention_in_the_world() {
     // to the left.
     assert!(p.heading < -0.1 && p.x < -0.5 && p.y > 0.0, "{p:?}");
     let predicted = (0..10).fold(Pose2::new(-0.5, 0.0, 0.0), |q, _| {
-        predicted_pose(w.config(), q, Action::BackwardLeft)
+        predicted_pose(w.config(), 0, q, Action::BackwardLeft)
     });
     assert!((predicted.heading - p.heading).abs() < 1e-3, "{predicted:?} vs {p:?}");
 }
@@ -109,7 +145,7 @@ fn robots_cannot_leave_the_field() {
     let cfg = WorldConfig::default();
     let (hl, hw) = (cfg.field.length / 2.0, cfg.field.width / 2.0);
     let inside = |p: Pose2| {
-        robot_corners(p, &cfg.robot).iter().all(|c| {
+        robot_corners(p, &cfg.robots[0]).iter().all(|c| {
             let in_field = c[0].abs() <= hl + 0.02 && c[1].abs() <= hw + 0.02;
             let in_goal = c[0] > hl
                 && c[0] <= hl + cfg.field.goal_depth + 0.02
@@ -129,7 +165,7 @@ fn robots_cannot_leave_the_field() {
         }
     }
     let p = w.robot_pose(0);
-    assert!((p.x - (-hl + cfg.robot.length / 2.0)).abs() < 0.02, "{p:?}");
+    assert!((p.x - (-hl + cfg.robots[0].length / 2.0)).abs() < 0.02, "{p:?}");
     // Random driving of both robots for 40 s.
     let mut walkers = [RandomWalk::new(3), RandomWalk::new(4)];
     for _ in 0..1200 {
@@ -275,7 +311,7 @@ fn hash_state(h: &mut u64, w: &World) {
 /// Scripted agents for robot 0 (move to ball) and robot 1 (passer).
 fn agents(w: &World, seed: u64) -> (MoveToBall, Passer) {
     let c = w.config();
-    (MoveToBall::new(c.robot.clone()), Passer::new(c.robot.clone(), c.ball.radius, seed))
+    (MoveToBall::new(c.robots[0].clone()), Passer::new(c.robots[1].clone(), c.ball.radius, seed))
 }
 
 fn run(w: &mut World, a: &mut (MoveToBall, Passer), steps: usize, h: &mut u64) {
@@ -289,7 +325,7 @@ fn run(w: &mut World, a: &mut (MoveToBall, Passer), steps: usize, h: &mut u64) {
 fn trajectory_hash(seed: u64) -> u64 {
     // Robot 0 chases the ball, robot 1 random-walks (simple, stable behaviours).
     let mut w = World::new(WorldConfig::default(), seed).unwrap();
-    let mut chaser = MoveToBall::new(w.config().robot.clone());
+    let mut chaser = MoveToBall::new(w.config().robots[0].clone());
     let mut walker = RandomWalk::new(seed);
     let mut h = 0xcbf2_9ce4_8422_2325;
     for _ in 0..600 {
@@ -302,7 +338,7 @@ fn trajectory_hash(seed: u64) -> u64 {
 
 /// Pinned hash of a seeded 600-step trajectory with scripted agents. If a change of the physics is
 /// intended, record the new value (and say why in the commit).
-const GOLDEN_HASH: u64 = 0x8453_1663_6476_800c;
+const GOLDEN_HASH: u64 = 0x6a99_4337_ccc2_c80b;
 
 #[test]
 fn golden_trajectory_hash() {
@@ -316,7 +352,7 @@ fn golden_trajectory_hash() {
 fn the_golden_run_has_contacts() {
     // The golden run exercises the contact solver (robot-ball and robot-wall contacts).
     let mut w = World::new(WorldConfig::default(), 42).unwrap();
-    let mut chaser = MoveToBall::new(w.config().robot.clone());
+    let mut chaser = MoveToBall::new(w.config().robots[0].clone());
     let mut walker = RandomWalk::new(42);
     let (mut touches, mut walls) = (0, 0);
     for _ in 0..600 {
@@ -473,7 +509,13 @@ fn invalid_configs_are_rejected() {
     };
     assert_eq!(bad(&|c| c.field.length = -4.0), "field.length");
     assert_eq!(bad(&|c| c.ball.radius = 0.0), "ball.radius");
-    assert_eq!(bad(&|c| c.robot.wheelbase = f32::NAN), "robot.wheelbase");
+    assert_eq!(bad(&|c| c.robots[0].wheelbase = f32::NAN), "robots[0].wheelbase");
+    assert_eq!(bad(&|c| c.robots[1].speed = 0.0), "robots[1].speed");
+    assert_eq!(bad(&|c| c.robots[1].speed = 5.0), "robots[1].speed"); // too far per step
+    assert_eq!(bad(&|c| c.robots[0].max_steer = 1.6), "robots[0].max_steer");
+    assert_eq!(bad(&|c| c.robots[1].max_steer = -0.1), "robots[1].max_steer");
+    assert_eq!(bad(&|c| c.robots[0].camera_tilt_deg = 90.0), "robots[0].camera_tilt_deg");
+    assert_eq!(bad(&|c| c.robots[1].camera_tilt_deg = f32::NAN), "robots[1].camera_tilt_deg");
     assert_eq!(bad(&|c| c.dt = 0.0), "world.dt");
     assert_eq!(bad(&|c| c.dt = -1.0 / 30.0), "world.dt");
     assert_eq!(bad(&|c| c.substeps = 0), "world.substeps");
@@ -527,7 +569,7 @@ fn substeps_keep_the_kinematics_and_the_damping() {
     let mut model = start;
     for _ in 0..30 {
         w.step([Action::ForwardRight, Action::Stop]);
-        model = predicted_pose(&cfg, model, Action::ForwardRight);
+        model = predicted_pose(&cfg, 0, model, Action::ForwardRight);
     }
     let p = w.robot_pose(0);
     assert!((p.x - model.x).hypot(p.y - model.y) < 1e-3, "{p:?} vs {model:?}");

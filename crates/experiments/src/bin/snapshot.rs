@@ -47,11 +47,11 @@ fn run(args: &Args) -> cvasoccer_sim::Result<()> {
     let shooter = config.world.shooter_start;
     config.world.passer_start = Pose2::new(px, py, (shooter.y - py).atan2(shooter.x - px));
     config.camera.noise = if args.real { NoiseMode::Real } else { NoiseMode::Sim };
-    let robot = config.world.robot.clone();
+    let robots = config.world.robots.clone();
     let ball_radius = config.world.ball.radius;
     let mut soccer = Soccer::new(config, args.seed)?;
-    let mut chaser = MoveToBall::new(robot.clone());
-    let mut passer = Passer::new(robot.clone(), ball_radius, args.seed);
+    let mut chaser = MoveToBall::new(robots[SHOOTER].clone());
+    let mut passer = Passer::new(robots[PASSER].clone(), ball_radius, args.seed);
     for _ in 0..args.steps {
         let w = soccer.world();
         let actions =
@@ -80,7 +80,7 @@ fn run(args: &Args) -> cvasoccer_sim::Result<()> {
             write_mask_png(&path, frame.width, frame.height, &mask)?;
         }
     }
-    let top = draw_top_down(soccer.scene(), &soccer.config().camera, &robot, 100.0)?;
+    let top = draw_top_down(soccer.scene(), &soccer.config().camera, &robots, 100.0)?;
     write_rgb_png(args.out.join("top_down.png"), top.width, top.height, &top.rgb)?;
     println!("wrote PNGs to {} after {} steps", args.out.display(), args.steps);
     Ok(())

@@ -77,7 +77,8 @@ pub fn explore_other(
 ) -> Result<ExplorationLog> {
     crate::check_hold("agents.hold", config.hold)?;
     let mut world = Soccer::new(soccer.clone(), seed)?;
-    let robot = soccer.world.robot.clone();
+    // The passer moves with its own body (speed and steering limit).
+    let robot = soccer.world.robots[PASSER].clone();
     let mut log = ExplorationLog::default();
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x07E5);
     for e in 0..config.episodes {

@@ -27,6 +27,10 @@ pub struct Table1Config {
     /// `None` skips it. Default 1–3 steps: the goal's lag depends on how long exploratory
     /// actions are held (see [`Table1::short_hold_rows`]).
     pub short_hold: Option<[u32; 2]>,
+    /// Seeds of the table (`seed`, `seed + 1`, …; run in parallel); default 10. The main rows,
+    /// the search curves and the short-hold rows are those of the first seed; every row's lag,
+    /// order and log|R̂| are also summarised over all seeds ([`Table1::spread`]).
+    pub seeds: usize,
 }
 
 impl Default for Table1Config {
@@ -35,6 +39,7 @@ impl Default for Table1Config {
             run: RunConfig::default(),
             agents: AgentExploreConfig::default(),
             short_hold: Some([1, 3]),
+            seeds: 10,
         }
     }
 }
@@ -50,6 +55,7 @@ impl Table1Config {
         if let Some(hold) = self.short_hold {
             crate::check_hold("table1.short_hold", hold)?;
         }
+        seed_list("table1.seeds", 0, self.seeds)?;
         Ok(())
     }
 }
@@ -76,6 +82,12 @@ pub struct Table1 {
     /// The hold (steps) of `short_hold_rows`' explorations.
     #[serde(default)]
     pub short_hold: Option<[u32; 2]>,
+    /// The seeds the table ran with; `rows` are those of the first.
+    #[serde(default)]
+    pub seeds: Vec<u64>,
+    /// Every row over all seeds: the chosen lags and orders, log|R̂| as mean ± std.
+    #[serde(default)]
+    pub spread: Vec<RowSpread>,
 }
 
 /// The paper's Table 1.
@@ -101,12 +113,20 @@ pub(crate) fn identify_row(
     Ok((ModelRow::of(agent, &id, &data)?, id))
 }
 
-/// Runs Table 1 with `seed`.
+/// Runs Table 1 with the seeds `seed`, `seed + 1`, … ([`Table1Config::seeds`]), in parallel.
 pub fn table1(config: &Table1Config, seed: u64, cancel: Option<&AtomicBool>) -> Result<Table1> {
     config.validate()?;
+    let seeds = seed_list("table1.seeds", seed, config.seeds)?;
+    let per_seed: Vec<Result<Vec<(ModelRow, Identification)>>> =
+        seeds.par_iter().map(|&s| table1_rows(&config.run, &config.agents, s, cancel)).collect();
+    let per_seed: Vec<Vec<(ModelRow, Identification)>> =
+        per_seed.into_iter().collect::<Result<_>>()?;
+    let tables: Vec<Vec<ModelRow>> =
+        per_seed.iter().map(|t| t.iter().map(|(r, _)| r.clone()).collect()).collect();
+    let spread = RowSpread::all(&tables);
     let mut rows = Vec::new();
     let mut search = Vec::new();
-    for (row, id) in table1_rows(&config.run, &config.agents, seed, cancel)? {
+    for (row, id) in per_seed.into_iter().next().unwrap_or_default() {
         search.push((row.agent.clone(), search_curve(&id)));
         rows.push(row);
     }
@@ -120,7 +140,15 @@ pub fn table1(config: &Table1Config, seed: u64, cancel: Option<&AtomicBool>) -> 
         None => Vec::new(),
     };
     let short_hold = config.short_hold;
-    Ok(Table1 { rows, paper: PAPER_TABLE1.to_vec(), search, short_hold_rows, short_hold })
+    Ok(Table1 {
+        rows,
+        paper: PAPER_TABLE1.to_vec(),
+        search,
+        short_hold_rows,
+        short_hold,
+        seeds,
+        spread,
+    })
 }
 
 /// Table 1's four identifications: goal, ball, random walk, move to the ball.

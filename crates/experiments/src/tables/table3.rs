@@ -5,6 +5,7 @@ use std::sync::atomic::AtomicBool;
 use cvasoccer_core::order::Identification;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::*;
@@ -15,7 +16,7 @@ use cvasoccer_sim::error::Result;
 use cvasoccer_sim::perception::{Soccer, SoccerConfig, Viewers};
 use cvasoccer_sim::robot::Action;
 use cvasoccer_sim::task::add_feature_noise;
-use cvasoccer_sim::world::NUM_ROBOTS;
+use cvasoccer_sim::world::{NUM_ROBOTS, PASSER};
 
 // ------------------------------------------------------------------------------------------------
 // Table 3 and the model swap
@@ -32,6 +33,9 @@ pub struct Table3Config {
     pub steps: usize,
     /// Measurement noise (pixels) on both robots' features, on top of the noisy camera.
     pub feature_noise: f32,
+    /// Seeds of the table (`seed`, `seed + 1`, …; run in parallel); default 10. The main rows and
+    /// swap rows are those of the first seed; [`Table3`]'s spreads summarise all seeds.
+    pub seeds: usize,
 }
 
 impl Table3Config {
@@ -42,6 +46,7 @@ impl Table3Config {
     pub fn validate(&self) -> Result<()> {
         self.run.validate()?;
         crate::check_steps("table3", self.episodes, self.steps)?;
+        seed_list("table3.seeds", 0, self.seeds)?;
         cvasoccer_sim::config::non_negative("table3.feature_noise", self.feature_noise)
     }
 }
@@ -53,6 +58,7 @@ impl Default for Table3Config {
             episodes: 120,
             steps: 150,
             feature_noise: cvasoccer_sim::task::TaskConfig::default().feature_noise,
+            seeds: 10,
         }
     }
 }
@@ -70,6 +76,38 @@ pub struct Table3 {
     pub paper_passer: Vec<PaperRow>,
     /// Model swap: one row per (object, model owner → data owner).
     pub swap: Vec<SwapRow>,
+    /// The seeds the table ran with; the rows above are those of the first.
+    #[serde(default)]
+    pub seeds: Vec<u64>,
+    /// From the shooter, over all seeds.
+    #[serde(default)]
+    pub shooter_spread: Vec<RowSpread>,
+    /// From the passer, over all seeds.
+    #[serde(default)]
+    pub passer_spread: Vec<RowSpread>,
+    /// The swap over all seeds, in the order of `swap`.
+    #[serde(default)]
+    pub swap_spread: Vec<SwapSpread>,
+}
+
+/// One swap row over seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SwapSpread {
+    /// "ball" or "other robot".
+    pub object: String,
+    /// Whose model.
+    pub model_of: String,
+    /// Whose observations.
+    pub data_of: String,
+    /// The summed MSE (pixels²).
+    pub mse: MeanStd,
+    /// log det of the error covariance (pixels).
+    pub log_det: MeanStd,
+    /// Seeds in which this model's log det on these data exceeds that of the data owner's own
+    /// model (0 for the owner's own rows): the swap predicts worse.
+    pub worse_than_own: usize,
+    /// Seeds with both rows (this one and the owner's own).
+    pub compared: usize,
 }
 
 /// One-step prediction error of a model on one robot's observations.
@@ -105,7 +143,7 @@ pub fn explore_pair(
     let mut world = Soccer::new(soccer.clone(), seed)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7AB3);
     let mut logs = [ExplorationLog::default(), ExplorationLog::default()];
-    let (robot, radius) = (soccer.world.robot.clone(), soccer.world.ball.radius);
+    let (robot, radius) = (soccer.world.robots[PASSER].clone(), soccer.world.ball.radius);
     for e in 0..config.episodes {
         cancelled(cancel)?;
         let s = seed.wrapping_add(e as u64);
@@ -141,12 +179,80 @@ pub fn explore_pair(
     Ok(logs)
 }
 
-/// Runs Table 3 and the model swap with `seed`.
+/// One seed's Table 3: the rows from the shooter, from the passer, and the swap.
+type Table3Once = (Vec<ModelRow>, Vec<ModelRow>, Vec<SwapRow>);
+
+/// Runs Table 3 and the model swap with the seeds `seed`, `seed + 1`, …
+/// ([`Table3Config::seeds`]), in parallel.
 pub fn table3(config: &Table3Config, seed: u64, cancel: Option<&AtomicBool>) -> Result<Table3> {
     config.validate()?;
     let mut soccer = config.run.soccer.clone();
     soccer.camera.noise = NoiseMode::Real;
-    let [shooter_log, passer_log] = explore_pair(&soccer, config, seed, cancel)?;
+    let seeds = seed_list("table3.seeds", seed, config.seeds)?;
+    let runs: Vec<Result<Table3Once>> =
+        seeds.par_iter().map(|&s| table3_once(config, &soccer, s, cancel)).collect();
+    let runs: Vec<Table3Once> = runs.into_iter().collect::<Result<_>>()?;
+    let shooter_tables: Vec<Vec<ModelRow>> = runs.iter().map(|r| r.0.clone()).collect();
+    let passer_tables: Vec<Vec<ModelRow>> = runs.iter().map(|r| r.1.clone()).collect();
+    let swaps: Vec<&Vec<SwapRow>> = runs.iter().map(|r| &r.2).collect();
+    let swap_spread = swap_spread(&swaps);
+    let (shooter, passer, swap) = runs.into_iter().next().unwrap_or_default();
+    Ok(Table3 {
+        shooter,
+        passer,
+        paper_shooter: PAPER_TABLE3_SHOOTER.to_vec(),
+        paper_passer: PAPER_TABLE3_PASSER.to_vec(),
+        swap,
+        seeds,
+        shooter_spread: RowSpread::all(&shooter_tables),
+        passer_spread: RowSpread::all(&passer_tables),
+        swap_spread,
+    })
+}
+
+/// The swap rows of every seed summarised, in the first seed's row order.
+fn swap_spread(swaps: &[&Vec<SwapRow>]) -> Vec<SwapSpread> {
+    let Some(first) = swaps.first() else { return Vec::new() };
+    let find = |v: &Vec<SwapRow>, object: &str, model_of: &str, data_of: &str| {
+        v.iter()
+            .find(|r| r.object == object && r.model_of == model_of && r.data_of == data_of)
+            .cloned()
+    };
+    first
+        .iter()
+        .map(|r| {
+            let same: Vec<SwapRow> =
+                swaps.iter().filter_map(|v| find(v, &r.object, &r.model_of, &r.data_of)).collect();
+            let (mut worse, mut compared) = (0, 0);
+            for v in swaps {
+                if let (Some(this), Some(own)) = (
+                    find(v, &r.object, &r.model_of, &r.data_of),
+                    find(v, &r.object, &r.data_of, &r.data_of),
+                ) {
+                    compared += 1;
+                    worse += usize::from(this.log_det > own.log_det);
+                }
+            }
+            SwapSpread {
+                object: r.object.clone(),
+                model_of: r.model_of.clone(),
+                data_of: r.data_of.clone(),
+                mse: MeanStd::of(same.iter().map(|x| x.mse)),
+                log_det: MeanStd::of(same.iter().map(|x| x.log_det)),
+                worse_than_own: worse,
+                compared,
+            }
+        })
+        .collect()
+}
+
+fn table3_once(
+    config: &Table3Config,
+    soccer: &SoccerConfig,
+    seed: u64,
+    cancel: Option<&AtomicBool>,
+) -> Result<Table3Once> {
+    let [shooter_log, passer_log] = explore_pair(soccer, config, seed, cancel)?;
     let search = &config.run.search;
     type View<'a> = (&'a str, &'a ExplorationLog, Vec<(&'a str, Object)>);
     let views: [View<'_>; 2] = [
@@ -193,11 +299,5 @@ pub fn table3(config: &Table3Config, seed: u64, cancel: Option<&AtomicBool>) -> 
     }
     let strip =
         |v: &Vec<(ModelRow, Identification, Object)>| v.iter().map(|r| r.0.clone()).collect();
-    Ok(Table3 {
-        shooter: strip(&tables[0]),
-        passer: strip(&tables[1]),
-        paper_shooter: PAPER_TABLE3_SHOOTER.to_vec(),
-        paper_passer: PAPER_TABLE3_PASSER.to_vec(),
-        swap,
-    })
+    Ok((strip(&tables[0]), strip(&tables[1]), swap))
 }
