@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 
 use super::plot::{LinePlot, PLOT_COLOURS};
 use super::tables::{
-    Fig5, Fig5Config, ModelRow, PaperRow, Table1, Table1Config, Table2, Table2Cell, Table2Config,
-    Table3, Table3Config, fig5, table1, table2, table3,
+    Fig5, Fig5Config, ModelRow, PaperRow, RowSpread, Table1, Table1Config, Table2, Table2Cell,
+    Table2Config, Table3, Table3Config, fig5, table1, table2, table3,
 };
 use super::{Object, Outcomes, QuantizerKind, RunConfig, StateKind};
 use cvasoccer_sim::error::{Error, Result};
@@ -117,6 +117,8 @@ impl ReproduceConfig {
         c.table2.seeds = 2;
         c.table3.run = run.clone();
         c.table3.episodes = 40;
+        c.table1.seeds = 3;
+        c.table3.seeds = 3;
         c.fig5.run = run;
         c
     }
@@ -180,6 +182,8 @@ impl ReproduceConfig {
         c.table3.run = run.clone();
         c.table3.episodes = 15;
         c.table3.steps = 100;
+        c.table1.seeds = 2;
+        c.table3.seeds = 2;
         c.fig5.run = run;
         c.fig5.steps = 100;
         c
@@ -387,14 +391,77 @@ fn model_table(title: &str, rows: &[ModelRow], paper: &[PaperRow]) -> String {
     s
 }
 
+/// The spread over seeds of a table's rows: the chosen lags counted, the orders' min / median /
+/// max and how many sit at the search's order cap, log|R̂| as mean ± std.
+fn spread_table(title: &str, seeds: &[u64], rows: &[RowSpread], paper: &[PaperRow]) -> String {
+    type R = RowSpread;
+    let mut s = format!(
+        "**{title}, over {} seeds ({}–{})**\n\n",
+        seeds.len(),
+        seeds.first().copied().unwrap_or(0),
+        seeds.last().copied().unwrap_or(0)
+    );
+    s.push_str("| agent | l (value×seeds) | n min / median / max | n at the order cap | log\\|R̂\\| (standardised) | log\\|R̂\\| (pixels) | AIC | paper l | paper n |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|\n");
+    let counts = |v: &[usize]| {
+        R::counts(v).iter().map(|(x, c)| format!("{x}×{c}")).collect::<Vec<_>>().join(", ")
+    };
+    for (i, r) in rows.iter().enumerate() {
+        let p = paper.get(i);
+        let (lo, med, hi) = R::min_median_max(&r.orders).unwrap_or((0, 0, 0));
+        let cap = match R::min_median_max(&r.order_caps) {
+            Some((a, _, b)) if a == b => format!("{} (cap {a})", r.at_cap),
+            Some((a, _, b)) => format!("{} (cap {a}–{b})", r.at_cap),
+            None => "–".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {lo} / {med} / {hi} | {cap} | {:.3} ± {:.3} | {:.3} ± {:.3} | {:.0} ± {:.0} | {} | {} |",
+            r.agent,
+            counts(&r.lags),
+            r.log_det_r.mean,
+            r.log_det_r.std,
+            r.log_det_r_pixels.mean,
+            r.log_det_r_pixels.std,
+            r.aic.mean,
+            r.aic.std,
+            p.map_or("–".into(), |p| p.lag.to_string()),
+            p.map_or("–".into(), |p| p.order.to_string()),
+        );
+    }
+    let capped: usize = rows.iter().map(|r| r.at_cap).sum();
+    if capped > 0 {
+        let _ = writeln!(
+            s,
+            "\n{capped} of the chosen orders above sit at the search's order cap (the largest order \
+             tried at the chosen lag): the criterion may keep falling beyond it \
+             (`search.max_order`)."
+        );
+    } else {
+        s.push_str("\nNo chosen order sits at the search's order cap.\n");
+    }
+    s
+}
+
 /// The Markdown of Table 1.
 #[must_use]
 pub fn table1_markdown(t: &Table1) -> String {
-    let mut s = model_table("Table 1: estimated dimensions (simulation)", &t.rows, &t.paper);
+    let mut s = model_table(
+        &format!(
+            "Table 1: estimated dimensions (simulation), seed {}",
+            t.seeds.first().copied().unwrap_or(0)
+        ),
+        &t.rows,
+        &t.paper,
+    );
+    if !t.spread.is_empty() {
+        s.push('\n');
+        s.push_str(&spread_table("Table 1", &t.seeds, &t.spread, &t.paper));
+    }
     if let (Some([lo, hi]), false) = (t.short_hold, t.short_hold_rows.is_empty()) {
         let title = format!(
             "The same, from explorations whose random actions are held {lo}–{hi} steps \
-             (`table1.short_hold`)"
+             (`table1.short_hold`), first seed only"
         );
         s.push('\n');
         s.push_str(&model_table(&title, &t.short_hold_rows, &t.paper));
@@ -461,15 +528,62 @@ fn outcomes_markdown(t: &Table2) -> String {
 /// The Markdown of Table 3 and the swap.
 #[must_use]
 pub fn table3_markdown(t: &Table3) -> String {
-    let mut s =
-        model_table("Table 3 (real noise mode), from the shooter", &t.shooter, &t.paper_shooter);
+    let first = t.seeds.first().copied().unwrap_or(0);
+    let mut s = model_table(
+        &format!("Table 3 (real noise mode), from the shooter, seed {first}"),
+        &t.shooter,
+        &t.paper_shooter,
+    );
     s.push('\n');
     s.push_str(&model_table(
-        "Table 3 (real noise mode), from the passer",
+        &format!("Table 3 (real noise mode), from the passer, seed {first}"),
         &t.passer,
         &t.paper_passer,
     ));
-    s.push_str("\n**Model swap: one-step prediction error of each robot's model on each robot's observations**\n\n");
+    if !t.shooter_spread.is_empty() {
+        s.push('\n');
+        s.push_str(&spread_table(
+            "Table 3 from the shooter",
+            &t.seeds,
+            &t.shooter_spread,
+            &t.paper_shooter,
+        ));
+        s.push('\n');
+        s.push_str(&spread_table(
+            "Table 3 from the passer",
+            &t.seeds,
+            &t.passer_spread,
+            &t.paper_passer,
+        ));
+    }
+    if !t.swap_spread.is_empty() {
+        let _ = write!(
+            s,
+            "\n**Model swap over {} seeds: one-step prediction error of each robot's model on each \
+             robot's observations (mean ± std)**\n\n",
+            t.seeds.len()
+        );
+        s.push_str("| object | model of | data of | MSE (pixels²) | log det (pixels) | seeds where worse than the data owner's own model |\n|---|---|---|---|---|---|\n");
+        for r in &t.swap_spread {
+            let worse = if r.model_of == r.data_of {
+                "(own model)".to_owned()
+            } else {
+                format!("{} / {}", r.worse_than_own, r.compared)
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {:.2} ± {:.2} | {:.2} ± {:.2} | {worse} |",
+                r.object,
+                r.model_of,
+                r.data_of,
+                r.mse.mean,
+                r.mse.std,
+                r.log_det.mean,
+                r.log_det.std
+            );
+        }
+    }
+    s.push_str("\n**Model swap, first seed: one-step prediction error of each robot's model on each robot's observations**\n\n");
     s.push_str("| object | model of | data of | MSE (pixels², summed over channels; dominated by the areas) | log det of the error covariance (pixels) |\n|---|---|---|---|---|\n");
     for r in &t.swap {
         let _ = writeln!(
@@ -508,6 +622,7 @@ fn markdown(r: &Report) -> String {
     s.push_str("\nLearning curves (success rate of the exploring policy per block of training episodes, mean over seeds): `learning_shoot.png`, `learning_pass.png`.\n\n");
     s.push_str("## Table 3\n\n");
     s.push_str(&table3_markdown(&r.table3));
+    s.push_str(&bodies_markdown(&r.config.table3.run.soccer.world.robots));
     s.push_str(TABLE3_NOTES);
     s.push_str("\n## Fig. 5\n\n");
     let _ = writeln!(
@@ -669,6 +784,30 @@ The outcome table above shows where the episodes are lost. The ablations behind 
 (training length, quantiser resolution, decision interval, λ, Sarsa against Q-learning, states
 per object, coasting) are in `docs/experiments.md`, each with the settings that regenerate it.
 ";
+
+/// The two robots' bodies in words, from the configuration the run used.
+fn bodies_markdown(robots: &[cvasoccer_sim::config::RobotConfig]) -> String {
+    let mut s = String::from(
+        "\nThe two robots' bodies (`world.robots` in `config.json`), which the swap puts to the \
+         test: ",
+    );
+    let parts: Vec<String> = robots
+        .iter()
+        .zip(["shooter", "passer"])
+        .map(|(r, name)| {
+            format!(
+                "{name} {} m/s, steering limit {} rad (turning radius {:.3} m), camera tilt {}°",
+                r.speed,
+                r.max_steer,
+                r.turning_radius(),
+                r.camera_tilt_deg
+            )
+        })
+        .collect();
+    s.push_str(&parts.join("; "));
+    s.push_str(".\n");
+    s
+}
 
 const TABLE3_NOTES: &str = "
 Both robots move (the shooter with held random actions, the passer with its scripted pass

@@ -68,6 +68,25 @@ fn tiny_reproduction_writes_a_complete_report() {
     assert_eq!(report.table3.passer.len(), 2);
     assert_eq!(report.table3.swap.len(), 8);
     assert!(report.table3.swap.iter().all(|r| r.mse.is_finite() && r.mse > 0.0));
+    // Both tables over the configured seeds: every row's lags and orders, one per seed.
+    let seed = tiny().seed;
+    assert_eq!(report.table1.seeds, vec![seed, seed + 1]);
+    assert_eq!(report.table3.seeds, vec![seed, seed + 1]);
+    assert_eq!(agents(&report.table1.rows), {
+        report.table1.spread.iter().map(|r| r.agent.clone()).collect::<Vec<_>>()
+    });
+    for r in report.table1.spread.iter().chain(&report.table3.shooter_spread) {
+        assert_eq!((r.lags.len(), r.orders.len()), (2, 2), "{r:?}");
+        assert!(r.order_caps.iter().zip(&r.orders).all(|(c, n)| n <= c), "{r:?}");
+        assert_eq!(r.log_det_r.n, 2);
+    }
+    assert_eq!(report.table1.spread[0].lags[0], report.table1.rows[0].lag);
+    assert_eq!((report.table3.shooter_spread.len(), report.table3.passer_spread.len()), (3, 2));
+    assert_eq!(report.table3.swap_spread.len(), 8);
+    for r in &report.table3.swap_spread {
+        let own = r.model_of == r.data_of;
+        assert!(r.compared == 2 && (!own || r.worse_than_own == 0), "{r:?}");
+    }
     // Fig. 5 traces are full length and of pixel size.
     assert_eq!(report.fig5.ball_y.len(), 100);
     assert!(report.fig5.rms.iter().all(|r| r.is_finite() && *r > 0.0 && *r < 50.0));
@@ -77,7 +96,17 @@ fn tiny_reproduction_writes_a_complete_report() {
         assert!(!run.train.curve.is_empty());
     }
     let md = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
-    for heading in ["## Table 1", "## Table 2", "## Table 3", "## Fig. 5", "78.5", "53.2"] {
+    for heading in [
+        "## Table 1",
+        "## Table 2",
+        "## Table 3",
+        "## Fig. 5",
+        "78.5",
+        "53.2",
+        "over 2 seeds",
+        "Model swap over 2 seeds",
+        "camera tilt -30°",
+    ] {
         assert!(md.contains(heading), "REPORT.md lacks {heading}");
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -306,4 +335,15 @@ fn quick_passing_cva_states_beat_the_current_features() {
         assert!(b > a, "CVA {b} not above current {a}");
     }
     assert!(cva.mean > current.mean + 0.10, "CVA {} vs current {}", cva.mean, current.mean);
+}
+
+#[test]
+fn row_spreads_count_lags_and_orders() {
+    use cvasoccer_experiments::tables::{MeanStd, RowSpread};
+    assert_eq!(RowSpread::counts(&[3, 2, 3, 3]), vec![(2, 1), (3, 3)]);
+    assert_eq!(RowSpread::min_median_max(&[4, 9, 6, 5]), Some((4, 5, 9)));
+    assert_eq!(RowSpread::min_median_max(&[]), None);
+    let m = MeanStd::of([1.0, 3.0, f64::NAN]);
+    assert_eq!((m.mean, m.n), (2.0, 2));
+    assert!((m.std - 2.0_f64.sqrt()).abs() < 1e-12);
 }
