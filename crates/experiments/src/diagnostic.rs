@@ -92,7 +92,7 @@ fn oracle_action(task: &Task) -> Action {
     let (c, s) = (me.heading.cos(), me.heading.sin());
     let (xs, ys) = ((bx - me.x) * c + (by - me.y) * s, -(bx - me.x) * s + (by - me.y) * c);
     let (vxs, vys) = (vx * c + vy * s, -vx * s + vy * c);
-    let lead = ORACLE_LEAD * xs.hypot(ys) / cfg.robot.speed.max(1e-3);
+    let lead = ORACLE_LEAD * xs.hypot(ys) / cfg.robots[task.learner()].speed.max(1e-3);
     let travel = (1.0 - (-k * lead).exp()) / k;
     let (px, py) = (xs + vxs * travel, ys + vys * travel);
     // The goal centre in the robot frame, and a point behind the predicted ball on its line.

@@ -101,11 +101,19 @@ fn the_passer_runs_up_and_kicks_the_ball_across_the_shooters_path() {
             -(bx - p.x) * p.heading.sin() + (by - p.y) * p.heading.cos(),
         );
         assert!(left.abs() < 1e-3, "{left}");
-        let front = 0.5 * w.config().robot.length + w.config().ball.radius;
+        let front = 0.5 * w.config().robots[PASSER].length + w.config().ball.radius;
         assert!(ahead > front + c.run_up[0] && ahead < front + c.run_up[1] + 0.05, "{ahead}");
+        let v = env.soccer().world().config().robots[PASSER].speed;
         let (steps, speed, cross) = kick_and_cross(&mut env, seed).expect("the passer kicks");
-        // The run-up at 0.5 m/s takes 0.3–1 s; the kick leaves at the configured speed.
-        assert!((8..=32).contains(&steps), "kick after {steps} steps (seed {seed})");
+        // The run-up takes run_up / speed (plus the 2 cm gap and a few steps to get going); the
+        // kick leaves at the configured speed.
+        let fps = 30.0;
+        let (lo, hi) =
+            ((c.run_up[0] / v * fps) as u32, ((c.run_up[1] + 0.02) / v * fps) as u32 + 4);
+        assert!(
+            (lo..=hi).contains(&steps),
+            "kick after {steps} steps, not {lo}..={hi} (seed {seed})"
+        );
         assert!(speed >= c.kick_speed[0] - 0.02 && speed <= c.kick_speed[1] + 0.02, "{speed}");
         crossed += usize::from(cross);
     }
