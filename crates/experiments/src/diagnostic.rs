@@ -201,7 +201,7 @@ impl Default for DiagnosticConfig {
             task: TaskConfig::of(TaskKind::Shoot),
             speeds: vec![0.3, 0.5, 0.675, 0.85, 1.0, 1.25, 1.5, 2.0],
             spread: 0.125,
-            gaps: vec![[[0, 0], [0, 0]], [[10, 20], [25, 45]]],
+            gaps: vec![[[0, 0], [0, 0]], [[10, 20], [30, 50]]],
             trials: 200,
             first_seed: 900_000,
         }

@@ -223,17 +223,17 @@ impl TaskConfig {
     }
 
     /// The anticipation setting of task `kind`: kicks of 0.55–0.8 m/s, and the ball hidden
-    /// from the learner for 25–45 steps from step 10–20 of every episode, while it rolls. It
+    /// from the learner for 30–50 steps from step 10–20 of every episode, while it rolls. It
     /// was fixed from scripted shooters alone, before any learner ran: a shooter steering by
     /// the current image scores about a third of its shots here, one that knows the ball's
-    /// motion most of them (the `diagnose` binary with `configs/diagnostic_anticipation.json`
-    /// measures both).
+    /// motion most of them (the `diagnose` binary with `configs/diagnostic.json`
+    /// measures both; `configs/diagnostic_gaps.json` the gaps it was chosen from).
     #[must_use]
     pub fn anticipation(kind: TaskKind) -> Self {
         Self {
             kick_speed: [0.55, 0.8],
             gap_start: [10, 20],
-            gap_length: [25, 45],
+            gap_length: [30, 50],
             ..Self::of(kind)
         }
     }
