@@ -188,6 +188,17 @@ impl RowSpread {
     }
 }
 
+/// The order cap of Table 1's and Table 3's searches (`search.max_order`): above the default 10,
+/// at which the goal's order sat in every seed (AIC's minimum for the goal lies at n = 12).
+pub const TABLE_MAX_ORDER: usize = 20;
+
+/// `run` with the order cap of Tables 1 and 3 ([`TABLE_MAX_ORDER`]).
+#[must_use]
+pub fn with_table_order_cap(mut run: crate::RunConfig) -> crate::RunConfig {
+    run.search.max_order = Some(TABLE_MAX_ORDER);
+    run
+}
+
 /// Most seeds Table 1 or Table 3 may ask for.
 pub const MAX_TABLE_SEEDS: usize = 1000;
 

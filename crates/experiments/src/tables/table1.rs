@@ -36,7 +36,7 @@ pub struct Table1Config {
 impl Default for Table1Config {
     fn default() -> Self {
         Self {
-            run: RunConfig::default(),
+            run: with_table_order_cap(RunConfig::default()),
             agents: AgentExploreConfig::default(),
             short_hold: Some([1, 3]),
             seeds: 10,

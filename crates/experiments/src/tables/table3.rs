@@ -54,7 +54,7 @@ impl Table3Config {
 impl Default for Table3Config {
     fn default() -> Self {
         Self {
-            run: RunConfig::default(),
+            run: with_table_order_cap(RunConfig::default()),
             episodes: 120,
             steps: 150,
             feature_noise: cvasoccer_sim::task::TaskConfig::default().feature_noise,
