@@ -42,6 +42,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{RobotConfig, non_negative, positive};
 use crate::error::{Error, Result};
 use crate::scene::{Pose2, Scene};
+use crate::vision::ColourLut;
 
 /// Background colour: above the horizon and beyond the walls.
 pub const SKY_RGB: [u8; 3] = [150, 152, 160];
@@ -295,6 +296,26 @@ enum Paint {
     Rgb([u8; 3]),
 }
 
+/// Where a frame is painted: the RGB image, or the colour class of each pixel (what the vision's
+/// lookup table gives the colour that would have been painted there).
+#[derive(Clone, Copy)]
+enum Target<'a> {
+    Rgb,
+    Labels(&'a ColourLut),
+}
+
+/// Most depth-writing spans recorded per row before the row's depth is written out.
+const MAX_ROW_SPANS: usize = 8;
+
+/// A span of a depth-writing polygon on one row: pixels `i0..i1` get `w0 + a * (i - i0)`.
+#[derive(Debug, Clone, Copy, Default)]
+struct DepthSpan {
+    i0: u32,
+    i1: u32,
+    w0: f32,
+    a: f32,
+}
+
 /// Inverse depth on a polygon's plane: `w(x, y) = a x + b y + c` in pixel coordinates.
 #[derive(Debug, Clone, Copy)]
 struct DepthPlane {
@@ -314,8 +335,16 @@ pub struct Camera {
     cx: f32,
     cy: f32,
     frame: Frame,
-    /// Inverse depth `1/z` per pixel; 0 where nothing with depth was drawn.
+    /// Inverse depth `1/z` per pixel; 0 where nothing with depth was drawn. A row is written out
+    /// only when something depth-tested is drawn on it (`row_ready`), and at the end of an image.
     depth: Vec<f32>,
+    /// Per row, the spans the walls and the goal (depth written, never tested) left on it, in
+    /// drawing order, until the row is written out.
+    row_spans: Vec<DepthSpan>,
+    row_span_count: Vec<u8>,
+    row_ready: Vec<bool>,
+    /// Class labels of the last [`Camera::render_labels`], row-major.
+    labels: Vec<u8>,
     span_l: Vec<f32>,
     span_r: Vec<f32>,
     /// One image row of each fill colour, copied into spans.
@@ -345,6 +374,10 @@ impl Camera {
             cy: h as f32 / 2.0,
             frame: Frame::black(w, h),
             depth: vec![0.0; w * h],
+            row_spans: vec![DepthSpan::default(); h * MAX_ROW_SPANS],
+            row_span_count: vec![0; h],
+            row_ready: vec![false; h],
+            labels: Vec::new(),
             span_l: vec![0.0; h],
             span_r: vec![0.0; h],
             fill_rows,
@@ -373,7 +406,8 @@ impl Camera {
     }
 
     /// Inverse depth `1/z` (z along the optical axis, m) of the last frame, row-major; 0 on the floor
-    /// and the background, which are never in front of anything.
+    /// and the background, which are never in front of anything. Complete after
+    /// [`Camera::render`], unspecified after a sim-mode [`Camera::render_labels`].
     #[must_use]
     pub fn inverse_depth(&self) -> &[f32] {
         &self.depth
@@ -449,6 +483,104 @@ impl Camera {
         skip: Option<usize>,
         rng: &mut R,
     ) -> &Frame {
+        self.paint(scene, pose, skip, rng, Target::Rgb);
+        let h = self.config.height;
+        for j in 0..h {
+            self.depth_row(j);
+        }
+        &self.frame
+    }
+
+    /// Renders `scene` from the camera of robot `viewer` as [`Camera::render`] does, but keeps for
+    /// each pixel only its colour class: `lut`'s class of the colour [`Camera::render`] would
+    /// paint there (so the labels are exactly what [`crate::vision::Vision::process`] finds in
+    /// that image). In [`NoiseMode::Sim`] the RGB image is never made: the frame buffer keeps its
+    /// last contents and [`Camera::inverse_depth`] is left unspecified; in [`NoiseMode::Real`] the noisy image is rendered (with the same draws) and
+    /// classified pixel by pixel.
+    ///
+    /// Fails as [`Camera::render`] does.
+    pub fn render_labels<R: Rng + ?Sized>(
+        &mut self,
+        scene: &Scene,
+        viewer: usize,
+        lut: &ColourLut,
+        rng: &mut R,
+    ) -> Result<&[u8]> {
+        let (w, h) = (self.config.width, self.config.height);
+        self.labels.resize(w * h, 0);
+        if self.config.noise == NoiseMode::Real {
+            self.render(scene, viewer, rng)?;
+            let table = lut.table();
+            let (pixels, _) = self.frame.rgb.as_chunks::<3>();
+            for (l, &px) in self.labels.iter_mut().zip(pixels) {
+                *l = table[ColourLut::index(px) & (table.len() - 1)];
+            }
+            return Ok(&self.labels);
+        }
+        let Some(body) = scene.robots.get(viewer) else {
+            return Err(Error::InvalidConfig {
+                field: "viewer",
+                reason: format!(
+                    "robot index {viewer} out of range: the scene has {} robots",
+                    scene.robots.len()
+                ),
+            });
+        };
+        let pose = body.pose;
+        check_scene(scene)?;
+        self.paint(scene, &pose, Some(viewer), rng, Target::Labels(lut));
+        Ok(&self.labels)
+    }
+
+    /// [`Camera::render_labels`] into `labels` (resized to the image), which is swapped with the
+    /// camera's own label buffer for the duration.
+    pub(crate) fn render_labels_into<R: Rng + ?Sized>(
+        &mut self,
+        scene: &Scene,
+        viewer: usize,
+        lut: &ColourLut,
+        rng: &mut R,
+        labels: &mut Vec<u8>,
+    ) -> Result<()> {
+        std::mem::swap(&mut self.labels, labels);
+        let done = self.render_labels(scene, viewer, lut, rng).map(|_| ());
+        std::mem::swap(&mut self.labels, labels);
+        done
+    }
+
+    /// Class labels of the last [`Camera::render_labels`] (empty before the first).
+    #[must_use]
+    pub fn labels(&self) -> &[u8] {
+        &self.labels
+    }
+
+    /// Writes out the depth of row `j` from the spans recorded on it, once per frame.
+    #[inline]
+    fn depth_row(&mut self, j: usize) {
+        if self.row_ready[j] {
+            return;
+        }
+        self.row_ready[j] = true;
+        let w = self.config.width;
+        let row = &mut self.depth[j * w..(j + 1) * w];
+        row.fill(0.0);
+        let n = usize::from(self.row_span_count[j]);
+        for span in &self.row_spans[j * MAX_ROW_SPANS..j * MAX_ROW_SPANS + n] {
+            // A u32 counter: its conversion to f32 vectorises, a usize's does not.
+            for (s, z) in (0u32..).zip(row[span.i0 as usize..span.i1 as usize].iter_mut()) {
+                *z = span.w0 + span.a * s as f32;
+            }
+        }
+    }
+
+    fn paint<R: Rng + ?Sized>(
+        &mut self,
+        scene: &Scene,
+        pose: &Pose2,
+        skip: Option<usize>,
+        rng: &mut R,
+        target: Target,
+    ) {
         let real = self.config.noise == NoiseMode::Real;
         let (pan, tilt, roll) = if real {
             let s = self.config.vibration_deg.to_radians();
@@ -460,39 +592,61 @@ impl Camera {
             (0.0, 0.0, 0.0)
         };
         let view = self.view(pose, pan, tilt, roll);
-        self.depth.fill(0.0);
-        self.draw_floor(&view, scene);
-        self.draw_walls(&view, scene);
+        self.row_span_count.fill(0);
+        self.row_ready.fill(false);
+        self.draw_floor(&view, scene, target);
+        self.draw_walls(&view, scene, target);
         for (k, body) in scene.robots.iter().enumerate() {
             if Some(k) != skip {
-                self.draw_box(&view, body);
+                self.draw_box(&view, body, target);
             }
         }
-        self.draw_ball(&view, scene, real);
-        if real {
+        self.draw_ball(&view, scene, real, target);
+        if real && matches!(target, Target::Rgb) {
             self.add_noise(rng);
         }
-        &self.frame
     }
 
-    fn draw_floor(&mut self, view: &View, scene: &Scene) {
+    fn draw_floor(&mut self, view: &View, scene: &Scene, target: Target) {
         let (hl, hw) = (scene.field.length / 2.0, scene.field.width / 2.0);
         let floor = [[-hl, -hw, 0.0], [hl, -hw, 0.0], [hl, hw, 0.0], [-hl, hw, 0.0]];
         let (w, h) = (self.config.width, self.config.height);
-        let rows = self.scan(view, &floor).map(|(r, _)| r);
-        let (r0, r1) = rows.unwrap_or((0, 0));
-        for j in 0..h {
-            let row = &mut self.frame.rgb[j * w * 3..(j + 1) * w * 3];
-            let (i0, i1) = if j >= r0 && j < r1 {
-                span_pixels(self.span_l[j], self.span_r[j], w)
-            } else {
-                (0, 0)
-            };
-            let sky = &self.fill_rows[Fill::Sky as usize];
-            let grass = &self.fill_rows[Fill::Floor as usize];
-            row[..i0 * 3].copy_from_slice(&sky[..i0 * 3]);
-            row[i0 * 3..i1 * 3].copy_from_slice(&grass[i0 * 3..i1 * 3]);
-            row[i1 * 3..].copy_from_slice(&sky[i1 * 3..]);
+        let flat = match target {
+            Target::Rgb => None,
+            Target::Labels(lut) => {
+                Some(lut.get(SKY_RGB) as u8).filter(|&sky| sky == lut.get(FLOOR_RGB) as u8)
+            }
+        };
+        if let Some(label) = flat {
+            // Sky and floor look alike to the vision: no need to know where the floor is.
+            self.labels.fill(label);
+        } else {
+            let rows = self.scan(view, &floor).map(|(r, _)| r);
+            let (r0, r1) = rows.unwrap_or((0, 0));
+            for j in 0..h {
+                let (i0, i1) = if j >= r0 && j < r1 {
+                    span_pixels(self.span_l[j], self.span_r[j], w)
+                } else {
+                    (0, 0)
+                };
+                match target {
+                    Target::Rgb => {
+                        let row = &mut self.frame.rgb[j * w * 3..(j + 1) * w * 3];
+                        let sky = &self.fill_rows[Fill::Sky as usize];
+                        let grass = &self.fill_rows[Fill::Floor as usize];
+                        row[..i0 * 3].copy_from_slice(&sky[..i0 * 3]);
+                        row[i0 * 3..i1 * 3].copy_from_slice(&grass[i0 * 3..i1 * 3]);
+                        row[i1 * 3..].copy_from_slice(&sky[i1 * 3..]);
+                    }
+                    Target::Labels(lut) => {
+                        let (sky, grass) = (lut.get(SKY_RGB) as u8, lut.get(FLOOR_RGB) as u8);
+                        let row = &mut self.labels[j * w..(j + 1) * w];
+                        row[..i0].fill(sky);
+                        row[i0..i1].fill(grass);
+                        row[i1..].fill(sky);
+                    }
+                }
+            }
         }
         if scene.field.field_lines {
             let line = [
@@ -501,11 +655,11 @@ impl Camera {
                 [LINE_HALF_WIDTH, hw, 0.0],
                 [-LINE_HALF_WIDTH, hw, 0.0],
             ];
-            self.draw_polygon(view, &line, Paint::Fill(Fill::Line), DepthMode::None);
+            self.draw_polygon(view, &line, Paint::Fill(Fill::Line), DepthMode::None, target);
         }
     }
 
-    fn draw_walls(&mut self, view: &View, scene: &Scene) {
+    fn draw_walls(&mut self, view: &View, scene: &Scene, target: Target) {
         let f = &scene.field;
         let (hl, hw, wh) = (f.length / 2.0, f.width / 2.0, f.wall_height);
         let gw = (f.goal_width / 2.0).min(hw);
@@ -520,13 +674,13 @@ impl Camera {
             wall([hl, gw], [hl, hw], wh),
         ];
         for q in &quads {
-            self.draw_polygon(view, q, Paint::Fill(Fill::Wall), DepthMode::Write);
+            self.draw_polygon(view, q, Paint::Fill(Fill::Wall), DepthMode::Write, target);
         }
         let goal = scene.goal_corners();
-        self.draw_polygon(view, &goal, Paint::Fill(Fill::Goal), DepthMode::Write);
+        self.draw_polygon(view, &goal, Paint::Fill(Fill::Goal), DepthMode::Write, target);
     }
 
-    fn draw_box(&mut self, view: &View, body: &crate::scene::RobotBody) {
+    fn draw_box(&mut self, view: &View, body: &crate::scene::RobotBody, target: Target) {
         let (s, c) = body.pose.heading.sin_cos();
         let (hl, hw, top) = (body.length / 2.0, body.width / 2.0, body.height);
         let corner =
@@ -556,11 +710,11 @@ impl Camera {
                 continue;
             }
             let rgb = ROBOT_RGB.map(|v| (f32::from(v) * shade + 0.5) as u8);
-            self.draw_polygon(view, quad, Paint::Rgb(rgb), DepthMode::Test);
+            self.draw_polygon(view, quad, Paint::Rgb(rgb), DepthMode::Test, target);
         }
     }
 
-    fn draw_ball(&mut self, view: &View, scene: &Scene, real: bool) {
+    fn draw_ball(&mut self, view: &View, scene: &Scene, real: bool, target: Target) {
         let ball = scene.ball;
         let r = ball.radius;
         let mut centre = [ball.x, ball.y, r];
@@ -595,6 +749,13 @@ impl Camera {
         let inv_r = 1.0 / r;
         let (inv_fx, inv_fy) = (1.0 / self.fx, 1.0 / self.fy);
         let base = BALL_RGB.map(f32::from);
+        let colour = |shade: f32| base.map(|c| (c * shade + 0.5) as u8);
+        // Labels: the class of every shade up to `safe` is `ball_label`; brighter (only by
+        // rounding) is looked up.
+        let (ball_label, safe) = match target {
+            Target::Rgb => (0, f32::NEG_INFINITY),
+            Target::Labels(lut) => ball_label(lut, colour),
+        };
         // Along a row (fixed yn) the ray d = (xn, yn, 1) meets the sphere where
         // disc(xn) = (d.q)^2 - (d.d) cc >= 0, a quadratic A xn^2 + B xn + C with A = r^2 - q1^2 - q2^2.
         let qa = q[0] * q[0] - cc;
@@ -621,36 +782,109 @@ impl Camera {
             if i0 >= i1 {
                 continue;
             }
-            // Two passes: the ray–sphere hits and shades of the whole span first (no branch, so
-            // the loop vectorises), then the depth test and the writes.
-            let inv_span = &mut self.ball_inv[..i1 - i0];
-            let shade_span = &mut self.ball_shade[..i1 - i0];
-            for (s, (iv, sh)) in inv_span.iter_mut().zip(shade_span.iter_mut()).enumerate() {
-                let xn = (((i0 + s) as u32) as f32 + 0.5 - self.cx) * inv_fx;
+            // The ray through pixel i: its parameter t at the front hit (in camera z units),
+            // whether it hits in front of the near plane, and the shade there.
+            let cx = self.cx;
+            let ray = |i: usize| {
+                let xn = ((i as u32) as f32 + 0.5 - cx) * inv_fx;
                 let bq = xn * q[0] + e;
                 let a = xn * xn + s2;
                 let disc = bq * bq - a * cc;
                 let t = (bq - disc.max(0.0).sqrt()) / a;
                 // A NaN disc or t fails both tests, as it must.
                 let hit = disc >= 0.0 && t > near;
-                *iv = if hit { 1.0 / t } else { f32::NEG_INFINITY };
                 let lit = ((t * xn - q[0]) * light[0]
                     + (t * yn - q[1]) * light[1]
                     + (t - q[2]) * light[2])
                     * inv_r;
-                *sh = BALL_AMBIENT + (1.0 - BALL_AMBIENT) * lit.max(0.0);
+                (t, hit, BALL_AMBIENT + (1.0 - BALL_AMBIENT) * lit.max(0.0))
+            };
+            if let Target::Labels(lut) = target {
+                self.depth_row(j);
+                let row = j * w;
+                let depth = &self.depth[row + i0..row + i1];
+                if depth.iter().fold(0, |acc, z| acc | z.to_bits()) == 0 {
+                    // Nothing with depth behind this span: the depth test 1/t > 0 of a hit
+                    // is t < ∞ (t > near > 0), and the ball's depth is never read again.
+                    let out = &mut self.labels[row + i0..row + i1];
+                    let mut bright = false;
+                    for (i, o) in (i0..).zip(out.iter_mut()) {
+                        let (t, hit, shade) = ray(i);
+                        let paint = hit & (t < f32::INFINITY);
+                        bright |= paint & !(shade <= safe);
+                        *o = if paint { ball_label } else { *o };
+                    }
+                    if bright {
+                        for (i, o) in (i0..).zip(out.iter_mut()) {
+                            let (t, hit, shade) = ray(i);
+                            if hit && t < f32::INFINITY && !(shade <= safe) {
+                                *o = lut.get(colour(shade)) as u8;
+                            }
+                        }
+                    }
+                    continue;
+                }
             }
+            // Two passes: the ray–sphere hits and shades of the whole span first (no branch, so
+            // the loop vectorises), then the depth test and the writes.
+            let inv_span = &mut self.ball_inv[..i1 - i0];
+            let shade_span = &mut self.ball_shade[..i1 - i0];
+            // Whether a hit is brighter than `safe` (a painted pixel is a hit).
+            let mut bright = false;
+            for (i, (iv, sh)) in (i0..).zip(inv_span.iter_mut().zip(shade_span.iter_mut())) {
+                let (t, hit, shade) = ray(i);
+                *iv = if hit { 1.0 / t } else { f32::NEG_INFINITY };
+                *sh = shade;
+                bright |= hit & !(shade <= safe);
+            }
+            self.depth_row(j);
             let row = j * w;
             let depth = &mut self.depth[row + i0..row + i1];
-            let out = &mut self.frame.rgb[(row + i0) * 3..(row + i1) * 3];
-            let (out, _) = out.as_chunks_mut::<3>();
-            for (((z, o), &inv), &shade) in
-                depth.iter_mut().zip(out.iter_mut()).zip(inv_span.iter()).zip(shade_span.iter())
-            {
-                // -inf (no hit) never passes: depths are >= 0.
-                if inv > *z {
-                    *z = inv;
-                    *o = base.map(|c| (c * shade + 0.5) as u8);
+            let (inv_span, shade_span) = (&self.ball_inv[..i1 - i0], &self.ball_shade[..i1 - i0]);
+            match target {
+                Target::Rgb => {
+                    let out = &mut self.frame.rgb[(row + i0) * 3..(row + i1) * 3];
+                    let (out, _) = out.as_chunks_mut::<3>();
+                    for (((z, o), &inv), &shade) in depth
+                        .iter_mut()
+                        .zip(out.iter_mut())
+                        .zip(inv_span.iter())
+                        .zip(shade_span.iter())
+                    {
+                        // -inf (no hit) never passes: depths are >= 0.
+                        if inv > *z {
+                            *z = inv;
+                            *o = colour(shade);
+                        }
+                    }
+                }
+                Target::Labels(_) if !bright => {
+                    // One class for every painted pixel: a branchless loop.
+                    let out = &mut self.labels[row + i0..row + i1];
+                    for ((z, o), &inv) in depth.iter_mut().zip(out.iter_mut()).zip(inv_span.iter())
+                    {
+                        let paint = inv > *z;
+                        *z = if paint { inv } else { *z };
+                        *o = if paint { ball_label } else { *o };
+                    }
+                }
+                Target::Labels(lut) => {
+                    let out = &mut self.labels[row + i0..row + i1];
+                    for (((z, o), &inv), &shade) in depth
+                        .iter_mut()
+                        .zip(out.iter_mut())
+                        .zip(inv_span.iter())
+                        .zip(shade_span.iter())
+                    {
+                        if inv > *z {
+                            *z = inv;
+                            *o = if shade <= safe {
+                                ball_label
+                            } else {
+                                lut.get(colour(shade)) as u8
+                            };
+                        }
+                    }
                 }
             }
         }
@@ -772,11 +1006,26 @@ impl Camera {
         Some(((r0, r1), plane))
     }
 
-    fn draw_polygon(&mut self, view: &View, poly: &[V3], paint: Paint, mode: DepthMode) {
+    fn draw_polygon(
+        &mut self,
+        view: &View,
+        poly: &[V3],
+        paint: Paint,
+        mode: DepthMode,
+        target: Target,
+    ) {
         let Some(((r0, r1), plane)) = self.scan(view, poly) else {
             return;
         };
         let w = self.config.width;
+        let rgb = match paint {
+            Paint::Fill(fill) => FILL_COLOURS[fill as usize],
+            Paint::Rgb(rgb) => rgb,
+        };
+        let label = match target {
+            Target::Rgb => 0,
+            Target::Labels(lut) => lut.get(rgb) as u8,
+        };
         for j in r0..r1 {
             let (i0, i1) = span_pixels(self.span_l[j], self.span_r[j], w);
             if i0 >= i1 {
@@ -786,20 +1035,45 @@ impl Camera {
             let w0 = plane.a * (i0 as f32 + 0.5) + plane.b * (j as f32 + 0.5) + plane.c;
             match (paint, mode) {
                 (Paint::Fill(fill), DepthMode::None | DepthMode::Write) => {
-                    let src = &self.fill_rows[fill as usize][i0 * 3..i1 * 3];
-                    self.frame.rgb[(row + i0) * 3..(row + i1) * 3].copy_from_slice(src);
+                    match target {
+                        Target::Rgb => {
+                            let src = &self.fill_rows[fill as usize][i0 * 3..i1 * 3];
+                            self.frame.rgb[(row + i0) * 3..(row + i1) * 3].copy_from_slice(src);
+                        }
+                        Target::Labels(_) => self.labels[row + i0..row + i1].fill(label),
+                    }
                     if mode == DepthMode::Write {
-                        // A u32 counter: its conversion to f32 vectorises, a usize's does not.
-                        for (s, z) in (0u32..).zip(self.depth[row + i0..row + i1].iter_mut()) {
-                            *z = w0 + plane.a * s as f32;
+                        let n = usize::from(self.row_span_count[j]);
+                        if !self.row_ready[j] && n < MAX_ROW_SPANS {
+                            // Kept for later: most rows never need their depth.
+                            self.row_spans[j * MAX_ROW_SPANS + n] =
+                                DepthSpan { i0: i0 as u32, i1: i1 as u32, w0, a: plane.a };
+                            self.row_span_count[j] += 1;
+                        } else {
+                            self.depth_row(j);
+                            // A u32 counter: its conversion to f32 vectorises, a usize's does not.
+                            for (s, z) in (0u32..).zip(self.depth[row + i0..row + i1].iter_mut()) {
+                                *z = w0 + plane.a * s as f32;
+                            }
                         }
                     }
                 }
+                (_, DepthMode::Test) if matches!(target, Target::Labels(_)) => {
+                    self.depth_row(j);
+                    // Branchless, so that it vectorises.
+                    let depth = &mut self.depth[row + i0..row + i1];
+                    let out = &mut self.labels[row + i0..row + i1];
+                    for (s, (z, l)) in (0u32..).zip(depth.iter_mut().zip(out.iter_mut())) {
+                        let inv = w0 + plane.a * s as f32;
+                        let keep = inv <= *z;
+                        *z = if keep { *z } else { inv };
+                        *l = if keep { *l } else { label };
+                    }
+                }
                 _ => {
-                    let rgb = match paint {
-                        Paint::Fill(fill) => FILL_COLOURS[fill as usize],
-                        Paint::Rgb(rgb) => rgb,
-                    };
+                    if mode != DepthMode::None {
+                        self.depth_row(j);
+                    }
                     for i in i0..i1 {
                         let inv = w0 + plane.a * ((i - i0) as u32) as f32;
                         let k = row + i;
@@ -809,12 +1083,37 @@ impl Camera {
                         if mode != DepthMode::None {
                             self.depth[k] = inv;
                         }
-                        self.frame.rgb[k * 3..k * 3 + 3].copy_from_slice(&rgb);
+                        match target {
+                            Target::Rgb => self.frame.rgb[k * 3..k * 3 + 3].copy_from_slice(&rgb),
+                            Target::Labels(_) => self.labels[k] = label,
+                        }
                     }
                 }
             }
         }
     }
+}
+
+/// The class `lut` gives every shade of the ball from the unlit [`BALL_AMBIENT`] to fully lit
+/// (`colour` maps a shade to the painted colour), and the brightest shade that class is certain
+/// for: 1 when every lookup cell between the colours of the two shades has that class (each
+/// channel is a non-decreasing function of the shade, so those cells hold every colour between),
+/// else −∞ (every shade is looked up).
+fn ball_label(lut: &ColourLut, colour: impl Fn(f32) -> [u8; 3]) -> (u8, f32) {
+    let (lo, hi) = (colour(BALL_AMBIENT + (1.0 - BALL_AMBIENT) * 0.0), colour(1.0));
+    let shift = 8 - crate::vision::LUT_BITS;
+    let label = lut.get(lo) as u8;
+    let cells = |c: usize| (lo[c] >> shift)..=(hi[c] >> shift);
+    for r in cells(0) {
+        for g in cells(1) {
+            for b in cells(2) {
+                if lut.get([r << shift, g << shift, b << shift]) as u8 != label {
+                    return (label, f32::NEG_INFINITY);
+                }
+            }
+        }
+    }
+    (label, 1.0)
 }
 
 /// Direction towards the light (world frame, unnormalised is fine for the sign; normalised here).

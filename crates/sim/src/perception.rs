@@ -1,15 +1,20 @@
 //! What each robot perceives: its own camera and colour vision, mounted on the physical world.
 //!
 //! An [`Eye`] is one robot's camera plus its vision pipeline, with preallocated buffers and its own
-//! seeded generator (used only in [`NoiseMode::Real`](crate::camera::NoiseMode::Real)). [`Soccer`]
+//! seeded generator (used only in [`NoiseMode::Real`]). In [`NoiseMode::Sim`] an observation goes
+//! from the scene straight to the colour classes of the pixels
+//! ([`Camera::render_labels`]): the RGB image is rendered only if [`Eye::frame`] asks for it, and
+//! is then the same image. [`Soccer`]
 //! bundles the [`World`] with one eye per robot: step the physics, then every robot sees the new
 //! scene. It is the unit the tasks, the experiments and the Python `World` are built on.
+
+use std::sync::{Mutex, OnceLock, PoisonError};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::camera::{Camera, CameraConfig, Frame};
+use crate::camera::{Camera, CameraConfig, Frame, NoiseMode};
 use crate::error::{Error, Result};
 use crate::robot::Action;
 use crate::scene::{Pose2, Scene};
@@ -48,6 +53,14 @@ pub struct Eye {
     vision: Vision,
     rng: ChaCha8Rng,
     features: Features,
+    /// Sim mode: the label buffer the camera fills and the vision takes (the two swap buffers).
+    labels: Vec<u8>,
+    /// Sim mode: the scene and viewer of the last observation, whose image was not made.
+    unrendered: Option<(Scene, usize)>,
+    /// That image, rendered on the first request.
+    image: OnceLock<Frame>,
+    /// The camera that renders it (a copy of `camera`, made on the first request).
+    painter: Mutex<Option<Camera>>,
 }
 
 impl Eye {
@@ -58,20 +71,56 @@ impl Eye {
             vision: Vision::new(&config.vision)?,
             rng: ChaCha8Rng::seed_from_u64(seed),
             features: Features::default(),
+            labels: Vec::new(),
+            unrendered: None,
+            image: OnceLock::new(),
+            painter: Mutex::new(None),
         })
     }
 
-    /// Renders `scene` from robot `viewer`'s camera and extracts the image features.
+    /// Renders `scene` from robot `viewer`'s camera and extracts the image features. In
+    /// [`NoiseMode::Sim`] only the pixels' colour classes are made (the features are those of
+    /// the image); [`Eye::frame`] renders the image itself when asked.
     pub fn observe(&mut self, scene: &Scene, viewer: usize) -> Result<Features> {
-        let frame = self.camera.render(scene, viewer, &mut self.rng)?;
-        self.features = self.vision.process(frame)?;
+        self.image.take();
+        if self.camera.config().noise == NoiseMode::Sim {
+            let (w, h) = (self.camera.config().width, self.camera.config().height);
+            let lut = self.vision.lut();
+            self.camera.render_labels_into(scene, viewer, lut, &mut self.rng, &mut self.labels)?;
+            self.features = self.vision.process_label_buffer(w, h, &mut self.labels)?;
+            match &mut self.unrendered {
+                Some((seen, v)) => {
+                    seen.field.clone_from(&scene.field);
+                    seen.ball = scene.ball;
+                    seen.robots.clone_from(&scene.robots);
+                    *v = viewer;
+                }
+                None => self.unrendered = Some((scene.clone(), viewer)),
+            }
+        } else {
+            self.unrendered = None;
+            let frame = self.camera.render(scene, viewer, &mut self.rng)?;
+            self.features = self.vision.process(frame)?;
+        }
         Ok(self.features)
     }
 
-    /// The last rendered frame.
+    /// The image of the last observation (in [`NoiseMode::Sim`] rendered on the first call after
+    /// it, the very image the features were measured on).
     #[must_use]
     pub fn frame(&self) -> &Frame {
-        self.camera.frame()
+        let Some((scene, viewer)) = &self.unrendered else {
+            return self.camera.frame();
+        };
+        self.image.get_or_init(|| {
+            let mut painter = self.painter.lock().unwrap_or_else(PoisonError::into_inner);
+            let camera = painter.get_or_insert_with(|| self.camera.clone());
+            // Sim mode draws nothing from the generator; the observation checked the scene.
+            let mut unused = ChaCha8Rng::seed_from_u64(0);
+            camera
+                .render(scene, *viewer, &mut unused)
+                .map_or_else(|_| self.camera.frame().clone(), Clone::clone)
+        })
     }
 
     /// The features of the last observation.
@@ -80,7 +129,8 @@ impl Eye {
         &self.features
     }
 
-    /// The camera.
+    /// The camera. In [`NoiseMode::Sim`] its frame buffer is not the last observation's image:
+    /// [`Eye::frame`] is.
     #[must_use]
     pub fn camera(&self) -> &Camera {
         &self.camera

@@ -418,13 +418,44 @@ fn label_stretches(
     i
 }
 
+/// Fails unless `labels` holds a non-empty `width × height` image.
+fn check_label_size(width: usize, height: usize, labels: &[u8]) -> Result<()> {
+    if width == 0 || height == 0 || width.checked_mul(height) != Some(labels.len()) {
+        return Err(Error::InvalidConfig {
+            field: "labels",
+            reason: format!(
+                "a {width}x{height} image needs {} labels, got {}",
+                width.saturating_mul(height),
+                labels.len()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Labels compared at once by [`all_equal`].
+const WIDE: usize = 32;
+
+/// Whether the first [`WIDE`] bytes of `labels` all equal `class` (a reduction without early exit,
+/// which vectorises).
+#[inline]
+fn all_equal(labels: &[u8], class: u8) -> bool {
+    labels[..WIDE].iter().fold(0u8, |acc, &b| acc | (b ^ class)) == 0
+}
+
 /// Appends the runs (maximal stretches of one non-background label) of row `y`.
 fn push_runs(labels: &[u8], y: u32, runs: &mut Vec<Run>) {
     let mut i = 0;
     while i < labels.len() {
         let class = labels[i];
         let same = u64::from_le_bytes([class; 8]);
-        let mut k = i + 1;
+        let mut k = i;
+        // Long runs (a row of background is one) WIDE labels at a time, then eight.
+        while let Some(next) = labels.get(k..k + WIDE)
+            && all_equal(next, class)
+        {
+            k += WIDE;
+        }
         while let Some(next) = labels.get(k..k + 8)
             && word(next) == same
         {
@@ -620,6 +651,52 @@ impl Vision {
     pub fn process(&mut self, frame: &Frame) -> Result<Features> {
         frame.check()?;
         self.segment(frame);
+        self.connect();
+        self.measure();
+        Ok(self.features())
+    }
+
+    /// Computes the features of an image already labelled: `labels` holds one [`ColourClass`]
+    /// byte per pixel, row-major (as [`crate::camera::Camera::render_labels`] gives; bytes other
+    /// than the object classes form no blob). The same features as [`Vision::process`] on an image
+    /// whose lookup labels these are. Fails unless `labels` has `width * height` bytes and both
+    /// sides are non-zero.
+    pub fn process_labels(
+        &mut self,
+        width: usize,
+        height: usize,
+        labels: &[u8],
+    ) -> Result<Features> {
+        check_label_size(width, height, labels)?;
+        self.labels.clear();
+        self.labels.extend_from_slice(labels);
+        self.measure_labels(width, height)
+    }
+
+    /// [`Vision::process_labels`] on a buffer it takes over: `labels` is left holding the buffer
+    /// of the previous frame (any contents, `width * height` bytes or fewer).
+    pub(crate) fn process_label_buffer(
+        &mut self,
+        width: usize,
+        height: usize,
+        labels: &mut Vec<u8>,
+    ) -> Result<Features> {
+        check_label_size(width, height, labels)?;
+        std::mem::swap(&mut self.labels, labels);
+        self.measure_labels(width, height)
+    }
+
+    /// Runs, blobs and features of `self.labels`, a `width × height` image.
+    fn measure_labels(&mut self, width: usize, height: usize) -> Result<Features> {
+        self.width = width;
+        self.height = height;
+        self.runs.clear();
+        self.row_start.clear();
+        for (j, row) in self.labels.chunks_exact(width).enumerate() {
+            self.row_start.push(self.runs.len() as u32);
+            push_runs(row, j as u32, &mut self.runs);
+        }
+        self.row_start.push(self.runs.len() as u32);
         self.connect();
         self.measure();
         Ok(self.features())
