@@ -54,7 +54,7 @@ fn bench(c: &mut Criterion) {
     // The fused path of an eye (sim mode), on the view above and on a close ball.
     for (tag, ball) in [("", [0.0, 0.0]), ("_close_ball", [-0.75, 0.02])] {
         let s = scene(ball);
-        let mut eye = Eye::new(&SoccerConfig::default(), 0).unwrap();
+        let mut eye = Eye::new(&SoccerConfig::default(), 0, 0).unwrap();
         group.bench_function(format!("observe_sim{tag}"), |b| {
             b.iter(|| black_box(eye.observe(black_box(&s), 0).unwrap()));
         });

@@ -49,7 +49,7 @@ fn check(vision_config: &VisionConfig, field: &FieldConfig, noise: NoiseMode, se
         vision: vision_config.clone(),
         ..SoccerConfig::default()
     };
-    let mut eye = Eye::new(&soccer_config, seed).unwrap();
+    let mut eye = Eye::new(&soccer_config, 0, seed).unwrap();
     let mut eye_rng = ChaCha8Rng::seed_from_u64(seed);
     let lut = ColourLut::new(vision_config);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
