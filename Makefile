@@ -7,7 +7,7 @@ export OPENBLAS_NUM_THREADS := 1
 export RAYON_NUM_THREADS ?= 2
 export PYO3_PYTHON := $(abspath $(PY))
 
-.PHONY: test lint fmt test-rust test-python test-wheel wheel build-dev venv reproduce quick bench bench-python bench-sippy fuzz soak clean
+.PHONY: test lint fmt test-rust test-python test-wheel wheel build-dev venv reproduce quick protocol bench bench-python bench-sippy fuzz soak clean
 
 ## Everything CI checks: formatting, clippy, Rust tests, Python build + tests + stub check, and the
 ## wheel and sdist installed into clean virtualenvs.
@@ -54,6 +54,10 @@ reproduce:
 
 quick:
 	cargo run --release --locked -p cvasoccer-experiments --bin reproduce -- --quick --out results/quick
+
+## The whole protocol: every state kind in both settings and the paper's recipe, report seeds.
+protocol:
+	cargo run --release --locked -p cvasoccer-experiments --bin reproduce -- --protocol --out results/protocol
 
 bench:
 	cargo bench --locked -p cvasoccer-benches

@@ -13,8 +13,12 @@ use crate::report::{ReproduceConfig, create_dir, remove_config, write_json};
 #[derive(Debug, Clone, PartialEq, Eq, Args)]
 pub struct CliArgs {
     /// The small configuration (about 30 s for `reproduce`).
-    #[arg(long, conflicts_with = "config")]
+    #[arg(long, conflicts_with_all = ["config", "protocol"])]
     pub quick: bool,
+    /// The whole protocol: every state kind in both settings and the paper's recipe, on the
+    /// report seeds (several times `reproduce`'s defaults).
+    #[arg(long, conflicts_with = "config")]
+    pub protocol: bool,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "results", value_parser = directory)]
     pub out: PathBuf,
@@ -103,20 +107,25 @@ impl CliArgs {
     }
 
     /// The reproduction settings these options ask for: the `--config` file's, the small ones
-    /// (`--quick`) or the defaults, with `--seeds` applied.
+    /// (`--quick`), the whole protocol (`--protocol`) or the defaults, with `--seeds` applied
+    /// (to every Table 2).
     ///
     /// # Errors
     /// [`Error::Io`] if the file cannot be read or is not a valid configuration (the message
     /// says where), [`Error::InvalidConfig`] naming a key that is not a setting. The values
     /// are checked when the experiment runs.
     pub fn config(&self) -> Result<ReproduceConfig> {
-        let mut c = match (&self.config, self.quick) {
-            (Some(path), _) => ReproduceConfig::from_json_file(path)?,
-            (None, true) => ReproduceConfig::quick(),
-            (None, false) => ReproduceConfig::default(),
+        let mut c = match (&self.config, self.quick, self.protocol) {
+            (Some(path), _, _) => ReproduceConfig::from_json_file(path)?,
+            (None, true, _) => ReproduceConfig::quick(),
+            (None, false, true) => ReproduceConfig::protocol(),
+            (None, false, false) => ReproduceConfig::default(),
         };
         if let Some(s) = self.seeds {
             c.table2.seeds = s;
+            for t in [&mut c.anticipation, &mut c.paper].into_iter().flatten() {
+                t.seeds = s;
+            }
         }
         Ok(c)
     }

@@ -268,6 +268,9 @@ pub struct LearnConfig {
     pub q: QConfig,
     /// State quantisation.
     pub quantizer: QuantizerKind,
+    /// Quantisation of particular state kinds, in place of `quantizer`: under the protocol each
+    /// kind may have its own best resolution, chosen on the tuning seeds.
+    pub per_state: Vec<StateQuantizer>,
     /// Points of the learning curve (success rate over the episodes between them).
     pub curve_points: usize,
     /// The learner uses at most this many leading canonical states of each object's model (the
@@ -321,7 +324,28 @@ pub struct LearnConfig {
     pub select_trials: usize,
 }
 
+/// The quantisation of one state kind (see [`LearnConfig::per_state`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateQuantizer {
+    /// The state kind.
+    pub state: StateKind,
+    /// Its scheme (may differ by task with `ByTask`).
+    pub quantizer: QuantizerKind,
+}
+
 impl LearnConfig {
+    /// The settings a learner on `state` uses: these, with the quantiser of `state` from
+    /// [`LearnConfig::per_state`] if it has one.
+    #[must_use]
+    pub fn for_state(&self, state: StateKind) -> LearnConfig {
+        let mut c = self.clone();
+        if let Some(q) = self.per_state.iter().find(|q| q.state == state) {
+            c.quantizer = q.quantizer.clone();
+        }
+        c
+    }
+
     /// The same settings for `episodes` training episodes, with the decay schedules of α, ε
     /// and the temperature stretched or shrunk in proportion, so that they end at the same
     /// fraction of the training (the defaults: ε over the first 70 %, α over all of it).
@@ -386,6 +410,7 @@ impl Default for LearnConfig {
                 ..QConfig::default()
             },
             quantizer: QuantizerKind::default(),
+            per_state: Vec::new(),
             curve_points: 20,
             max_state_dims: 3,
             action_repeat: 3,
@@ -445,6 +470,32 @@ impl Default for RunConfig {
 }
 
 impl RunConfig {
+    /// The defaults in the anticipation setting of both tasks ([`TaskConfig::anticipation`]).
+    #[must_use]
+    pub fn anticipation() -> Self {
+        Self {
+            shoot: TaskConfig::anticipation(TaskKind::Shoot),
+            pass: TaskConfig::anticipation(TaskKind::Pass),
+            ..Self::default()
+        }
+    }
+
+    /// The paper's recipe end to end: its lag rule, the literal CVA with the lag search's own
+    /// past, the window estimator, one-step Watkins Q-learning (λ = 0, traces cut), every one
+    /// of the n* states of each model, and no coasting (an object out of view restarts its
+    /// estimator). The rest (exploration, quantiser, training length) as the defaults.
+    #[must_use]
+    pub fn paper() -> Self {
+        let mut c = Self::default();
+        c.search = SearchParams::paper();
+        c.learn.q.sarsa = false;
+        c.learn.q.lambda = 0.0;
+        c.learn.q.cut_traces = true;
+        c.learn.max_state_dims = 1000;
+        c.learn.coast_steps = 0;
+        c
+    }
+
     /// The settings of task `kind`.
     #[must_use]
     pub fn task(&self, kind: TaskKind) -> TaskConfig {
@@ -470,6 +521,14 @@ impl RunConfig {
                 field: "learn.eval_epsilon",
                 reason: format!("must be in [0, 1], got {}", self.learn.eval_epsilon),
             });
+        }
+        for (i, q) in self.learn.per_state.iter().enumerate() {
+            if self.learn.per_state[..i].iter().any(|p| p.state == q.state) {
+                return Err(Error::InvalidConfig {
+                    field: "learn.per_state",
+                    reason: format!("{} is listed twice", q.state.name()),
+                });
+            }
         }
         if self.learn.eval_trials == 0 {
             return Err(Error::InvalidConfig {

@@ -10,7 +10,7 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
-use super::plot::{INK, LinePlot, PLOT_COLOURS};
+use super::plot::{LinePlot, PLOT_COLOURS};
 use super::tables::{
     Fig5, Fig5Config, ModelRow, PaperRow, RowSpread, Table1, Table1Config, Table2, Table2Cell,
     Table2Config, Table3, Table3Config, fig5, table1, table2, table3,
@@ -75,6 +75,10 @@ pub struct ReproduceConfig {
     pub table1: Table1Config,
     /// Table 2.
     pub table2: Table2Config,
+    /// Table 2 in the anticipation setting ([`RunConfig::anticipation`]); `None`: not run.
+    pub anticipation: Option<Table2Config>,
+    /// Table 2 with the paper's recipe ([`RunConfig::paper`]); `None` (the default): not run.
+    pub paper: Option<Table2Config>,
     /// Table 3.
     pub table3: Table3Config,
     /// Fig. 5.
@@ -89,6 +93,11 @@ impl Default for ReproduceConfig {
             seed: 1,
             table1: Table1Config::default(),
             table2: Table2Config::default(),
+            anticipation: Some(Table2Config {
+                run: RunConfig::anticipation(),
+                ..Table2Config::default()
+            }),
+            paper: None,
             table3: Table3Config::default(),
             fig5: Fig5Config::default(),
             diagnostic: DiagnosticConfig::default(),
@@ -104,9 +113,31 @@ impl ReproduceConfig {
     pub fn validate(&self) -> Result<()> {
         self.table1.validate()?;
         self.table2.validate()?;
+        if let Some(t) = &self.anticipation {
+            t.validate()?;
+        }
+        if let Some(t) = &self.paper {
+            t.validate()?;
+        }
         self.table3.validate()?;
         self.fig5.validate()?;
         self.diagnostic.validate()
+    }
+
+    /// The whole protocol (`--protocol`, `make protocol`): every state kind of
+    /// [`StateKind::ALL`] in the default task and the anticipation setting, and the paper's
+    /// recipe ([`RunConfig::paper`]) with its two kinds, all on the report seeds.
+    #[must_use]
+    pub fn protocol() -> Self {
+        let mut c = Self::default();
+        c.table2.states = StateKind::ALL.to_vec();
+        c.anticipation = Some(Table2Config {
+            run: RunConfig::anticipation(),
+            states: StateKind::ALL.to_vec(),
+            ..Table2Config::default()
+        });
+        c.paper = Some(Table2Config { run: RunConfig::paper(), ..Table2Config::default() });
+        c
     }
 
     /// The small version (`--quick`): fewer seeds, episodes and trials.
@@ -121,6 +152,11 @@ impl ReproduceConfig {
         c.table1.agents.episodes = 40;
         c.table2.run = run.clone();
         c.table2.seeds = 2;
+        let mut anticipation = RunConfig::anticipation();
+        anticipation.explore = run.explore.clone();
+        anticipation.learn = run.learn.clone();
+        c.anticipation =
+            Some(Table2Config { run: anticipation, seeds: 2, ..Table2Config::default() });
         c.table3.run = crate::tables::with_table_order_cap(run.clone());
         c.table3.episodes = 40;
         c.table1.seeds = 3;
@@ -225,6 +261,10 @@ pub struct Report {
     pub table2_summary: Table2Summary,
     /// Table 2, every run.
     pub table2: Table2,
+    /// Table 2 in the anticipation setting, if it ran.
+    pub table2_anticipation: Option<Table2>,
+    /// Table 2 with the paper's recipe, if it ran.
+    pub table2_paper: Option<Table2>,
     /// Table 3 and the model swap.
     pub table3: Table3,
     /// Fig. 5.
@@ -271,14 +311,32 @@ pub fn reproduce(
     let t1 = table1(&config.table1, config.seed, cancel)?;
     seconds.insert("table1".to_owned(), t.elapsed().as_secs_f64());
     let t = Instant::now();
-    let runs =
-        (config.table2.seeds * config.table2.tasks.len() * config.table2.states.len()) as u64;
-    let bar = progress.then(|| progress_bar(runs, "table 2 runs"));
-    let t2 = table2(&config.table2, bar.as_ref(), cancel)?;
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    let run_table2 = |c: &Table2Config, what: &str| -> Result<Table2> {
+        let runs = (c.seeds * c.tasks.len() * c.states.len()) as u64;
+        let bar = progress.then(|| progress_bar(runs, what));
+        let t2 = table2(c, bar.as_ref(), cancel)?;
+        if let Some(b) = &bar {
+            b.finish_and_clear();
+        }
+        Ok(t2)
+    };
+    let t2 = run_table2(&config.table2, "table 2 runs")?;
     seconds.insert("table2".to_owned(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    let t2a = config
+        .anticipation
+        .as_ref()
+        .map(|c| run_table2(c, "table 2 runs, anticipation setting"))
+        .transpose()?;
+    if t2a.is_some() {
+        seconds.insert("table2_anticipation".to_owned(), t.elapsed().as_secs_f64());
+    }
+    let t = Instant::now();
+    let t2p =
+        config.paper.as_ref().map(|c| run_table2(c, "table 2 runs, paper's recipe")).transpose()?;
+    if t2p.is_some() {
+        seconds.insert("table2_paper".to_owned(), t.elapsed().as_secs_f64());
+    }
     let t = Instant::now();
     let t3 = table3(&config.table3, config.seed, cancel)?;
     seconds.insert("table3".to_owned(), t.elapsed().as_secs_f64());
@@ -290,6 +348,8 @@ pub fn reproduce(
         table1: t1,
         table2_summary: summarize_table2(&t2),
         table2: t2,
+        table2_anticipation: t2a,
+        table2_paper: t2p,
         table3: t3,
         fig5: f5,
         diagnostic,
@@ -367,7 +427,10 @@ pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
             gaps.push(q.gap);
         }
     }
-    let mut colour = PLOT_COLOURS.iter().cycle();
+    // Identical curves (the oracle does not look at the image, so a gap leaves it alone; the
+    // memory shooter is the reactive one while the ball stays in view) are drawn once, under
+    // one label naming them all.
+    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for gap in &gaps {
         let tag = if gap[1] == [0, 0] {
             String::new()
@@ -375,14 +438,21 @@ pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
             format!(", hidden {}-{} steps", gap[1][0], gap[1][1])
         };
         for (j, p) in d.policies.iter().enumerate() {
-            let pts = d
+            let pts: Vec<(f64, f64)> = d
                 .points
                 .iter()
                 .filter(|q| q.gap == *gap)
                 .map(|q| (f64::from(q.speed), q.success[j]))
                 .collect();
-            plot = plot.with(format!("{}{tag}", p.name()), pts, *colour.next().unwrap_or(&INK));
+            let name = format!("{}{tag}", p.name());
+            match series.iter_mut().find(|(_, q)| *q == pts) {
+                Some((label, _)) => *label = format!("{label} = {name}"),
+                None => series.push((name, pts)),
+            }
         }
+    }
+    for ((label, pts), colour) in series.into_iter().zip(PLOT_COLOURS.iter().cycle()) {
+        plot = plot.with(label, pts, *colour);
     }
     plot.write(&out.join("diagnostic.png"))
 }
@@ -743,6 +813,25 @@ fn markdown(r: &Report) -> String {
     s.push_str("\n\n## Table 2\n\n");
     s.push_str(&table2_markdown(&r.table2));
     s.push_str(&table2_settings(&r.config.table2.run));
+    if let Some(t) = &r.table2_anticipation {
+        let c =
+            r.config.anticipation.as_ref().map_or_else(RunConfig::anticipation, |a| a.run.clone());
+        let _ = write!(
+            s,
+            "\n### In the anticipation setting\n\nThe same learners, with kicks of {}–{} m/s and the ball hidden from the learner for {}–{} steps from step {}–{} of each episode (see the task diagnostic above; `TaskConfig::anticipation`).\n\n",
+            c.shoot.kick_speed[0],
+            c.shoot.kick_speed[1],
+            c.shoot.gap_length[0],
+            c.shoot.gap_length[1],
+            c.shoot.gap_start[0],
+            c.shoot.gap_start[1]
+        );
+        s.push_str(&table2_markdown(t));
+    }
+    if let Some(t) = &r.table2_paper {
+        s.push_str("\n### With the paper's recipe\n\nThe paper's lag rule, the literal CVA, the window estimator, one-step Watkins Q-learning (λ = 0, traces cut), all n* states and no coasting (`RunConfig::paper`, `configs/paper.json`).\n\n");
+        s.push_str(&table2_markdown(t));
+    }
     s.push_str(TABLE2_NOTES);
     s.push_str("\nLearning curves (success rate of the exploring policy per block of training episodes, mean over seeds): `learning_shoot.png`, `learning_pass.png`.\n\n");
     s.push_str("## Table 3\n\n");

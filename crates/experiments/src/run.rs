@@ -64,7 +64,7 @@ pub fn learn_with(
     models: &ObjectModels,
     cancel: Option<&AtomicBool>,
 ) -> Result<RunResult> {
-    let learn = &config.learn;
+    let learn = &config.learn.for_state(state);
     let mut builder =
         StateBuilder::new(state, task, models, learn.max_state_dims, learn.coast_steps)
             .coasting(learn.coast_steps);
@@ -72,7 +72,7 @@ pub fn learn_with(
         builder = builder.holding(learn.hold_steps);
     }
     let rows = builder.replay(log)?;
-    let (mut learner, key) = fit_learner(&config.learn, task, &rows, &builder.blocks(), seed)?;
+    let (mut learner, key) = fit_learner(learn, task, &rows, &builder.blocks(), seed)?;
     let decisions = Decisions {
         repeat: config.learn.action_repeat,
         max_hold: config.learn.max_hold,

@@ -41,3 +41,36 @@ fn the_anticipation_config_is_the_anticipation_setting() {
     assert!(d.gaps.contains(&[a.gap_start, a.gap_length]));
     assert_eq!(d.gaps, ReproduceConfig::default().diagnostic.gaps);
 }
+
+#[test]
+fn the_paper_preset_runs_end_to_end() {
+    use cvasoccer_core::model::{CvaMethod, EstimatorKind};
+    use cvasoccer_core::order::{LagRule, PastRule};
+    use cvasoccer_experiments::{StateKind, run};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let mut c = ReproduceConfig::from_json_file(&dir.join("paper.json")).unwrap().table2.run;
+    // The paper's recipe: its lag rule, the literal CVA, the window estimator, one-step Watkins
+    // Q-learning (λ = 0, traces cut), all n* states, no coasting.
+    assert_eq!(c.search.lag_rule, LagRule::Paper);
+    assert_eq!(c.search.method, CvaMethod::PaperLiteral);
+    assert_eq!(c.search.past, PastRule::Search);
+    assert_eq!(c.search.estimator, EstimatorKind::Window);
+    assert!(!c.learn.q.sarsa && c.learn.q.lambda == 0.0 && c.learn.q.cut_traces);
+    assert_eq!(c.learn.coast_steps, 0);
+    assert_eq!(
+        c,
+        cvasoccer_experiments::RunConfig::paper(),
+        "configs/paper.json is RunConfig::paper()"
+    );
+    c.explore.episodes = 60;
+    c.learn = c.learn.with_episodes(60);
+    c.learn.eval_trials = 20;
+    for task in TaskKind::ALL {
+        let r = run(&c, task, StateKind::Cva, 3, None).unwrap();
+        assert_eq!(r.outcomes.trials(), 20);
+        assert!((0.0..=1.0).contains(&r.success_rate));
+        // Every object contributes all n* of its states, plus its flag.
+        let states: usize = r.models.iter().map(|m| m.2).sum();
+        assert_eq!(r.input_dim, states + r.models.len(), "{task:?}: {:?}", r.models);
+    }
+}
