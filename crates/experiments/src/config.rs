@@ -486,8 +486,7 @@ impl RunConfig {
     /// estimator). The rest (exploration, quantiser, training length) as the defaults.
     #[must_use]
     pub fn paper() -> Self {
-        let mut c = Self::default();
-        c.search = SearchParams::paper();
+        let mut c = Self { search: SearchParams::paper(), ..Self::default() };
         c.learn.q.sarsa = false;
         c.learn.q.lambda = 0.0;
         c.learn.q.cut_traces = true;
