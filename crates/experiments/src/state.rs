@@ -68,10 +68,32 @@ impl StateBuilder {
             Vec::new(),
             usize::MAX,
         );
-        b.lags = models.models.iter().map(|(_, id)| id.search_lag.max(1)).collect();
-        b.out = vec![0.0; b.dim()];
-        b.last_seen = b.out.clone();
+        b.set_lags(models.models.iter().map(|(_, id)| id.search_lag.max(1)).collect());
         b
+    }
+
+    /// [`StateKind::Window`] over the given lag of each object (each at least 1).
+    pub fn window_with(objects: &[(Object, usize)]) -> Result<Self> {
+        if let Some((o, _)) = objects.iter().find(|(_, l)| *l == 0 || *l > 100) {
+            return Err(Error::InvalidConfig {
+                field: "lags",
+                reason: format!("the {} window's lag must be in 1..=100", o.name()),
+            });
+        }
+        let mut b = Self::with(
+            StateKind::Window,
+            objects.iter().map(|(o, _)| *o).collect(),
+            Vec::new(),
+            usize::MAX,
+        );
+        b.set_lags(objects.iter().map(|(_, l)| *l).collect());
+        Ok(b)
+    }
+
+    fn set_lags(&mut self, lags: Vec<usize>) {
+        self.lags = lags;
+        self.out = vec![0.0; self.dim()];
+        self.last_seen = self.out.clone();
     }
 
     /// The paper's method: the leading `max_dims` CVA states of every identified object.
@@ -187,7 +209,8 @@ impl StateBuilder {
                 o => o.dim(),
             },
             StateKind::CurrentFull | StateKind::Memory => self.objects[k].dim(),
-            StateKind::Window => self.lags[k] * (2 + self.objects[k].dim()),
+            // Until the lags are set (during construction), an empty window.
+            StateKind::Window => self.lags.get(k).map_or(0, |l| l * (2 + self.objects[k].dim())),
         }
     }
 

@@ -241,3 +241,64 @@ fn a_builder_from_models_given_by_hand_builds_the_same_vectors_and_checks_their_
         "{err}"
     );
 }
+
+fn ball_at(x: f32, visible: bool) -> cvasoccer_sim::vision::Features {
+    let mut f = cvasoccer_sim::vision::Features::default();
+    if visible {
+        f.ball = [x, 2.0 * x, 3.0 * x, 4.0 * x];
+        f.ball_visible = true;
+    }
+    f.goal = std::array::from_fn(|i| i as f32 + 0.5);
+    f.goal_visible = true;
+    f
+}
+
+#[test]
+fn the_past_window_stacks_inputs_and_outputs_newest_first() {
+    use cvasoccer_experiments::Object;
+    let mut b = StateBuilder::window_with(&[(Object::Ball, 2)]).unwrap();
+    assert_eq!(b.dim(), 2 * (2 + 4) + 1);
+    assert_eq!(b.blocks(), vec![(0, 13)]);
+    let x = b.push(&[1.0, -1.0], &ball_at(10.0, true)).unwrap().to_vec();
+    // Just in view: the older half is unknown, zeros.
+    assert_eq!(x, [1.0, -1.0, 10.0, 20.0, 30.0, 40.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, FLAG_SEEN]);
+    let x = b.push(&[0.0, 1.0], &ball_at(11.0, true)).unwrap().to_vec();
+    assert_eq!(x, [0.0, 1.0, 11.0, 22.0, 33.0, 44.0, 1.0, -1.0, 10.0, 20.0, 30.0, 40.0, FLAG_SEEN]);
+    // Out of view: no memory, lost at once.
+    let x = b.push(&[0.0, 0.0], &ball_at(0.0, false)).unwrap().to_vec();
+    assert!(x[..12].iter().all(|&v| v == 0.0) && x[12] == FLAG_LOST);
+    // Back in view: the window starts again.
+    let x = b.push(&[1.0, 0.0], &ball_at(12.0, true)).unwrap().to_vec();
+    assert_eq!(&x[6..12], &[0.0; 6]);
+    assert_eq!(&x[..6], &[1.0, 0.0, 12.0, 24.0, 36.0, 48.0]);
+    assert!(StateBuilder::window_with(&[(Object::Ball, 0)]).is_err());
+}
+
+#[test]
+fn the_baselines_see_what_their_names_say() {
+    use cvasoccer_experiments::Object;
+    let objects = [Object::Ball, Object::Goal];
+    // The paper's current features: the ball's 4 numbers, the goal's centre and area.
+    let mut paper = StateBuilder::without_models(StateKind::Current, &objects, 0).unwrap();
+    assert_eq!(paper.dim(), 4 + 1 + 3 + 1);
+    let x = paper.push(&[0.0, 0.0], &ball_at(5.0, true)).unwrap().to_vec();
+    assert_eq!(&x[5..8], &[8.5, 9.5, 10.5]);
+    // All of them: the goal's 11.
+    let mut full = StateBuilder::without_models(StateKind::CurrentFull, &objects, 0).unwrap();
+    assert_eq!(full.dim(), 4 + 1 + 11 + 1);
+    let x = full.push(&[0.0, 0.0], &ball_at(5.0, true)).unwrap().to_vec();
+    assert_eq!(x[5], 0.5);
+    assert_eq!(x[15], 10.5);
+    // Last seen: the ball's last features for 3 steps out of view, then lost.
+    let mut memory = StateBuilder::without_models(StateKind::Memory, &objects, 3).unwrap();
+    memory.push(&[0.0, 0.0], &ball_at(5.0, true)).unwrap();
+    for k in 1..=4 {
+        let x = memory.push(&[0.0, 0.0], &ball_at(0.0, false)).unwrap().to_vec();
+        if k <= 3 {
+            assert_eq!(&x[..5], &[5.0, 10.0, 15.0, 20.0, FLAG_PREDICTED], "step {k}");
+        } else {
+            assert_eq!(&x[..5], &[0.0, 0.0, 0.0, 0.0, FLAG_LOST]);
+        }
+    }
+    assert!(StateBuilder::without_models(StateKind::Cva, &objects, 0).is_none());
+}
