@@ -107,7 +107,11 @@ pub(crate) fn cancelled(cancel: Option<&AtomicBool>) -> Result<()> {
 /// during training. (Breaking them by the lowest index instead sends every state the learner has
 /// not told apart — unvisited cells all hold the initial value — to `Stop`, a policy it was never
 /// trained on.)
-fn greedy_action(learner: &dyn Learner, x: &[f64], rng: &mut ChaCha8Rng) -> Result<usize> {
+pub(crate) fn greedy_action(
+    learner: &dyn Learner,
+    x: &[f64],
+    rng: &mut ChaCha8Rng,
+) -> Result<usize> {
     let q = learner.q_values(x)?;
     let best = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Ok(argmax_with_random_ties(&q, best, rng))

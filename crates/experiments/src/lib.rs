@@ -54,5 +54,5 @@ pub use run::*;
 pub use state::*;
 
 pub use cvasoccer_core::rl::{FLAG_LOST, FLAG_PREDICTED, FLAG_SEEN};
-pub(crate) use learn::cancelled;
+pub(crate) use learn::{cancelled, greedy_action};
 pub(crate) use run::{EVAL_STREAM, EXPLORE_STREAM};

@@ -12,12 +12,13 @@ use serde::{Deserialize, Serialize};
 
 use super::plot::{LinePlot, PLOT_COLOURS};
 use super::tables::{
-    Fig5, Fig5Config, ModelRow, PaperRow, RowSpread, Table1, Table1Config, Table2, Table2Cell,
-    Table2Config, Table3, Table3Config, fig5, table1, table2, table3,
+    Fig5, Fig5Config, Fig6, Fig6Config, ModelRow, PaperRow, RowSpread, Table1, Table1Config,
+    Table2, Table2Cell, Table2Config, Table3, Table3Config, fig5, fig6, table1, table2, table3,
 };
 use super::{
     Diagnostic, DiagnosticConfig, Object, Outcomes, QuantizerKind, RunConfig, StateKind, diagnose,
 };
+use cvasoccer_sim::camera::Frame;
 use cvasoccer_sim::error::{Error, Result};
 use cvasoccer_sim::task::TaskKind;
 
@@ -85,6 +86,8 @@ pub struct ReproduceConfig {
     pub fig5: Fig5Config,
     /// The scripted-shooter diagnostic of the task settings.
     pub diagnostic: DiagnosticConfig,
+    /// Fig. 6: both learned policies together.
+    pub fig6: Fig6Config,
 }
 
 impl Default for ReproduceConfig {
@@ -101,6 +104,7 @@ impl Default for ReproduceConfig {
             table3: Table3Config::default(),
             fig5: Fig5Config::default(),
             diagnostic: DiagnosticConfig::default(),
+            fig6: Fig6Config::default(),
         }
     }
 }
@@ -121,6 +125,7 @@ impl ReproduceConfig {
         }
         self.table3.validate()?;
         self.fig5.validate()?;
+        self.fig6.validate()?;
         self.diagnostic.validate()
     }
 
@@ -161,8 +166,10 @@ impl ReproduceConfig {
         c.table3.episodes = 40;
         c.table1.seeds = 3;
         c.table3.seeds = 3;
-        c.fig5.run = run;
+        c.fig5.run = run.clone();
         c.diagnostic.trials = 40;
+        c.fig6.run = run;
+        c.fig6.trials = 60;
         c
     }
 
@@ -271,6 +278,8 @@ pub struct Report {
     pub fig5: Fig5,
     /// The scripted-shooter diagnostic of the task settings.
     pub diagnostic: Diagnostic,
+    /// Fig. 6.
+    pub fig6: Fig6,
     /// Wall time (s) of each part.
     pub seconds: std::collections::BTreeMap<String, f64>,
 }
@@ -343,6 +352,11 @@ pub fn reproduce(
     let t = Instant::now();
     let f5 = fig5(&config.fig5, config.seed, cancel)?;
     seconds.insert("fig5".to_owned(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    let (f6, frames) = fig6(&config.fig6, cancel)?;
+    create_dir(out)?;
+    write_gif(&frames, &out.join("fig6.gif"))?;
+    seconds.insert("fig6".to_owned(), t.elapsed().as_secs_f64());
     let report = Report {
         config: config.clone(),
         table1: t1,
@@ -353,6 +367,7 @@ pub fn reproduce(
         table3: t3,
         fig5: f5,
         diagnostic,
+        fig6: f6,
         seconds,
     };
     write_report(&report, out)?;
@@ -455,6 +470,67 @@ pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
         plot = plot.with(label, pts, *colour);
     }
     plot.write(&out.join("diagnostic.png"))
+}
+
+/// Writes `frames` as an animated GIF at 15 frames/s (each frame's own palette), looping.
+pub fn write_gif(frames: &[Frame], path: &Path) -> Result<()> {
+    let Some(first) = frames.first() else {
+        return Err(Error::InvalidConfig { field: "frames", reason: "no frames to write".into() });
+    };
+    let size = |v: usize| {
+        u16::try_from(v).map_err(|_| Error::InvalidConfig {
+            field: "frames",
+            reason: format!("a frame side of {v} pixels is too large for a GIF"),
+        })
+    };
+    let (w, h) = (size(first.width)?, size(first.height)?);
+    let tmp = path.with_extension("gif.part");
+    let write = || -> std::result::Result<(), String> {
+        let file = std::fs::File::create(&tmp).map_err(|e| e.to_string())?;
+        let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), w, h, &[])
+            .map_err(|e| e.to_string())?;
+        enc.set_repeat(gif::Repeat::Infinite).map_err(|e| e.to_string())?;
+        for f in frames {
+            if (f.width, f.height) != (first.width, first.height) {
+                return Err("frames of different sizes".into());
+            }
+            let mut g = gif::Frame::from_rgb_speed(w, h, &f.rgb, 10);
+            g.delay = 7;
+            enc.write_frame(&g).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    };
+    write().map_err(|message| Error::Io { path: path.display().to_string(), message })?;
+    std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
+}
+
+/// The Markdown of Fig. 6.
+#[must_use]
+pub fn fig6_markdown(f: &Fig6, c: &Fig6Config) -> String {
+    let o = f.outcomes.fractions();
+    let ended =
+        o.iter().map(|(k, v)| format!("{k} {:.1} %", 100.0 * v)).collect::<Vec<_>>().join(", ");
+    format!(
+        "Both learners on {} (seed {}), together: the passer's (trained on passing) pushes the \
+         resting ball, the shooter's (trained on shooting a ball kicked by the scripted passer) \
+         shoots it. Over {} joint episodes the passer pushed the ball in {:.1} %, the shooter \
+         touched it after that in {:.1} %, and it went into the goal in **{:.1} %** (from the \
+         passer's push alone, the shooter not touching it, in {:.1} %). Alone, in \
+         their own tasks, the shooter scores {:.1} % and the passer passes {:.1} %. How the \
+         joint episodes ended: {ended}. `fig6.gif` animates episode seed {} ({} steps): the top \
+         view, with the shooter's camera above the passer's.\n",
+        f.state.label(),
+        c.seed,
+        f.trials,
+        f.passed,
+        f.received,
+        f.success,
+        f.passer_scored,
+        f.alone[0],
+        f.alone[1],
+        f.animated_seed,
+        f.animated_steps
+    )
 }
 
 /// The Markdown of the diagnostic: success (%) per kick speed, one column per policy and gap.
@@ -838,6 +914,8 @@ fn markdown(r: &Report) -> String {
     s.push_str(&table3_markdown(&r.table3));
     s.push_str(&bodies_markdown(&r.config.table3.run.soccer.world.robots));
     s.push_str(TABLE3_NOTES);
+    s.push_str("\n## Fig. 6\n\n");
+    s.push_str(&fig6_markdown(&r.fig6, &r.config.fig6));
     s.push_str("\n## Fig. 5\n\n");
     let _ = writeln!(
         s,

@@ -54,8 +54,29 @@ pub fn explore_and_identify(
     Ok((log, models))
 }
 
-/// One learning run on an existing exploration log and models.
-pub fn learn_with(
+/// A trained learner with what it needs to act: its state builder, its quantiser copy and the
+/// task it trained in.
+pub struct Trained {
+    /// The learner after training.
+    pub learner: Box<dyn cvasoccer_core::rl::Learner + Send>,
+    /// Its state builder.
+    pub builder: StateBuilder,
+    /// The quantiser copy of a tabular learner holding its action until the state changes.
+    pub key: Option<StateKey>,
+    /// The learning curve.
+    pub train: TrainResult,
+    /// The task the learner trained in (evaluation goes on in it).
+    pub env: Task,
+}
+
+impl std::fmt::Debug for Trained {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Trained").field("input_dim", &self.builder.dim()).finish_non_exhaustive()
+    }
+}
+
+/// Trains a learner of `state` on `task` from an existing exploration log and models.
+pub fn train_learner(
     config: &RunConfig,
     task: TaskKind,
     state: StateKind,
@@ -63,7 +84,7 @@ pub fn learn_with(
     log: &ExplorationLog,
     models: &ObjectModels,
     cancel: Option<&AtomicBool>,
-) -> Result<RunResult> {
+) -> Result<Trained> {
     let learn = &config.learn.for_state(state);
     let mut builder =
         StateBuilder::new(state, task, models, learn.max_state_dims, learn.coast_steps)
@@ -73,11 +94,7 @@ pub fn learn_with(
     }
     let rows = builder.replay(log)?;
     let (mut learner, key) = fit_learner(learn, task, &rows, &builder.blocks(), seed)?;
-    let decisions = Decisions {
-        repeat: config.learn.action_repeat,
-        max_hold: config.learn.max_hold,
-        key: if config.learn.hold_until_state_changes { key.as_deref() } else { None },
-    };
+    let decisions = decisions(&config.learn, key.as_deref());
     let mut env = Task::new(config.soccer.clone(), config.task(task), seed)?;
     let selection = config.learn.selection(seed | SELECT_STREAM);
     let train = train(
@@ -91,6 +108,35 @@ pub fn learn_with(
         selection.as_ref(),
         cancel,
     )?;
+    Ok(Trained { learner, builder, key, train, env })
+}
+
+/// The decision settings of `learn`, with `key` the quantiser of a tabular learner.
+#[must_use]
+pub fn decisions<'a>(
+    learn: &LearnConfig,
+    key: Option<&'a (dyn cvasoccer_core::rl::Quantizer + Send + Sync)>,
+) -> Decisions<'a> {
+    Decisions {
+        repeat: learn.action_repeat,
+        max_hold: learn.max_hold,
+        key: if learn.hold_until_state_changes { key } else { None },
+    }
+}
+
+/// One learning run on an existing exploration log and models.
+pub fn learn_with(
+    config: &RunConfig,
+    task: TaskKind,
+    state: StateKind,
+    seed: u64,
+    log: &ExplorationLog,
+    models: &ObjectModels,
+    cancel: Option<&AtomicBool>,
+) -> Result<RunResult> {
+    let Trained { mut learner, mut builder, key, train, mut env } =
+        train_learner(config, task, state, seed, log, models, cancel)?;
+    let decisions = decisions(&config.learn, key.as_deref());
     let outcomes = evaluate(
         &mut env,
         &mut builder,

@@ -86,6 +86,11 @@ pub enum PassStyle {
     /// The ball rolls from the first step, from in front of a passer that stands still.
     #[serde(alias = "Launched")]
     Launched,
+    /// The run-up's start with no scripted kick: the caller drives the passer too
+    /// ([`Task::step_both`]), and the ball leaves when the passer pushes it (both learned
+    /// policies together, Fig. 6).
+    #[serde(alias = "Pushed")]
+    Pushed,
 }
 
 /// What the receiver (the shooter) does in a passing episode.
@@ -341,6 +346,8 @@ pub struct Task {
     patrol: Option<Patrol>,
     /// Steps `[from, to)` of the episode in which the learner sees no ball.
     gap: (u32, u32),
+    /// The other robot's measured features, when [`Task::step_both`] drives both robots.
+    other_features: Features,
 }
 
 impl Task {
@@ -358,6 +365,7 @@ impl Task {
             kick: None,
             patrol: None,
             gap: (0, 0),
+            other_features: Features::default(),
         };
         task.reset(seed)?;
         Ok(task)
@@ -449,7 +457,7 @@ impl Task {
                 robots: [Pose2::new(sx, sy, heading), Pose2::new(px, py, dir)],
                 kick: None,
             },
-            PassStyle::RunUp => {
+            PassStyle::RunUp | PassStyle::Pushed => {
                 // The same ball start, at rest; the passer stands `run_up` further back.
                 let back = uniform(rng, c.run_up);
                 let (qx, qy) = (px - back * dir.cos(), py - back * dir.sin());
@@ -457,7 +465,7 @@ impl Task {
                     ball: [bx, by],
                     velocity: [0.0, 0.0],
                     robots: [Pose2::new(sx, sy, heading), Pose2::new(qx, qy, dir)],
-                    kick: Some(velocity),
+                    kick: (c.pass_style == PassStyle::RunUp).then_some(velocity),
                 }
             }
         }
@@ -557,6 +565,49 @@ impl Task {
     #[must_use]
     pub fn features(&self) -> &Features {
         &self.features
+    }
+
+    /// Both robots' actions for one step, for a caller that drives both (no scripted kick
+    /// or patrol acts); both cameras render and both robots measure their features (the
+    /// learner's first, so its noise is drawn as in [`Task::step`]). The episode is judged as
+    /// the task's. Call [`Task::observe_both`] after [`Task::reset`] for the other robot's
+    /// first features.
+    ///
+    /// Stepping a finished episode is an error (call [`Task::reset`]).
+    pub fn step_both(&mut self, actions: [Action; NUM_ROBOTS]) -> Result<Transition> {
+        if self.done {
+            return Err(Error::EpisodeOver);
+        }
+        let events = self.soccer.step(actions, Viewers::All)?;
+        self.steps += 1;
+        self.measure();
+        self.measure_other();
+        let outcome = self.judge(&events);
+        self.done = outcome.is_some();
+        let reward = if outcome == Some(Outcome::Success) { 1.0 } else { 0.0 };
+        Ok(Transition { reward, outcome, events })
+    }
+
+    /// Renders the other robot's camera too and measures its features (after a reset, before
+    /// [`Task::step_both`]).
+    pub fn observe_both(&mut self) -> Result<()> {
+        self.soccer.observe(Viewers::All)?;
+        self.measure_other();
+        Ok(())
+    }
+
+    fn measure_other(&mut self) {
+        let other = (self.learner() + 1) % NUM_ROBOTS;
+        let eye = self.soccer.features(other).copied().unwrap_or_default();
+        self.other_features =
+            add_feature_noise(&eye, self.config.feature_noise, &mut self.noise_rng);
+    }
+
+    /// What robot `robot` measures now: the learner's features, or the other robot's as last
+    /// measured by [`Task::step_both`] or [`Task::observe_both`].
+    #[must_use]
+    pub fn features_of(&self, robot: usize) -> &Features {
+        if robot == self.learner() { &self.features } else { &self.other_features }
     }
 
     /// Whether the passer's kick is still to come ([`PassStyle::RunUp`]).

@@ -14,12 +14,14 @@ use cvasoccer_sim::error::Result;
 
 mod agents;
 mod fig5;
+mod fig6;
 mod table1;
 mod table2;
 mod table3;
 
 pub use agents::*;
 pub use fig5::*;
+pub use fig6::*;
 pub use table1::*;
 pub use table2::*;
 pub use table3::*;
