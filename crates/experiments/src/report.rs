@@ -234,8 +234,17 @@ impl ReproduceConfig {
         c.table3.steps = 100;
         c.table1.seeds = 2;
         c.table3.seeds = 2;
-        c.fig5.run = run;
+        c.fig5.run = run.clone();
         c.fig5.steps = 100;
+        let mut anticipation = RunConfig::anticipation();
+        anticipation.explore = run.explore.clone();
+        anticipation.learn = run.learn.clone();
+        c.anticipation =
+            Some(Table2Config { run: anticipation, seeds: 1, ..Table2Config::default() });
+        c.diagnostic.trials = 5;
+        c.diagnostic.speeds = vec![0.5, 1.0];
+        c.fig6.run = run;
+        c.fig6.trials = 6;
         c
     }
 }

@@ -30,13 +30,27 @@ fn tiny_reproduction_writes_a_complete_report() {
         "learning_pass.png",
         "search_ball.png",
         "search_goal.png",
+        "diagnostic.csv",
+        "diagnostic.png",
+        "fig6.gif",
     ] {
         let meta = std::fs::metadata(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(meta.len() > 0, "{file} is empty");
     }
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
-    for key in ["config", "table1", "table2_summary", "table2", "table3", "fig5", "seconds"] {
+    for key in [
+        "config",
+        "table1",
+        "table2_summary",
+        "table2",
+        "table2_anticipation",
+        "table3",
+        "fig5",
+        "fig6",
+        "diagnostic",
+        "seconds",
+    ] {
         assert!(json.get(key).is_some(), "results.json lacks {key}");
     }
     for task in ["shoot", "pass"] {
@@ -101,6 +115,10 @@ fn tiny_reproduction_writes_a_complete_report() {
         "## Table 2",
         "## Table 3",
         "## Fig. 5",
+        "## Fig. 6",
+        "## The task diagnostic",
+        "### In the anticipation setting",
+        "report seeds of the protocol",
         "78.5",
         "53.2",
         "over 2 seeds",
@@ -120,8 +138,17 @@ fn cli_arguments_are_parsed_and_bad_ones_rejected() {
     assert_eq!(a.out, std::path::PathBuf::from("x"));
     assert_eq!(a.seeds, Some(3));
     assert_eq!(a.threads, Some(2));
-    assert_eq!(a.config().unwrap().table2.seeds, 3);
-    assert_eq!(args(&[]).unwrap().config().unwrap().table2.seeds, 10);
+    let c = a.config().unwrap();
+    assert_eq!(c.table2.seeds, 3);
+    assert_eq!(c.anticipation.as_ref().map(|t| t.seeds), Some(3), "--seeds sets every Table 2");
+    // The defaults run the report seeds of the protocol, 1–20.
+    let d = args(&[]).unwrap().config().unwrap();
+    assert_eq!((d.table2.first_seed, d.table2.seeds), (1, 20));
+    assert_eq!(d.table2.protocol.report, [1, 20]);
+    let p = args(&["--protocol"]).unwrap().config().unwrap();
+    assert_eq!(p.table2.states.len(), 5);
+    assert!(p.paper.is_some() && p.anticipation.as_ref().is_some_and(|a| a.states.len() == 5));
+    assert!(args(&["--protocol", "--quick"]).is_err());
     assert!(args(&["--seeds"]).is_err());
     assert!(args(&["--config"]).is_err());
     assert!(args(&["--quick", "--config", "c.json"]).is_err());
@@ -150,6 +177,9 @@ fn settings_are_read_from_a_config_file() {
     let mut expected = ReproduceConfig { seed: 9, ..ReproduceConfig::default() };
     expected.table1.agents.hold = [1, 1];
     expected.table2.seeds = 4;
+    if let Some(a) = &mut expected.anticipation {
+        a.seeds = 4;
+    }
     assert_eq!(c, expected);
     // A nested part keeps the defaults of its place: the experiments' learner settings, not
     // the bare QConfig defaults; an enum setting given as another variant replaces it whole.
