@@ -30,5 +30,5 @@ def test_the_shared_constants_come_from_the_native_module() -> None:
     assert sorted(_state.OBJECT_FLAGS.values()) == [20, 21, 22]
     for name, at in _state.OBJECT_FLAGS.items():
         assert cvasoccer.FEATURE_NAMES[at] == f"{name}_visible"
-    assert _state.OBJECTS == {"shoot": ("ball", "goal"), "pass": ("ball", "robot")}
+    assert _state.OBJECTS == {"shoot": ("ball", "goal", "robot"), "pass": ("ball", "robot")}
     assert (_state.FLAG_SEEN, _state.FLAG_PREDICTED, _state.FLAG_LOST) == (1.0, 0.5, 0.0)
