@@ -7,7 +7,7 @@ Every call releases the GIL and can be stopped with Ctrl-C (``KeyboardInterrupt`
 >>> sorted(cfg)
 ['explore', 'learn', 'pass', 'search', 'shoot', 'soccer']
 >>> sorted(ex.default_table_config("table2"))
-['first_seed', 'run', 'seeds', 'tasks']
+['first_seed', 'protocol', 'run', 'seeds', 'states', 'tasks']
 """
 
 from __future__ import annotations

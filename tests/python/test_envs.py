@@ -78,7 +78,7 @@ def test_check_env_passes(task: str, mode: str) -> None:
 def test_check_env_with_given_models(models: dict[str, dict[str, cvasoccer.Model]]) -> None:
     env = gym.make(IDS["shoot"], observation="state", models=models["shoot"], max_state_dims=2)
     check_env(env.unwrapped)
-    assert env.observation_space.shape == (6,)  # (2 states + 1 flag) per object
+    assert env.observation_space.shape == (9,)  # (2 states + 1 flag) per object: ball, goal, passer
 
 
 def test_registered_ids() -> None:
@@ -167,14 +167,24 @@ def test_unseeded_reset_continues_the_seeded_generator() -> None:
 
 
 def test_scripted_shot_scores_reward_one() -> None:
-    # Driving straight ahead at the rolling ball scores in many starts (the shooter faces the goal).
+    # Waiting for the kicked ball and then driving at it by its image x scores in most starts
+    # (the shooter faces the goal): 1 = forward-left, 2 = forward, 3 = forward-right, 0 = stop.
     env = SoccerEnv("shoot")
+    ball_x, ball_seen = OBJECT_SLICES["ball"].start, OBJECT_FLAGS["ball"]
+    centre = 80.0  # half the default camera width (160 pixels)
+
+    def steer(f: npt.NDArray[Any]) -> int:
+        if f[ball_seen] < 0.5:
+            return 0
+        x = float(f[ball_x])
+        return 1 if x < centre - 15 else 3 if x > centre + 15 else 2
+
     successes = 0
     for seed in range(12):
-        env.reset(seed=seed)
+        f, _ = env.reset(seed=seed)
         total, steps = 0.0, 0
         while True:
-            _, reward, terminated, truncated, info = env.step(2)
+            f, reward, terminated, truncated, info = env.step(steer(f))
             steps += 1
             total += reward
             if terminated or truncated:
@@ -188,7 +198,7 @@ def test_scripted_shot_scores_reward_one() -> None:
             assert total == 0.0
             assert terminated == (info["outcome"] == "out_of_play")
             assert truncated == (info["outcome"] == "timeout")
-    assert successes >= 3
+    assert successes >= 6
 
 
 def test_timeout_truncates_and_ended_episode_refuses_steps() -> None:
@@ -262,43 +272,47 @@ def test_state_matches_estimators_fed_by_hand(
 
     # Hand-fed estimators with the input convention u(t) = previous action, (0, 0) at reset;
     # out of view, an estimator with a full past coasts for `coast` steps, then restarts.
-    ests = {o: m[o].estimator() for o in OBJECTS[task]}
-    s, _ = state.reset(seed=4)
-    f, _ = feats.reset(seed=4)
-    prev = 0
     seen = {o: 0 for o in OBJECTS[task]}
-    unseen = {o: 0 for o in OBJECTS[task]}
     coasted = 0
-    for a in [*actions(120, 1), None]:
-        at = 0
-        for o, d in zip(OBJECTS[task], dims, strict=True):
-            block, flag = s[at : at + d], s[at + d]
-            u = ACTION_INPUTS[prev]
-            if f[OBJECT_FLAGS[o]] > 0.5:
-                mu = ests[o].push(u, f[OBJECT_SLICES[o]])
-                assert flag == 1.0
-                np.testing.assert_array_equal(block, mu[:d].astype(np.float32))
-                seen[o] += 1
-                unseen[o] = 0
-            else:
-                unseen[o] += 1
-                if unseen[o] <= coast and ests[o].is_ready:
-                    mu = ests[o].coast(u)
-                    assert flag == 0.5
+    # Episodes from a few seeds, until an object has left the view after a full past.
+    for seed in range(4, 12):
+        if seen[OBJECTS[task][1]] > 10 and (coasted > 0) == (coast > 0):
+            break
+        ests = {o: m[o].estimator() for o in OBJECTS[task]}
+        s, _ = state.reset(seed=seed)
+        f, _ = feats.reset(seed=seed)
+        prev = 0
+        unseen = {o: 0 for o in OBJECTS[task]}
+        for a in [*actions(120, 1), None]:
+            at = 0
+            for o, d in zip(OBJECTS[task], dims, strict=True):
+                block, flag = s[at : at + d], s[at + d]
+                u = ACTION_INPUTS[prev]
+                if f[OBJECT_FLAGS[o]] > 0.5:
+                    mu = ests[o].push(u, f[OBJECT_SLICES[o]])
+                    assert flag == 1.0
                     np.testing.assert_array_equal(block, mu[:d].astype(np.float32))
-                    coasted += 1
+                    seen[o] += 1
+                    unseen[o] = 0
                 else:
-                    ests[o].reset()
-                    assert flag == 0.0 and not block.any()
-            at += d + 1
-        if a is None:
-            break
-        s, _, te, tr, _ = state.step(a)
-        f, _, te2, tr2, _ = feats.step(a)
-        assert (te, tr) == (te2, tr2)
-        prev = a
-        if te or tr:
-            break
+                    unseen[o] += 1
+                    if unseen[o] <= coast and ests[o].is_ready:
+                        mu = ests[o].coast(u)
+                        assert flag == 0.5
+                        np.testing.assert_array_equal(block, mu[:d].astype(np.float32))
+                        coasted += 1
+                    else:
+                        ests[o].reset()
+                        assert flag == 0.0 and not block.any()
+                at += d + 1
+            if a is None:
+                break
+            s, _, te, tr, _ = state.step(a)
+            f, _, te2, tr2, _ = feats.step(a)
+            assert (te, tr) == (te2, tr2)
+            prev = a
+            if te or tr:
+                break
     assert seen[OBJECTS[task][1]] > 10  # the goal / the other robot was in view
     # The run has steps out of view after a full past, so coasting is exercised.
     assert (coasted > 0) == (coast > 0)
@@ -328,7 +342,7 @@ def test_tracker_holds_the_last_seen_state_and_checks_its_input(
     assert f[goal_flag] == 1.0
     for _ in range(10):
         s = tracker.push(u, f)
-    d_ball, d_goal = tracker.dims
+    d_ball, d_goal = tracker.dims[:2]
     goal = slice(d_ball + 1, d_ball + 1 + d_goal)
     last_seen = s[goal].copy()
     assert s[goal.stop] == FLAG_SEEN and last_seen.any()
@@ -344,10 +358,10 @@ def test_tracker_holds_the_last_seen_state_and_checks_its_input(
     for bad in (-1, 1.5, True):
         with pytest.raises(cvasoccer.InvalidInputError, match="hold_steps"):
             StateTracker(OBJECTS["shoot"], m, hold_steps=bad)  # type: ignore[arg-type]
-    with pytest.raises(cvasoccer.InvalidInputError, match="no model for \\['goal'\\]"):
+    with pytest.raises(cvasoccer.InvalidInputError, match="no model for \\['goal', 'robot'\\]"):
         StateTracker(OBJECTS["shoot"], {"ball": m["ball"]})
     with pytest.raises(cvasoccer.InvalidInputError, match="goal model must have 2 inputs and 11"):
-        StateTracker(OBJECTS["shoot"], {"ball": m["ball"], "goal": m["ball"]})
+        StateTracker(OBJECTS["shoot"], {"ball": m["ball"], "goal": m["ball"], "robot": m["robot"]})
     with pytest.raises(cvasoccer.ShapeError, match="features must have 23 values, got 22"):
         tracker.push(u, f[:22])
     with pytest.raises(cvasoccer.ShapeError, match="u must have 2 values, got 3"):
@@ -375,7 +389,7 @@ def test_current_tracker_is_the_baselines_vector() -> None:
     flags = [tracker.push(ACTION_INPUTS[0], hidden)[4] for _ in range(3)]
     assert flags == [FLAG_PREDICTED, FLAG_PREDICTED, FLAG_LOST]
     goal = StateTracker.current(OBJECTS["shoot"])
-    assert goal.dims == (4, 3)  # the goal's centre and area
+    assert goal.dims == (4, 3, 5)  # the goal's centre and area; the passer's five
 
 
 def test_state_mode_identifies_its_own_models() -> None:
@@ -392,7 +406,11 @@ def test_state_mode_identifies_its_own_models() -> None:
 def test_bad_models_are_rejected(models: dict[str, dict[str, cvasoccer.Model]]) -> None:
     with pytest.raises(cvasoccer.InvalidInputError, match="keys"):
         SoccerEnv("shoot", "state", models=models["pass"])
-    swapped = {"ball": models["shoot"]["goal"], "goal": models["shoot"]["ball"]}
+    swapped = {
+        "ball": models["shoot"]["goal"],
+        "goal": models["shoot"]["ball"],
+        "robot": models["shoot"]["robot"],
+    }
     with pytest.raises(cvasoccer.ShapeError, match="outputs"):
         SoccerEnv("shoot", "state", models=swapped)
     with pytest.raises(cvasoccer.InvalidInputError, match="never in view"):

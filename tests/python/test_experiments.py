@@ -31,9 +31,9 @@ def test_run_returns_result_and_is_deterministic() -> None:
     b = ex.run("shoot", "cva", seed=3, config=tiny())
     assert a == b
     assert 0.0 <= a["success_rate"] <= 1.0
-    assert a["task"] == "Shoot" and a["state"] == "Cva"
+    assert a["task"] == "Shoot" and a["state"] == "cva"
     objects = [m[0] for m in a["models"]]
-    assert objects == ["Ball", "Goal"]
+    assert objects == ["Ball", "Goal", "Robot"]
     assert all(lag >= 1 and order >= 1 for _, lag, order, _ in a["models"])
     assert a["train"]["episodes"] == 30
     # Every evaluation trial is counted once, and the successes are the success rate.
