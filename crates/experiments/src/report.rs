@@ -524,7 +524,8 @@ pub fn fig6_markdown(f: &Fig6, c: &Fig6Config) -> String {
          resting ball, the shooter's (trained on shooting a ball kicked by the scripted passer) \
          shoots it. Over {} joint episodes the passer pushed the ball in {:.1} %, the shooter \
          touched it after that in {:.1} %, and it went into the goal in **{:.1} %** (from the \
-         passer's push alone, the shooter not touching it, in {:.1} %). Alone, in \
+         passer's push alone, the shooter not touching it, in {:.1} %; by the shooter with a ball \
+         the passer never touched, in {:.1} %). Alone, in \
          their own tasks, the shooter scores {:.1} % and the passer passes {:.1} %. How the \
          joint episodes ended: {ended}. `fig6.gif` animates episode seed {} ({} steps): the top \
          view, with the shooter's camera above the passer's.\n",
@@ -535,6 +536,7 @@ pub fn fig6_markdown(f: &Fig6, c: &Fig6Config) -> String {
         f.received,
         f.success,
         f.passer_scored,
+        f.shooter_alone_scored,
         f.alone[0],
         f.alone[1],
         f.animated_seed,
@@ -1008,11 +1010,16 @@ fn table2_settings(run: &RunConfig) -> String {
         let _ =
             write!(s, "{name} quantiser: {}. ", quantizer_words(l.quantizer.for_task(task), task));
     }
+    let names = |task: TaskKind| {
+        Object::observed_in(task).iter().map(|o| o.name()).collect::<Vec<_>>().join(", ")
+    };
     let _ = write!(
         s,
-        "CVA: the leading {} canonical states of each object's model plus a visibility flag; \
-         baseline: the current ball features and the goal's centre and area (the other robot's \
-         features when passing), with visibility flags. ",
+        "Objects: {} when shooting, {} when passing. CVA: the leading {} canonical states of \
+         each object's model plus a visibility flag; baseline: each object's current features \
+         (the goal by its centre and area), with visibility flags. ",
+        names(TaskKind::Shoot),
+        names(TaskKind::Pass),
         l.max_state_dims
     );
     if l.coast_steps > 0 {

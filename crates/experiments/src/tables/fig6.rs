@@ -94,6 +94,9 @@ pub struct Fig6 {
     /// Episodes (%) in which the ball went into the goal from the passer's push alone, the
     /// shooter never touching it after the pass (not counted as joint successes).
     pub passer_scored: f64,
+    /// Episodes (%) in which the shooter scored with a ball the passer never touched (it drove to
+    /// the resting ball itself).
+    pub shooter_alone_scored: f64,
     /// Episodes (%) in which the passer pushed the ball at all.
     pub passed: f64,
     /// Episodes (%) in which the shooter touched the ball after the passer had.
@@ -200,7 +203,7 @@ pub fn fig6(config: &Fig6Config, cancel: Option<&AtomicBool>) -> Result<(Fig6, V
     let first = evaluation_seed(config.seed) ^ 0x0F16;
     let mut rng = ChaCha8Rng::seed_from_u64(first);
     let (mut goals, mut passed, mut received) = (0usize, 0usize, 0usize);
-    let mut passer_goals = 0usize;
+    let (mut passer_goals, mut shooter_goals) = (0usize, 0usize);
     let mut outcomes = Outcomes::default();
     let mut frames = Vec::new();
     let mut animated_steps = 0;
@@ -235,6 +238,7 @@ pub fn fig6(config: &Fig6Config, cancel: Option<&AtomicBool>) -> Result<(Fig6, V
         }
         goals += usize::from(outcome == Outcome::Success && got);
         passer_goals += usize::from(outcome == Outcome::Success && pushed && !got);
+        shooter_goals += usize::from(outcome == Outcome::Success && !pushed);
         passed += usize::from(pushed);
         received += usize::from(got);
         outcomes.record(outcome, touched);
@@ -245,6 +249,7 @@ pub fn fig6(config: &Fig6Config, cancel: Option<&AtomicBool>) -> Result<(Fig6, V
         trials: config.trials,
         success: pct(goals),
         passer_scored: pct(passer_goals),
+        shooter_alone_scored: pct(shooter_goals),
         passed: pct(passed),
         received: pct(received),
         outcomes,
