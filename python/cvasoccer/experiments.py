@@ -30,7 +30,9 @@ from cvasoccer.world import config_json
 __all__ = [
     "default_run_config",
     "default_table_config",
+    "diagnostic",
     "fig5",
+    "fig6",
     "run",
     "sweep",
     "table1",
@@ -39,7 +41,7 @@ __all__ = [
     "with_episodes",
 ]
 
-Table = Literal["table1", "table2", "table3", "fig5"]
+Table = Literal["table1", "table2", "table3", "fig5", "fig6", "diagnostic"]
 
 
 def default_run_config() -> dict[str, Any]:
@@ -91,7 +93,8 @@ def run(
 
 
 def default_table_config(name: Table) -> dict[str, Any]:
-    """Default settings of ``"table1"``, ``"table2"``, ``"table3"`` or ``"fig5"``."""
+    """Default settings of ``"table1"``, ``"table2"``, ``"table3"``, ``"fig5"``, ``"fig6"`` or
+    ``"diagnostic"``."""
     cfg: dict[str, Any] = json.loads(_cvasoccer.default_table_config(name))
     return cfg
 
@@ -130,6 +133,21 @@ def fig5(seed: int = 0, config: dict[str, Any] | None = None) -> dict[str, Any]:
     for key in ("ball_y", "goal_corner_y"):
         result[key] = np.asarray(result[key], dtype=np.float64)
     return result
+
+
+def fig6(config: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Fig. 6: both learned policies together (the passer's and the shooter's learners, each
+    trained in its own task), over ``trials`` joint episodes: ``success`` (%: passed, touched by
+    the shooter, goal), ``passed``, ``received``, ``outcomes`` and each learner's ``alone`` score.
+    The animated episode is written by the ``fig6`` binary."""
+    return _table("fig6", 0, config)
+
+
+def diagnostic(config: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The task diagnostic: scripted shooters (``policies``: reactive, memory, oracle) over a
+    grid of kick speeds and visibility gaps; ``points`` holds each grid point's ``speed``, ``gap``
+    and ``success`` (%, one per policy)."""
+    return _table("diagnostic", 0, config)
 
 
 def sweep(

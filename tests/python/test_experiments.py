@@ -172,6 +172,26 @@ def test_fig5_traces() -> None:
     assert 0.0 < rms < 20.0
 
 
+def test_diagnostic_from_python_tells_the_settings_apart() -> None:
+    gaps = [[[0, 0], [0, 0]], [[10, 20], [30, 50]]]
+    d = ex.diagnostic({"trials": 30, "speeds": [0.675], "gaps": gaps})
+    assert d["policies"] == ["reactive", "memory", "oracle"]
+    no_gap, gap = d["points"]
+    assert no_gap["gap"] == gaps[0] and gap["gap"] == gaps[1]
+    # The oracle does not look at the image: a gap leaves it alone; the reactive shooter drops.
+    assert gap["success"][2] == no_gap["success"][2]
+    assert gap["success"][0] + 25 <= no_gap["success"][0]
+
+
+def test_fig6_from_python() -> None:
+    run = {"explore": {"episodes": 60}, "learn": {"episodes": 60, "eval_trials": 10}}
+    f = ex.fig6({"run": run, "trials": 8, "frame_every": 5})
+    assert f["trials"] == 8 and f["state"] == "cva"
+    assert 0.0 <= f["success"] <= f["received"] <= f["passed"] <= 100.0
+    with pytest.raises(cvasoccer.ConfigError, match="fig6.animated_trial"):
+        ex.fig6({"run": run, "trials": 8, "animated_trial": 8})
+
+
 def test_unknown_table() -> None:
     with pytest.raises(cvasoccer.InvalidInputError, match="table"):
         ex.default_table_config("table9")  # type: ignore[arg-type]

@@ -1,9 +1,12 @@
 //! The paper's experiments for Python: results come back as JSON (parsed by the package).
 
 use cvasoccer_experiments::tables::{
-    Fig5Config, Table1Config, Table2Config, Table3Config, fig5, table1, table2, table3,
+    Fig5Config, Fig6Config, Table1Config, Table2Config, Table3Config, fig5, fig6, table1, table2,
+    table3,
 };
-use cvasoccer_experiments::{Object, RunConfig, StateBuilder as SimStateBuilder, StateKind, run};
+use cvasoccer_experiments::{
+    DiagnosticConfig, Object, RunConfig, StateBuilder as SimStateBuilder, StateKind, diagnose, run,
+};
 use cvasoccer_sim::vision::{FEATURE_DIM, Features};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -72,13 +75,17 @@ pub fn default_table_config(name: &str) -> PyResult<String> {
         "table2" => serde_json::to_string(&Table2Config::default()),
         "table3" => serde_json::to_string(&Table3Config::default()),
         "fig5" => serde_json::to_string(&Fig5Config::default()),
+        "fig6" => serde_json::to_string(&Fig6Config::default()),
+        "diagnostic" => serde_json::to_string(&DiagnosticConfig::default()),
         _ => return Err(unknown_table(name)),
     };
     json.map_err(|e| value_err(e.to_string()))
 }
 
 fn unknown_table(name: &str) -> PyErr {
-    value_err(format!("table must be 'table1', 'table2', 'table3' or 'fig5', got {name:?}"))
+    value_err(format!(
+        "table must be 'table1', 'table2', 'table3', 'fig5', 'fig6' or 'diagnostic', got {name:?}"
+    ))
 }
 
 fn to_json<T: serde::Serialize>(r: cvasoccer_sim::Result<T>) -> PyResult<String> {
@@ -111,6 +118,14 @@ pub fn run_table(
         "fig5" => {
             let c: Fig5Config = parse_config(config_json)?;
             cancellable(py, |cancel| to_json(fig5(&c, seed, Some(cancel))))
+        }
+        "fig6" => {
+            let c: Fig6Config = parse_config(config_json)?;
+            cancellable(py, |cancel| to_json(fig6(&c, Some(cancel)).map(|(f, _frames)| f)))
+        }
+        "diagnostic" => {
+            let c: DiagnosticConfig = parse_config(config_json)?;
+            cancellable(py, |cancel| to_json(diagnose(&c, Some(cancel))))
         }
         _ => Err(unknown_table(name)),
     }
