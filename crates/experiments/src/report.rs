@@ -392,6 +392,12 @@ pub fn write_report(report: &Report, out: &Path) -> Result<()> {
     write_fig5(&report.fig5, out)?;
     write_diagnostic(&report.diagnostic, out)?;
     write_learning_curves(&report.table2, out)?;
+    if let Some(t) = &report.table2_anticipation {
+        write_learning_curves_named(t, out, "learning_anticipation", ", anticipation setting")?;
+    }
+    if let Some(t) = &report.table2_paper {
+        write_learning_curves_named(t, out, "learning_paper", ", paper's recipe")?;
+    }
     let criterion = report.config.table1.run.search.criterion.name();
     write_search_curves(&report.table1, criterion, out)?;
     write_text(&out.join("REPORT.md"), &markdown(report))?;
@@ -574,9 +580,14 @@ pub fn diagnostic_markdown(d: &Diagnostic) -> String {
 /// Writes `learning_<task>.png`: mean success per block of training episodes, one line per state
 /// kind.
 pub fn write_learning_curves(t: &Table2, out: &Path) -> Result<()> {
+    write_learning_curves_named(t, out, "learning", "")
+}
+
+/// [`write_learning_curves`] into `<prefix>_<task>.png`, `what` added to the titles.
+pub fn write_learning_curves_named(t: &Table2, out: &Path, prefix: &str, what: &str) -> Result<()> {
     for task in TaskKind::ALL {
         let mut plot = LinePlot::new(480, 300)
-            .title(format!("Learning: {}", task.name()))
+            .title(format!("Learning: {}{what}", task.name()))
             .labels("training episode", "success rate")
             .y_range(0.0, 1.0);
         let mut any = false;
@@ -588,7 +599,7 @@ pub fn write_learning_curves(t: &Table2, out: &Path) -> Result<()> {
             }
         }
         if any {
-            plot.write(&out.join(format!("learning_{}.png", task.name())))?;
+            plot.write(&out.join(format!("{prefix}_{}.png", task.name())))?;
         }
     }
     Ok(())
@@ -914,6 +925,9 @@ fn markdown(r: &Report) -> String {
             c.shoot.gap_start[1]
         );
         s.push_str(&table2_markdown(t));
+        s.push_str(
+            "\nLearning curves: `learning_anticipation_shoot.png`, `learning_anticipation_pass.png`.\n",
+        );
     }
     if let Some(t) = &r.table2_paper {
         s.push_str("\n### With the paper's recipe\n\nThe paper's lag rule, the literal CVA, the window estimator, one-step Watkins Q-learning (λ = 0, traces cut), all n* states and no coasting (`RunConfig::paper`, `configs/paper.json`).\n\n");

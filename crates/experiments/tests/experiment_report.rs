@@ -33,6 +33,7 @@ fn tiny_reproduction_writes_a_complete_report() {
         "diagnostic.csv",
         "diagnostic.png",
         "fig6.gif",
+        "learning_anticipation_shoot.png",
     ] {
         let meta = std::fs::metadata(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(meta.len() > 0, "{file} is empty");
