@@ -759,14 +759,11 @@ pub fn table2_markdown(t: &Table2) -> String {
     s
 }
 
-/// Every state kind run, one row each, with the per-seed success rates: the baselines beside
-/// the paper's two kinds. Empty when only the paper's two kinds ran.
+/// Every state kind run, one row each, with the per-seed success rates (seed by seed, in seed
+/// order, so the kinds pair up by column): the baselines beside the paper's two kinds.
 fn kinds_markdown(t: &Table2) -> String {
     let kinds: Vec<StateKind> =
         StateKind::ALL.into_iter().filter(|&k| t.cells.iter().any(|c| c.state == k)).collect();
-    if kinds.iter().all(|k| StateKind::PAPER.contains(k)) {
-        return String::new();
-    }
     let mut s = String::from("\n| task | state | success (%) | per seed |\n|---|---|---|---|\n");
     for task in TaskKind::ALL {
         for &k in &kinds {
