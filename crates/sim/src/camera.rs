@@ -455,17 +455,7 @@ impl Camera {
         viewer: usize,
         rng: &mut R,
     ) -> Result<&Frame> {
-        let Some(body) = scene.robots.get(viewer) else {
-            return Err(Error::InvalidConfig {
-                field: "viewer",
-                reason: format!(
-                    "robot index {viewer} out of range: the scene has {} robots",
-                    scene.robots.len()
-                ),
-            });
-        };
-        let pose = body.pose;
-        check_scene(scene)?;
+        let pose = viewer_pose(scene, viewer)?;
         Ok(self.render_from(scene, &pose, Some(viewer), rng))
     }
 
@@ -512,17 +502,7 @@ impl Camera {
             }
             return Ok(&self.labels);
         }
-        let Some(body) = scene.robots.get(viewer) else {
-            return Err(Error::InvalidConfig {
-                field: "viewer",
-                reason: format!(
-                    "robot index {viewer} out of range: the scene has {} robots",
-                    scene.robots.len()
-                ),
-            });
-        };
-        let pose = body.pose;
-        check_scene(scene)?;
+        let pose = viewer_pose(scene, viewer)?;
         self.paint(scene, &pose, Some(viewer), rng, Target::Labels(lut));
         Ok(&self.labels)
     }
@@ -1147,6 +1127,22 @@ fn span_pixels(xl: f32, xr: f32, w: usize) -> (usize, usize) {
     let i0 = ceil_index(xl - 0.5, w);
     let i1 = ceil_index(xr - 0.5, w);
     (i0, i1.max(i0))
+}
+
+/// The pose of robot `viewer` of a checked `scene` ([`check_scene`]): what [`Camera::render`]
+/// and [`Camera::render_labels`] render from.
+fn viewer_pose(scene: &Scene, viewer: usize) -> Result<Pose2> {
+    let Some(body) = scene.robots.get(viewer) else {
+        return Err(Error::InvalidConfig {
+            field: "viewer",
+            reason: format!(
+                "robot index {viewer} out of range: the scene has {} robots",
+                scene.robots.len()
+            ),
+        });
+    };
+    check_scene(scene)?;
+    Ok(body.pose)
 }
 
 fn check_scene(scene: &Scene) -> Result<()> {
