@@ -208,7 +208,6 @@ impl Default for QuantizerKind {
     }
 }
 
-/// Checks that an action hold `[lo, hi]` (steps) has `1 <= lo <= hi`.
 /// Most steps one exploration may log (episodes × steps per episode): about 1.2 GB of log.
 /// Larger settings are refused before anything is allocated.
 pub const MAX_LOGGED_STEPS: usize = 10_000_000;
@@ -228,6 +227,21 @@ pub(crate) fn check_steps(field: &'static str, episodes: usize, steps: usize) ->
     Ok(())
 }
 
+/// Errors naming `field` if an item of `items` is listed twice (`name` names it).
+pub(crate) fn check_no_repeats<T: PartialEq>(
+    field: &'static str,
+    items: &[T],
+    name: impl Fn(&T) -> String,
+) -> Result<()> {
+    match items.iter().enumerate().find(|(i, t)| items[..*i].contains(t)) {
+        Some((_, t)) => {
+            Err(Error::InvalidConfig { field, reason: format!("{} is listed twice", name(t)) })
+        }
+        None => Ok(()),
+    }
+}
+
+/// Checks that an action hold `[lo, hi]` (steps) has `1 <= lo <= hi`.
 pub(crate) fn check_hold(field: &'static str, hold: [u32; 2]) -> Result<()> {
     if hold[0] >= 1 && hold[0] <= hold[1] {
         Ok(())
@@ -473,10 +487,16 @@ impl RunConfig {
     /// The defaults in the anticipation setting of both tasks ([`TaskConfig::anticipation`]).
     #[must_use]
     pub fn anticipation() -> Self {
+        Self::default().in_anticipation()
+    }
+
+    /// These settings with both tasks in the anticipation setting ([`TaskConfig::anticipation`]).
+    #[must_use]
+    pub fn in_anticipation(self) -> Self {
         Self {
             shoot: TaskConfig::anticipation(TaskKind::Shoot),
             pass: TaskConfig::anticipation(TaskKind::Pass),
-            ..Self::default()
+            ..self
         }
     }
 
@@ -521,14 +541,8 @@ impl RunConfig {
                 reason: format!("must be in [0, 1], got {}", self.learn.eval_epsilon),
             });
         }
-        for (i, q) in self.learn.per_state.iter().enumerate() {
-            if self.learn.per_state[..i].iter().any(|p| p.state == q.state) {
-                return Err(Error::InvalidConfig {
-                    field: "learn.per_state",
-                    reason: format!("{} is listed twice", q.state.name()),
-                });
-            }
-        }
+        let states: Vec<StateKind> = self.learn.per_state.iter().map(|q| q.state).collect();
+        check_no_repeats("learn.per_state", &states, |k| k.name().to_owned())?;
         if self.learn.eval_trials == 0 {
             return Err(Error::InvalidConfig {
                 field: "learn.eval_trials",

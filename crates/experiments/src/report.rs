@@ -157,9 +157,7 @@ impl ReproduceConfig {
         c.table1.agents.episodes = 40;
         c.table2.run = run.clone();
         c.table2.seeds = 2;
-        let mut anticipation = RunConfig::anticipation();
-        anticipation.explore = run.explore.clone();
-        anticipation.learn = run.learn.clone();
+        let anticipation = run.clone().in_anticipation();
         c.anticipation =
             Some(Table2Config { run: anticipation, seeds: 2, ..Table2Config::default() });
         c.table3.run = crate::tables::with_table_order_cap(run.clone());
@@ -236,9 +234,7 @@ impl ReproduceConfig {
         c.table3.seeds = 2;
         c.fig5.run = run.clone();
         c.fig5.steps = 100;
-        let mut anticipation = RunConfig::anticipation();
-        anticipation.explore = run.explore.clone();
-        anticipation.learn = run.learn.clone();
+        let anticipation = run.clone().in_anticipation();
         c.anticipation =
             Some(Table2Config { run: anticipation, seeds: 1, ..Table2Config::default() });
         c.diagnostic.trials = 5;

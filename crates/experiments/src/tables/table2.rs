@@ -114,28 +114,14 @@ impl Table2Config {
                 reason: "must name at least one state kind".into(),
             });
         }
-        for (i, k) in self.states.iter().enumerate() {
-            if self.states[..i].contains(k) {
-                return Err(Error::InvalidConfig {
-                    field: "table2.states",
-                    reason: format!("{} is listed twice", k.name()),
-                });
-            }
-        }
+        crate::check_no_repeats("table2.states", &self.states, |k| k.name().to_owned())?;
         if self.tasks.is_empty() {
             return Err(Error::InvalidConfig {
                 field: "table2.tasks",
                 reason: "must name at least one task".into(),
             });
         }
-        for (i, t) in self.tasks.iter().enumerate() {
-            if self.tasks[..i].contains(t) {
-                return Err(Error::InvalidConfig {
-                    field: "table2.tasks",
-                    reason: format!("{t:?} is listed twice"),
-                });
-            }
-        }
+        crate::check_no_repeats("table2.tasks", &self.tasks, |t| format!("{t:?}"))?;
         Ok(())
     }
 }
