@@ -69,6 +69,29 @@ pub struct Trained {
     pub env: Task,
 }
 
+impl Trained {
+    /// The greedy policy over `learn.eval_trials` evaluation episodes of run `seed`, in the task it
+    /// trained in, with the decision settings of `learn`.
+    pub fn evaluate(
+        &mut self,
+        learn: &LearnConfig,
+        seed: u64,
+        cancel: Option<&AtomicBool>,
+    ) -> Result<Outcomes> {
+        let decisions = decisions(learn, self.key.as_deref());
+        evaluate(
+            &mut self.env,
+            &mut self.builder,
+            self.learner.as_mut(),
+            &decisions,
+            learn.eval_trials,
+            learn.eval_epsilon,
+            evaluation_seed(seed),
+            cancel,
+        )
+    }
+}
+
 impl std::fmt::Debug for Trained {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Trained").field("input_dim", &self.builder.dim()).finish_non_exhaustive()
@@ -134,19 +157,8 @@ pub fn learn_with(
     models: &ObjectModels,
     cancel: Option<&AtomicBool>,
 ) -> Result<RunResult> {
-    let Trained { mut learner, mut builder, key, train, mut env } =
-        train_learner(config, task, state, seed, log, models, cancel)?;
-    let decisions = decisions(&config.learn, key.as_deref());
-    let outcomes = evaluate(
-        &mut env,
-        &mut builder,
-        learner.as_mut(),
-        &decisions,
-        config.learn.eval_trials,
-        config.learn.eval_epsilon,
-        evaluation_seed(seed),
-        cancel,
-    )?;
+    let mut trained = train_learner(config, task, state, seed, log, models, cancel)?;
+    let outcomes = trained.evaluate(&config.learn, seed, cancel)?;
     let success_rate = outcomes.success_rate();
     let models = if state.uses_models() {
         models
@@ -163,8 +175,8 @@ pub fn learn_with(
         seed,
         success_rate,
         outcomes,
-        train,
-        input_dim: builder.dim(),
+        input_dim: trained.builder.dim(),
+        train: trained.train,
         models,
     })
 }

@@ -178,17 +178,7 @@ pub fn fig6(config: &Fig6Config, cancel: Option<&AtomicBool>) -> Result<(Fig6, V
         let (log, models) = explore_and_identify(&config.run, task, config.seed)?;
         let mut t =
             train_learner(&config.run, task, config.state, config.seed, &log, &models, cancel)?;
-        let decisions = crate::decisions(&config.run.learn, t.key.as_deref());
-        let alone = crate::evaluate(
-            &mut t.env,
-            &mut t.builder,
-            t.learner.as_mut(),
-            &decisions,
-            config.run.learn.eval_trials,
-            config.run.learn.eval_epsilon,
-            evaluation_seed(config.seed),
-            cancel,
-        )?;
+        let alone = t.evaluate(&config.run.learn, config.seed, cancel)?;
         Ok((t, 100.0 * alone.success_rate()))
     };
     let (shooter, passer) = rayon::join(|| train(TaskKind::Shoot), || train(TaskKind::Pass));
