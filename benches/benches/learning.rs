@@ -78,7 +78,13 @@ fn learners(data: &[Vec<f64>]) -> Vec<(String, Box<dyn Learner>)> {
     };
     let (km64, km256) = (km(64), km(256));
     let tiles = TileCoder::fit_rows(
-        &TileConfig { n_tilings: 8, tiles_per_dim: 4, leading_dims: None, memory_size: 1 << 16 },
+        &TileConfig {
+            n_tilings: 8,
+            tiles_per_dim: 4,
+            leading_dims: None,
+            memory_size: 1 << 16,
+            ..TileConfig::default()
+        },
         data,
     )
     .expect("tiles");

@@ -2,8 +2,10 @@
 //! process (`/usr/bin/time`):
 //!
 //! ```text
-//! cargo run --release -p cvasoccer-benches --example one_run -- [shoot|pass] [current|cva] [SEED]
+//! cargo run --release -p cvasoccer-benches --example one_run -- [shoot|pass] [STATE] [SEED] [anticipation]
 //! ```
+//! STATE is a state kind (`current`, `current_full`, `memory`, `window`, `cva`; default `cva`);
+//! `anticipation` runs the anticipation setting instead of the default task.
 //! Prints the success rate and the wall time of the run.
 
 use std::time::Instant;
@@ -17,13 +19,23 @@ fn main() {
         Some("pass") => TaskKind::Pass,
         _ => TaskKind::Shoot,
     };
-    let state = match args.get(2).map(String::as_str) {
-        Some("current") => StateKind::Current,
-        _ => StateKind::Cva,
+    let state = match args.get(2) {
+        Some(name) => match StateKind::from_name(name) {
+            Some(kind) => kind,
+            None => {
+                eprintln!("unknown state kind {name:?}");
+                std::process::exit(2);
+            }
+        },
+        None => StateKind::Cva,
     };
     let seed = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
     let start = Instant::now();
-    let result = run(&RunConfig::default(), task, state, seed, None).expect("run");
+    let config = match args.get(4).map(String::as_str) {
+        Some("anticipation") => RunConfig::anticipation(),
+        _ => RunConfig::default(),
+    };
+    let result = run(&config, task, state, seed, None).expect("run");
     println!(
         "{task:?} {state:?} seed {seed}: success {:.4}, {:.2} s",
         result.success_rate,

@@ -390,7 +390,13 @@ fn kmeans_learner(seed: u64) -> TabularQ<KMeansQuantizer> {
 }
 
 fn tile_learner(seed: u64) -> LinearTileQ {
-    let cfg = TileConfig { n_tilings: 4, tiles_per_dim: 5, leading_dims: None, memory_size: 64 };
+    let cfg = TileConfig {
+        n_tilings: 4,
+        tiles_per_dim: 5,
+        leading_dims: None,
+        memory_size: 64,
+        ..TileConfig::default()
+    };
     let coder = TileCoder::fit_rows(&cfg, &noisy_data(seed)).unwrap();
     assert!(coder.is_hashed());
     LinearTileQ::new(coder, 3, QConfig { lambda: 0.6, ..QConfig::default() }).unwrap()

@@ -4,7 +4,7 @@
 use cvasoccer_core::Error;
 use cvasoccer_core::rl::{
     AnyQuantizer, BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, MAX_STATES, Quantizer,
-    QuantizerConfig, TileCoder, TileConfig,
+    QuantizerConfig, TileCoder, TileConfig, TileGroups,
 };
 use faer::MatRef;
 use rand::{Rng, SeedableRng};
@@ -219,7 +219,13 @@ fn quantizers_reject_bad_data_and_inputs() {
 #[test]
 fn tile_features_are_in_range_and_local() {
     let rows = random_rows(400, 2, 9);
-    let cfg = TileConfig { n_tilings: 8, tiles_per_dim: 6, leading_dims: None, memory_size: 4096 };
+    let cfg = TileConfig {
+        n_tilings: 8,
+        tiles_per_dim: 6,
+        leading_dims: None,
+        memory_size: 4096,
+        ..TileConfig::default()
+    };
     let t = TileCoder::fit_rows(&cfg, &rows).unwrap();
     assert!(!t.is_hashed());
     assert_eq!(t.n_features(), 8 * 7 * 7);
@@ -247,7 +253,13 @@ fn tile_features_are_in_range_and_local() {
 #[test]
 fn tile_features_hash_when_the_grids_do_not_fit() {
     let rows = random_rows(300, 12, 3);
-    let cfg = TileConfig { n_tilings: 4, tiles_per_dim: 4, leading_dims: None, memory_size: 1000 };
+    let cfg = TileConfig {
+        n_tilings: 4,
+        tiles_per_dim: 4,
+        leading_dims: None,
+        memory_size: 1000,
+        ..TileConfig::default()
+    };
     let t = TileCoder::fit_rows(&cfg, &rows).unwrap();
     assert!(t.is_hashed());
     assert_eq!(t.n_features(), 1000);
@@ -316,4 +328,76 @@ fn quantizer_configs_round_trip_through_json() {
     // Missing fields take their defaults.
     let b: BinConfig = serde_json::from_str("{}").unwrap();
     assert_eq!(b, BinConfig::default());
+}
+
+#[test]
+fn tile_groups_tile_object_blocks_apart() {
+    // Three objects of 2, 3 and 2 dimensions.
+    let rows = random_rows(500, 7, 21);
+    let blocks = [(0, 2), (2, 3), (5, 2)];
+    let cfg = TileConfig {
+        n_tilings: 4,
+        tiles_per_dim: 5,
+        memory_size: 1 << 14,
+        ..TileConfig::default()
+    };
+    // The whole vector in one grid: the blocks change nothing.
+    let whole = TileCoder::fit_rows(&cfg, &rows).unwrap();
+    let whole_b = TileCoder::fit_blocks(&cfg, &rows, &blocks).unwrap();
+    let x = [0.3, -1.2, 2.0, 0.1, -0.4, 1.5, -2.2];
+    assert_eq!(whole.features(&x).unwrap(), whole_b.features(&x).unwrap());
+    assert_eq!(whole.n_tilings(), 4);
+
+    let objects = TileCoder::fit_blocks(
+        &TileConfig { groups: TileGroups::Objects, ..cfg.clone() },
+        &rows,
+        &blocks,
+    )
+    .unwrap();
+    let pairs = TileCoder::fit_blocks(
+        &TileConfig { groups: TileGroups::Pairs, ..cfg.clone() },
+        &rows,
+        &blocks,
+    )
+    .unwrap();
+    assert_eq!(objects.n_tilings(), 3 * 4);
+    assert_eq!(pairs.n_tilings(), 3 * 4);
+    assert!(objects.is_hashed() && pairs.is_hashed());
+    // Moving the third object far changes only the grids that see it: with `Objects` its own
+    // 4 features, with `Pairs` the (1, 3) and (2, 3) grids, and never the (1, 2) grid.
+    let mut y = x;
+    y[5] = -2.9;
+    y[6] = 2.9;
+    let (fo, go) = (objects.features(&x).unwrap(), objects.features(&y).unwrap());
+    assert_eq!(fo[..8], go[..8]);
+    assert!(fo[8..].iter().zip(&go[8..]).all(|(a, b)| a != b), "{fo:?} {go:?}");
+    let (fp, gp) = (pairs.features(&x).unwrap(), pairs.features(&y).unwrap());
+    assert_eq!(fp[..4], gp[..4]);
+    assert!(fp[4..].iter().zip(&gp[4..]).all(|(a, b)| a != b), "{fp:?} {gp:?}");
+    // Groups do not collide with each other more than the hash table's load implies.
+    let mut distinct = fo.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert!(distinct.len() >= 11, "{fo:?}");
+    assert!(fp.iter().chain(&fo).all(|&f| f < 1 << 14));
+    // One block: pairs is that block alone.
+    let one = TileCoder::fit_blocks(
+        &TileConfig { groups: TileGroups::Pairs, ..cfg.clone() },
+        &rows,
+        &[(0, 7)],
+    )
+    .unwrap();
+    assert_eq!(one.n_tilings(), 4);
+}
+
+#[test]
+fn tile_groups_need_blocks_that_cover_the_row() {
+    let rows = random_rows(50, 4, 5);
+    let grouped = TileConfig { groups: TileGroups::Pairs, ..TileConfig::default() };
+    let e = TileCoder::fit_rows(&grouped, &rows).unwrap_err();
+    assert!(matches!(e, Error::InvalidParameter { name: "groups", .. }), "{e}");
+    for blocks in [&[(0, 2), (3, 1)][..], &[(0, 2), (2, 1)], &[(0, 2), (2, 0), (2, 2)]] {
+        let e = TileCoder::fit_blocks(&grouped, &rows, blocks).unwrap_err();
+        assert!(matches!(e, Error::InvalidParameter { name: "blocks", .. }), "{blocks:?}: {e}");
+    }
 }

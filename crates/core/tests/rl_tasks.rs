@@ -164,7 +164,13 @@ fn run_kmeans(observe: Observe, k: usize, seed: u64) -> f64 {
 
 fn run_tiles(observe: Observe, seed: u64) -> f64 {
     let data = exploration_data(observe, seed);
-    let cfg = TileConfig { n_tilings: 8, tiles_per_dim: 8, leading_dims: None, memory_size: 4096 };
+    let cfg = TileConfig {
+        n_tilings: 8,
+        tiles_per_dim: 8,
+        leading_dims: None,
+        memory_size: 4096,
+        ..TileConfig::default()
+    };
     let coder = TileCoder::fit_rows(&cfg, &data).unwrap();
     let mut learner = LinearTileQ::new(coder, 2, QConfig { alpha: 0.3, ..config() }).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(seed + 100);

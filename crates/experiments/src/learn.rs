@@ -51,7 +51,7 @@ pub fn fit_learner(
             (Box::new(TabularQ::new(qz.clone(), n, q)?), Some(Box::new(qz)))
         }
         QuantizerKind::Tiles(c) => {
-            (Box::new(LinearTileQ::new(TileCoder::fit_rows(c, rows)?, n, q)?), None)
+            (Box::new(LinearTileQ::new(TileCoder::fit_blocks(c, rows, blocks)?, n, q)?), None)
         }
         QuantizerKind::PerObject(c) => {
             let qz = cvasoccer_core::rl::objects::ObjectQuantizer::fit(c, blocks, rows, &mut rng)?;

@@ -61,4 +61,4 @@ pub use quantize::{
     AnyQuantizer, BinConfig, BinQuantizer, KMeansConfig, KMeansQuantizer, MAX_STATES, Quantizer,
     QuantizerConfig, Standardizer,
 };
-pub use tiles::{TileCoder, TileConfig};
+pub use tiles::{TileCoder, TileConfig, TileGroups};

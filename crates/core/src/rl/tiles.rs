@@ -20,11 +20,38 @@ pub struct TileConfig {
     /// Largest number of features (≥ 1). If the grids have more tiles than this in total, tile
     /// coordinates are hashed into `memory_size` features (collisions share a weight).
     pub memory_size: usize,
+    /// Which dimensions share a grid: all of them (the default), each object's block alone, or
+    /// each pair of object blocks. The last two need the blocks ([`TileCoder::fit_blocks`]).
+    pub groups: TileGroups,
+}
+
+/// Which input dimensions are tiled together (see [`TileConfig::groups`]).
+///
+/// With several groups each has its own `n_tilings` grids; the active features of all groups add
+/// up in the linear Q function, so a learner generalises across what one group does not see: with
+/// [`TileGroups::Pairs`] the value of a (ball, goal) situation is learned whatever the third
+/// object does. Grouped features are always hashed into `memory_size`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TileGroups {
+    /// One grid over every tiled dimension.
+    #[default]
+    Whole,
+    /// One grid per object block.
+    Objects,
+    /// One grid per pair of object blocks (one block alone when there is only one).
+    Pairs,
 }
 
 impl Default for TileConfig {
     fn default() -> Self {
-        Self { n_tilings: 8, tiles_per_dim: 8, leading_dims: None, memory_size: 1 << 16 }
+        Self {
+            n_tilings: 8,
+            tiles_per_dim: 8,
+            leading_dims: None,
+            memory_size: 1 << 16,
+            groups: TileGroups::Whole,
+        }
     }
 }
 
@@ -62,8 +89,9 @@ pub struct TileCoder {
     standardizer: Standardizer,
     low: Vec<f64>,
     width: Vec<f64>,
-    /// Indices of the non-constant tiled dimensions.
-    active_dims: Vec<usize>,
+    /// Indices of the non-constant tiled dimensions of each group (one group: all of them).
+    groups: Vec<Vec<usize>>,
+    /// Grids per group.
     n_tilings: usize,
     tiles_per_dim: usize,
     n_features: usize,
@@ -78,7 +106,7 @@ impl TileCoder {
     /// [`Error::Empty`] for no rows or columns, [`Error::NonFinite`] for NaN or infinite data,
     /// [`Error::InvalidParameter`] for bad settings.
     pub fn fit(config: &TileConfig, data: MatRef<'_, f64>) -> Result<Self> {
-        Self::fit_data(config, &Rows::from_mat(data)?)
+        Self::fit_data(config, &Rows::from_mat(data)?, None)
     }
 
     /// As [`TileCoder::fit`], with the data as a slice of rows.
@@ -86,11 +114,50 @@ impl TileCoder {
     /// # Errors
     /// As [`TileCoder::fit`], plus [`Error::DimensionMismatch`] for rows of unequal length.
     pub fn fit_rows(config: &TileConfig, rows: &[Vec<f64>]) -> Result<Self> {
-        Self::fit_data(config, &Rows::from_rows(rows)?)
+        Self::fit_data(config, &Rows::from_rows(rows)?, None)
     }
 
-    fn fit_data(config: &TileConfig, rows: &Rows) -> Result<Self> {
+    /// As [`TileCoder::fit_rows`], for inputs made of object blocks `(start, length)` (in order,
+    /// covering the row), which [`TileConfig::groups`] may tile apart.
+    ///
+    /// # Errors
+    /// As [`TileCoder::fit_rows`], plus [`Error::InvalidParameter`] for blocks that do not cover
+    /// the row in order.
+    pub fn fit_blocks(
+        config: &TileConfig,
+        rows: &[Vec<f64>],
+        blocks: &[(usize, usize)],
+    ) -> Result<Self> {
+        Self::fit_data(config, &Rows::from_rows(rows)?, Some(blocks))
+    }
+
+    fn fit_data(
+        config: &TileConfig,
+        rows: &Rows,
+        blocks: Option<&[(usize, usize)]>,
+    ) -> Result<Self> {
         config.validate()?;
+        if let Some(blocks) = blocks {
+            let mut next = 0;
+            for &(start, len) in blocks {
+                if start != next || len == 0 {
+                    return Err(Error::InvalidParameter {
+                        name: "blocks",
+                        reason: format!(
+                            "each block must start where the previous one ends and be non-empty, \
+                             got ({start}, {len}) after {next}"
+                        ),
+                    });
+                }
+                next = start + len;
+            }
+            if next != rows.d {
+                return Err(Error::InvalidParameter {
+                    name: "blocks",
+                    reason: format!("the blocks cover {next} of the {} columns", rows.d),
+                });
+            }
+        }
         let dims = leading(config.leading_dims, rows.d)?;
         let standardizer = Standardizer::fit(rows, dims);
         let mut low = vec![f64::INFINITY; dims];
@@ -104,6 +171,36 @@ impl TileCoder {
             }
         }
         let active_dims: Vec<usize> = (0..dims).filter(|&j| standardizer.scale[j] > 0.0).collect();
+        let block_dims = |&(start, len): &(usize, usize)| -> Vec<usize> {
+            active_dims.iter().copied().filter(|&j| j >= start && j < start + len).collect()
+        };
+        let groups: Vec<Vec<usize>> = match (config.groups, blocks) {
+            (TileGroups::Whole, _) => vec![active_dims.clone()],
+            (_, None) => {
+                return Err(Error::InvalidParameter {
+                    name: "groups",
+                    reason: format!(
+                        "{:?} tiles object blocks apart and needs them (fit_blocks)",
+                        config.groups
+                    ),
+                });
+            }
+            (TileGroups::Objects, Some(b)) => b.iter().map(block_dims).collect(),
+            (TileGroups::Pairs, Some(b)) if b.len() < 2 => b.iter().map(block_dims).collect(),
+            (TileGroups::Pairs, Some(b)) => {
+                let mut g = Vec::new();
+                for i in 0..b.len() {
+                    for k in i + 1..b.len() {
+                        let mut d = block_dims(&b[i]);
+                        d.extend(block_dims(&b[k]));
+                        g.push(d);
+                    }
+                }
+                g
+            }
+        };
+        let groups: Vec<Vec<usize>> = groups.into_iter().filter(|g| !g.is_empty()).collect();
+        let groups = if groups.is_empty() { vec![Vec::new()] } else { groups };
         let width: Vec<f64> = (0..dims)
             .map(|j| {
                 let w = (high[j] - low[j]) / config.tiles_per_dim as f64;
@@ -114,7 +211,7 @@ impl TileCoder {
             active_dims.iter().try_fold(1usize, |acc, _| acc.checked_mul(config.tiles_per_dim + 1));
         let dense_per_tiling = per_tiling
             .and_then(|p| p.checked_mul(config.n_tilings).map(|total| (p, total)))
-            .filter(|&(_, total)| total <= config.memory_size)
+            .filter(|&(_, total)| total <= config.memory_size && groups.len() == 1)
             .map(|(p, _)| p);
         let n_features = match dense_per_tiling {
             Some(p) => p * config.n_tilings,
@@ -125,7 +222,7 @@ impl TileCoder {
             standardizer,
             low,
             width,
-            active_dims,
+            groups,
             n_tilings: config.n_tilings,
             tiles_per_dim: config.tiles_per_dim,
             n_features,
@@ -138,9 +235,9 @@ impl TileCoder {
         self.input_dim
     }
 
-    /// Number of tilings, which is the number of active features of every input.
+    /// Number of tilings over all groups, which is the number of active features of every input.
     pub fn n_tilings(&self) -> usize {
-        self.n_tilings
+        self.n_tilings * self.groups.len()
     }
 
     /// Number of distinct features; every index written by [`TileCoder::features_into`] is below it.
@@ -160,20 +257,23 @@ impl TileCoder {
     /// NaN or infinite input.
     pub fn features_into(&self, x: &[f64], out: &mut [usize]) -> Result<()> {
         check_input(x, self.input_dim)?;
-        if out.len() != self.n_tilings {
+        if out.len() != self.n_tilings() {
             return Err(Error::DimensionMismatch {
                 what: "tile feature buffer",
-                expected: self.n_tilings,
+                expected: self.n_tilings(),
                 got: out.len(),
             });
         }
         let max_tile = self.tiles_per_dim as f64;
         let nt = self.n_tilings;
-        for (t, slot) in out.iter_mut().enumerate() {
+        for (slot_index, slot) in out.iter_mut().enumerate() {
+            let (g, t) = (slot_index / nt, slot_index % nt);
             let mut dense = 0usize;
-            let mut hash: u64 =
-                0xcbf2_9ce4_8422_2325 ^ (t as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-            for &j in &self.active_dims {
+            // One group keeps the hash of the ungrouped coder; group g > 0 seeds its own.
+            let mut hash: u64 = 0xcbf2_9ce4_8422_2325
+                ^ (t as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                ^ (g as u64).wrapping_mul(0xd6e8_feb8_6659_fd93);
+            for &j in &self.groups[g] {
                 let z = (x[j] - self.standardizer.mean[j]) * self.standardizer.scale[j];
                 let offset = ((t * (2 * j + 1)) % nt) as f64 / nt as f64;
                 let c = ((z - self.low[j]) / self.width[j] + offset).floor().clamp(0.0, max_tile);
@@ -194,7 +294,7 @@ impl TileCoder {
     /// # Errors
     /// As [`TileCoder::features_into`].
     pub fn features(&self, x: &[f64]) -> Result<Vec<usize>> {
-        let mut out = vec![0; self.n_tilings];
+        let mut out = vec![0; self.n_tilings()];
         self.features_into(x, &mut out)?;
         Ok(out)
     }
