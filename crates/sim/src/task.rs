@@ -156,6 +156,10 @@ pub struct TaskConfig {
     pub gap_start: [u32; 2],
     /// Range of the length (steps) of the visibility gap; `[0, 0]` (the default): no gap.
     pub gap_length: [u32; 2],
+    /// Shooting with [`PassStyle::RunUp`]: count [`TaskConfig::gap_start`] from the passer's
+    /// kick instead of the episode start, so that the learner sees the ball set off and then
+    /// loses it while it rolls (the gap does not hide the kick itself). Default `false`.
+    pub gap_after_kick: bool,
     /// Standard deviation (pixels) of the measurement noise added to the learner's image
     /// features, see [`add_feature_noise`]; 0 for the bare vision output.
     pub feature_noise: f32,
@@ -183,6 +187,7 @@ impl Default for TaskConfig {
             pass_radius: 0.40,
             gap_start: [0, 0],
             gap_length: [0, 0],
+            gap_after_kick: false,
             feature_noise: 1.0,
         }
     }
@@ -279,6 +284,18 @@ impl TaskConfig {
         check_steps_range("task.patrol_hold", self.patrol_hold, 1)?;
         check_steps_range("task.gap_start", self.gap_start, 0)?;
         check_steps_range("task.gap_length", self.gap_length, 0)?;
+        if self.gap_after_kick
+            && (self.kind != TaskKind::Shoot || self.pass_style != PassStyle::RunUp)
+        {
+            return Err(Error::InvalidConfig {
+                field: "task.gap_after_kick",
+                reason: format!(
+                    "counts the gap from the passer's scripted kick, which only shooting with \
+                     pass_style RunUp has (here {:?} with {:?})",
+                    self.kind, self.pass_style
+                ),
+            });
+        }
         positive("task.pass_radius", self.pass_radius)?;
         crate::config::non_negative("task.feature_noise", self.feature_noise)?;
         Ok(())
@@ -346,6 +363,9 @@ pub struct Task {
     patrol: Option<Patrol>,
     /// Steps `[from, to)` of the episode in which the learner sees no ball.
     gap: (u32, u32),
+    /// With [`TaskConfig::gap_after_kick`], the gap (start after the kick, length) until the
+    /// kick places it.
+    gap_after_kick: Option<(u32, u32)>,
     /// The other robot's measured features, when [`Task::step_both`] drives both robots.
     other_features: Features,
 }
@@ -365,6 +385,7 @@ impl Task {
             kick: None,
             patrol: None,
             gap: (0, 0),
+            gap_after_kick: None,
             other_features: Features::default(),
         };
         task.reset(seed)?;
@@ -397,7 +418,14 @@ impl Task {
         self.patrol = (c.kind == TaskKind::Pass && c.receiver == Receiver::Patrol)
             .then(|| Patrol::new(c.patrol_hold, seed ^ 0x0FA7_0001));
         let from = uniform_steps(&mut rng, c.gap_start);
-        self.gap = (from, from.saturating_add(uniform_steps(&mut rng, c.gap_length)));
+        let length = uniform_steps(&mut rng, c.gap_length);
+        if c.gap_after_kick && self.kick.is_some() {
+            self.gap = (0, 0);
+            self.gap_after_kick = Some((from, length));
+        } else {
+            self.gap = (from, from.saturating_add(length));
+            self.gap_after_kick = None;
+        }
         self.steps = 0;
         self.done = false;
         self.noise_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0B5E_4015);
@@ -516,6 +544,10 @@ impl Task {
             && let Some(velocity) = self.kick.take()
         {
             self.soccer.world_mut().kick(velocity)?;
+            if let Some((from, length)) = self.gap_after_kick.take() {
+                let start = (self.steps + 1).saturating_add(from);
+                self.gap = (start, start.saturating_add(length));
+            }
         }
         self.steps += 1;
         self.measure();

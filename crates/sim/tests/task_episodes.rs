@@ -176,6 +176,48 @@ fn a_visibility_gap_hides_the_ball_and_nothing_else() {
 }
 
 #[test]
+fn a_gap_after_the_kick_shows_the_ball_set_off_then_hides_it() {
+    let after = TaskConfig {
+        gap_start: [2, 2],
+        gap_length: [6, 6],
+        gap_after_kick: true,
+        ..TaskConfig::of(TaskKind::Shoot)
+    };
+    let mut a = Task::new(SoccerConfig::default(), after, 3).unwrap();
+    let mut b = Task::new(SoccerConfig::default(), TaskConfig::of(TaskKind::Shoot), 3).unwrap();
+    let mut kicked_at = None;
+    for t in 1..=80 {
+        a.step(Action::Stop).unwrap();
+        b.step(Action::Stop).unwrap();
+        if kicked_at.is_none() && !a.kick_pending() {
+            kicked_at = Some(t);
+        }
+        let (fa, fb) = (a.features(), b.features());
+        assert_eq!(fa.robot, fb.robot);
+        // Hidden from 2 steps after the kick's step, for 6 steps; seen before and after.
+        let hidden = kicked_at.is_some_and(|k| (k + 2..k + 8).contains(&t));
+        assert_eq!(fa.ball_visible, fb.ball_visible && !hidden, "step {t}, kick {kicked_at:?}");
+        if !hidden {
+            assert_eq!(fa.ball, fb.ball, "step {t}");
+        }
+    }
+    let k = kicked_at.expect("the passer kicks within 80 steps");
+    assert!(k > 5, "the run-up comes first: kick at step {k}");
+    // Only the scripted kick can place the gap.
+    for bad in [
+        TaskConfig { gap_after_kick: true, ..TaskConfig::of(TaskKind::Pass) },
+        TaskConfig {
+            gap_after_kick: true,
+            pass_style: PassStyle::Launched,
+            ..TaskConfig::of(TaskKind::Shoot)
+        },
+    ] {
+        let e = Task::new(SoccerConfig::default(), bad, 1).unwrap_err();
+        assert!(e.to_string().contains("task.gap_after_kick"), "{e}");
+    }
+}
+
+#[test]
 fn timing_matters_when_shooting() {
     let mut env = task(TaskKind::Shoot);
     let (mut stop, mut forward) = (0, 0);
