@@ -17,6 +17,7 @@ from cvasoccer._cvasoccer import __version__
 from cvasoccer.errors import (
     ConfigError,
     CvaSoccerError,
+    FileError,
     InternalError,
     InvalidInputError,
     NonFiniteError,
@@ -47,6 +48,7 @@ __all__ = [
     "ConfigError",
     "CvaSoccerError",
     "Estimator",
+    "FileError",
     "InternalError",
     "InvalidInputError",
     "Model",

@@ -6,7 +6,7 @@ from typing import Any, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskBatch", "TaskEnv", "World", "WorldBatch", "__version__", "check_run_config", "constants", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "run_config_with_episodes", "run_experiment", "run_table", "split_missing"]
+__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskBatch", "TaskEnv", "World", "WorldBatch", "__version__", "check_run_config", "constants", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "read_reproduce_config", "run_config_with_episodes", "run_experiment", "run_table", "split_missing"]
 
 __version__: str
 
@@ -242,6 +242,7 @@ def run_config_with_episodes(config_json: str, episodes: int) -> str: ...
 def check_run_config(config_json: str) -> str: ...
 def default_table_config(name: str) -> str: ...
 def run_table(name: str, seed: int, config_json: str | None = None) -> str: ...
+def read_reproduce_config(path: str) -> str: ...
 
 @final
 class StateBuilder:

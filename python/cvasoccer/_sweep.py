@@ -201,7 +201,7 @@ def expand(
                 text = _cvasoccer.run_config_with_episodes(text, episodes)
             full: dict[str, Any] = json.loads(_cvasoccer.check_run_config(text))
         except ConfigError as e:
-            raise ConfigError(f"{where}: {e}") from None
+            raise ConfigError(f"{where}: {e}", e.field) from None
         except InvalidInputError as e:
             raise InvalidInputError(f"{where}: {e}") from None
         for seed in seed_list:

@@ -2,7 +2,14 @@
 
 Every error from the native core is an instance of :class:`CvaSoccerError`. Errors about the shape,
 type or values of the data you pass are also :class:`ValueError`, so ordinary ``except ValueError``
-code keeps working.
+code keeps working. The classes are declared here once; the native module raises these very classes
+(it imports them, it does not define its own).
+
+What happened decides the class: a bad argument is :class:`InvalidInputError` (bad data its
+subclasses :class:`ShapeError`, :class:`NonFiniteError`, :class:`TooFewSamplesError`), a bad setting
+:class:`ConfigError` (``field`` names the setting when known), a file that cannot be read or written
+:class:`FileError` (also an :class:`OSError`; ``path`` is the file), a failed linear-algebra step
+:class:`NumericalError`, a bug :class:`InternalError`.
 
 >>> import numpy as np, cvasoccer
 >>> try:
@@ -21,6 +28,7 @@ __all__ = [
     "NonFiniteError",
     "TooFewSamplesError",
     "ConfigError",
+    "FileError",
     "NumericalError",
     "InternalError",
     "WorkerError",
@@ -48,7 +56,41 @@ class TooFewSamplesError(InvalidInputError):
 
 
 class ConfigError(InvalidInputError):
-    """A world or experiment configuration is invalid."""
+    """A world or experiment configuration is invalid. ``field`` is the setting's name as the Rust
+    side spells it (``"learn.eval_trials"``, ``"camera.width"``) when the error names one, else
+    ``None``.
+
+    >>> e = ConfigError("invalid config `learn.episodes`: must be > 0", "learn.episodes")
+    >>> str(e), e.field
+    ('invalid config `learn.episodes`: must be > 0', 'learn.episodes')
+    """
+
+    field: str | None
+
+    def __init__(self, message: str, field: str | None = None) -> None:
+        super().__init__(message)
+        self.field = field
+
+    def __reduce__(self) -> tuple[type[ConfigError], tuple[str, str | None]]:
+        return type(self), (str(self), self.field)
+
+
+class FileError(CvaSoccerError, OSError):
+    """A file cannot be read, written or parsed; ``path`` is the file.
+
+    >>> e = FileError("i/o error on configs/missing.json: not found", "configs/missing.json")
+    >>> isinstance(e, OSError), e.path
+    (True, 'configs/missing.json')
+    """
+
+    path: str
+
+    def __init__(self, message: str, path: str) -> None:
+        super().__init__(message)
+        self.path = path
+
+    def __reduce__(self) -> tuple[type[FileError], tuple[str, str]]:
+        return type(self), (str(self), self.path)
 
 
 class NumericalError(CvaSoccerError, ArithmeticError):

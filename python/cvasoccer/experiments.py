@@ -33,6 +33,7 @@ __all__ = [
     "diagnostic",
     "fig5",
     "fig6",
+    "read_config",
     "run",
     "sweep",
     "table1",
@@ -96,6 +97,24 @@ def default_table_config(name: Table) -> dict[str, Any]:
     """Default settings of ``"table1"``, ``"table2"``, ``"table3"``, ``"fig5"``, ``"fig6"`` or
     ``"diagnostic"``."""
     cfg: dict[str, Any] = json.loads(_cvasoccer.default_table_config(name))
+    return cfg
+
+
+def read_config(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The settings of a reproduction from a JSON file, as ``reproduce --config FILE`` reads
+    them: a run's ``config.json`` or any part of one (``configs/paper.json``), merged into the
+    defaults key by key. Each section is the config of its table: ``table2(read_config(f)["table2"])``.
+
+    A file that cannot be read, or is not valid JSON settings, is a :class:`~cvasoccer.FileError`
+    (an ``OSError``) whose ``path`` is the file; a key that is not a setting a
+    :class:`~cvasoccer.ConfigError`.
+
+    >>> read_config("no/such/config.json")
+    Traceback (most recent call last):
+    ...
+    cvasoccer.errors.FileError: i/o error on no/such/config.json: No such file or directory (os error 2)
+    """
+    cfg: dict[str, Any] = json.loads(_cvasoccer.read_reproduce_config(os.fspath(path)))
     return cfg
 
 

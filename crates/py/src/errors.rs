@@ -1,65 +1,145 @@
 //! The one place where Rust errors become Python exceptions.
 //!
-//! The exception classes live in `cvasoccer.errors` (Python), so that shape and value errors can
-//! inherit from both `CvaSoccerError` and `ValueError`. A Rust panic is caught here too and raised
-//! as `cvasoccer.InternalError`; it never reaches Python as a `PanicException`.
+//! The exception classes are declared once, in `cvasoccer.errors` (Python), so that shape and
+//! value errors can inherit from both `CvaSoccerError` and `ValueError`; this module imports
+//! them with `import_exception!`. [`check_classes`] resolves every one of them when the
+//! extension module is imported, so raising one later cannot fail (the import machinery of
+//! `import_exception!` would otherwise panic on a missing class).
+//!
+//! What happened decides the class: a bad argument value is `InvalidInputError` (its shape,
+//! non-finite or too-short data the subclasses `ShapeError`, `NonFiniteError`,
+//! `TooFewSamplesError`), a bad setting `ConfigError` (with the setting's name in `field` when
+//! the Rust error names one), a file that cannot be read or written `FileError` (with its
+//! `path`), a failed linear-algebra step `NumericalError`, a cancelled call `KeyboardInterrupt`.
+//! A Rust panic is caught here too and raised as `cvasoccer.InternalError`; it never reaches
+//! Python as a `PanicException`.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use cvasoccer_core::Error as CoreError;
 use cvasoccer_sim::Error as SimError;
+use pyo3::exceptions::{PyException, PyImportError, PyKeyboardInterrupt};
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 
-/// Builds an exception of class `cvasoccer.errors.<name>` with `message`.
-pub fn raise(name: &str, message: String) -> PyErr {
-    Python::attach(|py| {
-        let class = py
-            .import("cvasoccer.errors")
-            .and_then(|m| m.getattr(name))
-            .and_then(|c| c.cast_into::<PyType>().map_err(PyErr::from));
-        match class {
-            Ok(class) => PyErr::from_type(class, message),
-            Err(e) => e,
-        }
-    })
+/// The classes of `cvasoccer.errors`.
+pub mod classes {
+    pyo3::import_exception!(cvasoccer.errors, CvaSoccerError);
+    pyo3::import_exception!(cvasoccer.errors, InvalidInputError);
+    pyo3::import_exception!(cvasoccer.errors, ShapeError);
+    pyo3::import_exception!(cvasoccer.errors, NonFiniteError);
+    pyo3::import_exception!(cvasoccer.errors, TooFewSamplesError);
+    pyo3::import_exception!(cvasoccer.errors, ConfigError);
+    pyo3::import_exception!(cvasoccer.errors, FileError);
+    pyo3::import_exception!(cvasoccer.errors, NumericalError);
+    pyo3::import_exception!(cvasoccer.errors, InternalError);
 }
 
-fn core_class(e: &CoreError) -> &'static str {
+use classes::*;
+
+/// The names of [`classes`], as `cvasoccer.errors` spells them.
+const CLASS_NAMES: [&str; 9] = [
+    "CvaSoccerError",
+    "InvalidInputError",
+    "ShapeError",
+    "NonFiniteError",
+    "TooFewSamplesError",
+    "ConfigError",
+    "FileError",
+    "NumericalError",
+    "InternalError",
+];
+
+/// Checks that `cvasoccer.errors` defines every exception class raised here and resolves them
+/// (an `ImportError` naming the missing one otherwise), at the extension's import.
+pub fn check_classes(py: Python<'_>) -> PyResult<()> {
+    let module = py.import("cvasoccer.errors")?;
+    for name in CLASS_NAMES {
+        let class = module.getattr(name).map_err(|e| {
+            PyImportError::new_err(format!("cvasoccer.errors has no exception class {name}: {e}"))
+        })?;
+        let is_exception = class
+            .cast_into::<PyType>()
+            .is_ok_and(|c| c.is_subclass_of::<PyException>().unwrap_or(false));
+        if !is_exception {
+            return Err(PyImportError::new_err(format!(
+                "cvasoccer.errors.{name} is not an exception class"
+            )));
+        }
+    }
+    // Every class is there: resolving them now cannot fail, and later raises reuse them.
+    let _ = (
+        py.get_type::<CvaSoccerError>(),
+        py.get_type::<InvalidInputError>(),
+        py.get_type::<ShapeError>(),
+        py.get_type::<NonFiniteError>(),
+        py.get_type::<TooFewSamplesError>(),
+        py.get_type::<ConfigError>(),
+        py.get_type::<FileError>(),
+        py.get_type::<NumericalError>(),
+        py.get_type::<InternalError>(),
+    );
+    Ok(())
+}
+
+/// Error for an invalid argument value.
+pub fn value_err(message: String) -> PyErr {
+    InvalidInputError::new_err(message)
+}
+
+/// Error for an array of the wrong shape or dtype, raised before any Rust call.
+pub fn shape_err(message: String) -> PyErr {
+    ShapeError::new_err(message)
+}
+
+/// Error for an invalid setting; `field` names it when known.
+pub fn config_err(message: String, field: Option<&str>) -> PyErr {
+    ConfigError::new_err((message, field.map(str::to_owned)))
+}
+
+/// Error for a file that cannot be read or written: `path` is the file.
+pub fn file_err(message: String, path: &str) -> PyErr {
+    FileError::new_err((message, path.to_owned()))
+}
+
+/// Error for a bug on the Rust side (a panic, a value that cannot be serialised).
+pub fn internal_err(message: String) -> PyErr {
+    InternalError::new_err(format!("internal error (please report): {message}"))
+}
+
+/// The class of a core error, with the message it is raised with.
+fn from_core(e: &CoreError, message: String) -> PyErr {
     match e {
         CoreError::LengthMismatch { .. }
         | CoreError::ChannelMismatch { .. }
         | CoreError::DimensionMismatch { .. }
-        | CoreError::Empty(_) => "ShapeError",
-        CoreError::NonFinite { .. } => "NonFiniteError",
-        CoreError::TooFewSamples { .. } => "TooFewSamplesError",
-        CoreError::Numerical(_) => "NumericalError",
-        _ => "InvalidInputError",
+        | CoreError::Empty(_) => ShapeError::new_err(message),
+        CoreError::NonFinite { .. } => NonFiniteError::new_err(message),
+        CoreError::TooFewSamples { .. } => TooFewSamplesError::new_err(message),
+        CoreError::Numerical(_) => NumericalError::new_err(message),
+        CoreError::Cancelled => PyKeyboardInterrupt::new_err(message),
+        _ => InvalidInputError::new_err(message),
     }
 }
 
 /// Converts a core error.
 pub fn core_err(e: CoreError) -> PyErr {
-    raise(core_class(&e), e.to_string())
+    let message = e.to_string();
+    from_core(&e, message)
 }
 
-/// Converts a simulator error.
+/// Converts a simulator or experiment error.
 pub fn sim_err(e: SimError) -> PyErr {
-    match e {
-        SimError::Core(inner) => core_err(inner),
-        SimError::Identify { object, source } => {
-            let e = core_err(source);
-            Python::attach(|py| {
-                let message = format!("identifying the {object}'s model: {}", e.value(py));
-                PyErr::from_type(e.get_type(py), message)
-            })
+    let message = e.to_string();
+    match &e {
+        SimError::Core(inner) | SimError::Identify { source: inner, .. } => {
+            from_core(inner, message)
         }
-        SimError::InvalidConfig { .. } => raise("ConfigError", e.to_string()),
-        SimError::EpisodeOver => raise("InvalidInputError", e.to_string()),
-        SimError::Cancelled => {
-            Python::attach(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("cancelled"))
-        }
-        other => raise("CvaSoccerError", other.to_string()),
+        SimError::InvalidConfig { field, .. } => config_err(message, Some(field)),
+        SimError::EpisodeOver => InvalidInputError::new_err(message),
+        SimError::Cancelled => PyKeyboardInterrupt::new_err(message),
+        SimError::Io { path, .. } => file_err(message, path),
+        _ => CvaSoccerError::new_err(message),
     }
 }
 
@@ -72,18 +152,13 @@ where
     match json {
         None => Ok(T::default()),
         Some(s) => cvasoccer_sim::config::from_json_checked(s)
-            .map_err(|e| raise("ConfigError", format!("invalid config: {e}"))),
+            .map_err(|e| config_err(format!("invalid config: {e}"), None)),
     }
 }
 
-/// Error for an array of the wrong shape or dtype, raised before any Rust call.
-pub fn shape_err(message: String) -> PyErr {
-    raise("ShapeError", message)
-}
-
-/// Error for an invalid argument value.
-pub fn value_err(message: String) -> PyErr {
-    raise("InvalidInputError", message)
+/// `value` as JSON; a failure is a bug (every result type serialises).
+pub fn to_json<T: serde::Serialize>(value: &T) -> PyResult<String> {
+    serde_json::to_string(value).map_err(|e| internal_err(format!("cannot serialise: {e}")))
 }
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
@@ -105,10 +180,7 @@ pub fn detached<T: Send, F: FnOnce() -> PyResult<T> + Send>(py: Python<'_>, f: F
 pub fn guard<T, F: FnOnce() -> PyResult<T>>(f: F) -> PyResult<T> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(result) => result,
-        Err(payload) => Err(raise(
-            "InternalError",
-            format!("internal error (please report): {}", panic_message(payload.as_ref())),
-        )),
+        Err(payload) => Err(internal_err(panic_message(payload.as_ref()))),
     }
 }
 
@@ -146,10 +218,7 @@ where
                     }
                 }
                 Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    return Err(raise(
-                        "InternalError",
-                        "the worker thread ended without a result".into(),
-                    ));
+                    return Err(internal_err("the worker thread ended without a result".into()));
                 }
             }
         }

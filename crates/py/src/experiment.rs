@@ -1,5 +1,6 @@
 //! The paper's experiments for Python: results come back as JSON (parsed by the package).
 
+use cvasoccer_experiments::report::ReproduceConfig;
 use cvasoccer_experiments::tables::{
     Fig5Config, Fig6Config, Table1Config, Table2Config, Table3Config, fig5, fig6, table1, table2,
     table3,
@@ -11,7 +12,9 @@ use cvasoccer_sim::vision::{FEATURE_DIM, Features};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
-use crate::errors::{cancellable, guard, parse_config, shape_err, sim_err, value_err};
+use crate::errors::{
+    cancellable, guard, internal_err, parse_config, shape_err, sim_err, to_json, value_err,
+};
 use crate::identify::Model;
 use crate::world::parse_kind;
 
@@ -25,7 +28,7 @@ fn parse_state(s: &str) -> PyResult<StateKind> {
 /// Default configuration of one learning run, as JSON.
 #[pyfunction]
 pub fn default_run_config() -> PyResult<String> {
-    serde_json::to_string(&RunConfig::default()).map_err(|e| value_err(e.to_string()))
+    to_json(&RunConfig::default())
 }
 
 /// The run configuration `config_json` for `episodes` training episodes, its decay schedules
@@ -34,7 +37,7 @@ pub fn default_run_config() -> PyResult<String> {
 pub fn run_config_with_episodes(config_json: &str, episodes: usize) -> PyResult<String> {
     let mut config: RunConfig = parse_config(Some(config_json))?;
     config.learn = config.learn.with_episodes(episodes);
-    serde_json::to_string(&config).map_err(|e| value_err(e.to_string()))
+    to_json(&config)
 }
 
 /// The run configuration `config_json` with every field filled in, as JSON, after the checks a
@@ -44,7 +47,7 @@ pub fn run_config_with_episodes(config_json: &str, episodes: usize) -> PyResult<
 pub fn check_run_config(config_json: &str) -> PyResult<String> {
     let config: RunConfig = parse_config(Some(config_json))?;
     config.validate().map_err(sim_err)?;
-    serde_json::to_string(&config).map_err(|e| value_err(e.to_string()))
+    to_json(&config)
 }
 
 /// One learning run (explore, identify, learn, evaluate); returns the result as JSON.
@@ -63,23 +66,22 @@ pub fn run_experiment(
     let config: RunConfig = parse_config(config_json)?;
     cancellable(py, |cancel| {
         let result = run(&config, task, state, seed, Some(cancel)).map_err(sim_err)?;
-        serde_json::to_string(&result).map_err(|e| value_err(e.to_string()))
+        to_json(&result)
     })
 }
 
 /// The default settings of one of the paper's tables (`table1`, `table2`, `table3`, `fig5`).
 #[pyfunction]
 pub fn default_table_config(name: &str) -> PyResult<String> {
-    let json = match name {
-        "table1" => serde_json::to_string(&Table1Config::default()),
-        "table2" => serde_json::to_string(&Table2Config::default()),
-        "table3" => serde_json::to_string(&Table3Config::default()),
-        "fig5" => serde_json::to_string(&Fig5Config::default()),
-        "fig6" => serde_json::to_string(&Fig6Config::default()),
-        "diagnostic" => serde_json::to_string(&DiagnosticConfig::default()),
-        _ => return Err(unknown_table(name)),
-    };
-    json.map_err(|e| value_err(e.to_string()))
+    match name {
+        "table1" => to_json(&Table1Config::default()),
+        "table2" => to_json(&Table2Config::default()),
+        "table3" => to_json(&Table3Config::default()),
+        "fig5" => to_json(&Fig5Config::default()),
+        "fig6" => to_json(&Fig6Config::default()),
+        "diagnostic" => to_json(&DiagnosticConfig::default()),
+        _ => Err(unknown_table(name)),
+    }
 }
 
 fn unknown_table(name: &str) -> PyErr {
@@ -88,8 +90,8 @@ fn unknown_table(name: &str) -> PyErr {
     ))
 }
 
-fn to_json<T: serde::Serialize>(r: cvasoccer_sim::Result<T>) -> PyResult<String> {
-    serde_json::to_string(&r.map_err(sim_err)?).map_err(|e| value_err(e.to_string()))
+fn result_json<T: serde::Serialize>(r: cvasoccer_sim::Result<T>) -> PyResult<String> {
+    to_json(&r.map_err(sim_err)?)
 }
 
 /// Runs one of the paper's tables and returns its result as JSON (GIL released; Ctrl-C
@@ -105,30 +107,37 @@ pub fn run_table(
     match name {
         "table1" => {
             let c: Table1Config = parse_config(config_json)?;
-            cancellable(py, |cancel| to_json(table1(&c, seed, Some(cancel))))
+            cancellable(py, |cancel| result_json(table1(&c, seed, Some(cancel))))
         }
         "table2" => {
             let c: Table2Config = parse_config(config_json)?;
-            cancellable(py, |cancel| to_json(table2(&c, None, Some(cancel))))
+            cancellable(py, |cancel| result_json(table2(&c, None, Some(cancel))))
         }
         "table3" => {
             let c: Table3Config = parse_config(config_json)?;
-            cancellable(py, |cancel| to_json(table3(&c, seed, Some(cancel))))
+            cancellable(py, |cancel| result_json(table3(&c, seed, Some(cancel))))
         }
         "fig5" => {
             let c: Fig5Config = parse_config(config_json)?;
-            cancellable(py, |cancel| to_json(fig5(&c, seed, Some(cancel))))
+            cancellable(py, |cancel| result_json(fig5(&c, seed, Some(cancel))))
         }
         "fig6" => {
             let c: Fig6Config = parse_config(config_json)?;
-            cancellable(py, |cancel| to_json(fig6(&c, Some(cancel)).map(|(f, _frames)| f)))
+            cancellable(py, |cancel| result_json(fig6(&c, Some(cancel)).map(|(f, _frames)| f)))
         }
         "diagnostic" => {
             let c: DiagnosticConfig = parse_config(config_json)?;
-            cancellable(py, |cancel| to_json(diagnose(&c, Some(cancel))))
+            cancellable(py, |cancel| result_json(diagnose(&c, Some(cancel))))
         }
         _ => Err(unknown_table(name)),
     }
+}
+
+/// The settings of a reproduction (`reproduce --config FILE`) from the JSON file `path` (a run's
+/// `config.json`, or any part of one), merged into the defaults key by key, as JSON.
+#[pyfunction]
+pub fn read_reproduce_config(path: std::path::PathBuf) -> PyResult<String> {
+    guard(|| to_json(&ReproduceConfig::from_json_file(&path).map_err(sim_err)?))
 }
 
 fn parse_object(s: &str) -> PyResult<Object> {
@@ -178,8 +187,9 @@ impl StateBuilder {
                 if !models.is_empty() {
                     return Err(value_err(format!("the {state:?} state takes no models")));
                 }
-                SimStateBuilder::without_models(kind, &objects, hold_steps)
-                    .expect("a kind without models")
+                SimStateBuilder::without_models(kind, &objects, hold_steps).ok_or_else(|| {
+                    internal_err(format!("no builder for the {state:?} state without models"))
+                })?
             }
             StateKind::Cva => {
                 if models.len() != objects.len() {

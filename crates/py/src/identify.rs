@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{to_mat, to_numpy};
-use crate::errors::{cancellable, core_err, detached, guard, value_err};
+use crate::errors::{cancellable, core_err, detached, guard, internal_err, to_json, value_err};
 
 fn parse_criterion(s: &str) -> PyResult<Criterion> {
     match s.to_ascii_lowercase().as_str() {
@@ -343,9 +343,9 @@ impl Model {
         })?;
         let (q, m, l) = (r.outputs.len(), r.inputs.len(), r.max_lag);
         let auto = numpy::ndarray::Array3::from_shape_vec((l + 1, q, q), r.autocorrelation)
-            .map_err(|e| value_err(e.to_string()))?;
+            .map_err(|e| internal_err(e.to_string()))?;
         let cross = numpy::ndarray::Array3::from_shape_vec((2 * l + 1, m, q), r.cross_correlation)
-            .map_err(|e| value_err(e.to_string()))?;
+            .map_err(|e| internal_err(e.to_string()))?;
         let d = PyDict::new(py);
         d.set_item("max_lag", l)?;
         d.set_item("lags", Array1::from_iter(0..=l as i64).into_pyarray(py))?;
@@ -508,7 +508,7 @@ impl Model {
     }
     /// The model and search table as JSON.
     fn to_json(&self) -> PyResult<String> {
-        serde_json::to_string(&self.id).map_err(|e| value_err(format!("cannot serialise: {e}")))
+        to_json(&self.id)
     }
     /// A model from [`Model::to_json`].
     #[staticmethod]

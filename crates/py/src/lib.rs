@@ -1,8 +1,8 @@
 //! Python bindings of cvasoccer: the `cvasoccer._cvasoccer` extension module.
 //!
-//! Bindings only: conversions (`convert`), the one error mapping (`errors`), and thin classes
-//! over the core and the simulator. The Python package `cvasoccer` wraps these with
-//! validation and documentation.
+//! Bindings only: conversions (`convert`), the one error mapping (`errors`, onto the exception
+//! classes of `cvasoccer.errors`), and thin classes over the core and the simulator. The Python
+//! package `cvasoccer` wraps these with validation and documentation.
 
 mod constants;
 mod convert;
@@ -16,6 +16,7 @@ use pyo3::prelude::*;
 
 #[pymodule]
 fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::check_classes(m.py())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(constants::constants, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify_segments, m)?)?;
@@ -35,6 +36,7 @@ fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(experiment::check_run_config, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::default_table_config, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::run_table, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::read_reproduce_config, m)?)?;
     m.add_class::<experiment::StateBuilder>()?;
     Ok(())
 }

@@ -27,7 +27,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 
-use crate::errors::{detached, shape_err, sim_err, value_err};
+use crate::errors::{detached, internal_err, shape_err, sim_err, value_err};
 use crate::world::{action, check_batch_memory, task_configs};
 
 /// What happens to a task whose episode has ended.
@@ -211,7 +211,7 @@ impl TaskBatch {
     fn frames_array(&self, buf: Vec<u8>) -> PyResult<Array4<u8>> {
         let (h, w) = self.shape;
         Array4::from_shape_vec((self.tasks.len(), h, w, 3), buf)
-            .map_err(|e| value_err(e.to_string()))
+            .map_err(|e| internal_err(e.to_string()))
     }
 
     /// The indices of finished episodes among `indices`.
@@ -429,12 +429,12 @@ impl TaskBatch {
         })?;
         let d = PyDict::new(py);
         let features = Array2::from_shape_vec((n, FEATURE_DIM), features)
-            .map_err(|e| value_err(e.to_string()))?;
+            .map_err(|e| internal_err(e.to_string()))?;
         d.set_item("features", features.into_pyarray(py))?;
         set_slots(py, &d, slots.iter(), same)?;
         if same {
             let f = Array2::from_shape_vec((n, FEATURE_DIM), final_features)
-                .map_err(|e| value_err(e.to_string()))?;
+                .map_err(|e| internal_err(e.to_string()))?;
             d.set_item("final_features", f.into_pyarray(py))?;
         }
         if frames {
@@ -517,7 +517,8 @@ impl TaskBatch {
         }
         let d = PyDict::new(py);
         let cube = |v: Vec<f32>| {
-            Array3::from_shape_vec((steps, n, FEATURE_DIM), v).map_err(|e| value_err(e.to_string()))
+            Array3::from_shape_vec((steps, n, FEATURE_DIM), v)
+                .map_err(|e| internal_err(e.to_string()))
         };
         d.set_item("features", cube(features)?.into_pyarray(py))?;
         let slot = |t: usize, i: usize| slots[t * n + i];

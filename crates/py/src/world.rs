@@ -10,19 +10,21 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::{detached, guard, parse_config, shape_err, sim_err, value_err};
+use crate::errors::{
+    config_err, detached, guard, parse_config, shape_err, sim_err, to_json, value_err,
+};
 
 /// Default configuration of the world, cameras and vision, as JSON.
 #[pyfunction]
 pub fn default_world_config() -> PyResult<String> {
-    serde_json::to_string(&SoccerConfig::default()).map_err(|e| value_err(e.to_string()))
+    to_json(&SoccerConfig::default())
 }
 
 /// Default configuration of a task, as JSON.
 #[pyfunction]
 pub fn default_task_config(kind: &str) -> PyResult<String> {
     let kind = parse_kind(kind)?;
-    serde_json::to_string(&TaskConfig::of(kind)).map_err(|e| value_err(e.to_string()))
+    to_json(&TaskConfig::of(kind))
 }
 
 pub fn parse_kind(kind: &str) -> PyResult<TaskKind> {
@@ -176,7 +178,7 @@ impl World {
     }
     /// The configuration as JSON.
     fn config_json(&self) -> PyResult<String> {
-        serde_json::to_string(self.inner.config()).map_err(|e| value_err(e.to_string()))
+        to_json(self.inner.config())
     }
     /// Places the ball (x, y) with velocity (vx, vy); re-renders both cameras.
     fn place_ball(&mut self, x: f32, y: f32, vx: f32, vy: f32) -> PyResult<()> {
@@ -217,8 +219,7 @@ pub(crate) fn check_batch_memory(
     let per_world =
         pixels.saturating_mul(2 * 16).saturating_add(100_000).saturating_add(extra_per_world);
     if n > MAX_BATCH_BYTES / per_world {
-        return Err(crate::errors::raise(
-            "ConfigError",
+        return Err(config_err(
             format!(
                 "a batch of {n} {what} with {}x{} cameras needs about {} MB, more than the \
                  limit of {} MB (n at most {})",
@@ -228,6 +229,7 @@ pub(crate) fn check_batch_memory(
                 MAX_BATCH_BYTES >> 20,
                 MAX_BATCH_BYTES / per_world
             ),
+            None,
         ));
     }
     Ok(())
