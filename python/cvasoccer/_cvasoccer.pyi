@@ -1,12 +1,28 @@
 """Type stubs of the native extension module (built from crates/py)."""
 
-from typing import Any, final
+from typing import Any, Literal, final
 
 
 import numpy as np
 import numpy.typing as npt
 
 __all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskBatch", "TaskEnv", "World", "WorldBatch", "__version__", "check_run_config", "constants", "default_run_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "read_reproduce_config", "run_config_with_episodes", "run_experiment", "run_table", "split_missing"]
+
+# The spellings each string argument accepts (private: type-checking only).
+_Task = Literal["shoot", "pass"]
+_State = Literal["current", "current_full", "memory", "window", "cva"]
+_Table = Literal["table1", "table2", "table3", "fig5", "fig6", "diagnostic"]
+_Object = Literal["ball", "goal", "robot"]
+_Criterion = Literal["aic", "aicc", "bic"]
+_ParamCount = Literal["larimore", "full"]
+_LagRule = Literal["common_sample", "paper", "parsimonious"]
+_Method = Literal["future_inputs_removed", "paper_literal"]
+_OrderRule = Literal["simulation", "search"]
+_EstimatorKind = Literal["kalman", "window"]
+_Gain = Literal["regression", "riccati"]
+_Centre = Literal["auto", "always", "never"]
+_X0Form = Literal["predictor", "simulation"]
+_Autoreset = Literal["next_step", "same_step", "disabled"]
 
 __version__: str
 
@@ -18,17 +34,17 @@ def identify_segments(
     max_lag: int,
     horizon: int | None,
     max_order: int | None,
-    criterion: str,
-    param_count: str,
-    lag_rule: str,
+    criterion: _Criterion,
+    param_count: _ParamCount,
+    lag_rule: _LagRule,
     lag_tolerance: float,
-    method: str,
+    method: _Method,
     past: str = "arx",
     max_past: int = 20,
-    order_rule: str = "simulation",
-    estimator: str = "kalman",
-    gain: str = "regression",
-    centre: str = "auto",
+    order_rule: _OrderRule = "simulation",
+    estimator: _EstimatorKind = "kalman",
+    gain: _Gain = "regression",
+    centre: _Centre = "auto",
 ) -> Model: ...
 def split_missing(
     u: npt.NDArray[np.float64], y: npt.NDArray[np.float64]
@@ -36,7 +52,7 @@ def split_missing(
     list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]], list[tuple[int, int]]
 ]: ...
 def default_world_config() -> str: ...
-def default_task_config(kind: str) -> str: ...
+def default_task_config(kind: _Task) -> str: ...
 
 @final
 class Model:
@@ -66,12 +82,12 @@ class Model:
     def past_criterion(self) -> npt.NDArray[np.float64]: ...
     @property
     def order_criterion(self) -> npt.NDArray[np.float64]: ...
-    def with_estimator(self, kind: str) -> Model: ...
+    def with_estimator(self, kind: _EstimatorKind) -> Model: ...
     def estimate_x0(
         self,
         u: npt.NDArray[np.float64],
         y: npt.NDArray[np.float64],
-        form: str = "predictor",
+        form: _X0Form = "predictor",
         samples: int | None = None,
     ) -> npt.NDArray[np.float64]: ...
     def compare(
@@ -179,7 +195,7 @@ class WorldBatch:
 class TaskEnv:
     def __new__(
         cls,
-        kind: str,
+        kind: _Task,
         world_config_json: str | None = None,
         task_config_json: str | None = None,
         seed: int = 0,
@@ -204,11 +220,11 @@ class TaskBatch:
     def __new__(
         cls,
         n: int,
-        kind: str,
+        kind: _Task,
         world_config_json: str | None = None,
         task_config_json: str | None = None,
         seed: int = 0,
-        autoreset: str = "next_step",
+        autoreset: _Autoreset = "next_step",
         frames: bool = False,
     ) -> TaskBatch: ...
     def __len__(self) -> int: ...
@@ -237,19 +253,19 @@ class TaskBatch:
     ) -> dict[str, npt.NDArray[Any]]: ...
 
 def default_run_config() -> str: ...
-def run_experiment(task: str, state: str, seed: int, config_json: str | None = None) -> str: ...
+def run_experiment(task: _Task, state: _State, seed: int, config_json: str | None = None) -> str: ...
 def run_config_with_episodes(config_json: str, episodes: int) -> str: ...
 def check_run_config(config_json: str) -> str: ...
-def default_table_config(name: str) -> str: ...
-def run_table(name: str, seed: int, config_json: str | None = None) -> str: ...
+def default_table_config(name: _Table) -> str: ...
+def run_table(name: _Table, seed: int, config_json: str | None = None) -> str: ...
 def read_reproduce_config(path: str) -> str: ...
 
 @final
 class StateBuilder:
     def __new__(
         cls,
-        state: str,
-        objects: list[str],
+        state: _State,
+        objects: list[_Object],
         models: list[Model],
         max_state_dims: int | None = None,
         coast_steps: int = 0,

@@ -22,18 +22,20 @@ import types
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, cast
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 
 from cvasoccer import _cvasoccer
 from cvasoccer.errors import ConfigError, InvalidInputError, WorkerError
-from cvasoccer.world import _merge
+from cvasoccer.world import Task, _merge
 
-Task = Literal["shoot", "pass"]
+if TYPE_CHECKING:
+    from cvasoccer.experiments import RunConfig
+
 State = Literal["current", "current_full", "memory", "window", "cva"]
 #: What a trial calls: ``run``'s signature (task, state, seed, full config) -> result dict.
-Runner = Callable[[Task, State, int, dict[str, Any]], dict[str, Any]]
+Runner = Callable[[Task, State, int, "RunConfig"], Mapping[str, Any]]
 
 _TASKS: tuple[Task, ...] = ("shoot", "pass")
 _STATES: tuple[State, ...] = ("current", "current_full", "memory", "window", "cva")
@@ -287,7 +289,7 @@ def call(
 ) -> tuple[dict[str, Any], float]:
     """Runs one trial where it was sent; returns its result and its run time in seconds."""
     start = time.perf_counter()
-    result = runner(task, state, seed, config)
+    result = dict(runner(task, state, seed, cast("RunConfig", config)))
     return result, time.perf_counter() - start
 
 

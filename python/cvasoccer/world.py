@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import copy
 import json
-from typing import Any
+from collections.abc import Mapping
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -54,7 +55,11 @@ def default_config() -> dict[str, Any]:
     return cfg
 
 
-def default_task_config(kind: str = "shoot") -> dict[str, Any]:
+#: The two tasks.
+Task = Literal["shoot", "pass"]
+
+
+def default_task_config(kind: Task = "shoot") -> dict[str, Any]:
     """The default settings of task ``kind`` (``"shoot"`` or ``"pass"``)."""
     cfg: dict[str, Any] = json.loads(_cvasoccer.default_task_config(kind))
     return cfg
@@ -86,13 +91,13 @@ def _merge(base: dict[str, Any], over: dict[str, Any], path: str = "") -> dict[s
     return out
 
 
-def config_json(config: dict[str, Any] | None, defaults: dict[str, Any]) -> str | None:
+def config_json(config: Mapping[str, Any] | None, defaults: Mapping[str, Any]) -> str | None:
     """Validates field names against ``defaults`` and serialises ``config`` for the native side."""
     if config is None:
         return None
     if not isinstance(config, dict):
         raise InvalidInputError(f"config must be a dict, got {type(config).__name__}")
-    return json.dumps(_merge(defaults, config))
+    return json.dumps(_merge(dict(defaults), dict(config)))
 
 
 def _action(name: str, a: Any) -> int:

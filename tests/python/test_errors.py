@@ -20,7 +20,7 @@ def test_native_module_raises_the_classes_of_cvasoccer_errors() -> None:
     native = [v for v in vars(_cvasoccer).values() if isinstance(v, type) and issubclass(v, BaseException)]
     assert native == []
     with pytest.raises(errors.InvalidInputError) as bad_kind:
-        _cvasoccer.default_task_config("dribble")
+        _cvasoccer.default_task_config("dribble")  # type: ignore[arg-type]
     assert type(bad_kind.value) is errors.InvalidInputError
     assert str(bad_kind.value) == "task must be 'shoot' or 'pass', got \"dribble\""
     with pytest.raises(errors.ShapeError) as shape:

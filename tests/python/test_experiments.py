@@ -6,6 +6,7 @@ import _thread
 import signal
 import threading
 import time
+import typing
 from typing import Any
 
 import numpy as np
@@ -15,7 +16,7 @@ import cvasoccer
 import cvasoccer.experiments as ex
 
 
-def tiny(episodes: int = 30) -> dict[str, Any]:
+def tiny(episodes: int = 30) -> ex.RunConfig:
     return {
         "explore": {"episodes": 15},
         "learn": {
@@ -38,7 +39,7 @@ def test_run_returns_result_and_is_deterministic() -> None:
     assert a["train"]["episodes"] == 30
     # Every evaluation trial is counted once, and the successes are the success rate.
     outcomes = a["outcomes"]
-    assert sum(outcomes.values()) == 10
+    assert sum(typing.cast(dict[str, int], outcomes).values()) == 10
     assert outcomes["success"] / 10 == a["success_rate"]
 
 
@@ -46,7 +47,7 @@ def test_policy_selection_reports_its_checks() -> None:
     plain = ex.run("shoot", "current", seed=4, config=tiny())
     assert plain["train"]["checks"] == [] and plain["train"]["kept"] == 30
     cfg = tiny()
-    cfg["learn"].update(select_every=10, select_from=10, select_trials=8)
+    cfg["learn"].update({"select_every": 10, "select_from": 10, "select_trials": 8})
     r = ex.run("shoot", "current", seed=4, config=cfg)
     checks = r["train"]["checks"]
     assert [c[0] for c in checks] == [10, 20, 30]
@@ -69,7 +70,7 @@ def test_bad_arguments() -> None:
     with pytest.raises(cvasoccer.InvalidInputError, match="task"):
         ex.run("dribble", "cva")  # type: ignore[arg-type]
     with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
-        ex.run("shoot", "cva", config={"learn": {"episodez": 1}})
+        ex.run("shoot", "cva", config={"learn": {"episodez": 1}})  # type: ignore[arg-type]
     with pytest.raises(cvasoccer.ConfigError, match="eval_trials"):
         ex.run("shoot", "cva", config={"learn": {"eval_trials": 0}})
 
@@ -88,7 +89,7 @@ def test_with_episodes_scales_the_schedules_and_keeps_the_rest() -> None:
         with pytest.raises(cvasoccer.InvalidInputError, match="episodes must be an integer >= 1"):
             ex.with_episodes(None, bad)  # type: ignore[arg-type]
     with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
-        ex.with_episodes({"learn": {"episodez": 1}}, 10)
+        ex.with_episodes({"learn": {"episodez": 1}}, 10)  # type: ignore[arg-type]
 
 
 def test_enum_settings_switch_variant_and_bad_ones_are_rejected() -> None:
@@ -144,11 +145,12 @@ def test_ctrl_c_cancels_a_long_run() -> None:
 
 
 def test_table1_rows_and_search_curves() -> None:
-    cfg = {
+    cfg: ex.Table1Config = {
         "run": {"explore": {"episodes": 12}, "search": {"max_lag": 3}},
         "agents": {"episodes": 6, "steps": 80},
     }
     t = ex.table1(seed=2, config=cfg)
+    assert set(t) == set(typing.get_type_hints(ex.Table1Result))
     agents = [r["agent"] for r in t["rows"]]
     assert len(agents) == 4 == len(t["paper"])
     for row in t["rows"]:
@@ -184,8 +186,9 @@ def test_diagnostic_from_python_tells_the_settings_apart() -> None:
 
 
 def test_fig6_from_python() -> None:
-    run = {"explore": {"episodes": 60}, "learn": {"episodes": 60, "eval_trials": 10}}
+    run: ex.RunConfig = {"explore": {"episodes": 60}, "learn": {"episodes": 60, "eval_trials": 10}}
     f = ex.fig6({"run": run, "trials": 8, "frame_every": 5})
+    assert set(f) == set(typing.get_type_hints(ex.Fig6Result))
     assert f["trials"] == 8 and f["state"] == "cva"
     assert 0.0 <= f["success"] <= f["received"] <= f["passed"] <= 100.0
     with pytest.raises(cvasoccer.ConfigError, match="fig6.animated_trial"):
@@ -194,4 +197,4 @@ def test_fig6_from_python() -> None:
 
 def test_unknown_table() -> None:
     with pytest.raises(cvasoccer.InvalidInputError, match="table"):
-        ex.default_table_config("table9")  # type: ignore[arg-type]
+        ex.default_table_config("table9")  # type: ignore[call-overload]

@@ -25,7 +25,7 @@ Config = dict[str, Any]
 Reference = tuple[list[Config], bytes]
 
 
-def tiny() -> Config:
+def tiny() -> ex.RunConfig:
     return {
         "explore": {"episodes": 12},
         "search": {"max_lag": 3},
@@ -46,7 +46,7 @@ def results_files(out: Path) -> list[Path]:
     return sorted((out / "trials").glob("*/results.json"))
 
 
-def crash_once(task: ex.Task, state: ex.State, seed: int, config: Config) -> Config:
+def crash_once(task: ex.Task, state: ex.State, seed: int, config: ex.RunConfig) -> ex.RunResult:
     """A runner whose process dies the first time it meets seed 2 with 10 evaluation trials
     (a marker file in $CVASOCCER_TEST_CRASH_DIR remembers)."""
     marker = Path(os.environ[CRASH_DIR]) / "crashed"
@@ -105,7 +105,7 @@ def test_local_pool_writes_the_table_and_each_trial(reference: Reference, tmp_pa
 def test_resume_runs_only_the_trials_without_results(tmp_path: Path) -> None:
     calls: list[int] = []
 
-    def counting(task: ex.Task, state: ex.State, seed: int, config: Config) -> Config:
+    def counting(task: ex.Task, state: ex.State, seed: int, config: ex.RunConfig) -> ex.RunResult:
         calls.append(seed)
         return ex.run(task, state, seed, config)
 
@@ -134,7 +134,7 @@ def test_resume_runs_only_the_trials_without_results(tmp_path: Path) -> None:
 def test_grid_forms_and_special_keys(tmp_path: Path) -> None:
     calls: list[tuple[str, str, int, int]] = []
 
-    def fake(task: ex.Task, state: ex.State, seed: int, config: Config) -> Config:
+    def fake(task: ex.Task, state: ex.State, seed: int, config: ex.RunConfig) -> Config:
         calls.append((task, state, seed, config["learn"]["episodes"]))
         episodes = config["learn"]["episodes"]
         return {"success_rate": seed / 10, "train": {"episodes": episodes, "kept": 0}}
@@ -182,7 +182,7 @@ def test_a_ray_worker_that_dies_is_retried_or_reported(
     rows, jsonl = reference
     marker = tmp_path / "crashed"
 
-    def crash_first(task: ex.Task, state: ex.State, seed: int, config: Config) -> Config:
+    def crash_first(task: ex.Task, state: ex.State, seed: int, config: ex.RunConfig) -> ex.RunResult:
         if seed == 2 and config["learn"]["eval_trials"] == 10 and not marker.exists():
             marker.touch()
             os._exit(1)
@@ -223,7 +223,7 @@ def test_a_local_worker_that_dies_is_rerun(
 
 
 def test_a_trial_that_raises_stops_the_sweep_with_its_error(tmp_path: Path) -> None:
-    def failing(task: ex.Task, state: ex.State, seed: int, config: Config) -> Config:
+    def failing(task: ex.Task, state: ex.State, seed: int, config: ex.RunConfig) -> Config:
         if seed == 2:
             raise cvasoccer.NumericalError("singular")
         return {"success_rate": 0.5, "train": {}}
@@ -250,7 +250,7 @@ def test_bad_input_is_refused_before_anything_runs(
     with pytest.raises(cvasoccer.ConfigError, match="learn.eval_trials"):
         ex.sweep({"learn.eval_trials": [5, 0]}, SEEDS, out)
     with pytest.raises(cvasoccer.ConfigError, match="config: unknown config field 'lern'"):
-        ex.sweep({"learn.eval_trials": [5]}, SEEDS, out, config={"lern": {}})
+        ex.sweep({"learn.eval_trials": [5]}, SEEDS, out, config={"lern": {}})  # type: ignore[arg-type]
     empty: tuple[dict[str, list[int]], list[Config]] = ({}, [])
     for grid in empty:
         with pytest.raises(cvasoccer.InvalidInputError, match="grid is empty"):

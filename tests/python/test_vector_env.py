@@ -334,9 +334,9 @@ def test_task_batch_bad_input_raises_clear_errors() -> None:
     with pytest.raises(cvasoccer.InvalidInputError, match="at least one"):
         _cvasoccer.TaskBatch(0, "shoot")
     with pytest.raises(cvasoccer.InvalidInputError, match="task must be"):
-        _cvasoccer.TaskBatch(1, "dribble")
+        _cvasoccer.TaskBatch(1, "dribble")  # type: ignore[arg-type]
     with pytest.raises(cvasoccer.InvalidInputError, match="autoreset must be"):
-        _cvasoccer.TaskBatch(1, "shoot", autoreset="never")
+        _cvasoccer.TaskBatch(1, "shoot", autoreset="never")  # type: ignore[arg-type]
     with pytest.raises(cvasoccer.ConfigError, match="limit of 8192 MB"):
         _cvasoccer.TaskBatch(10**6, "shoot", json.dumps({"camera": {"width": 640, "height": 480}}))
     with pytest.raises(cvasoccer.ConfigError):

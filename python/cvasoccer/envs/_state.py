@@ -28,7 +28,7 @@ import functools
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -36,7 +36,7 @@ import numpy.typing as npt
 from cvasoccer import _cvasoccer
 from cvasoccer.errors import InvalidInputError, ShapeError
 from cvasoccer.identification import Model, identify
-from cvasoccer.world import ACTIONS, config_json, default_config, default_task_config
+from cvasoccer.world import ACTIONS, Task, config_json, default_config, default_task_config
 
 __all__ = [
     "TASKS",
@@ -80,11 +80,11 @@ MIN_SEGMENT: int = _CONSTANTS["min_segment"]
 ACTION_INPUTS: npt.NDArray[np.float64] = np.asarray(ACTIONS, dtype=np.float64)
 
 
-def check_task(task: str) -> str:
+def check_task(task: str) -> Task:
     """Returns ``task`` if it names a task, else raises :class:`InvalidInputError`."""
     if task not in TASKS:
         raise InvalidInputError(f"task must be 'shoot' or 'pass', got {task!r}")
-    return task
+    return cast(Task, task)
 
 
 def native_task(
@@ -94,11 +94,11 @@ def native_task(
     seed: int = 0,
 ) -> _cvasoccer.TaskEnv:
     """The native task environment, with configs validated against the Rust defaults."""
-    check_task(task)
+    kind = check_task(task)
     return _cvasoccer.TaskEnv(
-        task,
+        kind,
         config_json(world_config, default_config()),
-        config_json(task_config, default_task_config(task)),
+        config_json(task_config, default_task_config(kind)),
         seed,
     )
 
@@ -114,16 +114,22 @@ def native_batch(
 ) -> _cvasoccer.TaskBatch:
     """``n`` native tasks stepped as one batch (see :class:`cvasoccer._cvasoccer.TaskBatch`),
     with configs validated against the Rust defaults."""
-    check_task(task)
+    kind = check_task(task)
     return _cvasoccer.TaskBatch(
         n,
-        task,
+        kind,
         config_json(world_config, default_config()),
-        config_json(task_config, default_task_config(task)),
+        config_json(task_config, default_task_config(kind)),
         0,
-        autoreset,
+        # The native side checks the spelling.
+        cast(Literal["next_step", "same_step", "disabled"], autoreset),
         frames,
     )
+
+
+def _object_names(objects: Sequence[str]) -> list[Literal["ball", "goal", "robot"]]:
+    """``objects`` for the native state builder, which checks the names."""
+    return cast(list[Literal["ball", "goal", "robot"]], list(objects))
 
 
 def object_dim(obj: str) -> int:
@@ -332,7 +338,7 @@ class StateTracker:
             raise InvalidInputError(f"no model for {missing}; models has {sorted(models)}")
         native = [models[o]._native for o in self.objects]
         self._set_native(
-            _cvasoccer.StateBuilder("cva", list(self.objects), native, max_state_dims, self.coast_steps, self.hold_steps)
+            _cvasoccer.StateBuilder("cva", _object_names(self.objects), native, max_state_dims, self.coast_steps, self.hold_steps)
         )
 
     @classmethod
@@ -345,7 +351,7 @@ class StateTracker:
         tracker.coast_steps = 0
         tracker.hold_steps = _steps("hold_steps", hold_steps)
         tracker.objects = tuple(objects)
-        tracker._set_native(_cvasoccer.StateBuilder("current", list(tracker.objects), [], None, 0, tracker.hold_steps))
+        tracker._set_native(_cvasoccer.StateBuilder("current", _object_names(tracker.objects), [], None, 0, tracker.hold_steps))
         return tracker
 
     def _set_native(self, native: _cvasoccer.StateBuilder) -> None:

@@ -108,7 +108,7 @@ def feature_space(width: int, height: int, noise: float = 0.0) -> spaces.Box:
 
 def feature_noise(task: str, task_config: dict[str, Any] | None) -> float:
     """The task's feature measurement noise (pixels), defaults filled in."""
-    cfg = default_task_config(task)
+    cfg = default_task_config(check_task(task))
     if task_config is not None and "feature_noise" in task_config:
         cfg["feature_noise"] = task_config["feature_noise"]
     return float(cfg.get("feature_noise", 0.0))
