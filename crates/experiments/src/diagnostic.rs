@@ -253,6 +253,25 @@ impl DiagnosticConfig {
         Ok(())
     }
 
+    /// The grid, gap-major: each point's visibility gap, kick speed (the centre of its range)
+    /// and shooting task settings.
+    #[must_use]
+    pub fn grid(&self) -> Vec<([[u32; 2]; 2], f32, TaskConfig)> {
+        self.gaps
+            .iter()
+            .flat_map(|&g| {
+                self.speeds.iter().map(move |&v| {
+                    let task = TaskConfig {
+                        kind: TaskKind::Shoot,
+                        kick_speed: self.range(v),
+                        ..self.with_gap(&self.task, g)
+                    };
+                    (g, v, task)
+                })
+            })
+            .collect()
+    }
+
     fn with_gap(&self, task: &TaskConfig, gap: [[u32; 2]; 2]) -> TaskConfig {
         TaskConfig { gap_start: gap[0], gap_length: gap[1], ..task.clone() }
     }
@@ -297,18 +316,16 @@ impl Diagnostic {
 /// points.
 pub fn diagnose(config: &DiagnosticConfig, cancel: Option<&AtomicBool>) -> Result<Diagnostic> {
     config.validate()?;
-    let grid: Vec<([[u32; 2]; 2], f32)> =
-        config.gaps.iter().flat_map(|&g| config.speeds.iter().map(move |&v| (g, v))).collect();
-    let points = grid
+    let points = config
+        .grid()
         .par_iter()
-        .map(|&(gap, v)| {
-            let task =
-                TaskConfig { kick_speed: config.range(v), ..config.with_gap(&config.task, gap) };
+        .map(|(gap, v, task)| {
+            let (gap, v) = (*gap, *v);
             let success = Scripted::ALL
                 .iter()
                 .map(|&p| {
                     cancelled(cancel)?;
-                    success_rate(&config.soccer, &task, p, config.first_seed, config.trials)
+                    success_rate(&config.soccer, task, p, config.first_seed, config.trials)
                 })
                 .collect::<Result<Vec<_>>>()?;
             Ok(DiagnosticPoint { speed: v, gap, success })

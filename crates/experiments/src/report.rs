@@ -12,8 +12,9 @@ use serde::{Deserialize, Serialize};
 
 use super::plot::{LinePlot, PLOT_COLOURS};
 use super::tables::{
-    Fig5, Fig5Config, Fig6, Fig6Config, ModelRow, PaperRow, RowSpread, Table1, Table1Config,
-    Table2, Table2Cell, Table2Config, Table3, Table3Config, fig5, fig6, table1, table2, table3,
+    Fig5, Fig5Config, Fig6, Fig6Config, ModelRow, PaperRow, RowSpread, SpeedCurves,
+    SpeedCurvesConfig, Table1, Table1Config, Table2, Table2Cell, Table2Config, Table3,
+    Table3Config, fig5, fig6, speed_curves, table1, table2, table3,
 };
 use super::{
     Diagnostic, DiagnosticConfig, Object, Outcomes, QuantizerKind, RunConfig, StateKind, diagnose,
@@ -86,6 +87,8 @@ pub struct ReproduceConfig {
     pub fig5: Fig5Config,
     /// The scripted-shooter diagnostic of the task settings.
     pub diagnostic: DiagnosticConfig,
+    /// The learners on the diagnostic's grid, beside the scripted shooters; `None`: not run.
+    pub speed_curves: Option<SpeedCurvesConfig>,
     /// Fig. 6: both learned policies together.
     pub fig6: Fig6Config,
 }
@@ -104,6 +107,7 @@ impl Default for ReproduceConfig {
             table3: Table3Config::default(),
             fig5: Fig5Config::default(),
             diagnostic: DiagnosticConfig::default(),
+            speed_curves: Some(SpeedCurvesConfig::default()),
             fig6: Fig6Config::default(),
         }
     }
@@ -126,6 +130,9 @@ impl ReproduceConfig {
         self.table3.validate()?;
         self.fig5.validate()?;
         self.fig6.validate()?;
+        if let Some(s) = &self.speed_curves {
+            s.validate()?;
+        }
         self.diagnostic.validate()
     }
 
@@ -166,6 +173,12 @@ impl ReproduceConfig {
         c.table3.seeds = 3;
         c.fig5.run = run.clone();
         c.diagnostic.trials = 40;
+        c.speed_curves = Some(SpeedCurvesConfig {
+            run: run.clone().in_anticipation(),
+            states: vec![StateKind::Current, StateKind::Cva],
+            trials: 30,
+            ..SpeedCurvesConfig::default()
+        });
         c.fig6.run = run;
         c.fig6.trials = 60;
         c
@@ -239,6 +252,12 @@ impl ReproduceConfig {
             Some(Table2Config { run: anticipation, seeds: 1, ..Table2Config::default() });
         c.diagnostic.trials = 5;
         c.diagnostic.speeds = vec![0.5, 1.0];
+        c.speed_curves = Some(SpeedCurvesConfig {
+            run: run.clone().in_anticipation(),
+            states: vec![StateKind::Cva],
+            trials: 4,
+            ..SpeedCurvesConfig::default()
+        });
         c.fig6.run = run;
         c.fig6.trials = 6;
         c
@@ -283,6 +302,9 @@ pub struct Report {
     pub fig5: Fig5,
     /// The scripted-shooter diagnostic of the task settings.
     pub diagnostic: Diagnostic,
+    /// The learners on the diagnostic's grid, if they ran.
+    #[serde(default)]
+    pub speed_curves: Option<SpeedCurves>,
     /// Fig. 6.
     pub fig6: Fig6,
     /// Wall time (s) of each part.
@@ -362,6 +384,15 @@ pub fn reproduce(
     create_dir(out)?;
     write_gif(&frames, &out.join("fig6.gif"))?;
     seconds.insert("fig6".to_owned(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    let speed = config
+        .speed_curves
+        .as_ref()
+        .map(|c| speed_curves(c, &config.diagnostic, cancel))
+        .transpose()?;
+    if speed.is_some() {
+        seconds.insert("speed_curves".to_owned(), t.elapsed().as_secs_f64());
+    }
     let report = Report {
         config: config.clone(),
         table1: t1,
@@ -372,6 +403,7 @@ pub fn reproduce(
         table3: t3,
         fig5: f5,
         diagnostic,
+        speed_curves: speed,
         fig6: f6,
         seconds,
     };
@@ -387,6 +419,9 @@ pub fn write_report(report: &Report, out: &Path) -> Result<()> {
     write_json(&out.join("results.json"), report)?;
     write_fig5(&report.fig5, out)?;
     write_diagnostic(&report.diagnostic, out)?;
+    if let Some(s) = &report.speed_curves {
+        write_speed_curves(s, &report.diagnostic, out)?;
+    }
     write_learning_curves(&report.table2, out)?;
     if let Some(t) = &report.table2_anticipation {
         write_learning_curves_named(t, out, "learning_anticipation", ", anticipation setting")?;
@@ -544,6 +579,103 @@ pub fn fig6_markdown(f: &Fig6, c: &Fig6Config) -> String {
         f.animated_seed,
         f.animated_steps
     )
+}
+
+/// Writes `speed_learners.csv` (one row per grid point, one column per learner) and
+/// `diagnostic_learners.png`: the learners' success against the kick speed, under each gap of
+/// the grid, with the reactive shooter and the oracle of `d` (the same grid) for reference.
+pub fn write_speed_curves(s: &SpeedCurves, d: &Diagnostic, out: &Path) -> Result<()> {
+    let mut csv =
+        String::from("kick_speed_m_s,gap_start_lo,gap_start_hi,gap_length_lo,gap_length_hi");
+    for c in &s.curves {
+        let _ = write!(csv, ",{}_success_pct", c.state.name());
+    }
+    csv.push('\n');
+    for (i, ([[a, b], [c, e]], v)) in s.points.iter().enumerate() {
+        let _ = write!(csv, "{v:.3},{a},{b},{c},{e}");
+        for curve in &s.curves {
+            let _ = write!(csv, ",{:.2}", curve.success[i]);
+        }
+        csv.push('\n');
+    }
+    write_text(&out.join("speed_learners.csv"), &csv)?;
+    let mut plot = LinePlot::new(640, 360)
+        .title("Learners against the kick speed")
+        .labels("kick speed (m/s)", "success (%)")
+        .y_range(0.0, 100.0);
+    let mut gaps: Vec<[[u32; 2]; 2]> = Vec::new();
+    for (g, _) in &s.points {
+        if !gaps.contains(g) {
+            gaps.push(*g);
+        }
+    }
+    let mut colours = PLOT_COLOURS.iter().cycle();
+    for gap in &gaps {
+        let tag = if gap[1] == [0, 0] {
+            String::new()
+        } else {
+            format!(", hidden {}-{}", gap[1][0], gap[1][1])
+        };
+        let at = |f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
+            s.points
+                .iter()
+                .enumerate()
+                .filter(|(_, (g, _))| g == gap)
+                .map(|(i, (_, v))| (f64::from(*v), f(i)))
+                .collect()
+        };
+        for c in &s.curves {
+            let pts = at(&|i| c.success[i]);
+            plot = plot.with(
+                format!("{}{tag}", c.state.name()),
+                pts,
+                *colours.next().unwrap_or(&PLOT_COLOURS[0]),
+            );
+        }
+        for p in [crate::Scripted::Reactive, crate::Scripted::Oracle] {
+            let pts: Vec<(f64, f64)> = d
+                .points
+                .iter()
+                .enumerate()
+                .filter(|(_, q)| q.gap == *gap)
+                .filter_map(|(i, q)| Some((f64::from(q.speed), d.success(i, p)?)))
+                .collect();
+            if !pts.is_empty() {
+                plot = plot.with(
+                    format!("{} (scripted){tag}", p.name()),
+                    pts,
+                    *colours.next().unwrap_or(&PLOT_COLOURS[0]),
+                );
+            }
+        }
+    }
+    plot.write(&out.join("diagnostic_learners.png"))
+}
+
+/// The Markdown of the learners' speed curves: success (%) per grid point, one column per
+/// learner.
+#[must_use]
+pub fn speed_curves_markdown(s: &SpeedCurves) -> String {
+    let mut md = String::from("| kick speed (m/s) | ball hidden (steps) |");
+    for c in &s.curves {
+        let _ = write!(md, " {} |", c.state.name());
+    }
+    md.push_str("\n|---|---|");
+    md.push_str(&"---|".repeat(s.curves.len()));
+    md.push('\n');
+    for (i, (gap, v)) in s.points.iter().enumerate() {
+        let hidden = if gap[1] == [0, 0] {
+            "—".to_owned()
+        } else {
+            format!("{}–{} from step {}–{}", gap[1][0], gap[1][1], gap[0][0], gap[0][1])
+        };
+        let _ = write!(md, "| {v:.2} | {hidden} |");
+        for c in &s.curves {
+            let _ = write!(md, " {:.1} |", c.success[i]);
+        }
+        md.push('\n');
+    }
+    md
 }
 
 /// The Markdown of the diagnostic: success (%) per kick speed, one column per policy and gap.
@@ -889,6 +1021,31 @@ fn markdown(r: &Report) -> String {
     s.push_str("## The task diagnostic\n\n");
     s.push_str(&diagnostic_markdown(&r.diagnostic));
     s.push_str(DIAGNOSTIC_NOTES);
+    if let Some(sc) = &r.speed_curves {
+        let c = &sc.config;
+        let task = &c.run.shoot;
+        let _ = write!(
+            s,
+            "\n### The learners on the same grid\n\nOne shooting learner per state kind, run seed {} \
+             ({} seed), trained with kicks of {}–{} m/s and the ball hidden for {}–{} steps from \
+             step {}–{}{}, then scored greedily at every point of the grid above over {} episodes \
+             each (`speed_learners.csv`, `diagnostic_learners.png`, which draws the reactive and \
+             oracle shooters beside them). One seed per kind: a single run's spread is that of \
+             Table 2's seeds.\n\n",
+            c.seed,
+            r.config.table2.protocol.role(c.seed, 1),
+            task.kick_speed[0],
+            task.kick_speed[1],
+            task.gap_length[0],
+            task.gap_length[1],
+            task.gap_start[0],
+            task.gap_start[1],
+            if task.gap_after_kick { " after the kick" } else { "" },
+            c.trials
+        );
+        s.push_str(&speed_curves_markdown(sc));
+        s.push('\n');
+    }
     s.push_str("## Table 1\n\n");
     s.push_str(&table1_markdown(&r.table1));
     s.push_str(TABLE1_NOTES);

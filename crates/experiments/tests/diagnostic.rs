@@ -1,7 +1,8 @@
 //! The task diagnostic: the scripted shooters tell the default task from the anticipation
 //! setting.
 
-use cvasoccer_experiments::{DiagnosticConfig, Scripted, diagnose};
+use cvasoccer_experiments::tables::{SpeedCurvesConfig, speed_curves};
+use cvasoccer_experiments::{DiagnosticConfig, RunConfig, Scripted, StateKind, diagnose};
 use cvasoccer_sim::task::{TaskConfig, TaskKind};
 
 /// 40 episodes of each shooter at kicks of 0.55–0.8 m/s and `task`'s visibility gap.
@@ -44,6 +45,51 @@ fn bad_diagnostic_settings_are_refused() {
         ),
     ] {
         let e = diagnose(&c, None).unwrap_err().to_string();
+        assert!(e.contains(field), "{e}");
+    }
+}
+
+#[test]
+fn the_learners_are_scored_at_every_point_of_the_grid() {
+    // A short training: enough for the learners to score in the default task, far from the
+    // report's budget.
+    let mut run = RunConfig::default();
+    run.explore.episodes = 40;
+    run.learn = run.learn.with_episodes(600);
+    let config = SpeedCurvesConfig {
+        run,
+        states: vec![StateKind::Current, StateKind::Cva],
+        seed: 3,
+        trials: 30,
+    };
+    let grid = DiagnosticConfig {
+        speeds: vec![0.5, 1.0],
+        gaps: vec![[[0, 0], [0, 0]], [[10, 20], [30, 50]]],
+        trials: 10,
+        ..Default::default()
+    };
+    let s = speed_curves(&config, &grid, None).unwrap();
+    assert_eq!(s.points.len(), 4);
+    assert_eq!(s.points[0], ([[0, 0], [0, 0]], 0.5));
+    assert_eq!(s.points[3], ([[10, 20], [30, 50]], 1.0));
+    assert_eq!(s.curves.iter().map(|c| c.state).collect::<Vec<_>>(), config.states);
+    for c in &s.curves {
+        assert_eq!(c.success.len(), 4);
+        assert!(c.success.iter().all(|&p| (0.0..=100.0).contains(&p)), "{c:?}");
+        // Trained without a gap, every learner scores at the slower kicks in view.
+        assert!(c.success[0] >= 20.0, "{c:?}");
+    }
+    // The same settings give the same curves.
+    assert_eq!(speed_curves(&config, &grid, None).unwrap(), s);
+    for (bad, field) in [
+        (SpeedCurvesConfig { trials: 0, ..config.clone() }, "speed_curves.trials"),
+        (SpeedCurvesConfig { states: vec![], ..config.clone() }, "speed_curves.states"),
+        (
+            SpeedCurvesConfig { states: vec![StateKind::Cva, StateKind::Cva], ..config.clone() },
+            "speed_curves.states",
+        ),
+    ] {
+        let e = speed_curves(&bad, &grid, None).unwrap_err().to_string();
         assert!(e.contains(field), "{e}");
     }
 }

@@ -34,6 +34,8 @@ fn tiny_reproduction_writes_a_complete_report() {
         "diagnostic.png",
         "fig6.gif",
         "learning_anticipation_shoot.png",
+        "speed_learners.csv",
+        "diagnostic_learners.png",
     ] {
         let meta = std::fs::metadata(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(meta.len() > 0, "{file} is empty");
@@ -50,6 +52,7 @@ fn tiny_reproduction_writes_a_complete_report() {
         "fig5",
         "fig6",
         "diagnostic",
+        "speed_curves",
         "seconds",
     ] {
         assert!(json.get(key).is_some(), "results.json lacks {key}");
