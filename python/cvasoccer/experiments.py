@@ -262,6 +262,16 @@ class DiagnosticConfig(TypedDict, total=False):
     first_seed: int
 
 
+class SpeedCurvesConfig(TypedDict, total=False):
+    """The learners on the diagnostic's grid: the run they train in, the state kinds (one
+    learner each), the run seed and the evaluation episodes per grid point."""
+
+    run: RunConfig
+    states: list[str]
+    seed: int
+    trials: int
+
+
 class ReproduceConfig(TypedDict, total=False):
     """The settings of a whole reproduction (the ``reproduce`` binary's ``config.json``): the
     seed of the identification experiments and each experiment's config (``anticipation`` and
@@ -274,6 +284,7 @@ class ReproduceConfig(TypedDict, total=False):
     fig5: Fig5Config
     fig6: Fig6Config
     diagnostic: DiagnosticConfig
+    speed_curves: SpeedCurvesConfig | None
     anticipation: Table2Config | None
     paper: Table2Config | None
 

@@ -283,7 +283,9 @@ pub struct LearnConfig {
     /// State quantisation.
     pub quantizer: QuantizerKind,
     /// Quantisation of particular state kinds, in place of `quantizer`: under the protocol each
-    /// kind may have its own best resolution, chosen on the tuning seeds.
+    /// kind has its own best resolution, chosen on the tuning seeds ([`TUNED_TILES`], the
+    /// default). It applies while `quantizer` keeps its default; a `quantizer` set to anything
+    /// else applies to every kind (a `per_state` other than the default beside it is refused).
     pub per_state: Vec<StateQuantizer>,
     /// Points of the learning curve (success rate over the episodes between them).
     pub curve_points: usize,
@@ -348,13 +350,43 @@ pub struct StateQuantizer {
     pub quantizer: QuantizerKind,
 }
 
+/// Tiles per dimension of each state kind's tile coder, (shooting, passing), chosen under the
+/// protocol: on tuning seeds 101–104 in the anticipation setting, every kind with the same
+/// grid (3, 4, 6 and 8 tiles shooting; 4 and 8 passing) and the same budget (4500 training
+/// episodes, 500 greedy trials), the resolution with the best mean success. The figures:
+/// `docs/experiments.md`, "The protocol's choice".
+pub const TUNED_TILES: [(StateKind, usize, usize); 5] = [
+    (StateKind::Current, 4, 4),
+    (StateKind::CurrentFull, 4, 4),
+    (StateKind::Memory, 4, 4),
+    (StateKind::Window, 4, 4),
+    (StateKind::Cva, 8, 8),
+];
+
+/// [`LearnConfig::per_state`]'s default: [`TUNED_TILES`] as 8 tilings of tile coding.
+#[must_use]
+pub fn tuned_per_state() -> Vec<StateQuantizer> {
+    let tiles = |n| {
+        Box::new(QuantizerKind::Tiles(TileConfig { tiles_per_dim: n, ..TileConfig::default() }))
+    };
+    TUNED_TILES
+        .iter()
+        .map(|&(state, shoot, pass)| StateQuantizer {
+            state,
+            quantizer: QuantizerKind::ByTask { shoot: tiles(shoot), pass: tiles(pass) },
+        })
+        .collect()
+}
+
 impl LearnConfig {
     /// The settings a learner on `state` uses: these, with the quantiser of `state` from
-    /// [`LearnConfig::per_state`] if it has one.
+    /// [`LearnConfig::per_state`] if it has one and `quantizer` keeps its default.
     #[must_use]
     pub fn for_state(&self, state: StateKind) -> LearnConfig {
         let mut c = self.clone();
-        if let Some(q) = self.per_state.iter().find(|q| q.state == state) {
+        if self.quantizer == QuantizerKind::default()
+            && let Some(q) = self.per_state.iter().find(|q| q.state == state)
+        {
             c.quantizer = q.quantizer.clone();
         }
         c
@@ -424,7 +456,7 @@ impl Default for LearnConfig {
                 ..QConfig::default()
             },
             quantizer: QuantizerKind::default(),
-            per_state: Vec::new(),
+            per_state: tuned_per_state(),
             curve_points: 20,
             max_state_dims: 3,
             action_repeat: 3,
@@ -543,6 +575,17 @@ impl RunConfig {
         }
         let states: Vec<StateKind> = self.learn.per_state.iter().map(|q| q.state).collect();
         check_no_repeats("learn.per_state", &states, |k| k.name().to_owned())?;
+        if self.learn.quantizer != QuantizerKind::default()
+            && !self.learn.per_state.is_empty()
+            && self.learn.per_state != tuned_per_state()
+        {
+            return Err(Error::InvalidConfig {
+                field: "learn.per_state",
+                reason: "a learn.quantizer of its own applies to every state kind; set either it \
+                         or learn.per_state, not both"
+                    .into(),
+            });
+        }
         if self.learn.eval_trials == 0 {
             return Err(Error::InvalidConfig {
                 field: "learn.eval_trials",

@@ -1170,9 +1170,25 @@ fn table2_settings(run: &RunConfig) -> String {
     } else {
         s.push_str("It evaluates the policy at the end of the training (`select_every` 0). ");
     }
+    let kinds: Vec<StateKind> =
+        StateKind::ALL.into_iter().filter(|k| l.for_state(*k).quantizer != l.quantizer).collect();
     for (task, name) in [(TaskKind::Shoot, "Shooting"), (TaskKind::Pass, "Passing")] {
-        let _ =
-            write!(s, "{name} quantiser: {}. ", quantizer_words(l.quantizer.for_task(task), task));
+        if kinds.is_empty() {
+            let _ = write!(
+                s,
+                "{name} quantiser: {}. ",
+                quantizer_words(l.quantizer.for_task(task), task)
+            );
+        } else {
+            let each: Vec<String> = StateKind::ALL
+                .into_iter()
+                .map(|k| {
+                    let q = l.for_state(k).quantizer;
+                    format!("{} {}", k.name(), quantizer_words(q.for_task(task), task))
+                })
+                .collect();
+            let _ = write!(s, "{name} quantisers, per state kind: {}. ", each.join("; "));
+        }
     }
     let names = |task: TaskKind| {
         Object::observed_in(task).iter().map(|o| o.name()).collect::<Vec<_>>().join(", ")

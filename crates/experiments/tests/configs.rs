@@ -74,3 +74,40 @@ fn the_paper_preset_runs_end_to_end() {
         assert_eq!(r.input_dim, states + r.models.len(), "{task:?}: {:?}", r.models);
     }
 }
+
+#[test]
+fn every_state_kind_has_its_tuned_quantiser_unless_one_is_set_for_all() {
+    use cvasoccer_core::rl::TileConfig;
+    use cvasoccer_experiments::{QuantizerKind, RunConfig, StateKind, TUNED_TILES};
+    let run = RunConfig::default();
+    for (kind, shoot, pass) in TUNED_TILES {
+        let q = run.learn.for_state(kind).quantizer;
+        for (task, tiles) in [(TaskKind::Shoot, shoot), (TaskKind::Pass, pass)] {
+            match q.for_task(task) {
+                QuantizerKind::Tiles(t) => assert_eq!(t.tiles_per_dim, tiles, "{kind:?} {task:?}"),
+                other => panic!("{kind:?}: {other:?}"),
+            }
+        }
+    }
+    let kinds: Vec<StateKind> = TUNED_TILES.iter().map(|t| t.0).collect();
+    assert_eq!(kinds, StateKind::ALL.to_vec(), "one tuned resolution per kind, in order");
+    // A quantiser of one's own applies to every kind, through a JSON config too.
+    let c = ReproduceConfig::from_json(
+        r#"{"table2": {"run": {"learn": {"quantizer": {"Tiles": {"tiles_per_dim": 5}}}}}}"#,
+    )
+    .unwrap();
+    c.validate().unwrap();
+    for kind in StateKind::ALL {
+        let q = c.table2.run.learn.for_state(kind).quantizer;
+        assert_eq!(
+            q,
+            QuantizerKind::Tiles(TileConfig { tiles_per_dim: 5, ..TileConfig::default() })
+        );
+    }
+    // Both set: refused, naming the setting.
+    let mut both = RunConfig::default();
+    both.learn.quantizer = QuantizerKind::Tiles(TileConfig::default());
+    both.learn.per_state.truncate(1);
+    let e = both.validate().unwrap_err().to_string();
+    assert!(e.contains("learn.per_state"), "{e}");
+}
