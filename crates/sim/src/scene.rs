@@ -80,23 +80,34 @@ impl Scene {
         ball_xy: [f32; 2],
         poses: &[Pose2],
     ) -> Self {
-        Self {
+        let mut scene = Self {
             field: field.clone(),
             ball: BallState { x: ball_xy[0], y: ball_xy[1], radius: ball.radius },
-            robots: poses
-                .iter()
-                .enumerate()
-                .map(|(i, &pose)| {
-                    let robot = &robots[i.min(robots.len() - 1)];
-                    RobotBody {
-                        pose,
-                        length: robot.length,
-                        width: robot.width,
-                        height: robot.height,
-                    }
-                })
-                .collect(),
-        }
+            robots: Vec::with_capacity(poses.len()),
+        };
+        scene.set_bodies(field, ball, robots, ball_xy, poses);
+        scene
+    }
+
+    /// Makes this scene [`Scene::with_bodies`]'s, reusing its storage.
+    ///
+    /// # Panics
+    /// If `robots` is empty and `poses` is not.
+    pub fn set_bodies(
+        &mut self,
+        field: &FieldConfig,
+        ball: &BallConfig,
+        robots: &[RobotConfig],
+        ball_xy: [f32; 2],
+        poses: &[Pose2],
+    ) {
+        self.field.clone_from(field);
+        self.ball = BallState { x: ball_xy[0], y: ball_xy[1], radius: ball.radius };
+        self.robots.clear();
+        self.robots.extend(poses.iter().enumerate().map(|(i, &pose)| {
+            let robot = &robots[i.min(robots.len() - 1)];
+            RobotBody { pose, length: robot.length, width: robot.width, height: robot.height }
+        }));
     }
 
     /// The four corners of the goal panel in world coordinates (x, y, z), in the order the image

@@ -735,6 +735,17 @@ impl World {
         )
     }
 
+    /// Writes [`World::scene`] into `scene`, reusing its storage.
+    pub fn scene_into(&self, scene: &mut Scene) {
+        scene.set_bodies(
+            &self.config.field,
+            &self.config.ball,
+            &self.config.robots,
+            self.ball_position(),
+            &self.robot_poses(),
+        );
+    }
+
     /// Places the ball at `position` with velocity `velocity` (a "kick" start). Errors if the ball
     /// would not be fully inside the field or would overlap a robot; the world is unchanged then.
     pub fn set_ball(&mut self, position: [f32; 2], velocity: [f32; 2]) -> Result<()> {
