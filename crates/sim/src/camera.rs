@@ -296,6 +296,9 @@ enum Target<'a> {
     Labels(&'a ColourLut),
 }
 
+/// An empty row extent (see `Camera::extent`): unions with `min`/`max` start from it.
+const NO_EXTENT: [u32; 2] = [u32::MAX, 0];
+
 /// Most depth-writing spans recorded per row before the row's depth is written out.
 const MAX_ROW_SPANS: usize = 8;
 
@@ -339,6 +342,11 @@ pub struct Camera {
     row_ready: Vec<bool>,
     /// Class labels of the last [`Camera::render_labels`], row-major.
     labels: Vec<u8>,
+    /// Per row, pixels `lo..hi` outside which `labels` holds `labels_bg` (`lo >= hi`: the whole
+    /// row does). Rendering labels clears only these stretches of the previous image.
+    extent: Vec<[u32; 2]>,
+    /// The class `labels` holds outside `extent`, when known.
+    labels_bg: Option<u8>,
     span_l: Vec<f32>,
     span_r: Vec<f32>,
     /// One image row of each fill colour, copied into spans.
@@ -373,6 +381,8 @@ impl Camera {
             row_span_count: vec![0; h],
             row_ready: vec![false; h],
             labels: Vec::new(),
+            extent: vec![NO_EXTENT; h],
+            labels_bg: None,
             span_l: vec![0.0; h],
             span_r: vec![0.0; h],
             fill_rows,
@@ -492,7 +502,10 @@ impl Camera {
         rng: &mut R,
     ) -> Result<&[u8]> {
         let (w, h) = (self.config.width, self.config.height);
-        self.labels.resize(w * h, 0);
+        if self.labels.len() != w * h {
+            self.labels.resize(w * h, 0);
+            self.labels_bg = None;
+        }
         if self.config.noise == NoiseMode::Real {
             self.render(scene, viewer, rng)?;
             let table = lut.table();
@@ -500,6 +513,8 @@ impl Camera {
             for (l, &px) in self.labels.iter_mut().zip(pixels) {
                 *l = table[ColourLut::index(px) & (table.len() - 1)];
             }
+            self.extent.fill([0, w as u32]);
+            self.labels_bg = None;
             return Ok(&self.labels);
         }
         let pose = viewer_pose(scene, viewer)?;
@@ -507,26 +522,43 @@ impl Camera {
         Ok(&self.labels)
     }
 
-    /// [`Camera::render_labels`] into `labels` (resized to the image), which is swapped with the
-    /// camera's own label buffer for the duration.
-    pub(crate) fn render_labels_into<R: Rng + ?Sized>(
-        &mut self,
-        scene: &Scene,
-        viewer: usize,
-        lut: &ColourLut,
-        rng: &mut R,
-        labels: &mut Vec<u8>,
-    ) -> Result<()> {
-        std::mem::swap(&mut self.labels, labels);
-        let done = self.render_labels(scene, viewer, lut, rng).map(|_| ());
-        std::mem::swap(&mut self.labels, labels);
-        done
-    }
-
     /// Class labels of the last [`Camera::render_labels`] (empty before the first).
     #[must_use]
     pub fn labels(&self) -> &[u8] {
         &self.labels
+    }
+
+    /// Per row of the last [`Camera::render_labels`], the pixels `[lo, hi)` outside which every
+    /// label is 0 (background; `lo >= hi`: the whole row is, `hi` may exceed the width), or
+    /// `None` when that is not known.
+    pub(crate) fn label_extents(&self) -> Option<&[[u32; 2]]> {
+        (self.labels_bg == Some(0)).then_some(&self.extent[..])
+    }
+
+    /// Sets every label to `bg`: only the stretches the last image changed when it had the same
+    /// background. Leaves every row's extent empty.
+    fn clear_labels(&mut self, bg: u8) {
+        let w = self.config.width;
+        if self.labels_bg == Some(bg) {
+            for (row, &[lo, hi]) in self.labels.chunks_exact_mut(w).zip(&self.extent) {
+                let hi = (hi as usize).min(w);
+                if (lo as usize) < hi {
+                    row[lo as usize..hi].fill(bg);
+                }
+            }
+        } else {
+            self.labels.fill(bg);
+        }
+        self.extent.fill(NO_EXTENT);
+        self.labels_bg = Some(bg);
+    }
+
+    /// Records that row `j` may hold labels other than the background in pixels `i0..i1`.
+    #[inline]
+    fn extend(&mut self, j: usize, i0: usize, i1: usize) {
+        let e = &mut self.extent[j];
+        e[0] = e[0].min(i0 as u32);
+        e[1] = e[1].max(i1 as u32);
     }
 
     /// Writes out the depth of row `j` from the spans recorded on it, once per frame.
@@ -594,7 +626,7 @@ impl Camera {
         };
         if let Some(label) = flat {
             // Sky and floor look alike to the vision: no need to know where the floor is.
-            self.labels.fill(label);
+            self.clear_labels(label);
         } else {
             let rows = self.scan(view, &floor).map(|(r, _)| r);
             let (r0, r1) = rows.unwrap_or((0, 0));
@@ -619,8 +651,13 @@ impl Camera {
                         row[..i0].fill(sky);
                         row[i0..i1].fill(grass);
                         row[i1..].fill(sky);
+                        // The floor's class is not the sky's (else the image is flat).
+                        self.extent[j] = if i0 < i1 { [i0 as u32, i1 as u32] } else { NO_EXTENT };
                     }
                 }
+            }
+            if let Target::Labels(lut) = target {
+                self.labels_bg = Some(lut.get(SKY_RGB) as u8);
             }
         }
         if scene.field.field_lines {
@@ -776,6 +813,7 @@ impl Camera {
             };
             if let Target::Labels(lut) = target {
                 self.depth_row(j);
+                self.extend(j, i0, i1);
                 let row = j * w;
                 let depth = &self.depth[row + i0..row + i1];
                 if depth.iter().fold(0, |acc, z| acc | z.to_bits()) == 0 {
@@ -813,6 +851,9 @@ impl Camera {
                 bright |= hit & !(shade <= safe);
             }
             self.depth_row(j);
+            if matches!(target, Target::Labels(_)) {
+                self.extend(j, i0, i1);
+            }
             let row = j * w;
             let depth = &mut self.depth[row + i0..row + i1];
             let (inv_span, shade_span) = (&self.ball_inv[..i1 - i0], &self.ball_shade[..i1 - i0]);
@@ -1015,7 +1056,17 @@ impl Camera {
                             let src = &self.fill_rows[fill as usize][i0 * 3..i1 * 3];
                             self.frame.rgb[(row + i0) * 3..(row + i1) * 3].copy_from_slice(src);
                         }
-                        Target::Labels(_) => self.labels[row + i0..row + i1].fill(label),
+                        Target::Labels(_) => {
+                            // Background over background changes nothing.
+                            let [lo, hi] = self.extent[j];
+                            let touches = (i0 as u32) < hi && lo < i1 as u32;
+                            if Some(label) != self.labels_bg || touches {
+                                self.labels[row + i0..row + i1].fill(label);
+                            }
+                            if Some(label) != self.labels_bg {
+                                self.extend(j, i0, i1);
+                            }
+                        }
                     }
                     if mode == DepthMode::Write {
                         let n = usize::from(self.row_span_count[j]);
@@ -1035,6 +1086,7 @@ impl Camera {
                 }
                 (_, DepthMode::Test) if matches!(target, Target::Labels(_)) => {
                     self.depth_row(j);
+                    self.extend(j, i0, i1);
                     // Branchless, so that it vectorises.
                     let depth = &mut self.depth[row + i0..row + i1];
                     let out = &mut self.labels[row + i0..row + i1];
@@ -1048,6 +1100,9 @@ impl Camera {
                 _ => {
                     if mode != DepthMode::None {
                         self.depth_row(j);
+                    }
+                    if matches!(target, Target::Labels(_)) {
+                        self.extend(j, i0, i1);
                     }
                     for i in i0..i1 {
                         let inv = w0 + plane.a * ((i - i0) as u32) as f32;
@@ -1071,8 +1126,9 @@ impl Camera {
 
 /// The class `lut` gives every shade of the ball from the unlit [`BALL_AMBIENT`] to fully lit
 /// (`colour` maps a shade to the painted colour), and the brightest shade that class is certain
-/// for: 1 when every lookup cell between the colours of the two shades has that class (each
+/// for: when every lookup cell between the colours of the two shades has that class (each
 /// channel is a non-decreasing function of the shade, so those cells hold every colour between),
+/// the brightest shade painted in the fully lit colour (shades above 1 come only from rounding),
 /// else −∞ (every shade is looked up).
 fn ball_label(lut: &ColourLut, colour: impl Fn(f32) -> [u8; 3]) -> (u8, f32) {
     let (lo, hi) = (colour(BALL_AMBIENT + (1.0 - BALL_AMBIENT) * 0.0), colour(1.0));
@@ -1088,7 +1144,20 @@ fn ball_label(lut: &ColourLut, colour: impl Fn(f32) -> [u8; 3]) -> (u8, f32) {
             }
         }
     }
-    (label, 1.0)
+    // The largest shade whose colour is still the fully lit one (colour is monotone).
+    let (mut lit, mut dim) = (1.0f32.to_bits(), 2.0f32.to_bits());
+    if colour(f32::from_bits(dim)) == hi {
+        return (label, 2.0);
+    }
+    while dim - lit > 1 {
+        let mid = lit + (dim - lit) / 2;
+        if colour(f32::from_bits(mid)) == hi {
+            lit = mid;
+        } else {
+            dim = mid;
+        }
+    }
+    (label, f32::from_bits(lit))
 }
 
 /// Direction towards the light (world frame, unnormalised is fine for the sign; normalised here).

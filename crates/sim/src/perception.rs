@@ -54,8 +54,6 @@ pub struct Eye {
     vision: Vision,
     rng: ChaCha8Rng,
     features: Features,
-    /// Sim mode: the label buffer the camera fills and the vision takes (the two swap buffers).
-    labels: Vec<u8>,
     /// Sim mode: the scene and viewer of the last observation, whose image was not made.
     unrendered: Option<(Scene, usize)>,
     /// That image, rendered on the first request.
@@ -77,7 +75,6 @@ impl Eye {
             vision: Vision::new(&config.vision)?,
             rng: ChaCha8Rng::seed_from_u64(seed),
             features: Features::default(),
-            labels: Vec::new(),
             unrendered: None,
             image: OnceLock::new(),
             painter: Mutex::new(None),
@@ -92,8 +89,9 @@ impl Eye {
         if self.camera.config().noise == NoiseMode::Sim {
             let (w, h) = (self.camera.config().width, self.camera.config().height);
             let lut = self.vision.lut();
-            self.camera.render_labels_into(scene, viewer, lut, &mut self.rng, &mut self.labels)?;
-            self.features = self.vision.process_label_buffer(w, h, &mut self.labels)?;
+            self.camera.render_labels(scene, viewer, lut, &mut self.rng)?;
+            let (labels, extents) = (self.camera.labels(), self.camera.label_extents());
+            self.features = self.vision.process_label_extents(w, h, labels, extents)?;
             match &mut self.unrendered {
                 Some((seen, v)) => {
                     seen.field.clone_from(&scene.field);
@@ -252,7 +250,7 @@ impl Soccer {
 
     /// Renders the current scene for the chosen robots and updates their features.
     pub fn observe(&mut self, viewers: Viewers) -> Result<()> {
-        self.scene = self.world.scene();
+        self.world.scene_into(&mut self.scene);
         match viewers {
             Viewers::All => {
                 for (i, eye) in self.eyes.iter_mut().enumerate() {
@@ -349,7 +347,7 @@ impl Soccer {
             }
         }
         self.world.restore(snapshot.world_snapshot());
-        self.scene = self.world.scene();
+        self.world.scene_into(&mut self.scene);
         for (i, eye) in self.eyes.iter_mut().enumerate() {
             eye.rng = snapshot.eye_rngs[i].clone();
             eye.features = snapshot.features[i];

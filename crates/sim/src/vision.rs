@@ -23,6 +23,8 @@
 //! **An object out of view has all its numbers set to zero and its flag false**; last-seen values
 //! are never carried over, so downstream identification must split its data at visibility gaps.
 
+use std::sync::OnceLock;
+
 use serde::{Deserialize, Serialize};
 
 use crate::camera::Frame;
@@ -433,6 +435,30 @@ fn check_label_size(width: usize, height: usize, labels: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// The runs of a `width`-wide label image (each row only in its extent, when given) and the index
+/// of each row's first run (then the total).
+fn collect_runs(
+    labels: &[u8],
+    width: usize,
+    extents: Option<&[[u32; 2]]>,
+    runs: &mut Vec<Run>,
+    row_start: &mut Vec<u32>,
+) {
+    runs.clear();
+    row_start.clear();
+    for (j, row) in labels.chunks_exact(width).enumerate() {
+        row_start.push(runs.len() as u32);
+        let (lo, hi) = match extents {
+            Some(e) => (e[j][0] as usize, (e[j][1] as usize).min(width)),
+            None => (0, width),
+        };
+        if lo < hi {
+            push_runs(&row[lo..hi], lo as u32, j as u32, runs);
+        }
+    }
+    row_start.push(runs.len() as u32);
+}
+
 /// Labels compared at once by [`all_equal`].
 const WIDE: usize = 32;
 
@@ -443,8 +469,9 @@ fn all_equal(labels: &[u8], class: u8) -> bool {
     labels[..WIDE].iter().fold(0u8, |acc, &b| acc | (b ^ class)) == 0
 }
 
-/// Appends the runs (maximal stretches of one non-background label) of row `y`.
-fn push_runs(labels: &[u8], y: u32, runs: &mut Vec<Run>) {
+/// Appends the runs (maximal stretches of one non-background label) of row `y`, whose pixels from
+/// `x` on `labels` holds (any pixels around them are background).
+fn push_runs(labels: &[u8], x: u32, y: u32, runs: &mut Vec<Run>) {
     let mut i = 0;
     while i < labels.len() {
         let class = labels[i];
@@ -465,7 +492,7 @@ fn push_runs(labels: &[u8], y: u32, runs: &mut Vec<Run>) {
             k += 1;
         }
         if class != 0 {
-            runs.push(Run { y, x0: i as u32, x1: k as u32, class });
+            runs.push(Run { y, x0: x + i as u32, x1: x + k as u32, class });
         }
         i = k;
     }
@@ -580,7 +607,11 @@ pub struct Vision {
     lut: ColourLut,
     width: usize,
     height: usize,
+    /// Labels of the last frame, unless it was measured from another buffer (`borrowed`).
     labels: Vec<u8>,
+    /// The last frame's labels were not copied: [`Vision::labels`] rebuilds them from the runs.
+    borrowed: bool,
+    rebuilt: OnceLock<Vec<u8>>,
     runs: Vec<Run>,
     row_start: Vec<u32>,
     parent: Vec<u32>,
@@ -598,6 +629,8 @@ impl Vision {
             width: 0,
             height: 0,
             labels: Vec::new(),
+            borrowed: false,
+            rebuilt: OnceLock::new(),
             runs: Vec::new(),
             row_start: Vec::new(),
             parent: Vec::new(),
@@ -621,7 +654,18 @@ impl Vision {
     /// Labels of the last frame, row-major, one [`ColourClass`] byte per pixel.
     #[must_use]
     pub fn labels(&self) -> &[u8] {
-        &self.labels
+        if !self.borrowed {
+            return &self.labels;
+        }
+        self.rebuilt.get_or_init(|| {
+            // Every pixel outside the runs is background.
+            let mut labels = vec![0; self.width * self.height];
+            for r in &self.runs {
+                let row = r.y as usize * self.width;
+                labels[row + r.x0 as usize..row + r.x1 as usize].fill(r.class);
+            }
+            labels
+        })
     }
 
     /// Size `(width, height)` of the last frame.
@@ -634,7 +678,7 @@ impl Vision {
     /// else 0.
     pub fn mask(&self, class: ColourClass, out: &mut Vec<u8>) {
         out.clear();
-        out.extend(self.labels.iter().map(|&l| if l == class as u8 { 255 } else { 0 }));
+        out.extend(self.labels().iter().map(|&l| if l == class as u8 { 255 } else { 0 }));
     }
 
     /// The largest blob of `class` in the last frame (even if smaller than `min_area`).
@@ -650,6 +694,7 @@ impl Vision {
     /// buffer.
     pub fn process(&mut self, frame: &Frame) -> Result<Features> {
         frame.check()?;
+        self.own_labels();
         self.segment(frame);
         self.connect();
         self.measure();
@@ -668,38 +713,44 @@ impl Vision {
         labels: &[u8],
     ) -> Result<Features> {
         check_label_size(width, height, labels)?;
+        self.own_labels();
         self.labels.clear();
         self.labels.extend_from_slice(labels);
-        self.measure_labels(width, height)
-    }
-
-    /// [`Vision::process_labels`] on a buffer it takes over: `labels` is left holding the buffer
-    /// of the previous frame (any contents, `width * height` bytes or fewer).
-    pub(crate) fn process_label_buffer(
-        &mut self,
-        width: usize,
-        height: usize,
-        labels: &mut Vec<u8>,
-    ) -> Result<Features> {
-        check_label_size(width, height, labels)?;
-        std::mem::swap(&mut self.labels, labels);
-        self.measure_labels(width, height)
-    }
-
-    /// Runs, blobs and features of `self.labels`, a `width × height` image.
-    fn measure_labels(&mut self, width: usize, height: usize) -> Result<Features> {
         self.width = width;
         self.height = height;
-        self.runs.clear();
-        self.row_start.clear();
-        for (j, row) in self.labels.chunks_exact(width).enumerate() {
-            self.row_start.push(self.runs.len() as u32);
-            push_runs(row, j as u32, &mut self.runs);
-        }
-        self.row_start.push(self.runs.len() as u32);
+        collect_runs(&self.labels, width, None, &mut self.runs, &mut self.row_start);
         self.connect();
         self.measure();
         Ok(self.features())
+    }
+
+    /// [`Vision::process_labels`] without copying `labels`: [`Vision::labels`] rebuilds them
+    /// from the runs if asked. `extents`, when given, holds per row the pixels `[lo, hi)` outside
+    /// which every label is background (as [`crate::camera::Camera`] records them); only those
+    /// are read.
+    pub(crate) fn process_label_extents(
+        &mut self,
+        width: usize,
+        height: usize,
+        labels: &[u8],
+        extents: Option<&[[u32; 2]]>,
+    ) -> Result<Features> {
+        check_label_size(width, height, labels)?;
+        self.borrowed = true;
+        self.rebuilt = OnceLock::new();
+        self.width = width;
+        self.height = height;
+        let extents = extents.filter(|e| e.len() == height);
+        collect_runs(labels, width, extents, &mut self.runs, &mut self.row_start);
+        self.connect();
+        self.measure();
+        Ok(self.features())
+    }
+
+    /// Makes `self.labels` the label buffer again (before it is written).
+    fn own_labels(&mut self) {
+        self.borrowed = false;
+        self.rebuilt = OnceLock::new();
     }
 
     fn segment(&mut self, frame: &Frame) {
@@ -729,7 +780,7 @@ impl Vision {
             for (&px, l) in pixels[done..].iter().zip(labels[done..].iter_mut()) {
                 *l = table[ColourLut::index(px) & (LUT_SIZE - 1)];
             }
-            push_runs(labels, j as u32, &mut self.runs);
+            push_runs(labels, 0, j as u32, &mut self.runs);
         }
         self.row_start.push(self.runs.len() as u32);
     }

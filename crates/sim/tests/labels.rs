@@ -76,6 +76,7 @@ fn check(vision_config: &VisionConfig, field: &FieldConfig, noise: NoiseMode, se
         let features = eye.observe(&scene, viewer).unwrap();
         let want = image_vision.process(&expected).unwrap();
         assert_eq!(want.as_array().map(f32::to_bits), features.as_array().map(f32::to_bits));
+        assert_eq!(eye.vision().labels(), image_vision.labels(), "view {k}");
         assert_eq!(eye.frame(), &expected, "view {k}");
         seen_ball += usize::from(want.ball_visible);
         seen_robot += usize::from(want.robot_visible);
