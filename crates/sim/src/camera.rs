@@ -349,6 +349,9 @@ pub struct Camera {
     labels_bg: Option<u8>,
     span_l: Vec<f32>,
     span_r: Vec<f32>,
+    /// The pixels `span_i0[j]..span_i1[j]` of row `j` whose centres lie in `[span_l, span_r)`.
+    span_i0: Vec<u32>,
+    span_i1: Vec<u32>,
     /// One image row of each fill colour, copied into spans.
     fill_rows: Vec<Vec<u8>>,
     /// Real mode: two random bytes per colour value, drawn in bulk each frame.
@@ -385,6 +388,8 @@ impl Camera {
             labels_bg: None,
             span_l: vec![0.0; h],
             span_r: vec![0.0; h],
+            span_i0: vec![0; h],
+            span_i1: vec![0; h],
             fill_rows,
             noise: Vec::new(),
             ball_inv: vec![0.0; w],
@@ -632,7 +637,7 @@ impl Camera {
             let (r0, r1) = rows.unwrap_or((0, 0));
             for j in 0..h {
                 let (i0, i1) = if j >= r0 && j < r1 {
-                    span_pixels(self.span_l[j], self.span_r[j], w)
+                    (self.span_i0[j] as usize, self.span_i1[j] as usize)
                 } else {
                     (0, 0)
                 };
@@ -1012,12 +1017,26 @@ impl Camera {
             }
             let j0 = ceil_index(a[1] - 0.5, h).max(r0);
             let j1 = ceil_index(b[1] - 0.5, h).min(r1);
-            let slope = (b[0] - a[0]) / (b[1] - a[1]);
-            for j in j0..j1 {
-                let x = a[0] + (j as f32 + 0.5 - a[1]) * slope;
-                self.span_l[j] = self.span_l[j].min(x);
-                self.span_r[j] = self.span_r[j].max(x);
+            if j0 >= j1 {
+                continue;
             }
+            let slope = (b[0] - a[0]) / (b[1] - a[1]);
+            let rows = self.span_l[j0..j1].iter_mut().zip(self.span_r[j0..j1].iter_mut());
+            // A u32 row counter: its conversion to f32 vectorises, a usize's does not.
+            for (j, (l, r)) in (j0 as u32..).zip(rows) {
+                let x = a[0] + (j as f32 + 0.5 - a[1]) * slope;
+                *l = l.min(x);
+                *r = r.max(x);
+            }
+        }
+        // The covered pixels of each row, all rows at once (a loop that vectorises).
+        let wf = self.config.width as f32;
+        let spans = self.span_l[r0..r1].iter().zip(&self.span_r[r0..r1]);
+        let pixels = self.span_i0[r0..r1].iter_mut().zip(self.span_i1[r0..r1].iter_mut());
+        for ((&l, &r), (i0, i1)) in spans.zip(pixels) {
+            let lo = ceil_u32(l - 0.5, wf);
+            *i0 = lo;
+            *i1 = ceil_u32(r - 0.5, wf).max(lo);
         }
         Some(((r0, r1), plane))
     }
@@ -1043,7 +1062,7 @@ impl Camera {
             Target::Labels(lut) => lut.get(rgb) as u8,
         };
         for j in r0..r1 {
-            let (i0, i1) = span_pixels(self.span_l[j], self.span_r[j], w);
+            let (i0, i1) = (self.span_i0[j] as usize, self.span_i1[j] as usize);
             if i0 >= i1 {
                 continue;
             }
@@ -1191,6 +1210,15 @@ fn ceil_index(v: f32, n: usize) -> usize {
     if (t as f32) < c { t + 1 } else { t }
 }
 
+/// [`ceil_index`] with the bound `n` as a float, in a form that vectorises: `max` and `min` take a
+/// NaN to 0, whose ceiling is 0 as [`ceil_index`]'s is, and the clamped value is exact in `u32`.
+#[inline]
+fn ceil_u32(v: f32, n: f32) -> u32 {
+    let c = v.max(0.0).min(n);
+    let t = c as u32;
+    t + u32::from((t as f32) < c)
+}
+
 /// Pixels `i` whose centres `i + 0.5` lie in `[xl, xr)`, clamped to the row.
 fn span_pixels(xl: f32, xr: f32, w: usize) -> (usize, usize) {
     let i0 = ceil_index(xl - 0.5, w);
@@ -1241,7 +1269,21 @@ fn check_scene(scene: &Scene) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::{ceil_index, clamp_index};
+    use super::{ceil_index, ceil_u32, clamp_index};
+
+    #[test]
+    fn ceil_u32_is_ceil_index() {
+        let mut values = vec![f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0, 1e-7, -1e-7];
+        for k in -200..=2200 {
+            let v = k as f32 * 0.0625;
+            values.extend([v, v.next_up(), v.next_down(), v + 0.5, v * 1e3]);
+        }
+        for n in [1, 120, 160, 4096] {
+            for &v in &values {
+                assert_eq!(ceil_u32(v, n as f32) as usize, ceil_index(v, n), "v = {v}, n = {n}");
+            }
+        }
+    }
 
     #[test]
     fn ceil_index_is_the_clamped_library_ceiling() {
