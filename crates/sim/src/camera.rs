@@ -311,6 +311,54 @@ struct DepthSpan {
     a: f32,
 }
 
+/// An edge of a projected polygon, crossing the centres of rows `j0..j1`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Edge {
+    /// Its upper end point.
+    x0: f32,
+    y0: f32,
+    /// `dx / dy`.
+    slope: f32,
+    j0: u32,
+    j1: u32,
+}
+
+impl Edge {
+    /// Where the edge crosses the centre line of row `j`.
+    #[inline]
+    fn x(&self, j: u32) -> f32 {
+        self.x0 + (j as f32 + 0.5 - self.y0) * self.slope
+    }
+}
+
+/// A polygon clipped to the near plane and projected: the rows `r0..r1` it may cover, its edges
+/// (at most 8, the clipped quad's), its inverse-depth plane.
+#[derive(Debug, Clone, Copy)]
+struct Outline {
+    edges: [Edge; 8],
+    n: usize,
+    plane: DepthPlane,
+    r0: u32,
+    r1: u32,
+}
+
+impl Outline {
+    /// The pixels of row `j` whose centres the polygon covers (as [`Camera::scan`] finds them).
+    #[inline]
+    fn pixels(&self, j: u32, width: f32) -> (usize, usize) {
+        let (mut l, mut r) = (f32::INFINITY, f32::NEG_INFINITY);
+        for e in &self.edges[..self.n] {
+            if e.j0 <= j && j < e.j1 {
+                let x = e.x(j);
+                l = l.min(x);
+                r = r.max(x);
+            }
+        }
+        let lo = ceil_u32(l - 0.5, width);
+        (lo as usize, ceil_u32(r - 0.5, width).max(lo) as usize)
+    }
+}
+
 /// Inverse depth on a polygon's plane: `w(x, y) = a x + b y + c` in pixel coordinates.
 #[derive(Debug, Clone, Copy)]
 struct DepthPlane {
@@ -340,6 +388,9 @@ pub struct Camera {
     row_spans: Vec<DepthSpan>,
     row_span_count: Vec<u8>,
     row_ready: Vec<bool>,
+    /// Walls of the background's class in a label image that only they would paint over: their
+    /// depth, written out row by row with the spans, before them.
+    deferred: Vec<Outline>,
     /// Class labels of the last [`Camera::render_labels`], row-major.
     labels: Vec<u8>,
     /// Per row, pixels `lo..hi` outside which `labels` holds `labels_bg` (`lo >= hi`: the whole
@@ -383,6 +434,7 @@ impl Camera {
             row_spans: vec![DepthSpan::default(); h * MAX_ROW_SPANS],
             row_span_count: vec![0; h],
             row_ready: vec![false; h],
+            deferred: Vec::new(),
             labels: Vec::new(),
             extent: vec![NO_EXTENT; h],
             labels_bg: None,
@@ -576,6 +628,18 @@ impl Camera {
         let w = self.config.width;
         let row = &mut self.depth[j * w..(j + 1) * w];
         row.fill(0.0);
+        for outline in &self.deferred {
+            let (i0, i1) = outline.pixels(j as u32, w as f32);
+            if i0 >= i1 {
+                continue;
+            }
+            // As draw_polygon would have recorded it.
+            let p = outline.plane;
+            let w0 = p.a * (i0 as f32 + 0.5) + p.b * (j as f32 + 0.5) + p.c;
+            for (s, z) in (0u32..).zip(row[i0..i1].iter_mut()) {
+                *z = w0 + p.a * s as f32;
+            }
+        }
         let n = usize::from(self.row_span_count[j]);
         for span in &self.row_spans[j * MAX_ROW_SPANS..j * MAX_ROW_SPANS + n] {
             // A u32 counter: its conversion to f32 vectorises, a usize's does not.
@@ -606,6 +670,7 @@ impl Camera {
         let view = self.view(pose, pan, tilt, roll);
         self.row_span_count.fill(0);
         self.row_ready.fill(false);
+        self.deferred.clear();
         self.draw_floor(&view, scene, target);
         self.draw_walls(&view, scene, target);
         for (k, body) in scene.robots.iter().enumerate() {
@@ -690,8 +755,21 @@ impl Camera {
             wall([hl, -hw], [hl, -gw], wh),
             wall([hl, gw], [hl, hw], wh),
         ];
+        // Walls that would paint the background over an image of nothing but background change
+        // only the depth, which matters only on the rows something depth-tested is drawn on.
+        let defer = match target {
+            Target::Labels(lut) => {
+                Some(lut.get(WALL_RGB) as u8) == self.labels_bg
+                    && self.extent.iter().all(|e| e[0] >= e[1])
+            }
+            Target::Rgb => false,
+        };
         for q in &quads {
-            self.draw_polygon(view, q, Paint::Fill(Fill::Wall), DepthMode::Write, target);
+            if !defer {
+                self.draw_polygon(view, q, Paint::Fill(Fill::Wall), DepthMode::Write, target);
+            } else if let Some(outline) = self.outline(view, q) {
+                self.deferred.push(outline);
+            }
         }
         let goal = scene.goal_corners();
         self.draw_polygon(view, &goal, Paint::Fill(Fill::Goal), DepthMode::Write, target);
@@ -955,6 +1033,35 @@ impl Camera {
     /// Clips `poly` (world coordinates) to the near plane, projects it and fills `span_l`/`span_r`
     /// for the covered rows. Returns the row range and the inverse-depth plane.
     fn scan(&mut self, view: &View, poly: &[V3]) -> Option<((usize, usize), DepthPlane)> {
+        let outline = self.outline(view, poly)?;
+        let (r0, r1) = (outline.r0 as usize, outline.r1 as usize);
+        self.span_l[r0..r1].fill(f32::INFINITY);
+        self.span_r[r0..r1].fill(f32::NEG_INFINITY);
+        for e in &outline.edges[..outline.n] {
+            let (j0, j1) = (e.j0 as usize, e.j1 as usize);
+            let rows = self.span_l[j0..j1].iter_mut().zip(self.span_r[j0..j1].iter_mut());
+            // A u32 row counter: its conversion to f32 vectorises, a usize's does not.
+            for (j, (l, r)) in (e.j0..).zip(rows) {
+                let x = e.x(j);
+                *l = l.min(x);
+                *r = r.max(x);
+            }
+        }
+        // The covered pixels of each row, all rows at once (a loop that vectorises).
+        let wf = self.config.width as f32;
+        let spans = self.span_l[r0..r1].iter().zip(&self.span_r[r0..r1]);
+        let pixels = self.span_i0[r0..r1].iter_mut().zip(self.span_i1[r0..r1].iter_mut());
+        for ((&l, &r), (i0, i1)) in spans.zip(pixels) {
+            let lo = ceil_u32(l - 0.5, wf);
+            *i0 = lo;
+            *i1 = ceil_u32(r - 0.5, wf).max(lo);
+        }
+        Some(((r0, r1), outline.plane))
+    }
+
+    /// Clips `poly` (world coordinates) to the near plane and projects it: its rows, edges and
+    /// inverse-depth plane.
+    fn outline(&self, view: &View, poly: &[V3]) -> Option<Outline> {
         let near = self.config.near;
         let mut cam = [[0.0f32; 3]; 8];
         let n_in = poly.len().min(4);
@@ -1005,8 +1112,8 @@ impl Camera {
         if r0 >= r1 {
             return None;
         }
-        self.span_l[r0..r1].fill(f32::INFINITY);
-        self.span_r[r0..r1].fill(f32::NEG_INFINITY);
+        let mut outline =
+            Outline { edges: [Edge::default(); 8], n: 0, plane, r0: r0 as u32, r1: r1 as u32 };
         for k in 0..n {
             let (mut a, mut b) = (px[k], px[(k + 1) % n]);
             if a[1] == b[1] {
@@ -1021,24 +1128,10 @@ impl Camera {
                 continue;
             }
             let slope = (b[0] - a[0]) / (b[1] - a[1]);
-            let rows = self.span_l[j0..j1].iter_mut().zip(self.span_r[j0..j1].iter_mut());
-            // A u32 row counter: its conversion to f32 vectorises, a usize's does not.
-            for (j, (l, r)) in (j0 as u32..).zip(rows) {
-                let x = a[0] + (j as f32 + 0.5 - a[1]) * slope;
-                *l = l.min(x);
-                *r = r.max(x);
-            }
+            outline.edges[outline.n] = Edge { x0: a[0], y0: a[1], slope, j0: j0 as u32, j1: j1 as u32 };
+            outline.n += 1;
         }
-        // The covered pixels of each row, all rows at once (a loop that vectorises).
-        let wf = self.config.width as f32;
-        let spans = self.span_l[r0..r1].iter().zip(&self.span_r[r0..r1]);
-        let pixels = self.span_i0[r0..r1].iter_mut().zip(self.span_i1[r0..r1].iter_mut());
-        for ((&l, &r), (i0, i1)) in spans.zip(pixels) {
-            let lo = ceil_u32(l - 0.5, wf);
-            *i0 = lo;
-            *i1 = ceil_u32(r - 0.5, wf).max(lo);
-        }
-        Some(((r0, r1), plane))
+        Some(outline)
     }
 
     fn draw_polygon(

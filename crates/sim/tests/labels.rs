@@ -13,11 +13,15 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A random scene: the viewer anywhere on the field, the other robot and the ball often just in
-/// front of it (close enough to fill the view or to cross the near plane).
-fn random_scene(rng: &mut ChaCha8Rng, field: &FieldConfig) -> Scene {
+/// front of it (close enough to fill the view or to cross the near plane); with `beyond`, those
+/// two may also stand up to half a metre behind the walls (where the walls hide them).
+fn random_scene(rng: &mut ChaCha8Rng, field: &FieldConfig, beyond: bool) -> Scene {
     let (hl, hw) = (field.length / 2.0 - 0.1, field.width / 2.0 - 0.1);
     let inside = |rng: &mut ChaCha8Rng| [rng.random_range(-hl..hl), rng.random_range(-hw..hw)];
     let v = inside(rng);
+    let reach = if beyond { 0.6 } else { 0.0 };
+    let (hl, hw) = (hl + reach, hw + reach);
+    let inside = |rng: &mut ChaCha8Rng| [rng.random_range(-hl..hl), rng.random_range(-hw..hw)];
     let heading = rng.random_range(-std::f32::consts::PI..std::f32::consts::PI);
     let ahead = |rng: &mut ChaCha8Rng, lo: f32, hi: f32| {
         let d = rng.random_range(lo..hi);
@@ -38,6 +42,16 @@ fn random_scene(rng: &mut ChaCha8Rng, field: &FieldConfig) -> Scene {
 }
 
 fn check(vision_config: &VisionConfig, field: &FieldConfig, noise: NoiseMode, seed: u64) {
+    check_scenes(vision_config, field, noise, seed, false);
+}
+
+fn check_scenes(
+    vision_config: &VisionConfig,
+    field: &FieldConfig,
+    noise: NoiseMode,
+    seed: u64,
+    beyond: bool,
+) {
     let robot = RobotConfig::default();
     let camera_config = CameraConfig { noise, ..CameraConfig::default() };
     let mut image_camera = Camera::new(&camera_config, &robot).unwrap();
@@ -55,7 +69,7 @@ fn check(vision_config: &VisionConfig, field: &FieldConfig, noise: NoiseMode, se
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut seen_ball, mut seen_robot) = (0, 0);
     for k in 0..400 {
-        let scene = random_scene(&mut rng, field);
+        let scene = random_scene(&mut rng, field, beyond);
         let viewer = k % 2;
         let (mut a, mut b) =
             (ChaCha8Rng::seed_from_u64(k as u64), ChaCha8Rng::seed_from_u64(k as u64));
@@ -113,4 +127,12 @@ fn fused_path_matches_when_the_ball_shades_differ_in_class() {
     let mut vision = VisionConfig::default();
     vision.ball.val_min = 0.7;
     check(&vision, &FieldConfig::default(), NoiseMode::Sim, 5);
+}
+
+#[test]
+fn fused_path_matches_with_bodies_behind_the_walls() {
+    // The walls' depth hides what stands behind them.
+    check_scenes(&VisionConfig::default(), &FieldConfig::default(), NoiseMode::Sim, 6, true);
+    let lines = FieldConfig { field_lines: true, ..FieldConfig::default() };
+    check_scenes(&VisionConfig::default(), &lines, NoiseMode::Sim, 7, true);
 }
