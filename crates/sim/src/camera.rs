@@ -380,14 +380,16 @@ pub struct Camera {
     cx: f32,
     cy: f32,
     frame: Frame,
-    /// Inverse depth `1/z` per pixel; 0 where nothing with depth was drawn. A row is written out
-    /// only when something depth-tested is drawn on it (`row_ready`), and at the end of an image.
+    /// Inverse depth `1/z` per pixel; 0 where nothing with depth was drawn. Pixels of a row are
+    /// written out only where something depth-tested is drawn (`valid`), and at the end of an
+    /// image.
     depth: Vec<f32>,
     /// Per row, the spans the walls and the goal (depth written, never tested) left on it, in
     /// drawing order, until the row is written out.
     row_spans: Vec<DepthSpan>,
     row_span_count: Vec<u8>,
-    row_ready: Vec<bool>,
+    /// Per row, the pixels `lo..hi` of `depth` written out (`lo >= hi`: none).
+    valid: Vec<[u32; 2]>,
     /// Walls of the background's class in a label image that only they would paint over: their
     /// depth, written out row by row with the spans, before them.
     deferred: Vec<Outline>,
@@ -433,7 +435,7 @@ impl Camera {
             depth: vec![0.0; w * h],
             row_spans: vec![DepthSpan::default(); h * MAX_ROW_SPANS],
             row_span_count: vec![0; h],
-            row_ready: vec![false; h],
+            valid: vec![NO_EXTENT; h],
             deferred: Vec::new(),
             labels: Vec::new(),
             extent: vec![NO_EXTENT; h],
@@ -618,34 +620,61 @@ impl Camera {
         e[1] = e[1].max(i1 as u32);
     }
 
-    /// Writes out the depth of row `j` from the spans recorded on it, once per frame.
+    /// Writes out the depth of pixels `i0..i1` of row `j` (and any between them and those
+    /// already written) from the walls and spans recorded on it, each pixel once per frame.
     #[inline]
+    fn depth_range(&mut self, j: usize, i0: usize, i1: usize) {
+        let [lo, hi] = self.valid[j];
+        let (lo, hi) = (lo as usize, hi as usize);
+        if lo >= hi {
+            self.write_depth(j, i0, i1);
+            self.valid[j] = [i0 as u32, i1 as u32];
+        } else if i0 < lo || i1 > hi {
+            let (a, b) = (i0.min(lo), i1.max(hi));
+            self.write_depth(j, a, lo);
+            self.write_depth(j, hi, b);
+            self.valid[j] = [a as u32, b as u32];
+        }
+    }
+
+    /// The whole of row `j`'s depth ([`Camera::depth_range`]).
     fn depth_row(&mut self, j: usize) {
-        if self.row_ready[j] {
+        self.depth_range(j, 0, self.config.width);
+    }
+
+    /// Writes the depth of pixels `a..b` of row `j`: 0, then the deferred walls' and the recorded
+    /// spans' in drawing order, each pixel `i` of a span starting at `i0` getting
+    /// `w0 + slope * (i - i0)` as when the span is written whole.
+    fn write_depth(&mut self, j: usize, a: usize, b: usize) {
+        if a >= b {
             return;
         }
-        self.row_ready[j] = true;
         let w = self.config.width;
         let row = &mut self.depth[j * w..(j + 1) * w];
-        row.fill(0.0);
+        row[a..b].fill(0.0);
+        // A span i0..i1 whose pixels from i0 get w0 + slope * s, limited to a..b.
+        let mut put = |i0: usize, i1: usize, w0: f32, slope: f32| {
+            let (lo, hi) = (i0.max(a), i1.min(b));
+            if lo < hi {
+                // A u32 counter: its conversion to f32 vectorises, a usize's does not.
+                for (s, z) in ((lo - i0) as u32..).zip(row[lo..hi].iter_mut()) {
+                    *z = w0 + slope * s as f32;
+                }
+            }
+        };
         for outline in &self.deferred {
-            let (i0, i1) = outline.pixels(j as u32, w as f32);
-            if i0 >= i1 {
+            if !(outline.r0 as usize <= j && j < outline.r1 as usize) {
                 continue;
             }
+            let (i0, i1) = outline.pixels(j as u32, w as f32);
             // As draw_polygon would have recorded it.
             let p = outline.plane;
             let w0 = p.a * (i0 as f32 + 0.5) + p.b * (j as f32 + 0.5) + p.c;
-            for (s, z) in (0u32..).zip(row[i0..i1].iter_mut()) {
-                *z = w0 + p.a * s as f32;
-            }
+            put(i0, i1, w0, p.a);
         }
         let n = usize::from(self.row_span_count[j]);
         for span in &self.row_spans[j * MAX_ROW_SPANS..j * MAX_ROW_SPANS + n] {
-            // A u32 counter: its conversion to f32 vectorises, a usize's does not.
-            for (s, z) in (0u32..).zip(row[span.i0 as usize..span.i1 as usize].iter_mut()) {
-                *z = span.w0 + span.a * s as f32;
-            }
+            put(span.i0 as usize, span.i1 as usize, span.w0, span.a);
         }
     }
 
@@ -669,7 +698,7 @@ impl Camera {
         };
         let view = self.view(pose, pan, tilt, roll);
         self.row_span_count.fill(0);
-        self.row_ready.fill(false);
+        self.valid.fill(NO_EXTENT);
         self.deferred.clear();
         self.draw_floor(&view, scene, target);
         self.draw_walls(&view, scene, target);
@@ -895,7 +924,7 @@ impl Camera {
                 (t, hit, BALL_AMBIENT + (1.0 - BALL_AMBIENT) * lit.max(0.0))
             };
             if let Target::Labels(lut) = target {
-                self.depth_row(j);
+                self.depth_range(j, i0, i1);
                 self.extend(j, i0, i1);
                 let row = j * w;
                 let depth = &self.depth[row + i0..row + i1];
@@ -933,7 +962,7 @@ impl Camera {
                 *sh = shade;
                 bright |= hit & !(shade <= safe);
             }
-            self.depth_row(j);
+            self.depth_range(j, i0, i1);
             if matches!(target, Target::Labels(_)) {
                 self.extend(j, i0, i1);
             }
@@ -1182,7 +1211,8 @@ impl Camera {
                     }
                     if mode == DepthMode::Write {
                         let n = usize::from(self.row_span_count[j]);
-                        if !self.row_ready[j] && n < MAX_ROW_SPANS {
+                        let [lo, hi] = self.valid[j];
+                        if lo >= hi && n < MAX_ROW_SPANS {
                             // Kept for later: most rows never need their depth.
                             self.row_spans[j * MAX_ROW_SPANS + n] =
                                 DepthSpan { i0: i0 as u32, i1: i1 as u32, w0, a: plane.a };
@@ -1197,7 +1227,7 @@ impl Camera {
                     }
                 }
                 (_, DepthMode::Test) if matches!(target, Target::Labels(_)) => {
-                    self.depth_row(j);
+                    self.depth_range(j, i0, i1);
                     self.extend(j, i0, i1);
                     // Branchless, so that it vectorises.
                     let depth = &mut self.depth[row + i0..row + i1];
@@ -1211,7 +1241,7 @@ impl Camera {
                 }
                 _ => {
                     if mode != DepthMode::None {
-                        self.depth_row(j);
+                        self.depth_range(j, i0, i1);
                     }
                     if matches!(target, Target::Labels(_)) {
                         self.extend(j, i0, i1);
