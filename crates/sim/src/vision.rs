@@ -615,7 +615,10 @@ pub struct Vision {
     runs: Vec<Run>,
     row_start: Vec<u32>,
     parent: Vec<u32>,
-    acc: Vec<Acc>,
+    /// Per blob (in the order of their roots), its root run and statistics.
+    acc: Vec<(u32, Acc)>,
+    /// Per run that is a root, its blob's index in `acc`.
+    slot: Vec<u32>,
     blobs: [Option<Blob>; 3],
 }
 
@@ -635,6 +638,7 @@ impl Vision {
             row_start: Vec::new(),
             parent: Vec::new(),
             acc: Vec::new(),
+            slot: Vec::new(),
             blobs: [None; 3],
         })
     }
@@ -828,27 +832,31 @@ impl Vision {
     fn measure(&mut self) {
         let n = self.runs.len();
         self.acc.clear();
-        self.acc.resize(n, Acc::EMPTY);
+        self.slot.clear();
+        self.slot.resize(n, u32::MAX);
         for k in 0..n {
             let root = Self::find(&mut self.parent, k as u32) as usize;
+            // A root is the first run of its blob (unions keep the smaller index), so blobs are
+            // numbered in the order of their roots.
+            if self.slot[root] == u32::MAX {
+                self.slot[root] = self.acc.len() as u32;
+                self.acc.push((root as u32, Acc::EMPTY));
+            }
             let run = self.runs[k];
-            self.acc[root].add_run(&run);
+            self.acc[self.slot[root] as usize].1.add_run(&run);
         }
         let mut best: [Option<usize>; 3] = [None; 3];
-        for k in 0..n {
-            if self.parent[k] as usize != k {
-                continue;
-            }
-            let c = self.runs[k].class as usize;
+        for (b, (root, acc)) in self.acc.iter().enumerate() {
+            let c = self.runs[*root as usize].class as usize;
             if !(1..=3).contains(&c) {
                 continue;
             }
             let slot = &mut best[c - 1];
-            if slot.is_none_or(|b| self.acc[k].area > self.acc[b].area) {
-                *slot = Some(k);
+            if slot.is_none_or(|s| acc.area > self.acc[s].1.area) {
+                *slot = Some(b);
             }
         }
-        self.blobs = best.map(|b| b.map(|k| self.acc[k].blob()));
+        self.blobs = best.map(|b| b.map(|k| self.acc[k].1.blob()));
     }
 
     fn features(&self) -> Features {
