@@ -1325,16 +1325,13 @@ fn clamp_index(v: f32, n: usize) -> usize {
 /// integer bound.
 #[inline]
 fn ceil_index(v: f32, n: usize) -> usize {
-    if v.is_nan() {
-        return 0;
-    }
-    let c = v.clamp(0.0, n as f32);
-    let t = c as usize;
-    if (t as f32) < c { t + 1 } else { t }
+    // n <= MAX_IMAGE_SIDE: exact as f32 and in u32.
+    ceil_u32(v, n as f32) as usize
 }
 
-/// [`ceil_index`] with the bound `n` as a float, in a form that vectorises: `max` and `min` take a
-/// NaN to 0, whose ceiling is 0 as [`ceil_index`]'s is, and the clamped value is exact in `u32`.
+/// [`ceil_index`] with the bound `n` as a float, in a form that vectorises (and, unlike a `usize`
+/// conversion, is one instruction): `max` and `min` take a NaN to 0, whose ceiling is 0, and the
+/// clamped value is exact in `u32`.
 #[inline]
 fn ceil_u32(v: f32, n: f32) -> u32 {
     let c = v.max(0.0).min(n);
@@ -1343,6 +1340,7 @@ fn ceil_u32(v: f32, n: f32) -> u32 {
 }
 
 /// Pixels `i` whose centres `i + 0.5` lie in `[xl, xr)`, clamped to the row.
+#[inline]
 fn span_pixels(xl: f32, xr: f32, w: usize) -> (usize, usize) {
     let i0 = ceil_index(xl - 0.5, w);
     let i1 = ceil_index(xr - 0.5, w);
@@ -1395,15 +1393,16 @@ mod tests {
     use super::{ceil_index, ceil_u32, clamp_index};
 
     #[test]
-    fn ceil_u32_is_ceil_index() {
+    fn ceil_u32_is_the_clamped_library_ceiling() {
         let mut values = vec![f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0, 1e-7, -1e-7];
         for k in -200..=2200 {
             let v = k as f32 * 0.0625;
             values.extend([v, v.next_up(), v.next_down(), v + 0.5, v * 1e3]);
         }
-        for n in [1, 120, 160, 4096] {
+        for n in [1, 120, 160, 4095, 4096] {
             for &v in &values {
-                assert_eq!(ceil_u32(v, n as f32) as usize, ceil_index(v, n), "v = {v}, n = {n}");
+                let want = clamp_index(v.ceil(), n);
+                assert_eq!(ceil_u32(v, n as f32) as usize, want, "v = {v}, n = {n}");
             }
         }
     }
