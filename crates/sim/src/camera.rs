@@ -1157,7 +1157,8 @@ impl Camera {
                 continue;
             }
             let slope = (b[0] - a[0]) / (b[1] - a[1]);
-            outline.edges[outline.n] = Edge { x0: a[0], y0: a[1], slope, j0: j0 as u32, j1: j1 as u32 };
+            outline.edges[outline.n] =
+                Edge { x0: a[0], y0: a[1], slope, j0: j0 as u32, j1: j1 as u32 };
             outline.n += 1;
         }
         Some(outline)
