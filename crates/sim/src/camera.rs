@@ -296,6 +296,9 @@ enum Target<'a> {
     Labels(&'a ColourLut),
 }
 
+/// An empty row extent (see `Camera::extent`): unions with `min`/`max` start from it.
+const NO_EXTENT: [u32; 2] = [u32::MAX, 0];
+
 /// Most depth-writing spans recorded per row before the row's depth is written out.
 const MAX_ROW_SPANS: usize = 8;
 
@@ -306,6 +309,54 @@ struct DepthSpan {
     i1: u32,
     w0: f32,
     a: f32,
+}
+
+/// An edge of a projected polygon, crossing the centres of rows `j0..j1`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Edge {
+    /// Its upper end point.
+    x0: f32,
+    y0: f32,
+    /// `dx / dy`.
+    slope: f32,
+    j0: u32,
+    j1: u32,
+}
+
+impl Edge {
+    /// Where the edge crosses the centre line of row `j`.
+    #[inline]
+    fn x(&self, j: u32) -> f32 {
+        self.x0 + (j as f32 + 0.5 - self.y0) * self.slope
+    }
+}
+
+/// A polygon clipped to the near plane and projected: the rows `r0..r1` it may cover, its edges
+/// (at most 8, the clipped quad's), its inverse-depth plane.
+#[derive(Debug, Clone, Copy)]
+struct Outline {
+    edges: [Edge; 8],
+    n: usize,
+    plane: DepthPlane,
+    r0: u32,
+    r1: u32,
+}
+
+impl Outline {
+    /// The pixels of row `j` whose centres the polygon covers (as [`Camera::scan`] finds them).
+    #[inline]
+    fn pixels(&self, j: u32, width: f32) -> (usize, usize) {
+        let (mut l, mut r) = (f32::INFINITY, f32::NEG_INFINITY);
+        for e in &self.edges[..self.n] {
+            if e.j0 <= j && j < e.j1 {
+                let x = e.x(j);
+                l = l.min(x);
+                r = r.max(x);
+            }
+        }
+        let lo = ceil_u32(l - 0.5, width);
+        (lo as usize, ceil_u32(r - 0.5, width).max(lo) as usize)
+    }
 }
 
 /// Inverse depth on a polygon's plane: `w(x, y) = a x + b y + c` in pixel coordinates.
@@ -329,18 +380,31 @@ pub struct Camera {
     cx: f32,
     cy: f32,
     frame: Frame,
-    /// Inverse depth `1/z` per pixel; 0 where nothing with depth was drawn. A row is written out
-    /// only when something depth-tested is drawn on it (`row_ready`), and at the end of an image.
+    /// Inverse depth `1/z` per pixel; 0 where nothing with depth was drawn. Pixels of a row are
+    /// written out only where something depth-tested is drawn (`valid`), and at the end of an
+    /// image.
     depth: Vec<f32>,
     /// Per row, the spans the walls and the goal (depth written, never tested) left on it, in
     /// drawing order, until the row is written out.
     row_spans: Vec<DepthSpan>,
     row_span_count: Vec<u8>,
-    row_ready: Vec<bool>,
+    /// Per row, the pixels `lo..hi` of `depth` written out (`lo >= hi`: none).
+    valid: Vec<[u32; 2]>,
+    /// Walls of the background's class in a label image that only they would paint over: their
+    /// depth, written out row by row with the spans, before them.
+    deferred: Vec<Outline>,
     /// Class labels of the last [`Camera::render_labels`], row-major.
     labels: Vec<u8>,
+    /// Per row, pixels `lo..hi` outside which `labels` holds `labels_bg` (`lo >= hi`: the whole
+    /// row does). Rendering labels clears only these stretches of the previous image.
+    extent: Vec<[u32; 2]>,
+    /// The class `labels` holds outside `extent`, when known.
+    labels_bg: Option<u8>,
     span_l: Vec<f32>,
     span_r: Vec<f32>,
+    /// The pixels `span_i0[j]..span_i1[j]` of row `j` whose centres lie in `[span_l, span_r)`.
+    span_i0: Vec<u32>,
+    span_i1: Vec<u32>,
     /// One image row of each fill colour, copied into spans.
     fill_rows: Vec<Vec<u8>>,
     /// Real mode: two random bytes per colour value, drawn in bulk each frame.
@@ -371,10 +435,15 @@ impl Camera {
             depth: vec![0.0; w * h],
             row_spans: vec![DepthSpan::default(); h * MAX_ROW_SPANS],
             row_span_count: vec![0; h],
-            row_ready: vec![false; h],
+            valid: vec![NO_EXTENT; h],
+            deferred: Vec::new(),
             labels: Vec::new(),
+            extent: vec![NO_EXTENT; h],
+            labels_bg: None,
             span_l: vec![0.0; h],
             span_r: vec![0.0; h],
+            span_i0: vec![0; h],
+            span_i1: vec![0; h],
             fill_rows,
             noise: Vec::new(),
             ball_inv: vec![0.0; w],
@@ -492,7 +561,10 @@ impl Camera {
         rng: &mut R,
     ) -> Result<&[u8]> {
         let (w, h) = (self.config.width, self.config.height);
-        self.labels.resize(w * h, 0);
+        if self.labels.len() != w * h {
+            self.labels.resize(w * h, 0);
+            self.labels_bg = None;
+        }
         if self.config.noise == NoiseMode::Real {
             self.render(scene, viewer, rng)?;
             let table = lut.table();
@@ -500,27 +572,13 @@ impl Camera {
             for (l, &px) in self.labels.iter_mut().zip(pixels) {
                 *l = table[ColourLut::index(px) & (table.len() - 1)];
             }
+            self.extent.fill([0, w as u32]);
+            self.labels_bg = None;
             return Ok(&self.labels);
         }
         let pose = viewer_pose(scene, viewer)?;
         self.paint(scene, &pose, Some(viewer), rng, Target::Labels(lut));
         Ok(&self.labels)
-    }
-
-    /// [`Camera::render_labels`] into `labels` (resized to the image), which is swapped with the
-    /// camera's own label buffer for the duration.
-    pub(crate) fn render_labels_into<R: Rng + ?Sized>(
-        &mut self,
-        scene: &Scene,
-        viewer: usize,
-        lut: &ColourLut,
-        rng: &mut R,
-        labels: &mut Vec<u8>,
-    ) -> Result<()> {
-        std::mem::swap(&mut self.labels, labels);
-        let done = self.render_labels(scene, viewer, lut, rng).map(|_| ());
-        std::mem::swap(&mut self.labels, labels);
-        done
     }
 
     /// Class labels of the last [`Camera::render_labels`] (empty before the first).
@@ -529,22 +587,94 @@ impl Camera {
         &self.labels
     }
 
-    /// Writes out the depth of row `j` from the spans recorded on it, once per frame.
+    /// Per row of the last [`Camera::render_labels`], the pixels `[lo, hi)` outside which every
+    /// label is 0 (background; `lo >= hi`: the whole row is, `hi` may exceed the width), or
+    /// `None` when that is not known.
+    pub(crate) fn label_extents(&self) -> Option<&[[u32; 2]]> {
+        (self.labels_bg == Some(0)).then_some(&self.extent[..])
+    }
+
+    /// Sets every label to `bg`: only the stretches the last image changed when it had the same
+    /// background. Leaves every row's extent empty.
+    fn clear_labels(&mut self, bg: u8) {
+        let w = self.config.width;
+        if self.labels_bg == Some(bg) {
+            for (row, &[lo, hi]) in self.labels.chunks_exact_mut(w).zip(&self.extent) {
+                let hi = (hi as usize).min(w);
+                if (lo as usize) < hi {
+                    row[lo as usize..hi].fill(bg);
+                }
+            }
+        } else {
+            self.labels.fill(bg);
+        }
+        self.extent.fill(NO_EXTENT);
+        self.labels_bg = Some(bg);
+    }
+
+    /// Records that row `j` may hold labels other than the background in pixels `i0..i1`.
     #[inline]
+    fn extend(&mut self, j: usize, i0: usize, i1: usize) {
+        let e = &mut self.extent[j];
+        e[0] = e[0].min(i0 as u32);
+        e[1] = e[1].max(i1 as u32);
+    }
+
+    /// Writes out the depth of pixels `i0..i1` of row `j` (and any between them and those
+    /// already written) from the walls and spans recorded on it, each pixel once per frame.
+    #[inline]
+    fn depth_range(&mut self, j: usize, i0: usize, i1: usize) {
+        let [lo, hi] = self.valid[j];
+        let (lo, hi) = (lo as usize, hi as usize);
+        if lo >= hi {
+            self.write_depth(j, i0, i1);
+            self.valid[j] = [i0 as u32, i1 as u32];
+        } else if i0 < lo || i1 > hi {
+            let (a, b) = (i0.min(lo), i1.max(hi));
+            self.write_depth(j, a, lo);
+            self.write_depth(j, hi, b);
+            self.valid[j] = [a as u32, b as u32];
+        }
+    }
+
+    /// The whole of row `j`'s depth ([`Camera::depth_range`]).
     fn depth_row(&mut self, j: usize) {
-        if self.row_ready[j] {
+        self.depth_range(j, 0, self.config.width);
+    }
+
+    /// Writes the depth of pixels `a..b` of row `j`: 0, then the deferred walls' and the recorded
+    /// spans' in drawing order, each pixel `i` of a span starting at `i0` getting
+    /// `w0 + slope * (i - i0)` as when the span is written whole.
+    fn write_depth(&mut self, j: usize, a: usize, b: usize) {
+        if a >= b {
             return;
         }
-        self.row_ready[j] = true;
         let w = self.config.width;
         let row = &mut self.depth[j * w..(j + 1) * w];
-        row.fill(0.0);
+        row[a..b].fill(0.0);
+        // A span i0..i1 whose pixels from i0 get w0 + slope * s, limited to a..b.
+        let mut put = |i0: usize, i1: usize, w0: f32, slope: f32| {
+            let (lo, hi) = (i0.max(a), i1.min(b));
+            if lo < hi {
+                // A u32 counter: its conversion to f32 vectorises, a usize's does not.
+                for (s, z) in ((lo - i0) as u32..).zip(row[lo..hi].iter_mut()) {
+                    *z = w0 + slope * s as f32;
+                }
+            }
+        };
+        for outline in &self.deferred {
+            if !(outline.r0 as usize <= j && j < outline.r1 as usize) {
+                continue;
+            }
+            let (i0, i1) = outline.pixels(j as u32, w as f32);
+            // As draw_polygon would have recorded it.
+            let p = outline.plane;
+            let w0 = p.a * (i0 as f32 + 0.5) + p.b * (j as f32 + 0.5) + p.c;
+            put(i0, i1, w0, p.a);
+        }
         let n = usize::from(self.row_span_count[j]);
         for span in &self.row_spans[j * MAX_ROW_SPANS..j * MAX_ROW_SPANS + n] {
-            // A u32 counter: its conversion to f32 vectorises, a usize's does not.
-            for (s, z) in (0u32..).zip(row[span.i0 as usize..span.i1 as usize].iter_mut()) {
-                *z = span.w0 + span.a * s as f32;
-            }
+            put(span.i0 as usize, span.i1 as usize, span.w0, span.a);
         }
     }
 
@@ -568,7 +698,8 @@ impl Camera {
         };
         let view = self.view(pose, pan, tilt, roll);
         self.row_span_count.fill(0);
-        self.row_ready.fill(false);
+        self.valid.fill(NO_EXTENT);
+        self.deferred.clear();
         self.draw_floor(&view, scene, target);
         self.draw_walls(&view, scene, target);
         for (k, body) in scene.robots.iter().enumerate() {
@@ -594,13 +725,13 @@ impl Camera {
         };
         if let Some(label) = flat {
             // Sky and floor look alike to the vision: no need to know where the floor is.
-            self.labels.fill(label);
+            self.clear_labels(label);
         } else {
             let rows = self.scan(view, &floor).map(|(r, _)| r);
             let (r0, r1) = rows.unwrap_or((0, 0));
             for j in 0..h {
                 let (i0, i1) = if j >= r0 && j < r1 {
-                    span_pixels(self.span_l[j], self.span_r[j], w)
+                    (self.span_i0[j] as usize, self.span_i1[j] as usize)
                 } else {
                     (0, 0)
                 };
@@ -619,8 +750,13 @@ impl Camera {
                         row[..i0].fill(sky);
                         row[i0..i1].fill(grass);
                         row[i1..].fill(sky);
+                        // The floor's class is not the sky's (else the image is flat).
+                        self.extent[j] = if i0 < i1 { [i0 as u32, i1 as u32] } else { NO_EXTENT };
                     }
                 }
+            }
+            if let Target::Labels(lut) = target {
+                self.labels_bg = Some(lut.get(SKY_RGB) as u8);
             }
         }
         if scene.field.field_lines {
@@ -648,8 +784,21 @@ impl Camera {
             wall([hl, -hw], [hl, -gw], wh),
             wall([hl, gw], [hl, hw], wh),
         ];
+        // Walls that would paint the background over an image of nothing but background change
+        // only the depth, which matters only on the rows something depth-tested is drawn on.
+        let defer = match target {
+            Target::Labels(lut) => {
+                Some(lut.get(WALL_RGB) as u8) == self.labels_bg
+                    && self.extent.iter().all(|e| e[0] >= e[1])
+            }
+            Target::Rgb => false,
+        };
         for q in &quads {
-            self.draw_polygon(view, q, Paint::Fill(Fill::Wall), DepthMode::Write, target);
+            if !defer {
+                self.draw_polygon(view, q, Paint::Fill(Fill::Wall), DepthMode::Write, target);
+            } else if let Some(outline) = self.outline(view, q) {
+                self.deferred.push(outline);
+            }
         }
         let goal = scene.goal_corners();
         self.draw_polygon(view, &goal, Paint::Fill(Fill::Goal), DepthMode::Write, target);
@@ -775,7 +924,8 @@ impl Camera {
                 (t, hit, BALL_AMBIENT + (1.0 - BALL_AMBIENT) * lit.max(0.0))
             };
             if let Target::Labels(lut) = target {
-                self.depth_row(j);
+                self.depth_range(j, i0, i1);
+                self.extend(j, i0, i1);
                 let row = j * w;
                 let depth = &self.depth[row + i0..row + i1];
                 if depth.iter().fold(0, |acc, z| acc | z.to_bits()) == 0 {
@@ -812,7 +962,10 @@ impl Camera {
                 *sh = shade;
                 bright |= hit & !(shade <= safe);
             }
-            self.depth_row(j);
+            self.depth_range(j, i0, i1);
+            if matches!(target, Target::Labels(_)) {
+                self.extend(j, i0, i1);
+            }
             let row = j * w;
             let depth = &mut self.depth[row + i0..row + i1];
             let (inv_span, shade_span) = (&self.ball_inv[..i1 - i0], &self.ball_shade[..i1 - i0]);
@@ -909,6 +1062,35 @@ impl Camera {
     /// Clips `poly` (world coordinates) to the near plane, projects it and fills `span_l`/`span_r`
     /// for the covered rows. Returns the row range and the inverse-depth plane.
     fn scan(&mut self, view: &View, poly: &[V3]) -> Option<((usize, usize), DepthPlane)> {
+        let outline = self.outline(view, poly)?;
+        let (r0, r1) = (outline.r0 as usize, outline.r1 as usize);
+        self.span_l[r0..r1].fill(f32::INFINITY);
+        self.span_r[r0..r1].fill(f32::NEG_INFINITY);
+        for e in &outline.edges[..outline.n] {
+            let (j0, j1) = (e.j0 as usize, e.j1 as usize);
+            let rows = self.span_l[j0..j1].iter_mut().zip(self.span_r[j0..j1].iter_mut());
+            // A u32 row counter: its conversion to f32 vectorises, a usize's does not.
+            for (j, (l, r)) in (e.j0..).zip(rows) {
+                let x = e.x(j);
+                *l = l.min(x);
+                *r = r.max(x);
+            }
+        }
+        // The covered pixels of each row, all rows at once (a loop that vectorises).
+        let wf = self.config.width as f32;
+        let spans = self.span_l[r0..r1].iter().zip(&self.span_r[r0..r1]);
+        let pixels = self.span_i0[r0..r1].iter_mut().zip(self.span_i1[r0..r1].iter_mut());
+        for ((&l, &r), (i0, i1)) in spans.zip(pixels) {
+            let lo = ceil_u32(l - 0.5, wf);
+            *i0 = lo;
+            *i1 = ceil_u32(r - 0.5, wf).max(lo);
+        }
+        Some(((r0, r1), outline.plane))
+    }
+
+    /// Clips `poly` (world coordinates) to the near plane and projects it: its rows, edges and
+    /// inverse-depth plane.
+    fn outline(&self, view: &View, poly: &[V3]) -> Option<Outline> {
         let near = self.config.near;
         let mut cam = [[0.0f32; 3]; 8];
         let n_in = poly.len().min(4);
@@ -959,8 +1141,8 @@ impl Camera {
         if r0 >= r1 {
             return None;
         }
-        self.span_l[r0..r1].fill(f32::INFINITY);
-        self.span_r[r0..r1].fill(f32::NEG_INFINITY);
+        let mut outline =
+            Outline { edges: [Edge::default(); 8], n: 0, plane, r0: r0 as u32, r1: r1 as u32 };
         for k in 0..n {
             let (mut a, mut b) = (px[k], px[(k + 1) % n]);
             if a[1] == b[1] {
@@ -971,14 +1153,15 @@ impl Camera {
             }
             let j0 = ceil_index(a[1] - 0.5, h).max(r0);
             let j1 = ceil_index(b[1] - 0.5, h).min(r1);
-            let slope = (b[0] - a[0]) / (b[1] - a[1]);
-            for j in j0..j1 {
-                let x = a[0] + (j as f32 + 0.5 - a[1]) * slope;
-                self.span_l[j] = self.span_l[j].min(x);
-                self.span_r[j] = self.span_r[j].max(x);
+            if j0 >= j1 {
+                continue;
             }
+            let slope = (b[0] - a[0]) / (b[1] - a[1]);
+            outline.edges[outline.n] =
+                Edge { x0: a[0], y0: a[1], slope, j0: j0 as u32, j1: j1 as u32 };
+            outline.n += 1;
         }
-        Some(((r0, r1), plane))
+        Some(outline)
     }
 
     fn draw_polygon(
@@ -1002,7 +1185,7 @@ impl Camera {
             Target::Labels(lut) => lut.get(rgb) as u8,
         };
         for j in r0..r1 {
-            let (i0, i1) = span_pixels(self.span_l[j], self.span_r[j], w);
+            let (i0, i1) = (self.span_i0[j] as usize, self.span_i1[j] as usize);
             if i0 >= i1 {
                 continue;
             }
@@ -1015,11 +1198,22 @@ impl Camera {
                             let src = &self.fill_rows[fill as usize][i0 * 3..i1 * 3];
                             self.frame.rgb[(row + i0) * 3..(row + i1) * 3].copy_from_slice(src);
                         }
-                        Target::Labels(_) => self.labels[row + i0..row + i1].fill(label),
+                        Target::Labels(_) => {
+                            // Background over background changes nothing.
+                            let [lo, hi] = self.extent[j];
+                            let touches = (i0 as u32) < hi && lo < i1 as u32;
+                            if Some(label) != self.labels_bg || touches {
+                                self.labels[row + i0..row + i1].fill(label);
+                            }
+                            if Some(label) != self.labels_bg {
+                                self.extend(j, i0, i1);
+                            }
+                        }
                     }
                     if mode == DepthMode::Write {
                         let n = usize::from(self.row_span_count[j]);
-                        if !self.row_ready[j] && n < MAX_ROW_SPANS {
+                        let [lo, hi] = self.valid[j];
+                        if lo >= hi && n < MAX_ROW_SPANS {
                             // Kept for later: most rows never need their depth.
                             self.row_spans[j * MAX_ROW_SPANS + n] =
                                 DepthSpan { i0: i0 as u32, i1: i1 as u32, w0, a: plane.a };
@@ -1034,7 +1228,8 @@ impl Camera {
                     }
                 }
                 (_, DepthMode::Test) if matches!(target, Target::Labels(_)) => {
-                    self.depth_row(j);
+                    self.depth_range(j, i0, i1);
+                    self.extend(j, i0, i1);
                     // Branchless, so that it vectorises.
                     let depth = &mut self.depth[row + i0..row + i1];
                     let out = &mut self.labels[row + i0..row + i1];
@@ -1047,7 +1242,10 @@ impl Camera {
                 }
                 _ => {
                     if mode != DepthMode::None {
-                        self.depth_row(j);
+                        self.depth_range(j, i0, i1);
+                    }
+                    if matches!(target, Target::Labels(_)) {
+                        self.extend(j, i0, i1);
                     }
                     for i in i0..i1 {
                         let inv = w0 + plane.a * ((i - i0) as u32) as f32;
@@ -1071,8 +1269,9 @@ impl Camera {
 
 /// The class `lut` gives every shade of the ball from the unlit [`BALL_AMBIENT`] to fully lit
 /// (`colour` maps a shade to the painted colour), and the brightest shade that class is certain
-/// for: 1 when every lookup cell between the colours of the two shades has that class (each
+/// for: when every lookup cell between the colours of the two shades has that class (each
 /// channel is a non-decreasing function of the shade, so those cells hold every colour between),
+/// the brightest shade painted in the fully lit colour (shades above 1 come only from rounding),
 /// else −∞ (every shade is looked up).
 fn ball_label(lut: &ColourLut, colour: impl Fn(f32) -> [u8; 3]) -> (u8, f32) {
     let (lo, hi) = (colour(BALL_AMBIENT + (1.0 - BALL_AMBIENT) * 0.0), colour(1.0));
@@ -1088,7 +1287,20 @@ fn ball_label(lut: &ColourLut, colour: impl Fn(f32) -> [u8; 3]) -> (u8, f32) {
             }
         }
     }
-    (label, 1.0)
+    // The largest shade whose colour is still the fully lit one (colour is monotone).
+    let (mut lit, mut dim) = (1.0f32.to_bits(), 2.0f32.to_bits());
+    if colour(f32::from_bits(dim)) == hi {
+        return (label, 2.0);
+    }
+    while dim - lit > 1 {
+        let mid = lit + (dim - lit) / 2;
+        if colour(f32::from_bits(mid)) == hi {
+            lit = mid;
+        } else {
+            dim = mid;
+        }
+    }
+    (label, f32::from_bits(lit))
 }
 
 /// Direction towards the light (world frame, unnormalised is fine for the sign; normalised here).
@@ -1114,15 +1326,22 @@ fn clamp_index(v: f32, n: usize) -> usize {
 /// integer bound.
 #[inline]
 fn ceil_index(v: f32, n: usize) -> usize {
-    if v.is_nan() {
-        return 0;
-    }
-    let c = v.clamp(0.0, n as f32);
-    let t = c as usize;
-    if (t as f32) < c { t + 1 } else { t }
+    // n <= MAX_IMAGE_SIDE: exact as f32 and in u32.
+    ceil_u32(v, n as f32) as usize
+}
+
+/// [`ceil_index`] with the bound `n` as a float, in a form that vectorises (and, unlike a `usize`
+/// conversion, is one instruction): `max` and `min` take a NaN to 0, whose ceiling is 0, and the
+/// clamped value is exact in `u32`.
+#[inline]
+fn ceil_u32(v: f32, n: f32) -> u32 {
+    let c = v.max(0.0).min(n);
+    let t = c as u32;
+    t + u32::from((t as f32) < c)
 }
 
 /// Pixels `i` whose centres `i + 0.5` lie in `[xl, xr)`, clamped to the row.
+#[inline]
 fn span_pixels(xl: f32, xr: f32, w: usize) -> (usize, usize) {
     let i0 = ceil_index(xl - 0.5, w);
     let i1 = ceil_index(xr - 0.5, w);
@@ -1172,7 +1391,22 @@ fn check_scene(scene: &Scene) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::{ceil_index, clamp_index};
+    use super::{ceil_index, ceil_u32, clamp_index};
+
+    #[test]
+    fn ceil_u32_is_the_clamped_library_ceiling() {
+        let mut values = vec![f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0, 1e-7, -1e-7];
+        for k in -200..=2200 {
+            let v = k as f32 * 0.0625;
+            values.extend([v, v.next_up(), v.next_down(), v + 0.5, v * 1e3]);
+        }
+        for n in [1, 120, 160, 4095, 4096] {
+            for &v in &values {
+                let want = clamp_index(v.ceil(), n);
+                assert_eq!(ceil_u32(v, n as f32) as usize, want, "v = {v}, n = {n}");
+            }
+        }
+    }
 
     #[test]
     fn ceil_index_is_the_clamped_library_ceiling() {
