@@ -327,14 +327,31 @@ impl Scaling {
         for &c in &self.kept_outputs {
             cols.push((&seg.y.col_as_slice(c)[..n], self.y_mean[c], 1.0 / self.y_std[c]));
         }
-        let mut z = vec![0.0; n * d];
-        for (t, row) in z.chunks_exact_mut(d.max(1)).enumerate() {
-            for (out, &(col, mean, inv)) in row.iter_mut().zip(&cols) {
-                *out = (col[t] - mean) * inv;
-            }
+        let mut z = Vec::with_capacity(n * d);
+        for t in 0..n {
+            z.extend(cols.iter().map(|&(col, mean, inv)| (col[t] - mean) * inv));
         }
         z
     }
+}
+
+/// Σ f(x) over every value of the columns, in eight lanes (lane i takes the entries i mod 8 of
+/// each column), the lanes summed at the end.
+#[inline]
+fn lanes<'a>(cols: impl Iterator<Item = &'a [f64]>, f: impl Fn(f64) -> f64) -> f64 {
+    let mut acc = [0.0; 8];
+    for col in cols {
+        let mut chunks = col.chunks_exact(8);
+        for c in &mut chunks {
+            for i in 0..8 {
+                acc[i] += f(c[i]);
+            }
+        }
+        for (i, &x) in chunks.remainder().iter().enumerate() {
+            acc[i] += f(x);
+        }
+    }
+    acc.iter().sum::<f64>()
 }
 
 /// Offset, standard deviation (1 for a constant channel) and constancy of one channel, the
@@ -352,22 +369,20 @@ fn channel_stats<'a, I: Iterator<Item = &'a [f64]>>(
     name: &'static str,
     ch: usize,
 ) -> Result<(f64, f64, bool)> {
-    let lanes = |f: &dyn Fn(f64) -> f64| {
-        let mut acc = [0.0; 8];
-        for col in cols() {
-            let mut chunks = col.chunks_exact(8);
-            for c in &mut chunks {
-                for i in 0..8 {
-                    acc[i] += f(c[i]);
-                }
-            }
-            for (i, &x) in chunks.remainder().iter().enumerate() {
-                acc[i] += f(x);
+    // The values are finite (validated), so the largest magnitude does not depend on the order.
+    let mut lane_max = [0.0_f64; 8];
+    for col in cols() {
+        let mut chunks = col.chunks_exact(8);
+        for c in &mut chunks {
+            for i in 0..8 {
+                lane_max[i] = lane_max[i].max(c[i].abs());
             }
         }
-        acc.iter().sum::<f64>()
-    };
-    let max_abs = cols().flat_map(|c| c.iter()).fold(0.0_f64, |a, x| a.max(x.abs()));
+        for (i, &x) in chunks.remainder().iter().enumerate() {
+            lane_max[i] = lane_max[i].max(x.abs());
+        }
+    }
+    let max_abs = lane_max.iter().fold(0.0_f64, |a, &x| a.max(x));
     let too_small = |size: f64| Error::InvalidParameter {
         name,
         reason: format!(
@@ -385,8 +400,8 @@ fn channel_stats<'a, I: Iterator<Item = &'a [f64]>>(
         1.0
     };
     let inv = 1.0 / unit;
-    let mean_u = lanes(&|x| x * inv) / n_total;
-    let var_u = lanes(&|x| (x * inv - mean_u) * (x * inv - mean_u)) / n_total;
+    let mean_u = lanes(cols(), |x| x * inv) / n_total;
+    let var_u = lanes(cols(), |x| (x * inv - mean_u) * (x * inv - mean_u)) / n_total;
     let (mean, std) = (mean_u * unit, var_u.sqrt() * unit);
     let constant = std <= drop_tolerance * max_abs || std == 0.0 || !std.is_finite();
     if constant {
@@ -400,9 +415,19 @@ fn channel_stats<'a, I: Iterator<Item = &'a [f64]>>(
         Centring::Never => 0.0,
         Centring::Auto => {
             let mut acc = [0.0; 8];
+            let term = |a: f64, b: f64| (a * inv - mean_u) * (b * inv - mean_u);
             for col in cols() {
-                for (i, w) in col.windows(2).enumerate() {
-                    acc[i % 8] += (w[0] * inv - mean_u) * (w[1] * inv - mean_u);
+                // Window w = (col[w], col[w + 1]) goes to lane w mod 8.
+                let nw = col.len().saturating_sub(1);
+                let (a, b) = (&col[..nw], &col[col.len() - nw..]);
+                let (mut ca, mut cb) = (a.chunks_exact(8), b.chunks_exact(8));
+                for (x, y) in (&mut ca).zip(&mut cb) {
+                    for i in 0..8 {
+                        acc[i] += term(x[i], y[i]);
+                    }
+                }
+                for (i, (&x, &y)) in ca.remainder().iter().zip(cb.remainder()).enumerate() {
+                    acc[i] += term(x, y);
                 }
             }
             let c1 = acc.iter().sum::<f64>();
