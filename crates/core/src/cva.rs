@@ -345,6 +345,15 @@ struct Indices {
 }
 
 impl Indices {
+    /// Adds `offset` to every index (the same window inside a longer one).
+    fn shift(&mut self, offset: usize) {
+        for v in [&mut self.p, &mut self.p_next, &mut self.f, &mut self.uf] {
+            for i in v.iter_mut() {
+                *i += offset;
+            }
+        }
+    }
+
     fn new(m: usize, q: usize, l: usize, k: usize) -> Self {
         let d = m + q;
         // Block b of the window holds z(t + b − l).
@@ -368,6 +377,14 @@ impl Indices {
         }
         Self { p: past(0), p_next: past(1), f, uf }
     }
+}
+
+/// The Gram matrix of the common sample of an [`Engine`] ([`Engine::common_gram`]).
+pub(crate) struct CommonGram {
+    g: Mat<f64>,
+    n_eff: usize,
+    l_max: usize,
+    k_max: usize,
 }
 
 /// Cumulative boundary sums, indexed `[τ][count]`.
@@ -655,11 +672,66 @@ impl Engine {
         method: CvaMethod,
         eps: f64,
     ) -> Result<LagFit> {
+        if common {
+            let cg = self.common_gram()?;
+            return self.lag_fit_common(&cg, l, k, n_cap, method, eps);
+        }
+        let (g, n_eff) = self.gram(l, k, false)?;
+        let ix = Indices::new(self.m, self.q, l, k);
+        self.lag_fit_in(g.as_ref(), n_eff, &ix, l, k, n_cap, method, eps)
+    }
+
+    /// The Gram matrix of the common sample for the largest lag and horizon, l_max and k_max
+    /// (see [`Engine::gram`]). The window of any l ≤ l_max, k ≤ k_max on the common sample is a
+    /// run of its blocks, so its Gram matrix is a principal submatrix of this one, entry for
+    /// entry the same sums.
+    pub(crate) fn common_gram(&self) -> Result<CommonGram> {
+        let (g, n_eff) = self.gram(self.l_max, self.k_max, true)?;
+        Ok(CommonGram { g, n_eff, l_max: self.l_max, k_max: self.k_max })
+    }
+
+    /// [`Engine::lag_fit`] on the common sample, reading the window Gram matrix from `cg`.
+    pub(crate) fn lag_fit_common(
+        &self,
+        cg: &CommonGram,
+        l: usize,
+        k: usize,
+        n_cap: usize,
+        method: CvaMethod,
+        eps: f64,
+    ) -> Result<LagFit> {
+        if l > cg.l_max || k > cg.k_max {
+            return Err(Error::InvalidParameter {
+                name: "lag",
+                reason: format!(
+                    "lag {l} and horizon {k} exceed the common sample's {} and {}",
+                    cg.l_max, cg.k_max
+                ),
+            });
+        }
+        let needed = (l + k) * (self.m + self.q) + 1;
+        if cg.n_eff < needed {
+            return Err(Error::TooFewSamples { needed, got: cg.n_eff, lag: l, horizon: k });
+        }
+        let mut ix = Indices::new(self.m, self.q, l, k);
+        ix.shift((cg.l_max - l) * (self.m + self.q));
+        self.lag_fit_in(cg.g.as_ref(), cg.n_eff, &ix, l, k, n_cap, method, eps)
+    }
+
+    /// [`Engine::lag_fit`] from a Gram matrix `g` of `n_eff` windows, its blocks at `ix`.
+    fn lag_fit_in(
+        &self,
+        g: MatRef<'_, f64>,
+        n_eff: usize,
+        ix: &Indices,
+        l: usize,
+        k: usize,
+        n_cap: usize,
+        method: CvaMethod,
+        eps: f64,
+    ) -> Result<LagFit> {
         let (m, q) = (self.m, self.q);
-        let (g, n_eff) = self.gram(l, k, common)?;
-        let ix = Indices::new(m, q, l, k);
         let s = 1.0 / n_eff as f64;
-        let g = g.as_ref();
         let spp = sub(g, &ix.p, &ix.p, s);
         let mut spf = sub(g, &ix.p, &ix.f, s);
         let mut sff = sub(g, &ix.f, &ix.f, s);
@@ -810,6 +882,60 @@ impl LagFit {
     /// Largest order available from this fit.
     pub(crate) fn max_order(&self) -> usize {
         self.kf.nrows()
+    }
+
+    /// log|R̂| of the output equation y(t) = C μ(t) + D u(t) + e(t) for every order n = 1..=`n_max`
+    /// (at most [`LagFit::max_order`]), from one Cholesky factor L of the joint covariance of
+    /// [u; μ_1; …; μ_{n_max}; y]: the residual covariance of y given u and μ_1..μ_n is
+    /// R̂_n = Σ_{j ≥ m+n} L_y,j L_y,jᵀ over the columns j of L's y rows, formed downwards from
+    /// n_max by rank-one updates. The same R̂ as [`LagFit::order_fit`] to rounding.
+    pub(crate) fn order_log_dets(&self, n_max: usize, eps: f64) -> Result<Vec<f64>> {
+        let n_max = n_max.min(self.max_order());
+        let (m, q) = (self.uu.nrows(), self.yy.nrows());
+        let tot = m + n_max + q;
+        // Joint covariance, blocks ordered u, μ, y.
+        let joint = Mat::from_fn(tot, tot, |i, j| {
+            let block = |k: usize| {
+                if k < m {
+                    0
+                } else if k < m + n_max {
+                    1
+                } else {
+                    2
+                }
+            };
+            let (bi, bj) = (block(i), block(j));
+            let (a, b) = (i - [0, m, m + n_max][bi], j - [0, m, m + n_max][bj]);
+            match (bi, bj) {
+                (0, 0) => self.uu[(a, b)],
+                (0, 1) => self.kpu[(b, a)],
+                (1, 0) => self.kpu[(a, b)],
+                (1, 1) => self.kpk[(a, b)],
+                (2, 0) => self.yu[(a, b)],
+                (0, 2) => self.yu[(b, a)],
+                (2, 1) => self.yk[(a, b)],
+                (1, 2) => self.yk[(b, a)],
+                _ => self.yy[(a, b)],
+            }
+        });
+        let l =
+            chol_lower(joint.as_ref(), eps, "the joint covariance of inputs, states and outputs")?;
+        let y0 = m + n_max;
+        // R̂ of order n_max: the y rows' own block of L.
+        let lyy = l.as_ref().submatrix(y0, y0, q, q);
+        let mut r = mm(lyy, lyy.transpose());
+        let mut out = vec![0.0; n_max];
+        for n in (1..=n_max).rev() {
+            out[n - 1] = log_det_spd(r.as_ref(), eps);
+            // Add back the part of y explained by μ_n.
+            let col = l.as_ref().col(m + n - 1);
+            for j in 0..q {
+                for i in 0..q {
+                    r[(i, j)] += col[y0 + i] * col[y0 + j];
+                }
+            }
+        }
+        Ok(out)
     }
 
     /// Least squares for Θ in [μ(t+1); y(t)] = Θ [μ(t); u(t)] with μ = K_n p, and the residual

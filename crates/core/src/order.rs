@@ -430,22 +430,22 @@ pub fn identify_cancellable(
     // Fits every order at lag l; returns (best order, its criterion, its log|R̂|).
     let eval_lag = |lf: &LagFit, table: &mut Vec<SearchRow>| -> Result<(usize, f64, f64)> {
         let mut best = (0, f64::INFINITY, f64::INFINITY);
-        for n in 1..=lf.max_order() {
-            let of = lf.order_fit(n, eps)?;
+        let log_dets = lf.order_log_dets(lf.max_order(), eps)?;
+        for (n, log_det_r) in (1..).zip(log_dets) {
             let lambda = params.param_count.count(n, q, m);
-            let crit = params.criterion.value(lf.n_eff, of.log_det_r, lambda);
+            let crit = params.criterion.value(lf.n_eff, log_det_r, lambda);
             table.push(SearchRow {
                 lag: lf.lag,
                 horizon: lf.horizon,
                 order: n,
-                log_det_r: of.log_det_r,
+                log_det_r,
                 criterion: crit,
                 n_eff: lf.n_eff,
                 params: lambda,
             });
             // A NaN criterion never wins over a number.
             if best.0 == 0 || crit < best.1 || best.1.is_nan() {
-                best = (n, crit, of.log_det_r);
+                best = (n, crit, log_det_r);
             }
         }
         Ok(best)
@@ -455,9 +455,11 @@ pub fn identify_cancellable(
         LagRule::CommonSample | LagRule::Parsimonious => {
             // Per lag: its fit, the criterion's best order and that order's log|R̂|.
             let mut fits: Vec<(LagFit, usize, f64)> = Vec::with_capacity(l_max);
+            let common = engine.common_gram()?;
             for l in 1..=l_max {
                 check()?;
-                let lf = engine.lag_fit(l, horizon(l), true, n_cap(l), params.method, eps)?;
+                let lf =
+                    engine.lag_fit_common(&common, l, horizon(l), n_cap(l), params.method, eps)?;
                 let (n, _, ld) = eval_lag(&lf, &mut table)?;
                 canon.push(lf.canon.clone());
                 fits.push((lf, n, ld));
@@ -692,7 +694,7 @@ fn simulation_criteria(
             let mut x = vec![0.0; n];
             for start in (0..rows).step_by(CHUNK) {
                 let len = CHUNK.min(rows - start);
-                states.clear();
+                // Every entry is written by the simulation: no need to clear the buffer.
                 states.resize(len * n, 0.0);
                 let uc = &u[start * m..(start + len) * m];
                 if !sim.run(uc, &mut x, &mut states) {
@@ -705,7 +707,9 @@ fn simulation_criteria(
                 matmul(sxz.as_mut(), Accum::Add, xs.transpose(), zr, 1.0, Par::Seq);
             }
         }
-        if diverged {
+        // A state above 1e100 in magnitude (or not finite) anywhere makes its squared sum
+        // exceed 1e200 (or not finite): the simulation diverged.
+        if diverged || !(0..n).all(|i| sxx[(i, i)] <= 1e200) {
             continue;
         }
         // φ = [x; u]: Σφφᵀ and Σφyᵀ from the state moments and the data's own.
@@ -780,8 +784,8 @@ impl Simulator {
 
     /// Simulates a stretch from the state `x` and the standardised inputs `u` (row-major
     /// N×m): writes x(t) row by row into `states` (N×n, row-major) and leaves the state after
-    /// the stretch in `x`; returns false when the simulation diverges (an entry above 1e100 in
-    /// magnitude or not finite).
+    /// the stretch in `x`; returns false when the final state has an entry above 1e100 in
+    /// magnitude or not finite (the states within the stretch are checked by the caller).
     fn run(&self, u: &[f64], x: &mut Vec<f64>, states: &mut [f64]) -> bool {
         let (n, m) = (self.b.nrows(), self.b.ncols());
         let rows = states.len() / n;
@@ -810,7 +814,7 @@ impl Simulator {
                 })
                 .collect();
         }
-        bounded(states) && bounded(x)
+        bounded(x)
     }
 }
 
