@@ -38,10 +38,12 @@
 //! [`Identification::search_order`]; Table 1). The returned model is then, by default, refitted
 //! for prediction: with a past p = f chosen by AIC over VARX models ([`PastRule::Arx`]; the
 //! CVA literature's long past, which a Kalman gain needs to be accurate), and with the order
-//! that minimises AIC on the noise-free simulation error of that fit ([`OrderRule::Simulation`],
-//! SIPPY's criterion; without inputs the simulation is zero for every order and the search's
-//! order is kept). If the refit has too few windows (many short segments) the search's own fit
-//! is returned.
+//! that minimises BIC on the one-step residual covariance of that fit's output equation
+//! ([`OrderRule::Innovation`]). SIPPY's criterion, AIC on the noise-free simulation error
+//! ([`OrderRule::Simulation`]), is an option: it cannot see a mode that the inputs excite only
+//! weakly but the noise drives, and AIC is not consistent, so it misses the order both ways on
+//! short records. Without inputs the search's order is kept. If the refit has too few windows
+//! (many short segments) the search's own fit is returned.
 //!
 //! # Horizon
 //! k(l) = max(l, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes it, so the largest order
@@ -155,10 +157,17 @@ pub enum PastRule {
 /// How the order n of the returned model is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum OrderRule {
+    /// BIC of the one-step residual of the state fit's output equation,
+    /// N_eff·ln|R̂_n| + λ(n)·ln N_eff ([`SearchParams::param_count`]'s λ, R̂_n in the
+    /// standardised scale), over the orders of the fit with the chosen past. The innovation
+    /// model's likelihood sees every mode, those excited by the noise as well as those excited
+    /// by the inputs, and BIC, unlike AIC, is consistent for the order. Without inputs the lag
+    /// search's order is kept, as under [`OrderRule::Simulation`].
+    #[default]
+    Innovation,
     /// AIC of the noise-free simulation error on the state fit's own data,
     /// N·ln V_n + 2n(q + m), V_n the mean squared simulation error per standardised output
-    /// (SIPPY's criterion for its subspace methods).
-    #[default]
+    /// (SIPPY's criterion for its subspace methods). It sees only the modes the inputs excite.
     Simulation,
     /// The lag search's order n* (the paper's AIC on log|R̂| at the chosen lag).
     Search,
@@ -363,8 +372,10 @@ pub struct Identification {
     pub search_order: usize,
     /// [`PastRule::Arx`]'s criterion for p = 1, 2, … (empty under the other rules).
     pub past_criterion: Vec<f64>,
-    /// [`OrderRule::Simulation`]'s criterion for n = 1, 2, … (empty under the other rule;
-    /// `None` for an order not evaluated, past the search's stop, or whose simulation diverges).
+    /// The order rule's criterion for n = 1, 2, … ([`OrderRule::Innovation`]'s BIC or
+    /// [`OrderRule::Simulation`]'s AIC; empty under [`OrderRule::Search`] and without inputs;
+    /// `None` for an order not evaluated, past the simulation search's stop, or whose
+    /// simulation diverges).
     pub order_criterion: Vec<Option<f64>>,
     /// The settings used.
     pub params: SearchParams,
@@ -548,8 +559,22 @@ pub fn identify_cancellable(
     let mut order_criterion = Vec::new();
     let order = match params.order_rule {
         // Without inputs every zero-state simulation is zero: nothing to compare.
-        OrderRule::Search | OrderRule::Simulation if m == 0 => order.min(lf.max_order()),
+        OrderRule::Search | OrderRule::Simulation | OrderRule::Innovation if m == 0 => {
+            order.min(lf.max_order())
+        }
         OrderRule::Search => order.min(lf.max_order()),
+        OrderRule::Innovation => {
+            check()?;
+            let log_dets = lf.order_log_dets(lf.max_order(), eps)?;
+            order_criterion = (1..)
+                .zip(log_dets)
+                .map(|(n, ld)| {
+                    let lambda = params.param_count.count(n, q, m);
+                    Criterion::Bic.value(lf.n_eff, ld, lambda)
+                })
+                .collect();
+            first_minimum(&order_criterion).map_or(order.min(lf.max_order()), |i| i + 1)
+        }
         OrderRule::Simulation => {
             check()?;
             order_criterion = simulation_criteria(&engine, &lf, eps, &check)?;
@@ -557,7 +582,7 @@ pub fn identify_cancellable(
         }
     };
     // The chosen order first; should it have no stable predictor gain, the next best orders of
-    // the simulation criterion, in its order.
+    // the order criterion, in its order.
     let mut candidates = vec![order];
     if !order_criterion.is_empty() {
         let mut ranked: Vec<usize> = (0..order_criterion.len())
@@ -934,6 +959,61 @@ mod tests {
         }
         let v = sse / (total * q) as f64;
         total as f64 * v.ln() + 2.0 * (n * (q + m)) as f64
+    }
+
+    #[test]
+    fn all_orders_log_dets_equal_each_orders_own_fit() {
+        let data = data(&[3000, 1500], 11);
+        let scaling = Scaling::from_data_centred(&data, 1e-12, Centring::Auto).expect("scaling");
+        let mut engine = Engine::new(&data, scaling, 4, 4);
+        engine.reshape(4, 4);
+        let lf = engine.lag_fit(4, 4, false, 10, CvaMethod::default(), 1e-10).expect("lag fit");
+        let all = lf.order_log_dets(10, 1e-10).expect("log dets");
+        assert_eq!(all.len(), 10);
+        for (n, ld) in (1..).zip(&all) {
+            let own = lf.order_fit(n, 1e-10).expect("fit").log_det_r;
+            assert!((ld - own).abs() < 1e-8 * (1.0 + own.abs()), "n = {n}: {ld} vs {own}");
+        }
+        // Each added state can only explain more of the output.
+        assert!(all.windows(2).all(|w| w[1] <= w[0] + 1e-9), "{all:?}");
+        // The common-sample Gram matrix gives every lag the same fit as its own Gram matrix on
+        // that sample.
+        let common = engine.common_gram().expect("common Gram");
+        for l in 1..=4 {
+            let a = engine.lag_fit_common(&common, l, 4, 6, CvaMethod::default(), 1e-10);
+            let b = engine.lag_fit(l, 4, true, 6, CvaMethod::default(), 1e-10);
+            let (a, b) = (a.expect("common"), b.expect("own"));
+            assert_eq!(a.canon, b.canon);
+            assert_eq!(a.n_eff, b.n_eff);
+        }
+    }
+
+    #[test]
+    fn the_innovation_rule_finds_the_order_of_known_systems() {
+        use cvasoccer_testkit::{error_covariance, generate, kalman_predict, log_det};
+        for (seed, n) in [(31, 2), (32, 3), (33, 4), (34, 5), (35, 6)] {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let sys = cvasoccer_testkit::random_stable_system(n, 5, 2, 0.3, 0.3, &mut rng);
+            let (u, y) = generate(&sys, 4000, &mut rng);
+            let (uv, yv) = generate(&sys, 20_000, &mut rng);
+            let data = IoData::single(u, y).expect("data");
+            let val = IoData::single(uv.clone(), yv.clone()).expect("validation data");
+            let id = identify(&data, &SearchParams::default()).expect("identify");
+            assert_eq!(id.model.order(), n, "seed {seed}: {:?}", id.order_criterion);
+            // The criterion is BIC on the refitted state's log|R̂|.
+            let (model, q) = (&id.model, 5);
+            let lambda = ParamCount::Larimore.count(n, q, 2);
+            let want = Criterion::Bic.value(model.n_eff(), model.log_det_r(), lambda);
+            let got = id.order_criterion[n - 1].expect("evaluated");
+            assert!((got - want).abs() < 1e-7 * want.abs(), "seed {seed}: {got} vs {want}");
+            // One-step prediction on fresh data close to the true Kalman predictor's.
+            let truth = kalman_predict(&sys, uv.as_ref(), yv.as_ref());
+            let truth = log_det(error_covariance(yv.as_ref(), truth.as_ref(), 100).as_ref());
+            let pred = model.predict(&val, 1).expect("predict");
+            let delta =
+                log_det(error_covariance(yv.as_ref(), pred[0].as_ref(), 100).as_ref()) - truth;
+            assert!((0.0..0.05).contains(&delta), "seed {seed}: Δ log det {delta}");
+        }
     }
 
     #[test]
