@@ -674,11 +674,11 @@ impl Engine {
     ) -> Result<LagFit> {
         if common {
             let cg = self.common_gram()?;
-            return self.lag_fit_common(&cg, l, k, n_cap, method, eps);
+            return self.lag_fit_common(&cg, l, k, n_cap, method, eps, true);
         }
         let (g, n_eff) = self.gram(l, k, false)?;
         let ix = Indices::new(self.m, self.q, l, k);
-        self.lag_fit_in(g.as_ref(), n_eff, &ix, l, k, n_cap, method, eps)
+        self.lag_fit_in(g.as_ref(), n_eff, &ix, l, k, n_cap, method, eps, true)
     }
 
     /// The Gram matrix of the common sample for the largest lag and horizon, l_max and k_max
@@ -690,7 +690,9 @@ impl Engine {
         Ok(CommonGram { g, n_eff, l_max: self.l_max, k_max: self.k_max })
     }
 
-    /// [`Engine::lag_fit`] on the common sample, reading the window Gram matrix from `cg`.
+    /// [`Engine::lag_fit`] on the common sample, reading the window Gram matrix from `cg`;
+    /// without `state_equation` the fit serves only [`LagFit::order_log_dets`] and its
+    /// canonical correlations (the moments of the next state are not formed).
     pub(crate) fn lag_fit_common(
         &self,
         cg: &CommonGram,
@@ -699,6 +701,7 @@ impl Engine {
         n_cap: usize,
         method: CvaMethod,
         eps: f64,
+        state_equation: bool,
     ) -> Result<LagFit> {
         if l > cg.l_max || k > cg.k_max {
             return Err(Error::InvalidParameter {
@@ -715,7 +718,7 @@ impl Engine {
         }
         let mut ix = Indices::new(self.m, self.q, l, k);
         ix.shift((cg.l_max - l) * (self.m + self.q));
-        self.lag_fit_in(cg.g.as_ref(), cg.n_eff, &ix, l, k, n_cap, method, eps)
+        self.lag_fit_in(cg.g.as_ref(), cg.n_eff, &ix, l, k, n_cap, method, eps, state_equation)
     }
 
     /// [`Engine::lag_fit`] from a Gram matrix `g` of `n_eff` windows, its blocks at `ix`.
@@ -729,6 +732,7 @@ impl Engine {
         n_cap: usize,
         method: CvaMethod,
         eps: f64,
+        state_equation: bool,
     ) -> Result<LagFit> {
         let (m, q) = (self.m, self.q);
         let s = 1.0 / n_eff as f64;
@@ -761,21 +765,24 @@ impl Engine {
         let u0: Vec<usize> = ix.uf[..m].to_vec();
         let y0: Vec<usize> = ix.f[..q].to_vec();
         let spu = sub(g, &ix.p, &u0, s);
-        let sp1p = sub(g, &ix.p_next, &ix.p, s);
-        let sp1u = sub(g, &ix.p_next, &u0, s);
         let syp = sub(g, &y0, &ix.p, s);
         let kpk = mm(kf.as_ref(), mm(spp.as_ref(), kt.as_ref()).as_ref());
         let kpu = mm(kf.as_ref(), spu.as_ref());
-        let k1k = mm(kf.as_ref(), mm(sp1p.as_ref(), kt.as_ref()).as_ref());
-        let k1u = mm(kf.as_ref(), sp1u.as_ref());
         let yk = mm(syp.as_ref(), kt.as_ref());
-        let sp1p1 = sub(g, &ix.p_next, &ix.p_next, s);
-        let sp1y = sub(g, &ix.p_next, &y0, s);
-        let k1k1 = mm(kf.as_ref(), mm(sp1p1.as_ref(), kt.as_ref()).as_ref());
-        let k1y = mm(kf.as_ref(), sp1y.as_ref());
+        let dynamics = state_equation.then(|| {
+            let sp1p = sub(g, &ix.p_next, &ix.p, s);
+            let sp1u = sub(g, &ix.p_next, &u0, s);
+            let sp1p1 = sub(g, &ix.p_next, &ix.p_next, s);
+            let sp1y = sub(g, &ix.p_next, &y0, s);
+            StateMoments {
+                k1k: mm(kf.as_ref(), mm(sp1p.as_ref(), kt.as_ref()).as_ref()),
+                k1u: mm(kf.as_ref(), sp1u.as_ref()),
+                k1k1: mm(kf.as_ref(), mm(sp1p1.as_ref(), kt.as_ref()).as_ref()),
+                k1y: mm(kf.as_ref(), sp1y.as_ref()),
+            }
+        });
         Ok(LagFit {
-            k1k1,
-            k1y,
+            dynamics,
             lag: l,
             horizon: k,
             n_eff,
@@ -783,8 +790,6 @@ impl Engine {
             kf,
             kpk,
             kpu,
-            k1k,
-            k1u,
             yk,
             yu: sub(g, &y0, &u0, s),
             yy: sub(g, &y0, &y0, s),
@@ -810,7 +815,7 @@ impl Engine {
         let th = of.theta.as_ref();
         let a = th.submatrix(0, 0, n, n).to_owned();
         let c = th.submatrix(n, 0, self.q, n).to_owned();
-        let noise = lf.noise(of);
+        let noise = lf.noise(of)?;
         let (k, qn, sn) = match innovation_gain(a.as_ref(), c.as_ref(), &noise, gain) {
             Ok((k, qn, sn, _)) => (k, qn, sn),
             // The window estimator never uses K: a model without a stable predictor gain keeps
@@ -855,12 +860,22 @@ pub(crate) struct LagFit {
     kf: Mat<f64>,
     kpk: Mat<f64>,
     kpu: Mat<f64>,
-    k1k: Mat<f64>,
-    k1u: Mat<f64>,
+
     yk: Mat<f64>,
     yu: Mat<f64>,
     yy: Mat<f64>,
     uu: Mat<f64>,
+    /// The moments of the next state, for the state equation; `None` for a fit made only for
+    /// its canonical correlations and output residuals ([`LagFit::order_log_dets`]).
+    dynamics: Option<StateMoments>,
+}
+
+/// Moments of the next state μ(t+1) = K p(t+1) in the canonical basis.
+#[derive(Debug, Clone)]
+struct StateMoments {
+    /// K Σ(p⁺, p) Kᵀ and K Σ(p⁺, u): the targets of the state equation.
+    k1k: Mat<f64>,
+    k1u: Mat<f64>,
     /// K Σ(p⁺, p⁺) Kᵀ and K Σ(p⁺, y): second moments of the next state, for the noise
     /// covariances of the innovation form.
     k1k1: Mat<f64>,
@@ -879,6 +894,12 @@ pub(crate) struct OrderFit {
 }
 
 impl LagFit {
+    /// Whether the fit holds the moments of the next state (the state equation) and can fit
+    /// models.
+    pub(crate) fn has_state_moments(&self) -> bool {
+        self.dynamics.is_some()
+    }
+
     /// Largest order available from this fit.
     pub(crate) fn max_order(&self) -> usize {
         self.kf.nrows()
@@ -944,6 +965,11 @@ impl LagFit {
         if n == 0 || n > self.max_order() {
             return Err(Error::OrderOutOfRange { order: n, max: self.max_order() });
         }
+        let Some(dy) = &self.dynamics else {
+            return Err(Error::Numerical(
+                "internal: a lag fit without its state moments cannot fit a model".into(),
+            ));
+        };
         let m = self.uu.nrows();
         let q = self.yy.nrows();
         let nm = n + m;
@@ -955,8 +981,8 @@ impl LagFit {
             (false, false) => self.uu[(i - n, j - n)],
         });
         let tphi = Mat::from_fn(n + q, nm, |i, j| match (i < n, j < n) {
-            (true, true) => self.k1k[(i, j)],
-            (true, false) => self.k1u[(i, j - n)],
+            (true, true) => dy.k1k[(i, j)],
+            (true, false) => dy.k1u[(i, j - n)],
             (false, true) => self.yk[(i - n, j)],
             (false, false) => self.yu[(i - n, j - n)],
         });
@@ -983,17 +1009,23 @@ impl LagFit {
 
     /// Residual covariance of [μ(t+1); y(t)] after the fit of `of`, (n+q) square: Q, S, R of the
     /// innovation form in its blocks.
-    pub(crate) fn noise(&self, of: &OrderFit) -> Mat<f64> {
+    /// `of` comes from [`LagFit::order_fit`] of this fit, which requires the state moments.
+    pub(crate) fn noise(&self, of: &OrderFit) -> Result<Mat<f64>> {
+        let Some(dy) = &self.dynamics else {
+            return Err(Error::Numerical(
+                "internal: a lag fit without its state moments has no noise covariances".into(),
+            ));
+        };
         let (n, q) = (of.order, self.yy.nrows());
         let stt = Mat::from_fn(n + q, n + q, |i, j| match (i < n, j < n) {
-            (true, true) => self.k1k1[(i, j)],
-            (true, false) => self.k1y[(i, j - n)],
-            (false, true) => self.k1y[(j, i - n)],
+            (true, true) => dy.k1k1[(i, j)],
+            (true, false) => dy.k1y[(i, j - n)],
+            (false, true) => dy.k1y[(j, i - n)],
             (false, false) => self.yy[(i - n, j - n)],
         });
         let mut res = stt;
         matmul(res.as_mut(), Accum::Add, of.theta.as_ref(), of.tphi.transpose(), -1.0, Par::Seq);
-        Mat::from_fn(n + q, n + q, |i, j| 0.5 * (res[(i, j)] + res[(j, i)]))
+        Ok(Mat::from_fn(n + q, n + q, |i, j| 0.5 * (res[(i, j)] + res[(j, i)])))
     }
 }
 

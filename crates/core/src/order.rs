@@ -462,15 +462,26 @@ pub fn identify_cancellable(
         Ok(best)
     };
 
+    // The common-sample Gram matrix, kept to refit the chosen lag with its state equation
+    // should the search's fit become the model.
+    let mut search_gram = None;
     let (lf, order, stop) = match params.lag_rule {
         LagRule::CommonSample | LagRule::Parsimonious => {
-            // Per lag: its fit, the criterion's best order and that order's log|R̂|.
+            // Per lag: its fit, the criterion's best order and that order's log|R̂|. The fits
+            // need no state equation to be compared.
             let mut fits: Vec<(LagFit, usize, f64)> = Vec::with_capacity(l_max);
             let common = engine.common_gram()?;
             for l in 1..=l_max {
                 check()?;
-                let lf =
-                    engine.lag_fit_common(&common, l, horizon(l), n_cap(l), params.method, eps)?;
+                let lf = engine.lag_fit_common(
+                    &common,
+                    l,
+                    horizon(l),
+                    n_cap(l),
+                    params.method,
+                    eps,
+                    false,
+                )?;
                 let (n, _, ld) = eval_lag(&lf, &mut table)?;
                 canon.push(lf.canon.clone());
                 fits.push((lf, n, ld));
@@ -491,6 +502,7 @@ pub fn identify_cancellable(
                 ))
             })?;
             let (lf, n, _) = fits.swap_remove(i);
+            search_gram = Some(common);
             (lf, n, stop)
         }
         LagRule::Paper => {
@@ -530,6 +542,22 @@ pub fn identify_cancellable(
         }
     };
     let (search_lag, search_order) = (lf.lag, order);
+    // The search's fit with its state equation (the same fit, the moments of the next state
+    // added), when it is to be the model.
+    let full_search_fit = |engine: &Engine, lf: LagFit| -> Result<LagFit> {
+        match &search_gram {
+            Some(cg) if !lf.has_state_moments() => engine.lag_fit_common(
+                cg,
+                lf.lag,
+                lf.horizon,
+                lf.max_order(),
+                params.method,
+                eps,
+                true,
+            ),
+            _ => Ok(lf),
+        }
+    };
     // The returned model: the search's fit or a refit with a longer past.
     let mut past_criterion = Vec::new();
     let refit = match params.past {
@@ -543,15 +571,15 @@ pub fn identify_cancellable(
         }
     };
     let lf = match refit {
-        None => lf,
+        None => full_search_fit(&engine, lf)?,
         Some(p) => {
             let f = params.horizon.unwrap_or_else(|| default_horizon(p, n_max, q));
-            engine.reshape(p, f);
             let cap = n_max.min(p * (m + q)).min(f * q);
+            engine.reshape(p, f);
             match engine.lag_fit(p, f, false, cap, params.method, eps) {
                 Ok(refitted) => refitted,
                 // Segments too short for the longer past: keep the search's own fit.
-                Err(Error::TooFewSamples { .. }) => lf,
+                Err(Error::TooFewSamples { .. }) => full_search_fit(&engine, lf)?,
                 Err(e) => return Err(e),
             }
         }
@@ -980,7 +1008,7 @@ mod tests {
         // that sample.
         let common = engine.common_gram().expect("common Gram");
         for l in 1..=4 {
-            let a = engine.lag_fit_common(&common, l, 4, 6, CvaMethod::default(), 1e-10);
+            let a = engine.lag_fit_common(&common, l, 4, 6, CvaMethod::default(), 1e-10, false);
             let b = engine.lag_fit(l, 4, true, 6, CvaMethod::default(), 1e-10);
             let (a, b) = (a.expect("common"), b.expect("own"));
             assert_eq!(a.canon, b.canon);
