@@ -1,7 +1,8 @@
 //! Identification benchmarks: covariance formation, one (l, n) fit and the full identification
-//! on q = 11 outputs, m = 2 inputs: the default (lag search l ≤ 5, VARX past, simulation-AIC
-//! order, Kalman gain) and the paper's model (the lag search's own fit); and one step of the
-//! online estimator, Kalman and window kinds, with an observation (`push`) and without (`coast`).
+//! on q = 11 outputs, m = 2 inputs: the default (lag search l ≤ 5, VARX past, BIC on the
+//! innovation residual for the order, Kalman gain) and the paper's model (the lag search's own
+//! fit); and one step of the online estimator, Kalman and window kinds, with an observation
+//! (`push`) and without (`coast`).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use cvasoccer_core::cva::{CvaParams, IoData, covariances, fit};
