@@ -38,10 +38,12 @@
 //! [`Identification::search_order`]; Table 1). The returned model is then, by default, refitted
 //! for prediction: with a past p = f chosen by AIC over VARX models ([`PastRule::Arx`]; the
 //! CVA literature's long past, which a Kalman gain needs to be accurate), and with the order
-//! that minimises AIC on the noise-free simulation error of that fit ([`OrderRule::Simulation`],
-//! SIPPY's criterion; without inputs the simulation is zero for every order and the search's
-//! order is kept). If the refit has too few windows (many short segments) the search's own fit
-//! is returned.
+//! that minimises BIC on the one-step residual covariance of that fit's output equation
+//! ([`OrderRule::Innovation`]). SIPPY's criterion, AIC on the noise-free simulation error
+//! ([`OrderRule::Simulation`]), is an option: it cannot see a mode that the inputs excite only
+//! weakly but the noise drives, and AIC is not consistent, so it misses the order both ways on
+//! short records. Without inputs the search's order is kept. If the refit has too few windows
+//! (many short segments) the search's own fit is returned.
 //!
 //! # Horizon
 //! k(l) = max(l, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes it, so the largest order
@@ -155,10 +157,17 @@ pub enum PastRule {
 /// How the order n of the returned model is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum OrderRule {
+    /// BIC of the one-step residual of the state fit's output equation,
+    /// N_eff·ln|R̂_n| + λ(n)·ln N_eff ([`SearchParams::param_count`]'s λ, R̂_n in the
+    /// standardised scale), over the orders of the fit with the chosen past. The innovation
+    /// model's likelihood sees every mode, those excited by the noise as well as those excited
+    /// by the inputs, and BIC, unlike AIC, is consistent for the order. Without inputs the lag
+    /// search's order is kept, as under [`OrderRule::Simulation`].
+    #[default]
+    Innovation,
     /// AIC of the noise-free simulation error on the state fit's own data,
     /// N·ln V_n + 2n(q + m), V_n the mean squared simulation error per standardised output
-    /// (SIPPY's criterion for its subspace methods).
-    #[default]
+    /// (SIPPY's criterion for its subspace methods). It sees only the modes the inputs excite.
     Simulation,
     /// The lag search's order n* (the paper's AIC on log|R̂| at the chosen lag).
     Search,
@@ -363,8 +372,10 @@ pub struct Identification {
     pub search_order: usize,
     /// [`PastRule::Arx`]'s criterion for p = 1, 2, … (empty under the other rules).
     pub past_criterion: Vec<f64>,
-    /// [`OrderRule::Simulation`]'s criterion for n = 1, 2, … (empty under the other rule;
-    /// `None` for an order not evaluated, past the search's stop, or whose simulation diverges).
+    /// The order rule's criterion for n = 1, 2, … ([`OrderRule::Innovation`]'s BIC or
+    /// [`OrderRule::Simulation`]'s AIC; empty under [`OrderRule::Search`] and without inputs;
+    /// `None` for an order not evaluated, past the simulation search's stop, or whose
+    /// simulation diverges).
     pub order_criterion: Vec<Option<f64>>,
     /// The settings used.
     pub params: SearchParams,
@@ -430,34 +441,47 @@ pub fn identify_cancellable(
     // Fits every order at lag l; returns (best order, its criterion, its log|R̂|).
     let eval_lag = |lf: &LagFit, table: &mut Vec<SearchRow>| -> Result<(usize, f64, f64)> {
         let mut best = (0, f64::INFINITY, f64::INFINITY);
-        for n in 1..=lf.max_order() {
-            let of = lf.order_fit(n, eps)?;
+        let log_dets = lf.order_log_dets(lf.max_order(), eps)?;
+        for (n, log_det_r) in (1..).zip(log_dets) {
             let lambda = params.param_count.count(n, q, m);
-            let crit = params.criterion.value(lf.n_eff, of.log_det_r, lambda);
+            let crit = params.criterion.value(lf.n_eff, log_det_r, lambda);
             table.push(SearchRow {
                 lag: lf.lag,
                 horizon: lf.horizon,
                 order: n,
-                log_det_r: of.log_det_r,
+                log_det_r,
                 criterion: crit,
                 n_eff: lf.n_eff,
                 params: lambda,
             });
             // A NaN criterion never wins over a number.
             if best.0 == 0 || crit < best.1 || best.1.is_nan() {
-                best = (n, crit, of.log_det_r);
+                best = (n, crit, log_det_r);
             }
         }
         Ok(best)
     };
 
+    // The common-sample Gram matrix, kept to refit the chosen lag with its state equation
+    // should the search's fit become the model.
+    let mut search_gram = None;
     let (lf, order, stop) = match params.lag_rule {
         LagRule::CommonSample | LagRule::Parsimonious => {
-            // Per lag: its fit, the criterion's best order and that order's log|R̂|.
+            // Per lag: its fit, the criterion's best order and that order's log|R̂|. The fits
+            // need no state equation to be compared.
             let mut fits: Vec<(LagFit, usize, f64)> = Vec::with_capacity(l_max);
+            let common = engine.common_gram()?;
             for l in 1..=l_max {
                 check()?;
-                let lf = engine.lag_fit(l, horizon(l), true, n_cap(l), params.method, eps)?;
+                let lf = engine.lag_fit_common(
+                    &common,
+                    l,
+                    horizon(l),
+                    n_cap(l),
+                    params.method,
+                    eps,
+                    false,
+                )?;
                 let (n, _, ld) = eval_lag(&lf, &mut table)?;
                 canon.push(lf.canon.clone());
                 fits.push((lf, n, ld));
@@ -478,6 +502,7 @@ pub fn identify_cancellable(
                 ))
             })?;
             let (lf, n, _) = fits.swap_remove(i);
+            search_gram = Some(common);
             (lf, n, stop)
         }
         LagRule::Paper => {
@@ -517,6 +542,22 @@ pub fn identify_cancellable(
         }
     };
     let (search_lag, search_order) = (lf.lag, order);
+    // The search's fit with its state equation (the same fit, the moments of the next state
+    // added), when it is to be the model.
+    let full_search_fit = |engine: &Engine, lf: LagFit| -> Result<LagFit> {
+        match &search_gram {
+            Some(cg) if !lf.has_state_moments() => engine.lag_fit_common(
+                cg,
+                lf.lag,
+                lf.horizon,
+                lf.max_order(),
+                params.method,
+                eps,
+                true,
+            ),
+            _ => Ok(lf),
+        }
+    };
     // The returned model: the search's fit or a refit with a longer past.
     let mut past_criterion = Vec::new();
     let refit = match params.past {
@@ -530,15 +571,15 @@ pub fn identify_cancellable(
         }
     };
     let lf = match refit {
-        None => lf,
+        None => full_search_fit(&engine, lf)?,
         Some(p) => {
             let f = params.horizon.unwrap_or_else(|| default_horizon(p, n_max, q));
-            engine.reshape(p, f);
             let cap = n_max.min(p * (m + q)).min(f * q);
+            engine.reshape(p, f);
             match engine.lag_fit(p, f, false, cap, params.method, eps) {
                 Ok(refitted) => refitted,
                 // Segments too short for the longer past: keep the search's own fit.
-                Err(Error::TooFewSamples { .. }) => lf,
+                Err(Error::TooFewSamples { .. }) => full_search_fit(&engine, lf)?,
                 Err(e) => return Err(e),
             }
         }
@@ -546,8 +587,22 @@ pub fn identify_cancellable(
     let mut order_criterion = Vec::new();
     let order = match params.order_rule {
         // Without inputs every zero-state simulation is zero: nothing to compare.
-        OrderRule::Search | OrderRule::Simulation if m == 0 => order.min(lf.max_order()),
+        OrderRule::Search | OrderRule::Simulation | OrderRule::Innovation if m == 0 => {
+            order.min(lf.max_order())
+        }
         OrderRule::Search => order.min(lf.max_order()),
+        OrderRule::Innovation => {
+            check()?;
+            let log_dets = lf.order_log_dets(lf.max_order(), eps)?;
+            order_criterion = (1..)
+                .zip(log_dets)
+                .map(|(n, ld)| {
+                    let lambda = params.param_count.count(n, q, m);
+                    Criterion::Bic.value(lf.n_eff, ld, lambda)
+                })
+                .collect();
+            first_minimum(&order_criterion).map_or(order.min(lf.max_order()), |i| i + 1)
+        }
         OrderRule::Simulation => {
             check()?;
             order_criterion = simulation_criteria(&engine, &lf, eps, &check)?;
@@ -555,7 +610,7 @@ pub fn identify_cancellable(
         }
     };
     // The chosen order first; should it have no stable predictor gain, the next best orders of
-    // the simulation criterion, in its order.
+    // the order criterion, in its order.
     let mut candidates = vec![order];
     if !order_criterion.is_empty() {
         let mut ranked: Vec<usize> = (0..order_criterion.len())
@@ -692,7 +747,7 @@ fn simulation_criteria(
             let mut x = vec![0.0; n];
             for start in (0..rows).step_by(CHUNK) {
                 let len = CHUNK.min(rows - start);
-                states.clear();
+                // Every entry is written by the simulation: no need to clear the buffer.
                 states.resize(len * n, 0.0);
                 let uc = &u[start * m..(start + len) * m];
                 if !sim.run(uc, &mut x, &mut states) {
@@ -705,7 +760,9 @@ fn simulation_criteria(
                 matmul(sxz.as_mut(), Accum::Add, xs.transpose(), zr, 1.0, Par::Seq);
             }
         }
-        if diverged {
+        // A state above 1e100 in magnitude (or not finite) anywhere makes its squared sum
+        // exceed 1e200 (or not finite): the simulation diverged.
+        if diverged || !(0..n).all(|i| sxx[(i, i)] <= 1e200) {
             continue;
         }
         // φ = [x; u]: Σφφᵀ and Σφyᵀ from the state moments and the data's own.
@@ -780,8 +837,8 @@ impl Simulator {
 
     /// Simulates a stretch from the state `x` and the standardised inputs `u` (row-major
     /// N×m): writes x(t) row by row into `states` (N×n, row-major) and leaves the state after
-    /// the stretch in `x`; returns false when the simulation diverges (an entry above 1e100 in
-    /// magnitude or not finite).
+    /// the stretch in `x`; returns false when the final state has an entry above 1e100 in
+    /// magnitude or not finite (the states within the stretch are checked by the caller).
     fn run(&self, u: &[f64], x: &mut Vec<f64>, states: &mut [f64]) -> bool {
         let (n, m) = (self.b.nrows(), self.b.ncols());
         let rows = states.len() / n;
@@ -810,7 +867,7 @@ impl Simulator {
                 })
                 .collect();
         }
-        bounded(states) && bounded(x)
+        bounded(x)
     }
 }
 
@@ -930,6 +987,61 @@ mod tests {
         }
         let v = sse / (total * q) as f64;
         total as f64 * v.ln() + 2.0 * (n * (q + m)) as f64
+    }
+
+    #[test]
+    fn all_orders_log_dets_equal_each_orders_own_fit() {
+        let data = data(&[3000, 1500], 11);
+        let scaling = Scaling::from_data_centred(&data, 1e-12, Centring::Auto).expect("scaling");
+        let mut engine = Engine::new(&data, scaling, 4, 4);
+        engine.reshape(4, 4);
+        let lf = engine.lag_fit(4, 4, false, 10, CvaMethod::default(), 1e-10).expect("lag fit");
+        let all = lf.order_log_dets(10, 1e-10).expect("log dets");
+        assert_eq!(all.len(), 10);
+        for (n, ld) in (1..).zip(&all) {
+            let own = lf.order_fit(n, 1e-10).expect("fit").log_det_r;
+            assert!((ld - own).abs() < 1e-8 * (1.0 + own.abs()), "n = {n}: {ld} vs {own}");
+        }
+        // Each added state can only explain more of the output.
+        assert!(all.windows(2).all(|w| w[1] <= w[0] + 1e-9), "{all:?}");
+        // The common-sample Gram matrix gives every lag the same fit as its own Gram matrix on
+        // that sample.
+        let common = engine.common_gram().expect("common Gram");
+        for l in 1..=4 {
+            let a = engine.lag_fit_common(&common, l, 4, 6, CvaMethod::default(), 1e-10, false);
+            let b = engine.lag_fit(l, 4, true, 6, CvaMethod::default(), 1e-10);
+            let (a, b) = (a.expect("common"), b.expect("own"));
+            assert_eq!(a.canon, b.canon);
+            assert_eq!(a.n_eff, b.n_eff);
+        }
+    }
+
+    #[test]
+    fn the_innovation_rule_finds_the_order_of_known_systems() {
+        use cvasoccer_testkit::{error_covariance, generate, kalman_predict, log_det};
+        for (seed, n) in [(31, 2), (32, 3), (33, 4), (34, 5), (35, 6)] {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let sys = cvasoccer_testkit::random_stable_system(n, 5, 2, 0.3, 0.3, &mut rng);
+            let (u, y) = generate(&sys, 4000, &mut rng);
+            let (uv, yv) = generate(&sys, 20_000, &mut rng);
+            let data = IoData::single(u, y).expect("data");
+            let val = IoData::single(uv.clone(), yv.clone()).expect("validation data");
+            let id = identify(&data, &SearchParams::default()).expect("identify");
+            assert_eq!(id.model.order(), n, "seed {seed}: {:?}", id.order_criterion);
+            // The criterion is BIC on the refitted state's log|R̂|.
+            let (model, q) = (&id.model, 5);
+            let lambda = ParamCount::Larimore.count(n, q, 2);
+            let want = Criterion::Bic.value(model.n_eff(), model.log_det_r(), lambda);
+            let got = id.order_criterion[n - 1].expect("evaluated");
+            assert!((got - want).abs() < 1e-7 * want.abs(), "seed {seed}: {got} vs {want}");
+            // One-step prediction on fresh data close to the true Kalman predictor's.
+            let truth = kalman_predict(&sys, uv.as_ref(), yv.as_ref());
+            let truth = log_det(error_covariance(yv.as_ref(), truth.as_ref(), 100).as_ref());
+            let pred = model.predict(&val, 1).expect("predict");
+            let delta =
+                log_det(error_covariance(yv.as_ref(), pred[0].as_ref(), 100).as_ref()) - truth;
+            assert!((0.0..0.05).contains(&delta), "seed {seed}: Δ log det {delta}");
+        }
     }
 
     #[test]
