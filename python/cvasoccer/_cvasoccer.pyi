@@ -17,7 +17,7 @@ _Criterion = Literal["aic", "aicc", "bic"]
 _ParamCount = Literal["larimore", "full"]
 _LagRule = Literal["common_sample", "paper", "parsimonious"]
 _Method = Literal["future_inputs_removed", "paper_literal"]
-_OrderRule = Literal["simulation", "search"]
+_OrderRule = Literal["innovation", "simulation", "search"]
 _EstimatorKind = Literal["kalman", "window"]
 _Gain = Literal["regression", "riccati"]
 _Centre = Literal["auto", "always", "never"]
@@ -41,7 +41,7 @@ def identify_segments(
     method: _Method,
     past: str = "arx",
     max_past: int = 20,
-    order_rule: _OrderRule = "simulation",
+    order_rule: _OrderRule = "innovation",
     estimator: _EstimatorKind = "kalman",
     gain: _Gain = "regression",
     centre: _Centre = "auto",

@@ -34,7 +34,7 @@ ParamCount = Literal["larimore", "full"]
 LagRule = Literal["common_sample", "paper", "parsimonious"]
 Method = Literal["future_inputs_removed", "paper_literal"]
 Past = Literal["arx", "search"]
-OrderRule = Literal["simulation", "search"]
+OrderRule = Literal["innovation", "simulation", "search"]
 EstimatorKind = Literal["kalman", "window"]
 Gain = Literal["regression", "riccati"]
 Missing = Literal["error", "split"]
@@ -200,8 +200,9 @@ class Model:
 
     @property
     def order_criterion(self) -> npt.NDArray[np.float64]:
-        """Simulation AIC for orders n = 1, 2, … (empty unless ``order_rule="simulation"``; inf for
-        an order not evaluated, past the search's stop, or whose simulation diverged)."""
+        """The order rule's criterion for orders n = 1, 2, … (one-step BIC with the default
+        ``order_rule="innovation"``, simulation AIC with ``"simulation"``, empty with ``"search"``;
+        inf for an order not evaluated, past the search's stop, or whose simulation diverged)."""
         return self._native.order_criterion
 
     # Scalars -------------------------------------------------------------------------------
@@ -393,7 +394,7 @@ def identify(
     method: Method = "future_inputs_removed",
     past: Past | int = "arx",
     max_past: int = 20,
-    order_rule: OrderRule = "simulation",
+    order_rule: OrderRule = "innovation",
     estimator: EstimatorKind = "kalman",
     gain: Gain = "regression",
     missing: Missing = "error",
@@ -412,8 +413,9 @@ def identify(
     The lag search gives the paper's (l, n) (``search_lag``, ``search_order``). The returned model
     is then refitted with a longer past: ``past="arx"`` (default) takes p = f = the VARX order
     that minimises AIC up to ``max_past``, an integer fixes p, ``"search"`` keeps the search's
-    own fit. ``order_rule="simulation"`` (default) picks n by AIC on the noise-free simulation
-    error (SIPPY's criterion), ``"search"`` keeps the search's n. The gain K comes from
+    own fit. ``order_rule="innovation"`` (default) picks n by BIC on the refitted model's one-step
+    residual, ``"simulation"`` by AIC on the noise-free simulation error (SIPPY's criterion),
+    ``"search"`` keeps the search's n. The gain K comes from
     regressing the state residual on the innovation (``gain="regression"``) or from the Riccati
     equation (``"riccati"``). ``missing="split"`` cuts a single (u, y) record at rows holding a
     NaN into segments (see ``Model.gaps``); the default ``"error"`` names the first NaN.

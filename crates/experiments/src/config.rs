@@ -358,9 +358,9 @@ pub struct StateQuantizer {
 pub const TUNED_TILES: [(StateKind, usize, usize); 5] = [
     (StateKind::Current, 4, 4),
     (StateKind::CurrentFull, 4, 4),
-    (StateKind::Memory, 4, 4),
-    (StateKind::Window, 4, 4),
-    (StateKind::Cva, 8, 8),
+    (StateKind::Memory, 3, 4),
+    (StateKind::Window, 3, 4),
+    (StateKind::Cva, 8, 4),
 ];
 
 /// [`LearnConfig::per_state`]'s default: [`TUNED_TILES`] as 8 tilings of tile coding.

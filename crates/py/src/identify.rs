@@ -68,9 +68,12 @@ fn parse_past(s: &str) -> PyResult<PastRule> {
 
 fn parse_order_rule(s: &str) -> PyResult<OrderRule> {
     match s.to_ascii_lowercase().as_str() {
+        "innovation" => Ok(OrderRule::Innovation),
         "simulation" => Ok(OrderRule::Simulation),
         "search" => Ok(OrderRule::Search),
-        _ => Err(value_err(format!("order_rule must be 'simulation' or 'search', got {s:?}"))),
+        _ => Err(value_err(format!(
+            "order_rule must be 'innovation', 'simulation' or 'search', got {s:?}"
+        ))),
     }
 }
 
@@ -131,7 +134,7 @@ pub fn io_data(
 
 /// Identifies a state-space model (see `cvasoccer.identify`).
 #[pyfunction]
-#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method, past="arx", max_past=20, order_rule="simulation", estimator="kalman", gain="regression", centre="auto"))]
+#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method, past="arx", max_past=20, order_rule="innovation", estimator="kalman", gain="regression", centre="auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify_segments(
     py: Python<'_>,
@@ -268,8 +271,9 @@ impl Model {
     fn past_criterion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.id.past_criterion.clone().into_pyarray(py)
     }
-    /// The order criterion (simulation AIC) for n = 1, 2, … (empty unless order_rule =
-    /// 'simulation'; inf for an order not evaluated or whose simulation diverged).
+    /// The order rule's criterion for n = 1, 2, … (BIC of the one-step residual with
+    /// order_rule = 'innovation', simulation AIC with 'simulation', empty with 'search'; inf for
+    /// an order not evaluated or whose simulation diverged).
     #[getter]
     fn order_criterion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let v: Vec<f64> =
