@@ -43,6 +43,8 @@ __all__ = [
     "RunConfig",
     "RunResult",
     "SearchConfig",
+    "SpeedCurvesConfig",
+    "SpeedCurvesResult",
     "Table",
     "Table1Config",
     "Table1Result",
@@ -58,6 +60,7 @@ __all__ = [
     "fig5",
     "fig6",
     "read_config",
+    "speed_curves",
     "run",
     "sweep",
     "table1",
@@ -373,6 +376,22 @@ class DiagnosticResult(TypedDict):
     points: list[dict[str, Any]]
 
 
+class SpeedCurve(TypedDict):
+    """One learner's greedy success (%) at every grid point."""
+
+    state: str
+    success: list[float]
+
+
+class SpeedCurvesResult(TypedDict):
+    """The learners' speed curves: the settings, the grid points ([gap, kick speed], gap-major)
+    and one curve per state kind."""
+
+    config: SpeedCurvesConfig
+    points: list[list[Any]]
+    curves: list[SpeedCurve]
+
+
 def default_run_config() -> RunConfig:
     """Default settings of a learning run: world, exploration, identification, learning."""
     return cast(RunConfig, json.loads(_cvasoccer.default_run_config()))
@@ -503,6 +522,19 @@ def diagnostic(config: DiagnosticConfig | None = None) -> DiagnosticResult:
     grid of kick speeds and visibility gaps; ``points`` holds each grid point's ``speed``, ``gap``
     and ``success`` (%, one per policy)."""
     return cast(DiagnosticResult, _table("diagnostic", 0, config))
+
+
+def speed_curves(
+    config: SpeedCurvesConfig | None = None, grid: DiagnosticConfig | None = None
+) -> SpeedCurvesResult:
+    """The learners against the kick speed: one shooting learner per state kind of ``config``
+    (default: all five, trained in the anticipation setting, run seed 1), scored greedily at every
+    point of the diagnostic's grid ``grid`` over ``trials`` episodes each, to set beside
+    :func:`diagnostic`'s scripted shooters on the same grid."""
+    defaults: dict[str, Any] = json.loads(_cvasoccer.default_speed_curves_config())
+    grid_defaults: dict[str, Any] = json.loads(_cvasoccer.default_table_config("diagnostic"))
+    text = _cvasoccer.run_speed_curves(config_json(config, defaults), config_json(grid, grid_defaults))
+    return cast(SpeedCurvesResult, json.loads(text))
 
 
 def sweep(

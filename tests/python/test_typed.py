@@ -9,7 +9,10 @@ import typing
 from pathlib import Path
 from typing import Any
 
+import pytest
+
 import cvasoccer.experiments as ex
+from cvasoccer.errors import ConfigError
 
 
 def _typed_dicts(t: Any) -> list[Any]:
@@ -70,6 +73,14 @@ def test_typed_results_have_the_native_results_keys() -> None:
     assert_shape(f5, ex.Fig5Result, "fig5")
     d = ex.diagnostic({"trials": 4, "speeds": [0.675], "gaps": [[[0, 0], [0, 0]]]})
     assert_shape(d, ex.DiagnosticResult, "diagnostic")
+    grid: ex.DiagnosticConfig = {"speeds": [0.5, 1.0], "gaps": [[[0, 0], [0, 0]]], "trials": 4}
+    s = ex.speed_curves({"run": tiny, "states": ["current", "cva"], "trials": 6}, grid)
+    assert_shape(s, ex.SpeedCurvesResult, "speed_curves")
+    assert [c["state"] for c in s["curves"]] == ["current", "cva"]
+    assert [p[1] for p in s["points"]] == [0.5, 1.0]
+    assert all(len(c["success"]) == 2 and all(0 <= v <= 100 for v in c["success"]) for c in s["curves"])
+    with pytest.raises(ConfigError, match="speed_curves.trials"):
+        ex.speed_curves({"run": tiny, "trials": 0}, grid)
 
 
 def test_a_reproduction_config_read_from_a_file_has_the_typed_keys(tmp_path: Path) -> None:

@@ -2,8 +2,8 @@
 
 use cvasoccer_experiments::report::ReproduceConfig;
 use cvasoccer_experiments::tables::{
-    Fig5Config, Fig6Config, Table1Config, Table2Config, Table3Config, fig5, fig6, table1, table2,
-    table3,
+    Fig5Config, Fig6Config, SpeedCurvesConfig, Table1Config, Table2Config, Table3Config, fig5,
+    fig6, speed_curves, table1, table2, table3,
 };
 use cvasoccer_experiments::{
     DiagnosticConfig, Object, RunConfig, StateBuilder as SimStateBuilder, StateKind, diagnose, run,
@@ -131,6 +131,26 @@ pub fn run_table(
         }
         _ => Err(unknown_table(name)),
     }
+}
+
+/// The default settings of the learners' speed curves, as JSON.
+#[pyfunction]
+pub fn default_speed_curves_config() -> PyResult<String> {
+    to_json(&SpeedCurvesConfig::default())
+}
+
+/// The learners' speed curves (one shooting learner per state kind of `config_json`, scored at
+/// every point of the diagnostic grid `grid_json`), as JSON (GIL released; Ctrl-C cancels).
+#[pyfunction]
+#[pyo3(signature = (config_json=None, grid_json=None))]
+pub fn run_speed_curves(
+    py: Python<'_>,
+    config_json: Option<&str>,
+    grid_json: Option<&str>,
+) -> PyResult<String> {
+    let c: SpeedCurvesConfig = parse_config(config_json)?;
+    let g: DiagnosticConfig = parse_config(grid_json)?;
+    cancellable(py, |cancel| result_json(speed_curves(&c, &g, Some(cancel))))
 }
 
 /// The settings of a reproduction (`reproduce --config FILE`) from the JSON file `path` (a run's

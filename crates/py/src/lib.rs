@@ -36,6 +36,8 @@ fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(experiment::check_run_config, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::default_table_config, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::run_table, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::run_speed_curves, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::default_speed_curves_config, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::read_reproduce_config, m)?)?;
     m.add_class::<experiment::StateBuilder>()?;
     Ok(())
