@@ -1336,14 +1336,28 @@ mod tests {
             text.contains("Sarsa(λ) (`sarsa` true") && text.contains("falling linearly to 0.01"),
             "{text}"
         );
-        assert!(text.contains(
-            "Shooting quantiser: tile coding with a linear Q function (8 tilings of 6 tiles per \
-             dimension over the whole vector"
-        ));
-        assert!(text.contains(
-            "Passing quantiser: tile coding with a linear Q function (8 tilings of 8 tiles per \
-             dimension over the whole vector"
-        ));
+        // Each kind's tuned resolution (TUNED_TILES), shooting then passing.
+        let shooting = text.split("Passing quantisers").next().unwrap_or_default();
+        let passing = text.split("Passing quantisers").nth(1).unwrap_or_default();
+        assert!(
+            text.contains("Shooting quantisers, per state kind: current tile coding"),
+            "{text}"
+        );
+        for (part, kind, tiles) in [
+            (shooting, "cva", 8),
+            (shooting, "memory", 3),
+            (shooting, "current_full", 4),
+            (passing, "cva", 4),
+            (passing, "window", 4),
+        ] {
+            assert!(
+                part.contains(&format!(
+                    "{kind} tile coding with a linear Q function (8 tilings of {tiles} tiles per \
+                     dimension over the whole vector"
+                )),
+                "{kind}: {text}"
+            );
+        }
         assert!(
             text.contains(&format!("coasts for up to `coast_steps` = {}", run.learn.coast_steps))
         );
