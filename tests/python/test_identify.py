@@ -252,7 +252,9 @@ def test_ctrl_c_interrupts_identify() -> None:
     timer = threading.Timer(0.05, _thread.interrupt_main)
     timer.start()
     try:
+        # The simulation order rule's long search, so that the call outlasts the timer on a fast
+        # machine (the default one-step rule can finish within it).
         with pytest.raises(KeyboardInterrupt):
-            cvasoccer.identify(u, y)
+            cvasoccer.identify(u, y, order_rule="simulation")
     finally:
         timer.cancel()
