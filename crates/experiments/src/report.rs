@@ -460,34 +460,52 @@ pub fn write_fig5(f: &Fig5, out: &Path) -> Result<()> {
         .write(&out.join("fig5_goal_corner_y.png"))
 }
 
-/// Writes `diagnostic.csv` (one row per kick speed, one column per scripted shooter) and
-/// `diagnostic.png` (success against kick speed).
-pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
+/// A CSV of the diagnostic's grid: one row per (gap, kick speed) point, one success column
+/// (%) per name.
+fn grid_csv<'a>(
+    names: impl Iterator<Item = &'a str>,
+    rows: impl Iterator<Item = ([[u32; 2]; 2], f32, Vec<f64>)>,
+) -> String {
     let mut csv =
         String::from("kick_speed_m_s,gap_start_lo,gap_start_hi,gap_length_lo,gap_length_hi");
-    for p in &d.policies {
-        let _ = write!(csv, ",{}_success_pct", p.name());
+    for name in names {
+        let _ = write!(csv, ",{name}_success_pct");
     }
     csv.push('\n');
-    for q in &d.points {
-        let [[a, b], [c, e]] = q.gap;
-        let _ = write!(csv, "{:.3},{a},{b},{c},{e}", q.speed);
-        for s in &q.success {
-            let _ = write!(csv, ",{s:.2}");
+    for ([[a, b], [c, e]], v, success) in rows {
+        let _ = write!(csv, "{v:.3},{a},{b},{c},{e}");
+        for x in success {
+            let _ = write!(csv, ",{x:.2}");
         }
         csv.push('\n');
     }
+    csv
+}
+
+/// The gaps of a grid, each once, in the order they first come.
+fn distinct_gaps(points: impl Iterator<Item = [[u32; 2]; 2]>) -> Vec<[[u32; 2]; 2]> {
+    let mut gaps = Vec::new();
+    for g in points {
+        if !gaps.contains(&g) {
+            gaps.push(g);
+        }
+    }
+    gaps
+}
+
+/// Writes `diagnostic.csv` (one row per kick speed, one column per scripted shooter) and
+/// `diagnostic.png` (success against kick speed).
+pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
+    let csv = grid_csv(
+        d.policies.iter().map(|p| p.name()),
+        d.points.iter().map(|q| (q.gap, q.speed, q.success.clone())),
+    );
     write_text(&out.join("diagnostic.csv"), &csv)?;
     let mut plot = LinePlot::new(640, 360)
         .title("Scripted shooters against the kick speed")
         .labels("kick speed (m/s)", "success (%)")
         .y_range(0.0, 100.0);
-    let mut gaps: Vec<[[u32; 2]; 2]> = Vec::new();
-    for q in &d.points {
-        if !gaps.contains(&q.gap) {
-            gaps.push(q.gap);
-        }
-    }
+    let gaps = distinct_gaps(d.points.iter().map(|q| q.gap));
     // Identical curves (the oracle does not look at the image, so a gap leaves it alone; the
     // memory shooter is the reactive one while the ball stays in view) are drawn once, under
     // one label naming them all.
@@ -585,30 +603,19 @@ pub fn fig6_markdown(f: &Fig6, c: &Fig6Config) -> String {
 /// `diagnostic_learners.png`: the learners' success against the kick speed, under each gap of
 /// the grid, with the reactive shooter and the oracle of `d` (the same grid) for reference.
 pub fn write_speed_curves(s: &SpeedCurves, d: &Diagnostic, out: &Path) -> Result<()> {
-    let mut csv =
-        String::from("kick_speed_m_s,gap_start_lo,gap_start_hi,gap_length_lo,gap_length_hi");
-    for c in &s.curves {
-        let _ = write!(csv, ",{}_success_pct", c.state.name());
-    }
-    csv.push('\n');
-    for (i, ([[a, b], [c, e]], v)) in s.points.iter().enumerate() {
-        let _ = write!(csv, "{v:.3},{a},{b},{c},{e}");
-        for curve in &s.curves {
-            let _ = write!(csv, ",{:.2}", curve.success[i]);
-        }
-        csv.push('\n');
-    }
+    let csv = grid_csv(
+        s.curves.iter().map(|c| c.state.name()),
+        s.points
+            .iter()
+            .enumerate()
+            .map(|(i, &(gap, v))| (gap, v, s.curves.iter().map(|c| c.success[i]).collect())),
+    );
     write_text(&out.join("speed_learners.csv"), &csv)?;
     let mut plot = LinePlot::new(640, 360)
         .title("Learners against the kick speed")
         .labels("kick speed (m/s)", "success (%)")
         .y_range(0.0, 100.0);
-    let mut gaps: Vec<[[u32; 2]; 2]> = Vec::new();
-    for (g, _) in &s.points {
-        if !gaps.contains(g) {
-            gaps.push(*g);
-        }
-    }
+    let gaps = distinct_gaps(s.points.iter().map(|&(g, _)| g));
     let mut colours = PLOT_COLOURS.iter().cycle();
     for gap in &gaps {
         let tag = if gap[1] == [0, 0] {
