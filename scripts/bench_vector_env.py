@@ -32,7 +32,7 @@ import numpy.typing as npt
 from gymnasium.vector import SyncVectorEnv
 
 from cvasoccer.envs import SoccerEnv, SoccerVectorEnv
-from cvasoccer.envs._state import native_batch
+from cvasoccer.pipeline import native_batch
 
 SEED_BOUND = 2**63 - 1
 

@@ -6,7 +6,7 @@ from typing import Any, Literal, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskBatch", "TaskEnv", "World", "WorldBatch", "__version__", "check_run_config", "constants", "default_run_config", "default_speed_curves_config", "default_table_config", "default_task_config", "default_world_config", "identify_segments", "read_reproduce_config", "run_config_with_episodes", "run_experiment", "run_speed_curves", "run_table", "split_missing"]
+__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskBatch", "TaskEnv", "World", "WorldBatch", "__version__", "check_run_config", "constants", "default_run_config", "default_speed_curves_config", "default_table_config", "default_task_config", "default_world_config", "explore_task", "identify_log", "identify_segments", "merge_config", "read_reproduce_config", "run_config_with_episodes", "run_experiment", "run_exploration", "run_speed_curves", "run_table", "split_missing"]
 
 # The spellings each string argument accepts (private: type-checking only).
 _Task = Literal["shoot", "pass"]
@@ -261,6 +261,24 @@ def run_table(name: _Table, seed: int, config_json: str | None = None) -> str: .
 def read_reproduce_config(path: str) -> str: ...
 def default_speed_curves_config() -> str: ...
 def run_speed_curves(config_json: str | None = None, grid_json: str | None = None) -> str: ...
+def merge_config(base_json: str, over_json: str) -> str: ...
+
+_Episode = tuple[npt.NDArray[np.float64], npt.NDArray[np.float32]]
+
+def explore_task(
+    task: _Task,
+    episodes: int,
+    hold: tuple[int, int],
+    seed: int,
+    world_config_json: str | None = None,
+    task_config_json: str | None = None,
+) -> list[_Episode]: ...
+def identify_log(
+    task: _Task, log: list[_Episode], search_json: str | None = None
+) -> list[tuple[_Object, Model]]: ...
+def run_exploration(
+    task: _Task, seed: int, config_json: str | None = None, state: str | None = None
+) -> tuple[list[_Episode], list[tuple[_Object, Model]], npt.NDArray[np.float64] | None]: ...
 
 @final
 class StateBuilder:

@@ -28,7 +28,7 @@ import numpy as np
 
 from cvasoccer import _cvasoccer
 from cvasoccer.errors import ConfigError, InvalidInputError, WorkerError
-from cvasoccer.world import Task, _merge
+from cvasoccer.world import Task, merge_config
 
 if TYPE_CHECKING:
     from cvasoccer.experiments import RunConfig
@@ -177,9 +177,9 @@ def expand(
         if not isinstance(config, Mapping):
             raise InvalidInputError(f"config must be a dict, got {type(config).__name__}")
         try:
-            base = _merge(defaults, _json_value("config", dict(config)))
-        except InvalidInputError as e:
-            raise ConfigError(f"config: {e}") from None
+            base = merge_config(defaults, _json_value("config", dict(config)))
+        except ConfigError as e:
+            raise ConfigError(f"config: {e}", e.field) from None
     trials: list[Trial] = []
     for i, raw in enumerate(points):
         point = _json_value(f"grid point {i}", raw)
@@ -191,9 +191,9 @@ def expand(
             if key in _SPECIAL:
                 continue
             try:
-                merged = _merge(merged, _nest(key, value))
-            except InvalidInputError as e:
-                raise ConfigError(f"{where}: {e}") from None
+                merged = merge_config(merged, _nest(key, value))
+            except ConfigError as e:
+                raise ConfigError(f"{where}: {e}", e.field) from None
         try:
             text = json.dumps(merged)
             if "episodes" in point:

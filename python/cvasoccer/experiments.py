@@ -54,6 +54,7 @@ __all__ = [
     "Table3Config",
     "Table3Result",
     "TrainResult",
+    "check_config",
     "default_run_config",
     "default_table_config",
     "diagnostic",
@@ -397,6 +398,19 @@ def default_run_config() -> RunConfig:
     return cast(RunConfig, json.loads(_cvasoccer.default_run_config()))
 
 
+def check_config(config: Mapping[str, Any] | None = None) -> RunConfig:
+    """The run settings ``config`` merged into the defaults key by key and checked as a run checks
+    them before it starts: every field filled in, enum settings as the Rust side spells them
+    (``"Parsimonious"`` for a given ``"parsimonious"``). A key that is not a setting or a value
+    out of range is a :class:`~cvasoccer.errors.ConfigError` naming it.
+
+    >>> check_config({"search": {"lag_rule": "paper"}})["search"]["lag_rule"]
+    'Paper'
+    """
+    text = config_json(config) or _cvasoccer.default_run_config()
+    return cast(RunConfig, json.loads(_cvasoccer.check_run_config(text)))
+
+
 def with_episodes(config: RunConfig | None, episodes: int) -> RunConfig:
     """The run settings ``config`` (defaults filled in) for ``episodes`` training episodes, with
     the decay schedules of α, ε and the temperature scaled in proportion, so that they end at the
@@ -410,7 +424,7 @@ def with_episodes(config: RunConfig | None, episodes: int) -> RunConfig:
     integral = isinstance(episodes, (int, np.integer)) and not isinstance(episodes, bool)
     if not integral or episodes < 1:
         raise InvalidInputError(f"episodes must be an integer >= 1, got {episodes!r}")
-    merged = config_json(config, default_run_config()) or _cvasoccer.default_run_config()
+    merged = config_json(config) or _cvasoccer.default_run_config()
     return cast(RunConfig, json.loads(_cvasoccer.run_config_with_episodes(merged, int(episodes))))
 
 
@@ -432,7 +446,7 @@ def run(
     With policy selection (``learn.select_every`` > 0), ``train.checks`` holds the validation
     scores (episodes done, success rate) and ``train.kept`` the check whose policy was evaluated.
     """
-    text = _cvasoccer.run_experiment(task, state, seed, config_json(config, default_run_config()))
+    text = _cvasoccer.run_experiment(task, state, seed, config_json(config))
     return cast(RunResult, json.loads(text))
 
 
@@ -475,8 +489,7 @@ def read_config(path: str | os.PathLike[str]) -> ReproduceConfig:
 
 
 def _table(name: Table, seed: int, config: Mapping[str, Any] | None) -> Any:
-    defaults: dict[str, Any] = json.loads(_cvasoccer.default_table_config(name))
-    return json.loads(_cvasoccer.run_table(name, seed, config_json(config, defaults)))
+    return json.loads(_cvasoccer.run_table(name, seed, config_json(config)))
 
 
 def table1(seed: int = 0, config: Table1Config | None = None) -> Table1Result:
@@ -531,9 +544,7 @@ def speed_curves(
     (default: all five, trained in the anticipation setting, run seed 1), scored greedily at every
     point of the diagnostic's grid ``grid`` over ``trials`` episodes each, to set beside
     :func:`diagnostic`'s scripted shooters on the same grid."""
-    defaults: dict[str, Any] = json.loads(_cvasoccer.default_speed_curves_config())
-    grid_defaults: dict[str, Any] = json.loads(_cvasoccer.default_table_config("diagnostic"))
-    text = _cvasoccer.run_speed_curves(config_json(config, defaults), config_json(grid, grid_defaults))
+    text = _cvasoccer.run_speed_curves(config_json(config), config_json(grid))
     return cast(SpeedCurvesResult, json.loads(text))
 
 
@@ -599,7 +610,7 @@ def sweep(
     >>> sweep({"learn.episodez": [1, 2]}, seeds=[1], out="unused")
     Traceback (most recent call last):
     ...
-    cvasoccer.errors.ConfigError: grid point 0 {'learn.episodez': 1}: unknown config field 'learn.episodez'
+    cvasoccer.errors.ConfigError: grid point 0 {'learn.episodez': 1}: invalid config: unknown setting `learn.episodez`
     """
     if not isinstance(retries, int) or isinstance(retries, bool) or retries < 0:
         raise InvalidInputError(f"retries must be an integer >= 0, got {retries!r}")

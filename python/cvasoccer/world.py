@@ -14,7 +14,6 @@ fields you change, nested as in the default.
 
 from __future__ import annotations
 
-import copy
 import json
 from collections.abc import Mapping
 from typing import Any, Literal
@@ -65,39 +64,23 @@ def default_task_config(kind: Task = "shoot") -> dict[str, Any]:
     return cfg
 
 
-def _variant(v: Any) -> str | None:
-    """The variant name of a serialised Rust enum value (``{"KMeans": {...}}``), else None."""
-    if isinstance(v, dict) and len(v) == 1:
-        (name,) = v
-        if isinstance(name, str) and name[:1].isupper():
-            return name
-    return None
+def merge_config(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    """``over`` merged into ``base`` key by key by the native merge, the one every config of the
+    package goes through: a nested setting left out keeps its value in ``base``, an enum setting
+    of another variant (``{"k_means": {...}}`` for ``{"Bins": {...}}``) replaces it whole, a
+    variant may be spelt in snake_case; a key ``base`` lacks is a :class:`ConfigError` naming
+    its path (``field``)."""
+    merged: dict[str, Any] = json.loads(_cvasoccer.merge_config(json.dumps(base), json.dumps(over)))
+    return merged
 
 
-def _merge(base: dict[str, Any], over: dict[str, Any], path: str = "") -> dict[str, Any]:
-    out = copy.deepcopy(base)
-    for k, v in over.items():
-        if k not in out:
-            raise InvalidInputError(f"unknown config field {path + k!r}")
-        old, new = _variant(out[k]), _variant(v)
-        if old is not None and new is not None and old != new:
-            # Another variant of an enum setting (say k-means instead of bins) replaces the
-            # default whole; the native side checks its fields.
-            out[k] = copy.deepcopy(v)
-        elif isinstance(out[k], dict) and isinstance(v, dict):
-            out[k] = _merge(out[k], v, f"{path}{k}.")
-        else:
-            out[k] = v
-    return out
-
-
-def config_json(config: Mapping[str, Any] | None, defaults: Mapping[str, Any]) -> str | None:
-    """Validates field names against ``defaults`` and serialises ``config`` for the native side."""
+def config_json(config: Mapping[str, Any] | None) -> str | None:
+    """``config`` as JSON for the native side, which merges it into its defaults and checks it."""
     if config is None:
         return None
-    if not isinstance(config, dict):
+    if not isinstance(config, Mapping):
         raise InvalidInputError(f"config must be a dict, got {type(config).__name__}")
-    return json.dumps(_merge(dict(defaults), dict(config)))
+    return json.dumps(dict(config))
 
 
 def _action(name: str, a: Any) -> int:
@@ -116,7 +99,7 @@ class World:
     """
 
     def __init__(self, config: dict[str, Any] | None = None, seed: int = 0) -> None:
-        self._native = _cvasoccer.World(config_json(config, default_config()), seed)
+        self._native = _cvasoccer.World(config_json(config), seed)
 
     def reset(self, seed: int = 0) -> None:
         """Back to the start state; ``seed`` drives the start jitter and the camera noise."""
@@ -194,7 +177,7 @@ class WorldBatch:
     def __init__(self, n: int, config: dict[str, Any] | None = None, seed: int = 0) -> None:
         if n < 1:
             raise InvalidInputError(f"n must be >= 1, got {n}")
-        self._native = _cvasoccer.WorldBatch(n, config_json(config, default_config()), seed)
+        self._native = _cvasoccer.WorldBatch(n, config_json(config), seed)
         self.n = n
 
     def __len__(self) -> int:

@@ -22,15 +22,17 @@ from cvasoccer.envs import (
     FLAG_PREDICTED,
     FLAG_SEEN,
     OBJECTS,
+    ENV_DEFAULTS,
     EnvOptions,
     PassEnv,
     ShootEnv,
     SoccerEnv,
-    StateTracker,
+    SoccerVectorEnv,
+    StateBuilder,
     explore,
     identify_objects,
 )
-from cvasoccer.envs._state import ACTION_INPUTS, OBJECT_FLAGS, OBJECT_SLICES
+from cvasoccer.pipeline import ACTION_INPUTS, OBJECT_FLAGS, OBJECT_SLICES
 from cvasoccer.envs.parallel import AGENTS, SoccerParallelEnv
 
 # Small exploration so that building a "state" environment stays fast.
@@ -221,20 +223,22 @@ def test_render_returns_the_learner_frame() -> None:
 
 
 def test_task_envs_take_every_keyword_setting_of_soccer_env() -> None:
-    # EnvOptions types the keywords ShootEnv and PassEnv pass on: it must name exactly the
-    # keyword-only settings of SoccerEnv, with the same annotations.
-    params = inspect.signature(SoccerEnv.__init__).parameters
-    hints = typing.get_type_hints(SoccerEnv.__init__)
-    keywords = {k: hints[k] for k, p in params.items() if p.kind is p.KEYWORD_ONLY}
-    assert typing.get_type_hints(EnvOptions) == keywords
+    # EnvOptions is the one list of keyword settings: ENV_DEFAULTS gives each a default, and
+    # every environment takes exactly those.
+    assert set(typing.get_type_hints(EnvOptions)) == set(ENV_DEFAULTS)
+    for env_class in (SoccerEnv, ShootEnv, PassEnv, SoccerVectorEnv):
+        params = inspect.signature(env_class.__init__).parameters
+        assert [p.kind for p in params.values()][-1] is inspect.Parameter.VAR_KEYWORD
     env = PassEnv(
         "state", coast_steps=4, explore_hold=(1, 3), explore_episodes=8, max_lag=3
     )
     assert (env.task, env.learner, env.observation_mode) == ("pass", 1, "state")
     assert env.models is not None and env.models["ball"].search_lag <= 3
     assert ShootEnv(task_config={"max_steps": 9}).max_steps == 9
-    with pytest.raises(TypeError, match="coast_step"):
+    with pytest.raises(TypeError, match="ShootEnv.*'coast_step'"):
         ShootEnv(coast_step=4)  # type: ignore[call-arg]
+    with pytest.raises(TypeError, match="SoccerVectorEnv.*'modles'"):
+        SoccerVectorEnv(2, modles={})  # type: ignore[call-arg]
 
 
 def test_bad_arguments_raise_clear_errors() -> None:
@@ -244,7 +248,7 @@ def test_bad_arguments_raise_clear_errors() -> None:
         SoccerEnv("shoot", "pixels")
     with pytest.raises(cvasoccer.InvalidInputError, match="render_mode"):
         SoccerEnv("shoot", render_mode="human")
-    with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
+    with pytest.raises(cvasoccer.InvalidInputError, match="unknown setting"):
         SoccerEnv("shoot", world_config={"camera": {"colour": 3}})
     env = SoccerEnv("shoot")
     env.reset(seed=0)
@@ -264,7 +268,7 @@ def test_state_matches_estimators_fed_by_hand(
     m = models[task]
     state = SoccerEnv(task, "state", models=m, max_state_dims=3, coast_steps=coast)
     feats = SoccerEnv(task, "features")
-    tracker = StateTracker(OBJECTS[task], m, max_state_dims=3, coast_steps=coast)
+    tracker = StateBuilder(OBJECTS[task], m, max_state_dims=3, coast_steps=coast)
     dims = [min(m[o].order, 3) for o in OBJECTS[task]]
     assert tracker.dims == tuple(dims)
     assert state.observation_space.shape == (sum(dims) + len(dims),)
@@ -322,17 +326,17 @@ def test_tracker_takes_the_experiments_coasting_default_and_checks_it(
     models: dict[str, dict[str, cvasoccer.Model]],
 ) -> None:
     default = cvasoccer.experiments.default_run_config()["learn"]["coast_steps"]
-    assert StateTracker(OBJECTS["shoot"], models["shoot"]).coast_steps == default
+    assert StateBuilder(OBJECTS["shoot"], models["shoot"]).coast_steps == default
     for bad in (-1, 2.5, True, "3", float("nan")):
         with pytest.raises(cvasoccer.InvalidInputError, match="coast_steps"):
-            StateTracker(OBJECTS["shoot"], models["shoot"], coast_steps=bad)  # type: ignore[arg-type]
+            StateBuilder(OBJECTS["shoot"], models["shoot"], coast_steps=bad)  # type: ignore[arg-type]
 
 
 def test_tracker_holds_the_last_seen_state_and_checks_its_input(
     models: dict[str, dict[str, cvasoccer.Model]],
 ) -> None:
     m = models["shoot"]
-    tracker = StateTracker(OBJECTS["shoot"], m, max_state_dims=2, coast_steps=0, hold_steps=3)
+    tracker = StateBuilder(OBJECTS["shoot"], m, max_state_dims=2, coast_steps=0, hold_steps=3)
     assert tracker.hold_steps == 3
     feats = SoccerEnv("shoot", "features")
     f, _ = feats.reset(seed=2)
@@ -357,11 +361,11 @@ def test_tracker_holds_the_last_seen_state_and_checks_its_input(
             assert s[goal.stop] == FLAG_LOST and not s[goal].any()
     for bad in (-1, 1.5, True):
         with pytest.raises(cvasoccer.InvalidInputError, match="hold_steps"):
-            StateTracker(OBJECTS["shoot"], m, hold_steps=bad)  # type: ignore[arg-type]
+            StateBuilder(OBJECTS["shoot"], m, hold_steps=bad)  # type: ignore[arg-type]
     with pytest.raises(cvasoccer.InvalidInputError, match="no model for \\['goal', 'robot'\\]"):
-        StateTracker(OBJECTS["shoot"], {"ball": m["ball"]})
+        StateBuilder(OBJECTS["shoot"], {"ball": m["ball"]})
     with pytest.raises(cvasoccer.InvalidInputError, match="goal model must have 2 inputs and 11"):
-        StateTracker(OBJECTS["shoot"], {"ball": m["ball"], "goal": m["ball"], "robot": m["robot"]})
+        StateBuilder(OBJECTS["shoot"], {"ball": m["ball"], "goal": m["ball"], "robot": m["robot"]})
     with pytest.raises(cvasoccer.ShapeError, match="features must have 23 values, got 22"):
         tracker.push(u, f[:22])
     with pytest.raises(cvasoccer.ShapeError, match="u must have 2 values, got 3"):
@@ -373,7 +377,7 @@ def test_tracker_holds_the_last_seen_state_and_checks_its_input(
 
 
 def test_current_tracker_is_the_baselines_vector() -> None:
-    tracker = StateTracker.current(OBJECTS["pass"], hold_steps=2)
+    tracker = StateBuilder.current(OBJECTS["pass"], hold_steps=2)
     assert tracker.dims == (4, 5) and tracker.dim == 11
     feats = SoccerEnv("pass", "features")
     f, _ = feats.reset(seed=1)
@@ -388,7 +392,7 @@ def test_current_tracker_is_the_baselines_vector() -> None:
     hidden[OBJECT_FLAGS["ball"]] = 0.0
     flags = [tracker.push(ACTION_INPUTS[0], hidden)[4] for _ in range(3)]
     assert flags == [FLAG_PREDICTED, FLAG_PREDICTED, FLAG_LOST]
-    goal = StateTracker.current(OBJECTS["shoot"])
+    goal = StateBuilder.current(OBJECTS["shoot"])
     assert goal.dims == (4, 3, 5)  # the goal's centre and area; the passer's five
 
 

@@ -46,10 +46,10 @@ def test_a_bad_setting_is_a_config_error_naming_its_field() -> None:
     assert type(e) is errors.ConfigError and isinstance(e, ValueError)
     assert e.field == "learn.eval_trials"
     assert str(e) == "invalid config `learn.eval_trials`: must be > 0"
-    # A key that is not a setting: the message names it; there is no field to name.
+    # A key that is not a setting: the message and the field name its path.
     with pytest.raises(errors.ConfigError, match="unknown setting `learn.episodez`") as unknown:
         _cvasoccer.check_run_config(json.dumps({"learn": {"episodez": 1}}))
-    assert unknown.value.field is None
+    assert unknown.value.field == "learn.episodez"
     # The field survives a process boundary (a sweep's pool pickles the trial's error).
     back = pickle.loads(pickle.dumps(e))
     assert type(back) is errors.ConfigError

@@ -69,7 +69,7 @@ def test_baseline_has_no_models() -> None:
 def test_bad_arguments() -> None:
     with pytest.raises(cvasoccer.InvalidInputError, match="task"):
         ex.run("dribble", "cva")  # type: ignore[arg-type]
-    with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
+    with pytest.raises(cvasoccer.InvalidInputError, match="unknown setting"):
         ex.run("shoot", "cva", config={"learn": {"episodez": 1}})  # type: ignore[arg-type]
     with pytest.raises(cvasoccer.ConfigError, match="eval_trials"):
         ex.run("shoot", "cva", config={"learn": {"eval_trials": 0}})
@@ -88,7 +88,7 @@ def test_with_episodes_scales_the_schedules_and_keeps_the_rest() -> None:
     for bad in (0, -5, 2.5, True):
         with pytest.raises(cvasoccer.InvalidInputError, match="episodes must be an integer >= 1"):
             ex.with_episodes(None, bad)  # type: ignore[arg-type]
-    with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
+    with pytest.raises(cvasoccer.InvalidInputError, match="unknown setting"):
         ex.with_episodes({"learn": {"episodez": 1}}, 10)  # type: ignore[arg-type]
 
 

@@ -244,11 +244,15 @@ def test_from_json_rejects_a_model_whose_parts_do_not_fit() -> None:
 
 def test_ctrl_c_interrupts_identify() -> None:
     import _thread
+    import signal
     import threading
 
     rng = np.random.default_rng(3)
     u = rng.choice([-1.0, 0.0, 1.0], size=(1_000_000, 2))
     y = rng.normal(size=(1_000_000, 11)) + np.cumsum(u, axis=0)[:, :1] * 0.01
+    # A process started in the background inherits SIGINT ignored, and interrupt_main then does
+    # nothing: install Python's own handler for the test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.05, _thread.interrupt_main)
     timer.start()
     try:
@@ -258,3 +262,4 @@ def test_ctrl_c_interrupts_identify() -> None:
             cvasoccer.identify(u, y, order_rule="simulation")
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)

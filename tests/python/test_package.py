@@ -16,7 +16,7 @@ def test_error_hierarchy() -> None:
 
 def test_the_shared_constants_come_from_the_native_module() -> None:
     from cvasoccer import _cvasoccer
-    from cvasoccer.envs import _state
+    from cvasoccer import pipeline as _state
 
     native = _cvasoccer.constants()
     # The paper's 7 actions (v, φ) in index order, and 23 feature names, as Rust defines them.

@@ -244,12 +244,12 @@ def test_bad_input_is_refused_before_anything_runs(
     out = tmp_path / "out"
     with pytest.raises(cvasoccer.ConfigError, match="'learn.episodez'"):
         ex.sweep({"learn.episodez": [1, 2]}, SEEDS, out)
-    with pytest.raises(cvasoccer.ConfigError, match="'explore.holds'"):
+    with pytest.raises(cvasoccer.ConfigError, match="`explore.holds`"):
         ex.sweep([{"learn.eval_trials": 5}, {"explore": {"holds": [2, 8]}}], SEEDS, out)
     # A value a run refuses, found by the run's own checks.
     with pytest.raises(cvasoccer.ConfigError, match="learn.eval_trials"):
         ex.sweep({"learn.eval_trials": [5, 0]}, SEEDS, out)
-    with pytest.raises(cvasoccer.ConfigError, match="config: unknown config field 'lern'"):
+    with pytest.raises(cvasoccer.ConfigError, match="config: invalid config: unknown setting `lern`"):
         ex.sweep({"learn.eval_trials": [5]}, SEEDS, out, config={"lern": {}})  # type: ignore[arg-type]
     empty: tuple[dict[str, list[int]], list[Config]] = ({}, [])
     for grid in empty:

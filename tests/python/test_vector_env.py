@@ -22,7 +22,7 @@ from gymnasium.wrappers.vector import RecordEpisodeStatistics
 import cvasoccer
 from cvasoccer import _cvasoccer
 from cvasoccer.envs import OBJECTS, SoccerEnv, SoccerVectorEnv, EnvOptions, explore, identify_objects
-from cvasoccer.envs._state import native_batch, native_task
+from cvasoccer.pipeline import native_batch, native_task
 
 MODES = [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP, AutoresetMode.DISABLED]
 OBSERVATIONS = ["features", "image", "state"]
@@ -388,7 +388,7 @@ def test_task_batch_bad_input_raises_clear_errors() -> None:
 
 _DIGEST = """
 import hashlib, numpy as np
-from cvasoccer.envs._state import native_batch
+from cvasoccer.pipeline import native_batch
 n, steps = 6, 40
 rng = np.random.default_rng(4)
 acts = rng.integers(0, 7, size=(steps, n))

@@ -91,7 +91,7 @@ def test_config_overrides_and_errors() -> None:
     assert world.frame(1).shape == (60, 80, 3)
     with pytest.raises(cvasoccer.ConfigError, match="width"):
         cvasoccer.World({"camera": {"width": 0}})
-    with pytest.raises(cvasoccer.InvalidInputError, match="unknown config field"):
+    with pytest.raises(cvasoccer.InvalidInputError, match="unknown setting"):
         cvasoccer.World({"camera": {"widht": 80}})
     # The native constructors name an unknown key too (they used to ignore it).
     with pytest.raises(cvasoccer.ConfigError, match="unknown setting `camera.widht`"):

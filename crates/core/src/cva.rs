@@ -78,9 +78,11 @@ pub enum GainMethod {
     /// reading; exact when μ is the steady-state Kalman state). If A − K C is not stable, the
     /// Riccati gain is taken instead.
     #[default]
+    #[serde(alias = "regression")]
     Regression,
     /// K from the stabilising solution of the Riccati equation of (A, C, Q, S, R)
     /// ([`crate::kalman::dare`]), as SIPPY's CVA does.
+    #[serde(alias = "riccati")]
     Riccati,
 }
 

@@ -226,10 +226,13 @@ pub enum Centring {
     /// Centre a channel only when its mean differs from zero by more than three standard errors
     /// (long-run variance of an AR(1) fit to the channel).
     #[default]
+    #[serde(alias = "auto")]
     Auto,
     /// Centre every channel on its sample mean.
+    #[serde(alias = "always")]
     Always,
     /// Centre no channel (SIPPY's and MATLAB's default without `detrend`).
+    #[serde(alias = "never")]
     Never,
 }
 

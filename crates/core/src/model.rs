@@ -46,8 +46,10 @@ pub enum CvaMethod {
     /// Larimore's CVA for systems with inputs: the future inputs are projected out of past and
     /// future before the CCA (conditional covariances Σpp|uf, Σpf|uf, Σff|uf).
     #[default]
+    #[serde(alias = "future_inputs_removed")]
     FutureInputsRemoved,
     /// The paper's steps 1–5 literally: CCA of p(t) and f(t).
+    #[serde(alias = "paper_literal")]
     PaperLiteral,
 }
 
@@ -56,8 +58,10 @@ pub enum CvaMethod {
 pub enum EstimatorKind {
     /// The recursive Kalman predictor of the innovation form (infinite memory).
     #[default]
+    #[serde(alias = "kalman")]
     Kalman,
     /// The paper's finite-window estimate μ(t) = J p(t) over the last l samples.
+    #[serde(alias = "window")]
     Window,
 }
 
@@ -71,8 +75,10 @@ fn out_of_range(x: &[f64]) -> bool {
 pub enum X0Form {
     /// The Kalman predictor's: x(0) for [`StateSpaceModel::predict`]-like use.
     #[default]
+    #[serde(alias = "predictor")]
     Predictor,
     /// The noise-free simulation's: x(0) for [`StateSpaceModel::simulate`].
+    #[serde(alias = "simulation")]
     Simulation,
 }
 

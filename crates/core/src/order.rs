@@ -69,10 +69,13 @@ pub const DEFAULT_MAX_ORDER: usize = 10;
 pub enum Criterion {
     /// Akaike: N·log|R̂| + 2λ (the paper).
     #[default]
+    #[serde(alias = "aic")]
     Aic,
     /// Corrected AIC: AIC + 2λ(λ+1)/(N − λ − 1) (infinite when N ≤ λ + 1).
+    #[serde(alias = "aicc")]
     Aicc,
     /// Schwarz: N·log|R̂| + λ·ln N.
+    #[serde(alias = "bic")]
     Bic,
 }
 
@@ -81,8 +84,10 @@ pub enum Criterion {
 pub enum ParamCount {
     /// Larimore's count for the innovation form: n(2q+m) + qm + q(q+1)/2.
     #[default]
+    #[serde(alias = "larimore")]
     Larimore,
     /// Every entry of Θ = [A B; C D] and of the symmetric R̂: (n+q)(n+m) + q(q+1)/2.
+    #[serde(alias = "full")]
     Full,
 }
 
@@ -132,11 +137,14 @@ impl Criterion {
 pub enum LagRule {
     /// All lags on a common sample, global minimum of the criterion over (l, n).
     #[default]
+    #[serde(alias = "common_sample")]
     CommonSample,
     /// The paper's rule: increase l until log|R̂| < 0 or the criterion stops decreasing.
+    #[serde(alias = "paper")]
     Paper,
     /// The smallest lag whose log|R̂| is within q·[`SearchParams::lag_tolerance`] of the best
     /// lag's, all lags on a common sample (see the module documentation).
+    #[serde(alias = "parsimonious")]
     Parsimonious,
 }
 
@@ -147,10 +155,13 @@ pub enum PastRule {
     /// p = f = the VARX order that minimises AIC over p = 1..=[`SearchParams::max_past`]
     /// (capped by the data), the CVA literature's long-past rule.
     #[default]
+    #[serde(alias = "arx")]
     Arx,
     /// The lag search's own fit: p = the chosen lag l (the paper's model).
+    #[serde(alias = "search")]
     Search,
     /// A fixed past length p (horizon f = p unless [`SearchParams::horizon`] fixes it).
+    #[serde(alias = "fixed")]
     Fixed(usize),
 }
 
@@ -164,12 +175,15 @@ pub enum OrderRule {
     /// by the inputs, and BIC, unlike AIC, is consistent for the order. Without inputs the lag
     /// search's order is kept, as under [`OrderRule::Simulation`].
     #[default]
+    #[serde(alias = "innovation")]
     Innovation,
     /// AIC of the noise-free simulation error on the state fit's own data,
     /// N·ln V_n + 2n(q + m), V_n the mean squared simulation error per standardised output
     /// (SIPPY's criterion for its subspace methods). It sees only the modes the inputs excite.
+    #[serde(alias = "simulation")]
     Simulation,
     /// The lag search's order n* (the paper's AIC on log|R̂| at the chosen lag).
+    #[serde(alias = "search")]
     Search,
 }
 

@@ -16,10 +16,13 @@ use cvasoccer_sim::vision::{BALL_DIM, Features, GOAL_DIM, ROBOT_DIM};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Object {
     /// The ball: (cx, cy, area, radius).
+    #[serde(alias = "ball")]
     Ball,
     /// The goal: 4 corners, centre, area.
+    #[serde(alias = "goal")]
     Goal,
     /// The other robot: (cx, cy, area, width, height).
+    #[serde(alias = "robot")]
     Robot,
 }
 
@@ -142,16 +145,22 @@ impl StateKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum QuantizerKind {
     /// Per-dimension bins at quantiles of the exploration data (the baseline scheme).
+    #[serde(alias = "bins")]
     Bins(BinConfig),
     /// Vector quantisation: k-means codewords on the standardised exploration vectors.
+    #[serde(alias = "k_means")]
     KMeans(KMeansConfig),
     /// Tile coding with a linear Q function.
+    #[serde(alias = "tiles")]
     Tiles(TileConfig),
     /// One k-means codebook per observed object; the state is the tuple of codewords.
+    #[serde(alias = "per_object")]
     PerObject(cvasoccer_core::rl::objects::ObjectKMeansConfig),
     /// Per-object quantile bins on the leading dimensions of each object, plus "out of view".
+    #[serde(alias = "object_bins")]
     ObjectBins(cvasoccer_core::rl::objects::ObjectBinsConfig),
     /// One scheme per task.
+    #[serde(alias = "by_task")]
     ByTask {
         /// The shooting task's scheme.
         shoot: Box<QuantizerKind>,

@@ -15,6 +15,12 @@ const TRAIN_STREAM: u64 = 2 << 40;
 pub(crate) const EVAL_STREAM: u64 = 3 << 40;
 const SELECT_STREAM: u64 = 4 << 40;
 
+/// The seed of the first exploration episode of run `seed` (episode i starts from this + i).
+#[must_use]
+pub const fn exploration_seed(seed: u64) -> u64 {
+    seed | EXPLORE_STREAM
+}
+
 /// The seed of the first evaluation episode of run `seed` (episode i starts from this + i).
 #[must_use]
 pub const fn evaluation_seed(seed: u64) -> u64 {
@@ -49,7 +55,7 @@ pub fn explore_and_identify(
     task: TaskKind,
     seed: u64,
 ) -> Result<(ExplorationLog, ObjectModels)> {
-    let log = explore(&config.soccer, &config.task(task), &config.explore, seed | EXPLORE_STREAM)?;
+    let log = explore(&config.soccer, &config.task(task), &config.explore, exploration_seed(seed))?;
     let models = identify_objects(&log, Object::observed_in(task), &config.search)?;
     Ok((log, models))
 }
@@ -98,6 +104,21 @@ impl std::fmt::Debug for Trained {
     }
 }
 
+/// The state builder a run of `state` on `task` learns with: its models, dimensions, coasting
+/// and holding as `config.learn` sets them for that state kind.
+#[must_use]
+pub fn run_builder(
+    config: &RunConfig,
+    task: TaskKind,
+    state: StateKind,
+    models: &ObjectModels,
+) -> StateBuilder {
+    let learn = config.learn.for_state(state);
+    let builder = StateBuilder::new(state, task, models, learn.max_state_dims, learn.coast_steps)
+        .coasting(learn.coast_steps);
+    if learn.hold_steps > 0 { builder.holding(learn.hold_steps) } else { builder }
+}
+
 /// Trains a learner of `state` on `task` from an existing exploration log and models.
 pub fn train_learner(
     config: &RunConfig,
@@ -109,12 +130,7 @@ pub fn train_learner(
     cancel: Option<&AtomicBool>,
 ) -> Result<Trained> {
     let learn = &config.learn.for_state(state);
-    let mut builder =
-        StateBuilder::new(state, task, models, learn.max_state_dims, learn.coast_steps)
-            .coasting(learn.coast_steps);
-    if learn.hold_steps > 0 {
-        builder = builder.holding(learn.hold_steps);
-    }
+    let mut builder = run_builder(config, task, state, models);
     let rows = builder.replay(log)?;
     let (mut learner, key) = fit_learner(learn, task, &rows, &builder.blocks(), seed)?;
     let decisions = decisions(&config.learn, key.as_deref());

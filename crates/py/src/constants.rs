@@ -47,5 +47,7 @@ pub fn constants(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     flags.set_item("lost", FLAG_LOST)?;
     d.set_item("flags", flags)?;
     d.set_item("min_segment", MIN_SEGMENT)?;
+    // Run `s` explores from seed `s | explore_stream`.
+    d.set_item("explore_stream", cvasoccer_experiments::exploration_seed(0))?;
     Ok(d)
 }

@@ -139,6 +139,7 @@ pub fn sim_err(e: SimError) -> PyErr {
         SimError::EpisodeOver => InvalidInputError::new_err(message),
         SimError::Cancelled => PyKeyboardInterrupt::new_err(message),
         SimError::Io { path, .. } => file_err(message, path),
+        SimError::Internal(_) => InternalError::new_err(message),
         _ => CvaSoccerError::new_err(message),
     }
 }
@@ -151,9 +152,19 @@ where
 {
     match json {
         None => Ok(T::default()),
-        Some(s) => cvasoccer_sim::config::from_json_checked(s)
-            .map_err(|e| config_err(format!("invalid config: {e}"), None)),
+        Some(s) => parse_config_onto(&T::default(), s),
     }
+}
+
+/// Parses a JSON config merged into `base` key by key (the one merge of the package: Python
+/// sends what the user gave): a nested setting left out keeps its value in `base`; a key that
+/// is not a setting is a `ConfigError` whose `field` is its path.
+pub fn parse_config_onto<T>(base: &T, json: &str) -> PyResult<T>
+where
+    T: serde::de::DeserializeOwned + serde::Serialize,
+{
+    cvasoccer_sim::config::from_json_onto(base, json)
+        .map_err(|e| config_err(format!("invalid config: {}", e.message), e.field.as_deref()))
 }
 
 /// `value` as JSON; a failure is a bug (every result type serialises).

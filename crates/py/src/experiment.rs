@@ -6,17 +6,21 @@ use cvasoccer_experiments::tables::{
     fig6, speed_curves, table1, table2, table3,
 };
 use cvasoccer_experiments::{
-    DiagnosticConfig, Object, RunConfig, StateBuilder as SimStateBuilder, StateKind, diagnose, run,
+    DiagnosticConfig, ExplorationLog, ExploreConfig, LoggedStep, Object, ObjectModels, RunConfig,
+    StateBuilder as SimStateBuilder, StateKind, diagnose, explore, explore_and_identify,
+    identify_objects, run, run_builder,
 };
 use cvasoccer_sim::vision::{FEATURE_DIM, Features};
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use crate::errors::{
-    cancellable, guard, internal_err, parse_config, shape_err, sim_err, to_json, value_err,
+    cancellable, config_err, detached, guard, internal_err, parse_config, parse_config_onto,
+    shape_err, sim_err, to_json, value_err,
 };
 use crate::identify::Model;
-use crate::world::parse_kind;
+use crate::world::{parse_kind, task_configs};
 
 fn parse_state(s: &str) -> PyResult<StateKind> {
     StateKind::from_name(s).ok_or_else(|| {
@@ -266,4 +270,161 @@ impl StateBuilder {
     fn blocks(&self) -> Vec<(usize, usize)> {
         self.inner.blocks()
     }
+}
+
+/// One logged episode as numpy arrays: u (T × 2, float64) and the features (T × 23, float32).
+type EpisodeArrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f32>>);
+
+fn log_arrays<'py>(py: Python<'py>, log: &ExplorationLog) -> PyResult<Vec<EpisodeArrays<'py>>> {
+    log.episodes
+        .iter()
+        .map(|episode| {
+            let t = episode.len();
+            let u: Vec<f64> = episode.iter().flat_map(|s| s.u).collect();
+            let f: Vec<f32> = episode.iter().flat_map(|s| s.features.as_array()).collect();
+            let u = Array2::from_shape_vec((t, 2), u).map_err(|e| internal_err(e.to_string()))?;
+            let f = Array2::from_shape_vec((t, FEATURE_DIM), f)
+                .map_err(|e| internal_err(e.to_string()))?;
+            Ok((u.into_pyarray(py), f.into_pyarray(py)))
+        })
+        .collect()
+}
+
+fn log_of(
+    episodes: &[(PyReadonlyArray2<'_, f64>, PyReadonlyArray2<'_, f32>)],
+) -> PyResult<ExplorationLog> {
+    let mut log = ExplorationLog::default();
+    for (i, (u, f)) in episodes.iter().enumerate() {
+        let (u, f) = (u.as_array(), f.as_array());
+        if u.ncols() != 2 || f.ncols() != FEATURE_DIM || u.nrows() != f.nrows() {
+            return Err(shape_err(format!(
+                "episode {i}: u must be T x 2 and features T x {FEATURE_DIM} with the same T, got \
+                 {:?} and {:?}",
+                u.shape(),
+                f.shape()
+            )));
+        }
+        let steps = u
+            .rows()
+            .into_iter()
+            .zip(f.rows())
+            .map(|(u, f)| {
+                let mut a = [0.0_f32; FEATURE_DIM];
+                a.iter_mut().zip(f.iter()).for_each(|(d, s)| *d = *s);
+                LoggedStep { u: [u[0], u[1]], features: Features::from_array(&a) }
+            })
+            .collect();
+        log.episodes.push(steps);
+    }
+    Ok(log)
+}
+
+fn object_models<'py>(
+    py: Python<'py>,
+    models: ObjectModels,
+) -> PyResult<Vec<(&'static str, Py<Model>)>> {
+    models.models.into_iter().map(|(o, id)| Ok((o.name(), Py::new(py, Model { id })?))).collect()
+}
+
+/// The Rust pipeline's exploration (`explore`): `episodes` episodes of `task` with random actions
+/// held `hold` steps; episode `e` starts with seed `seed + e`. One (u, features) pair per episode.
+#[pyfunction]
+#[pyo3(signature = (task, episodes, hold, seed, world_config_json=None, task_config_json=None))]
+pub fn explore_task<'py>(
+    py: Python<'py>,
+    task: &str,
+    episodes: usize,
+    hold: (u32, u32),
+    seed: u64,
+    world_config_json: Option<&str>,
+    task_config_json: Option<&str>,
+) -> PyResult<Vec<EpisodeArrays<'py>>> {
+    let (soccer, task) = task_configs(task, world_config_json, task_config_json)?;
+    let config = ExploreConfig { episodes, hold: [hold.0, hold.1] };
+    let log = detached(py, || explore(&soccer, &task, &config, seed).map_err(sim_err))?;
+    log_arrays(py, &log)
+}
+
+/// The Rust pipeline's identification (`identify_objects`): one model per object the learner of
+/// `task` observes, from the in-view segments of `log`, with the search settings
+/// `search_json` merged into the experiments' (`RunConfig.search`).
+#[pyfunction]
+#[pyo3(signature = (task, log, search_json=None))]
+pub fn identify_log<'py>(
+    py: Python<'py>,
+    task: &str,
+    log: Vec<(PyReadonlyArray2<'py, f64>, PyReadonlyArray2<'py, f32>)>,
+    search_json: Option<&str>,
+) -> PyResult<Vec<(&'static str, Py<Model>)>> {
+    let kind = parse_kind(task)?;
+    let defaults = RunConfig::default().search;
+    let search = match search_json {
+        Some(json) => parse_config_onto(&defaults, json)?,
+        None => defaults,
+    };
+    let log = log_of(&log)?;
+    let models = detached(py, || {
+        identify_objects(&log, Object::observed_in(kind), &search).map_err(sim_err)
+    })?;
+    object_models(py, models)
+}
+
+/// What run `seed` of `task` under `config_json` explores and identifies before it learns
+/// (`explore_and_identify`): its exploration log and its models; with `state`, also the state
+/// vectors its learner of that kind builds from the log (`run_builder` replayed over it).
+#[pyfunction]
+#[pyo3(signature = (task, seed, config_json=None, state=None))]
+#[allow(clippy::type_complexity)]
+pub fn run_exploration<'py>(
+    py: Python<'py>,
+    task: &str,
+    seed: u64,
+    config_json: Option<&str>,
+    state: Option<&str>,
+) -> PyResult<(
+    Vec<EpisodeArrays<'py>>,
+    Vec<(&'static str, Py<Model>)>,
+    Option<Bound<'py, PyArray2<f64>>>,
+)> {
+    let kind = parse_kind(task)?;
+    let state = state.map(parse_state).transpose()?;
+    let config: RunConfig = parse_config(config_json)?;
+    config.validate().map_err(sim_err)?;
+    let (log, models, rows) = detached(py, || {
+        let (log, models) = explore_and_identify(&config, kind, seed).map_err(sim_err)?;
+        let rows = match state {
+            Some(state) => {
+                Some(run_builder(&config, kind, state, &models).replay(&log).map_err(sim_err)?)
+            }
+            None => None,
+        };
+        Ok((log, models, rows))
+    })?;
+    let rows = rows
+        .map(|rows| {
+            let dim = rows.first().map_or(0, Vec::len);
+            let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+            Array2::from_shape_vec((rows.len(), dim), flat)
+                .map(|a| a.into_pyarray(py))
+                .map_err(|e| internal_err(e.to_string()))
+        })
+        .transpose()?;
+    Ok((log_arrays(py, &log)?, object_models(py, models)?, rows))
+}
+
+/// `over_json` merged into `base_json` key by key, the merge every config of the package goes
+/// through (an enum setting of another variant replaces the default whole; a variant may be spelt
+/// in snake_case); a key of `over_json` that `base_json` lacks is a `ConfigError` naming its path.
+#[pyfunction]
+pub fn merge_config(base_json: &str, over_json: &str) -> PyResult<String> {
+    let parse = |what: &str, text: &str| {
+        serde_json::from_str::<serde_json::Value>(text)
+            .map_err(|e| config_err(format!("invalid config: {what}: {e}"), None))
+    };
+    let mut base = parse("base", base_json)?;
+    let over = parse("over", over_json)?;
+    cvasoccer_sim::config::merge_json(&mut base, &over, "").map_err(|key| {
+        config_err(format!("invalid config: unknown setting `{key}`"), Some(&key))
+    })?;
+    to_json(&base)
 }

@@ -39,6 +39,10 @@ fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(experiment::run_speed_curves, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::default_speed_curves_config, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::read_reproduce_config, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::merge_config, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::explore_task, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::identify_log, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::run_exploration, m)?)?;
     m.add_class::<experiment::StateBuilder>()?;
     Ok(())
 }

@@ -11,7 +11,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{
-    config_err, detached, guard, parse_config, shape_err, sim_err, to_json, value_err,
+    config_err, detached, guard, parse_config, parse_config_onto, shape_err, sim_err, to_json,
+    value_err,
 };
 
 /// Default configuration of the world, cameras and vision, as JSON.
@@ -320,10 +321,9 @@ pub(crate) fn task_configs(
 ) -> PyResult<(SoccerConfig, TaskConfig)> {
     let kind = parse_kind(kind)?;
     let soccer: SoccerConfig = parse_config(world_config_json)?;
-    let mut task: TaskConfig = if task_config_json.is_some() {
-        parse_config(task_config_json)?
-    } else {
-        TaskConfig::of(kind)
+    let mut task = match task_config_json {
+        Some(json) => parse_config_onto(&TaskConfig::of(kind), json)?,
+        None => TaskConfig::of(kind),
     };
     task.kind = kind;
     Ok((soccer, task))

@@ -71,8 +71,10 @@ pub const MAX_IMAGE_SIDE: usize = 4096;
 pub enum NoiseMode {
     /// Clean, exactly reproducible image; draws nothing from the generator.
     #[default]
+    #[serde(alias = "sim")]
     Sim,
     /// Pixel noise, colour jitter, camera vibration and ball eccentricity.
+    #[serde(alias = "real")]
     Real,
 }
 

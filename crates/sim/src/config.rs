@@ -322,7 +322,9 @@ where
 }
 
 /// Merges `over` into `base` key by key; an object of another enum variant replaces the
-/// default whole. Returns the path of the first key of `over` that `base` lacks.
+/// default whole. A variant may be spelt as serialised (`"KMeans"`) or in snake_case
+/// (`"k_means"`): both name the same variant, so `{"tiles": {...}}` changes fields of a default
+/// `{"Tiles": {...}}`. Returns the path of the first key of `over` that `base` lacks.
 pub fn merge_json(
     base: &mut serde_json::Value,
     over: &serde_json::Value,
@@ -339,6 +341,13 @@ pub fn merge_json(
         }
         .map(String::as_str)
     }
+    // The only key of a one-key object: a variant name when the default is a variant.
+    fn only_key(v: &Value) -> Option<&str> {
+        match v {
+            Value::Object(m) if m.len() == 1 => m.keys().next().map(String::as_str),
+            _ => None,
+        }
+    }
     let (Value::Object(b), Value::Object(o)) = (&mut *base, over) else {
         *base = over.clone();
         return Ok(());
@@ -348,8 +357,13 @@ pub fn merge_json(
         let Some(slot) = b.get_mut(key) else {
             return Err(path);
         };
-        match (variant(slot), variant(v)) {
-            (Some(old), Some(new)) if old != new => *slot = v.clone(),
+        match (variant(slot).map(str::to_owned), only_key(v)) {
+            (Some(old), Some(new)) if old == new => merge_json(slot, v, &path)?,
+            (Some(old), Some(new)) if same_variant(&old, new) => {
+                let inner = &v[new];
+                merge_json(&mut slot[old.as_str()], inner, &format!("{path}.{new}"))?;
+            }
+            (Some(_), Some(_)) => *slot = v.clone(),
             _ if slot.is_object() && v.is_object() => merge_json(slot, v, &path)?,
             _ => *slot = v.clone(),
         }
@@ -357,16 +371,72 @@ pub fn merge_json(
     Ok(())
 }
 
-/// Settings of type `T` from JSON: fields left out take `T`'s defaults, and a key that is not a
-/// setting is an error naming its path (a typo would otherwise be ignored silently).
+/// Whether two spellings name the same enum variant: `KMeans`, `k_means` and `kmeans` do.
+#[must_use]
+pub fn same_variant(a: &str, b: &str) -> bool {
+    let fold = |s: &str| -> String {
+        s.chars().filter(|&c| c != '_').map(|c| c.to_ascii_lowercase()).collect()
+    };
+    fold(a) == fold(b)
+}
+
+/// Why settings given as JSON were refused: the path of the setting when one is to blame.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct JsonConfigError {
+    /// The setting's path (`learn.episodez`) for a key that is not a setting.
+    pub field: Option<String>,
+    /// What is wrong, naming the setting.
+    pub message: String,
+}
+
+impl std::fmt::Display for JsonConfigError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for JsonConfigError {}
+
+/// Settings of type `T` from JSON merged into `base` key by key ([`merge_json`]): a nested
+/// setting left out keeps its value in `base` (not the bare default of its type), a key that
+/// is not a setting is an error naming its path.
 ///
 /// # Errors
-/// The JSON error, or ``unknown setting `path` ``.
+/// The JSON error, ``unknown setting `path` ``, or ``path: what is wrong`` for a wrong value
+/// (`field` is the path in both).
+pub fn from_json_onto<T: Serialize + serde::de::DeserializeOwned>(
+    base: &T,
+    text: &str,
+) -> std::result::Result<T, JsonConfigError> {
+    let plain = |message: String| JsonConfigError { field: None, message };
+    let given: serde_json::Value = serde_json::from_str(text).map_err(|e| plain(e.to_string()))?;
+    if !given.is_object() {
+        return Err(plain("the settings must be a JSON object".into()));
+    }
+    let mut merged = serde_json::to_value(base).map_err(|e| plain(e.to_string()))?;
+    merge_json(&mut merged, &given, "").map_err(|key| JsonConfigError {
+        message: format!("unknown setting `{key}`"),
+        field: Some(key),
+    })?;
+    serde_path_to_error::deserialize(merged).map_err(|e| {
+        let path = e.path().to_string();
+        let field = (path != ".").then_some(path);
+        let message = match &field {
+            Some(p) => format!("{p}: {}", e.inner()),
+            None => e.inner().to_string(),
+        };
+        JsonConfigError { field, message }
+    })
+}
+
+/// Settings of type `T` from JSON: fields left out take `T`'s defaults ([`from_json_onto`]
+/// onto `T::default()`), and a key that is not a setting is an error naming its path (a typo
+/// would otherwise be ignored silently).
+///
+/// # Errors
+/// As [`from_json_onto`].
 pub fn from_json_checked<T: Serialize + serde::de::DeserializeOwned + Default>(
     text: &str,
 ) -> std::result::Result<T, String> {
-    let given: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
-    let mut base = serde_json::to_value(T::default()).map_err(|e| e.to_string())?;
-    merge_json(&mut base, &given, "").map_err(|key| format!("unknown setting `{key}`"))?;
-    serde_json::from_value(given).map_err(|e| e.to_string())
+    from_json_onto(&T::default(), text).map_err(|e| e.message)
 }

@@ -27,6 +27,9 @@ pub enum Error {
     /// A file could not be written or read.
     #[error("i/o error on {path}: {message}")]
     Io { path: String, message: String },
+    /// Something that cannot fail did (a value of ours that does not serialise): a bug.
+    #[error("internal error (a bug, please report it): {0}")]
+    Internal(String),
 }
 
 /// `Result` with this crate's [`Error`].

@@ -156,10 +156,13 @@ impl Eye {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Viewers {
     /// Both robots (what the Python `World` does).
+    #[serde(alias = "all")]
     All,
     /// Only robot i (a learner that alone needs its eyes: half the rendering).
+    #[serde(alias = "only")]
     Only(usize),
     /// No camera (physics only).
+    #[serde(alias = "none")]
     None,
 }
 
@@ -381,8 +384,7 @@ impl SoccerSnapshot {
     /// [`Error::InvalidConfig`] when the world took more than
     /// [`crate::world::MAX_JOURNAL_STEPS`] steps since its last reset.
     pub fn to_json(&self) -> Result<String> {
-        let fail =
-            |e: serde_json::Error| Error::Io { path: "snapshot".into(), message: e.to_string() };
+        let fail = |e: serde_json::Error| Error::Internal(format!("serialising a snapshot: {e}"));
         let record = SoccerRecord {
             world: self.world.record()?,
             camera: self.camera.clone(),

@@ -27,10 +27,13 @@ use crate::scene::Pose2;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Drive {
     /// v = −1.
+    #[serde(alias = "backward")]
     Backward,
     /// v = 0.
+    #[serde(alias = "stopped")]
     Stopped,
     /// v = +1.
+    #[serde(alias = "forward")]
     Forward,
 }
 
@@ -38,10 +41,13 @@ pub enum Drive {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Steer {
     /// φ = −1: front wheels turned right (clockwise), rear wheels left.
+    #[serde(alias = "right")]
     Right,
     /// φ = 0.
+    #[serde(alias = "straight")]
     Straight,
     /// φ = +1: front wheels turned left (counter-clockwise), rear wheels right.
+    #[serde(alias = "left")]
     Left,
 }
 
@@ -52,18 +58,25 @@ pub enum Steer {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Action {
     /// v = 0, φ = 0.
+    #[serde(alias = "stop")]
     Stop,
     /// v = +1, φ = +1.
+    #[serde(alias = "forward_left")]
     ForwardLeft,
     /// v = +1, φ = 0.
+    #[serde(alias = "forward")]
     Forward,
     /// v = +1, φ = −1.
+    #[serde(alias = "forward_right")]
     ForwardRight,
     /// v = −1, φ = +1 (wheels left; the heading turns clockwise, see the module docs).
+    #[serde(alias = "backward_left")]
     BackwardLeft,
     /// v = −1, φ = 0.
+    #[serde(alias = "backward")]
     Backward,
     /// v = −1, φ = −1 (wheels right; the heading turns counter-clockwise).
+    #[serde(alias = "backward_right")]
     BackwardRight,
 }
 

@@ -44,8 +44,10 @@ use crate::world::{NUM_ROBOTS, PASSER, SHOOTER, StepEvents};
 pub enum TaskKind {
     /// Shoot the rolling ball into the goal (learner: shooter).
     #[default]
+    #[serde(alias = "shoot")]
     Shoot,
     /// Pass the ball to the shooter (learner: passer).
+    #[serde(alias = "pass")]
     Pass,
 }
 
@@ -306,10 +308,13 @@ impl TaskConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Outcome {
     /// The task was achieved (goal, or pass received).
+    #[serde(alias = "success")]
     Success,
     /// The ball left play.
+    #[serde(alias = "out_of_play")]
     OutOfPlay,
     /// The step limit was reached.
+    #[serde(alias = "timeout")]
     Timeout,
 }
 

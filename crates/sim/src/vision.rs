@@ -75,12 +75,16 @@ pub const LUT_SIZE: usize = 1 << (3 * LUT_BITS);
 #[repr(u8)]
 pub enum ColourClass {
     /// Anything else.
+    #[serde(alias = "background")]
     Background = 0,
     /// Red: the ball.
+    #[serde(alias = "ball")]
     Ball = 1,
     /// Blue: the goal.
+    #[serde(alias = "goal")]
     Goal = 2,
     /// Yellow: a robot.
+    #[serde(alias = "robot")]
     Robot = 3,
 }
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from cvasoccer.envs._state import (
+from cvasoccer.pipeline import (
     ACTION_INPUTS,
     FLAG_LOST,
     FLAG_PREDICTED,
@@ -28,11 +28,12 @@ from cvasoccer.envs._state import (
     OBJECT_SLICES,
     OBJECTS,
     ExplorationLog,
-    StateTracker,
+    StateBuilder,
     explore,
     identify_objects,
 )
 from cvasoccer.envs.single import (
+    ENV_DEFAULTS,
     EnvOptions,
     PassEnv,
     ShootEnv,
@@ -52,6 +53,7 @@ __all__ = [
     "FLAG_LOST",
     "FLAG_PREDICTED",
     "FLAG_SEEN",
+    "ENV_DEFAULTS",
     "MIN_SEGMENT",
     "OBJECTS",
     "OBJECT_FLAGS",
@@ -63,7 +65,7 @@ __all__ = [
     "SoccerEnv",
     "SoccerParallelEnv",
     "SoccerVectorEnv",
-    "StateTracker",
+    "StateBuilder",
     "explore",
     "feature_space",
     "identify_objects",

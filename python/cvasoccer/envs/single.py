@@ -7,7 +7,7 @@ Observation modes:
 - ``"image"``: the learner's camera frame (H × W × 3 ``uint8``),
 - ``"state"``: the CVA-estimated state (float32): per observed object, its leading state
   estimates followed by its visibility flag (1 seen, 0.5 predicted by the model while out of
-  view for up to ``coast_steps`` steps, 0 lost; see :class:`cvasoccer.envs.StateTracker`). The
+  view for up to ``coast_steps`` steps, 0 lost; see :class:`cvasoccer.envs.StateBuilder`). The
   models come from ``models=`` or, if not given, from an exploration with random held actions
   run when the environment is built.
 
@@ -35,10 +35,10 @@ import numpy.typing as npt
 from gymnasium import spaces
 
 from cvasoccer import _cvasoccer
-from cvasoccer.envs._state import (
+from cvasoccer.pipeline import (
     ACTION_INPUTS,
     OBJECTS,
-    StateTracker,
+    StateBuilder,
     check_task,
     native_task,
     state_models,
@@ -51,6 +51,7 @@ if TYPE_CHECKING:
     from typing_extensions import Unpack
 
 __all__ = [
+    "ENV_DEFAULTS",
     "EnvOptions",
     "SoccerEnv",
     "ShootEnv",
@@ -133,7 +134,7 @@ def action_index(action: Any) -> int:
 class Observer:
     """What one environment copy observes: its features, its frame, or its tracked state."""
 
-    def __init__(self, mode: str, tracker: StateTracker | None) -> None:
+    def __init__(self, mode: str, tracker: StateBuilder | None) -> None:
         self.mode = mode
         self.tracker = tracker
 
@@ -152,37 +153,82 @@ class Observer:
         return self.tracker.push(u, native.features())
 
 
+class EnvOptions(TypedDict, total=False):
+    """The keyword settings of every soccer environment, declared once: :class:`SoccerEnv`,
+    :class:`ShootEnv`, :class:`PassEnv` and :class:`~cvasoccer.envs.SoccerVectorEnv` take exactly
+    these (typed, so that a checker catches a misspelt or mistyped one; at run time an unknown
+    one is a ``TypeError`` naming it). :data:`ENV_DEFAULTS` holds the default of each.
+
+    ``render_mode``: ``None`` or ``"rgb_array"``. ``world_config``, ``task_config``: partial
+    configs merged into the defaults (:func:`cvasoccer.default_config`,
+    :func:`cvasoccer.default_task_config`). In the ``"state"`` observation: ``models`` (a dict
+    from object name — ``"ball"`` and ``"goal"`` when shooting, ``"ball"`` and ``"robot"`` when
+    passing — to :class:`cvasoccer.Model`), or else the environment explores
+    ``explore_episodes`` episodes (actions held ``explore_hold`` steps, seed ``explore_seed``)
+    and identifies them with lags up to ``max_lag``; ``max_state_dims`` keeps at most that many
+    leading states per object (``None``: the experiments' default, ``"all"``: every state);
+    ``coast_steps`` is the longest run of steps out of view through which an object's state is
+    predicted by its model (``None``: the experiments' default; see
+    :class:`cvasoccer.pipeline.StateBuilder`).
+    """
+
+    render_mode: str | None
+    world_config: dict[str, Any] | None
+    task_config: dict[str, Any] | None
+    models: Mapping[str, Model] | None
+    max_state_dims: int | Literal["all"] | None
+    coast_steps: int | None
+    explore_episodes: int
+    explore_hold: tuple[int, int]
+    explore_seed: int
+    max_lag: int
+
+
+#: The default of every key of :class:`EnvOptions`.
+ENV_DEFAULTS: dict[str, Any] = {
+    "render_mode": None,
+    "world_config": None,
+    "task_config": None,
+    "models": None,
+    "max_state_dims": None,
+    "coast_steps": None,
+    "explore_episodes": 30,
+    "explore_hold": (2, 8),
+    "explore_seed": 0,
+    "max_lag": 5,
+}
+
+
+def env_options(owner: str, given: Mapping[str, Any]) -> dict[str, Any]:
+    """``given`` (keyword settings of environment ``owner``) with the defaults filled in; a key
+    that is not an :class:`EnvOptions` setting is a ``TypeError`` naming it."""
+    unknown = sorted(set(given) - set(ENV_DEFAULTS))
+    if unknown:
+        raise TypeError(
+            f"{owner}() got an unexpected keyword argument {unknown[0]!r}; the settings are "
+            f"{', '.join(ENV_DEFAULTS)}"
+        )
+    return {**ENV_DEFAULTS, **given}
+
+
 class ObservationSetup:
     """The checked observation settings shared by the environments: the mode, the space of one
     copy's observation and, in the ``"state"`` mode, the models that every copy's
-    :class:`StateTracker` runs. The arguments are those of :class:`SoccerEnv`."""
+    :class:`StateBuilder` runs. ``options`` are the filled-in :class:`EnvOptions`."""
 
-    def __init__(
-        self,
-        task: str,
-        observation: str,
-        render_mode: str | None,
-        *,
-        world_config: dict[str, Any] | None,
-        task_config: dict[str, Any] | None,
-        models: Mapping[str, Model] | None,
-        max_state_dims: int | None,
-        coast_steps: int | None,
-        explore_episodes: int,
-        explore_hold: tuple[int, int],
-        explore_seed: int,
-        max_lag: int,
-    ) -> None:
+    def __init__(self, task: str, observation: str, options: Mapping[str, Any]) -> None:
         self.task = check_task(task)
         if observation not in OBSERVATION_MODES:
             raise InvalidInputError(
                 f"observation must be one of {OBSERVATION_MODES}, got {observation!r}"
             )
+        render_mode = options["render_mode"]
         if render_mode is not None and render_mode != "rgb_array":
             raise InvalidInputError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        world_config, task_config = options["world_config"], options["task_config"]
         self.mode = observation
         self.models: dict[str, Model] | None = None
-        self._tracker_args = (max_state_dims, coast_steps)
+        self._tracker_args = (options["max_state_dims"], options["coast_steps"])
         width, height = camera_size(world_config)
         if observation == "features":
             self.space = feature_space(width, height, feature_noise(task, task_config))
@@ -191,22 +237,22 @@ class ObservationSetup:
         else:
             self.models = state_models(
                 task,
-                models,
-                explore_episodes=explore_episodes,
-                explore_hold=explore_hold,
-                explore_seed=explore_seed,
-                max_lag=max_lag,
+                options["models"],
+                explore_episodes=options["explore_episodes"],
+                explore_hold=options["explore_hold"],
+                explore_seed=options["explore_seed"],
+                max_lag=options["max_lag"],
                 world_config=world_config,
                 task_config=task_config,
             )
             dim = self._tracker().dim
             self.space = spaces.Box(low=-_F32_MAX, high=_F32_MAX, shape=(dim,), dtype=np.float32)
 
-    def _tracker(self) -> StateTracker:
+    def _tracker(self) -> StateBuilder:
         assert self.models is not None
-        return StateTracker(OBJECTS[self.task], self.models, *self._tracker_args)
+        return StateBuilder(OBJECTS[self.task], self.models, *self._tracker_args)
 
-    def tracker(self) -> StateTracker | None:
+    def tracker(self) -> StateBuilder | None:
         """A new state tracker in the ``"state"`` mode, ``None`` in the others."""
         return None if self.models is None else self._tracker()
 
@@ -219,51 +265,21 @@ class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
     """One of the paper's tasks as a Gymnasium environment with ``Discrete(7)`` actions.
 
     ``task`` is ``"shoot"`` or ``"pass"``; ``observation`` one of ``"features"``, ``"image"``,
-    ``"state"``. For ``"state"``, give ``models`` (a dict from object name — ``"ball"`` and
-    ``"goal"`` when shooting, ``"ball"`` and ``"robot"`` when passing — to :class:`cvasoccer.Model`)
-    or let the environment explore ``explore_episodes`` episodes (actions held
-    ``explore_hold`` steps, seed ``explore_seed``) and identify them with lags up to ``max_lag``.
-    ``max_state_dims`` keeps at most that many leading states per object; ``coast_steps`` is the
-    longest run of steps out of view through which an object's state is predicted by its model
-    (see :class:`cvasoccer.envs.StateTracker`; ``None``: the experiments' default).
+    ``"state"``; the keyword settings are those of :class:`EnvOptions` (world and task configs,
+    and for ``"state"`` the models or how to identify them).
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(
-        self,
-        task: str = "shoot",
-        observation: str = "features",
-        *,
-        render_mode: str | None = None,
-        world_config: dict[str, Any] | None = None,
-        task_config: dict[str, Any] | None = None,
-        models: Mapping[str, Model] | None = None,
-        max_state_dims: int | None = None,
-        coast_steps: int | None = None,
-        explore_episodes: int = 30,
-        explore_hold: tuple[int, int] = (2, 8),
-        explore_seed: int = 0,
-        max_lag: int = 5,
+        self, task: str = "shoot", observation: str = "features", **options: Unpack[EnvOptions]
     ) -> None:
-        setup = ObservationSetup(
-            task,
-            observation,
-            render_mode,
-            world_config=world_config,
-            task_config=task_config,
-            models=models,
-            max_state_dims=max_state_dims,
-            coast_steps=coast_steps,
-            explore_episodes=explore_episodes,
-            explore_hold=explore_hold,
-            explore_seed=explore_seed,
-            max_lag=max_lag,
-        )
+        opts = env_options(type(self).__name__, options)
+        setup = ObservationSetup(task, observation, opts)
         self.task = setup.task
         self.observation_mode = observation
-        self.render_mode = render_mode
-        self._native = native_task(task, world_config, task_config, 0)
+        self.render_mode = opts["render_mode"]
+        self._native = native_task(task, opts["world_config"], opts["task_config"], 0)
         self.action_space = spaces.Discrete(7)
         self.observation_space = setup.space
         self._models = setup.models
@@ -337,22 +353,6 @@ class SoccerEnv(gym.Env[npt.NDArray[Any], np.int64]):
         if self.render_mode == "rgb_array":
             return self._native.frame()
         return None
-
-
-class EnvOptions(TypedDict, total=False):
-    """The keyword settings of :class:`SoccerEnv`, which :class:`ShootEnv` and :class:`PassEnv`
-    pass on (typed, so that a checker catches a misspelt or mistyped one)."""
-
-    render_mode: str | None
-    world_config: dict[str, Any] | None
-    task_config: dict[str, Any] | None
-    models: Mapping[str, Model] | None
-    max_state_dims: int | None
-    coast_steps: int | None
-    explore_episodes: int
-    explore_hold: tuple[int, int]
-    explore_seed: int
-    max_lag: int
 
 
 class ShootEnv(SoccerEnv):

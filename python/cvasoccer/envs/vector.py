@@ -3,7 +3,7 @@
 :class:`SoccerVectorEnv` holds ``num_envs`` copies of a task in one native batch
 (:class:`cvasoccer._cvasoccer.TaskBatch`): a step is one call into Rust that steps every copy
 with the GIL released, with no Python work per copy in the ``"features"`` and ``"image"`` modes
-(the ``"state"`` mode runs each copy's :class:`~cvasoccer.envs.StateTracker` on the features the
+(the ``"state"`` mode runs each copy's :class:`~cvasoccer.envs.StateBuilder` on the features the
 batch returns). Seeding, autoreset and infos follow :class:`gymnasium.vector.SyncVectorEnv` over
 :class:`~cvasoccer.envs.SoccerEnv` in the same autoreset mode (seed ``s`` gives copy ``i`` the
 seed ``s + i``), so both give the same observations, rewards, flags and infos for the same seeds
@@ -49,8 +49,8 @@ With autoreset disabled, the caller resets the copies whose episodes ended:
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -59,10 +59,12 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from cvasoccer.envs._state import ACTION_INPUTS, StateTracker, native_batch
-from cvasoccer.envs.single import ObservationSetup
+from cvasoccer.pipeline import ACTION_INPUTS, StateBuilder, native_batch
+from cvasoccer.envs.single import EnvOptions, ObservationSetup, env_options
 from cvasoccer.errors import InvalidInputError, ShapeError
-from cvasoccer.identification import Model
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["SoccerVectorEnv"]
 
@@ -120,33 +122,17 @@ class SoccerVectorEnv(VectorEnv[npt.NDArray[Any], npt.NDArray[np.int64], npt.NDA
         observation: str = "features",
         *,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-        render_mode: str | None = None,
-        world_config: dict[str, Any] | None = None,
-        task_config: dict[str, Any] | None = None,
-        models: Mapping[str, Model] | None = None,
-        max_state_dims: int | None = None,
-        coast_steps: int | None = None,
-        explore_episodes: int = 30,
-        explore_hold: tuple[int, int] = (2, 8),
-        explore_seed: int = 0,
-        max_lag: int = 5,
+        **options: Unpack[EnvOptions],
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise InvalidInputError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         mode = parse_autoreset_mode(autoreset_mode)
-        setup = ObservationSetup(
-            task,
-            observation,
-            render_mode,
-            world_config=world_config,
-            task_config=task_config,
-            models=models,
-            max_state_dims=max_state_dims,
-            coast_steps=coast_steps,
-            explore_episodes=explore_episodes,
-            explore_hold=explore_hold,
-            explore_seed=explore_seed,
-            max_lag=max_lag,
+        opts = env_options(type(self).__name__, options)
+        setup = ObservationSetup(task, observation, opts)
+        render_mode, world_config, task_config = (
+            opts["render_mode"],
+            opts["world_config"],
+            opts["task_config"],
         )
         self.task = setup.task
         self.num_envs = n = int(num_envs)
@@ -163,7 +149,7 @@ class SoccerVectorEnv(VectorEnv[npt.NDArray[Any], npt.NDArray[np.int64], npt.NDA
             frames=observation == "image",
         )
         trackers = [setup.tracker() for _ in range(n)]
-        self._trackers: list[StateTracker] | None = (
+        self._trackers: list[StateBuilder] | None = (
             None if observation != "state" else [t for t in trackers if t is not None]
         )
         single = setup.space

@@ -21,8 +21,10 @@ use cvasoccer_sim::world::{PASSER, SHOOTER};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum OtherBehaviour {
     /// Held random actions.
+    #[serde(alias = "random_walk")]
     RandomWalk,
     /// Drives to the ball and pushes it.
+    #[serde(alias = "move_to_ball")]
     MoveToBall,
 }
 

@@ -3,7 +3,7 @@
 The pipeline of the paper, on the Python side: the learner of a task takes random actions, each
 held for a few steps, and logs its input and what its camera sees (:func:`explore`); one local
 predictive model is identified per observed object from the in-view segments of the log
-(:func:`identify_objects`); online, a :class:`StateTracker` pushes every observation through the
+(:func:`identify_objects`); online, a :class:`StateBuilder` pushes every observation through the
 objects' estimators and returns the concatenated state estimates with one visibility flag each
 (it runs the native state builder of the Rust experiments, so both build the same vectors).
 
@@ -35,8 +35,8 @@ import numpy.typing as npt
 
 from cvasoccer import _cvasoccer
 from cvasoccer.errors import InvalidInputError, ShapeError
-from cvasoccer.identification import Model, identify
-from cvasoccer.world import ACTIONS, Task, config_json, default_config, default_task_config
+from cvasoccer.identification import Model
+from cvasoccer.world import ACTIONS, Task, config_json
 
 __all__ = [
     "TASKS",
@@ -48,7 +48,7 @@ __all__ = [
     "FLAG_LOST",
     "FLAG_PREDICTED",
     "FLAG_SEEN",
-    "StateTracker",
+    "StateBuilder",
     "default_coast_steps",
     "explore",
     "identify_objects",
@@ -97,8 +97,8 @@ def native_task(
     kind = check_task(task)
     return _cvasoccer.TaskEnv(
         kind,
-        config_json(world_config, default_config()),
-        config_json(task_config, default_task_config(kind)),
+        config_json(world_config),
+        config_json(task_config),
         seed,
     )
 
@@ -118,8 +118,8 @@ def native_batch(
     return _cvasoccer.TaskBatch(
         n,
         kind,
-        config_json(world_config, default_config()),
-        config_json(task_config, default_task_config(kind)),
+        config_json(world_config),
+        config_json(task_config),
         0,
         # The native side checks the spelling.
         cast(Literal["next_step", "same_step", "disabled"], autoreset),
@@ -184,61 +184,49 @@ def explore(
     task_config: dict[str, Any] | None = None,
 ) -> ExplorationLog:
     """Runs ``episodes`` episodes of ``task`` with random actions, each held ``hold[0]..=hold[1]``
-    steps; episode ``e`` starts with seed ``seed + e``, the actions follow from ``seed``.
+    steps; episode ``e`` starts, and draws its actions, from seed ``seed + e``.
+
+    This is the Rust pipeline's exploration: a run of the experiments with seed ``s`` explores
+    with the seed :func:`cvasoccer.experiments.exploration` names and logs the same steps.
     """
-    check_task(task)
-    if episodes < 1:
-        raise InvalidInputError(f"episodes must be >= 1, got {episodes}")
+    kind = check_task(task)
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
+        raise InvalidInputError(f"episodes must be an integer >= 1, got {episodes!r}")
     lo, hi = int(hold[0]), int(hold[1])
     if lo < 1 or hi < lo:
         raise InvalidInputError(f"hold must be (lo, hi) with 1 <= lo <= hi, got {hold!r}")
-    env = native_task(task, world_config, task_config, seed)
-    rng = np.random.default_rng(seed)
-    us: list[npt.NDArray[np.float64]] = []
-    fs: list[npt.NDArray[np.float32]] = []
-    for e in range(episodes):
-        env.reset(seed + e)
-        u_rows: list[int] = []
-        f_rows: list[npt.NDArray[np.float32]] = []
-        prev = 0  # the stop action: u = (0, 0) at the start
-        action, left = 0, 0
-        while True:
-            u_rows.append(prev)
-            f_rows.append(env.features())
-            if left == 0:
-                action = int(rng.integers(0, 7))
-                left = int(rng.integers(lo, hi + 1))
-            left -= 1
-            _, outcome = env.step(action)
-            prev = action
-            if outcome is not None:
-                break
-        us.append(ACTION_INPUTS[np.asarray(u_rows)])
-        fs.append(np.stack(f_rows))
-    return ExplorationLog(task, us, fs)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise InvalidInputError(f"seed must be an integer in 0..2**64, got {seed!r}")
+    episodes_log = _cvasoccer.explore_task(
+        kind, int(episodes), (lo, hi), int(seed), config_json(world_config), config_json(task_config)
+    )
+    return ExplorationLog(task, [u for u, _ in episodes_log], [f for _, f in episodes_log])
 
 
-def identify_objects(log: ExplorationLog, *, max_lag: int = 5, **kwargs: Any) -> dict[str, Model]:
-    """One model per object the learner of ``log.task`` observes, from its in-view segments.
+def identify_objects(log: ExplorationLog, *, max_lag: int = 5, **search: Any) -> dict[str, Model]:
+    """One model per object the learner of ``log.task`` observes, from its in-view segments of
+    at least :data:`MIN_SEGMENT` steps, identified by the Rust pipeline as a run of the
+    experiments identifies them.
 
-    Extra keyword arguments go to :func:`cvasoccer.identify`; ``lag_rule`` defaults to
-    ``"parsimonious"``, ``order_rule`` to ``"search"`` and ``centre`` to ``"always"``, the
-    experiments' settings (the lag search's order, refitted with the VARX past for the Kalman
-    gain, every channel centred).
+    The search settings are the experiments' (``search`` of
+    :func:`cvasoccer.experiments.default_run_config`: the parsimonious lag rule, the lag
+    search's order refitted with the VARX past, every channel centred); keyword arguments
+    override them by name (``order_rule="innovation"``, ``past=10``, ``max_order=4``), spelt
+    as for :func:`cvasoccer.identify`; a name that is not a search setting is a
+    :class:`~cvasoccer.errors.ConfigError`.
     """
-    kwargs.setdefault("lag_rule", "parsimonious")
-    kwargs.setdefault("order_rule", "search")
-    kwargs.setdefault("centre", "always")
-    models: dict[str, Model] = {}
-    for obj in OBJECTS[log.task]:
-        segs = log.segments(obj)
-        if not segs:
-            raise InvalidInputError(
-                f"the {obj} was never in view for {MIN_SEGMENT} consecutive steps during "
-                f"exploration ({log.n_steps} steps); explore longer"
-            )
-        models[obj] = identify(segs, max_lag=max_lag, **kwargs)
-    return models
+    if not isinstance(log, ExplorationLog):
+        raise InvalidInputError(f"log must be an ExplorationLog, got {type(log).__name__}")
+    settings: dict[str, Any] = {"max_lag": max_lag, **search}
+    past = settings.get("past")
+    if isinstance(past, (int, np.integer)) and not isinstance(past, bool):
+        settings["past"] = {"fixed": int(past)}
+    episodes = [
+        (np.ascontiguousarray(u, dtype=np.float64), np.ascontiguousarray(f, dtype=np.float32))
+        for u, f in zip(log.u, log.features, strict=True)
+    ]
+    native = _cvasoccer.identify_log(check_task(log.task), episodes, json.dumps(settings))
+    return {obj: Model(m) for obj, m in native}
 
 
 def check_models(task: str, models: Mapping[str, Model]) -> dict[str, Model]:
@@ -296,25 +284,36 @@ FLAG_LOST: float = _CONSTANTS["flags"]["lost"]
 
 
 @functools.cache
+def _learn_defaults() -> dict[str, Any]:
+    learn: dict[str, Any] = json.loads(_cvasoccer.default_run_config())["learn"]
+    return learn
+
+
 def default_coast_steps() -> int:
     """The experiments' default ``learn.coast_steps``."""
-    return int(json.loads(_cvasoccer.default_run_config())["learn"]["coast_steps"])
+    return int(_learn_defaults()["coast_steps"])
 
 
-class StateTracker:
+def default_max_state_dims() -> int:
+    """The experiments' default ``learn.max_state_dims``."""
+    return int(_learn_defaults()["max_state_dims"])
+
+
+class StateBuilder:
     """The learner's CVA state online: per object, the leading state estimates and a flag.
 
     The vector is, for each object in turn, ``min(order, max_state_dims)`` state values followed
     by the object's visibility flag: 1 in view; 0.5 out of view for at most ``coast_steps``
     consecutive steps, with the state the model predicts; 0 after that, with zeros for the state.
-    ``coast_steps=None`` takes the default of the experiments (``learn.coast_steps`` of
+    ``max_state_dims=None`` and ``coast_steps=None`` take the defaults of the experiments
+    (``learn.max_state_dims`` and ``learn.coast_steps`` of
     :func:`cvasoccer.experiments.default_run_config`), so that the state matches the one the
-    paper's experiments learn on. ``hold_steps`` (default 0) is the experiments' ablation of
+    paper's experiments learn on; ``max_state_dims="all"`` keeps every state. ``hold_steps`` (default 0) is the experiments' ablation of
     memory without a model: through up to that many missing steps, once coasting has ended,
     the last state seen is held (flag 0.5).
 
     The vectors are built by the native state builder the experiments use, so they are the
-    ones the experiments' learner sees. :meth:`StateTracker.current` gives the baseline's
+    ones the experiments' learner sees. :meth:`StateBuilder.current` gives the baseline's
     vectors (current features) the same way.
     """
 
@@ -322,12 +321,19 @@ class StateTracker:
         self,
         objects: Sequence[str],
         models: Mapping[str, Model],
-        max_state_dims: int | None = None,
+        max_state_dims: int | Literal["all"] | None = None,
         coast_steps: int | None = None,
         hold_steps: int = 0,
     ) -> None:
-        if max_state_dims is not None and max_state_dims < 1:
-            raise InvalidInputError(f"max_state_dims must be >= 1 or None, got {max_state_dims}")
+        dims: int | None
+        if max_state_dims is None:
+            dims = default_max_state_dims()
+        elif max_state_dims == "all":
+            dims = None
+        elif isinstance(max_state_dims, (int, np.integer)) and not isinstance(max_state_dims, bool) and max_state_dims >= 1:
+            dims = int(max_state_dims)
+        else:
+            raise InvalidInputError(f"max_state_dims must be an integer >= 1, 'all' or None, got {max_state_dims!r}")
         if coast_steps is None:
             coast_steps = default_coast_steps()
         self.coast_steps: int = _steps("coast_steps", coast_steps, none_ok=True)
@@ -338,11 +344,11 @@ class StateTracker:
             raise InvalidInputError(f"no model for {missing}; models has {sorted(models)}")
         native = [models[o]._native for o in self.objects]
         self._set_native(
-            _cvasoccer.StateBuilder("cva", _object_names(self.objects), native, max_state_dims, self.coast_steps, self.hold_steps)
+            _cvasoccer.StateBuilder("cva", _object_names(self.objects), native, dims, self.coast_steps, self.hold_steps)
         )
 
     @classmethod
-    def current(cls, objects: Sequence[str], hold_steps: int = 0) -> StateTracker:
+    def current(cls, objects: Sequence[str], hold_steps: int = 0) -> StateBuilder:
         """The paper's baseline: per object its current features and its visibility flag (the
         ball's 4 features, the goal's centre and area, the other robot's 5 features); an
         object out of view is zeros with flag 0, or, with ``hold_steps``, its last seen features
@@ -386,3 +392,44 @@ def _steps(name: str, value: Any, *, none_ok: bool = False) -> int:
         accepted = "an integer >= 0 or None" if none_ok else "an integer >= 0"
         raise InvalidInputError(f"{name} must be {accepted}, got {value!r}")
     return int(value)
+
+
+@dataclass(frozen=True)
+class RunExploration:
+    """What a learning run explores and identifies before it learns
+    (:func:`run_exploration`): its log, its models and, when asked, the state vectors its
+    learner builds from the log."""
+
+    log: ExplorationLog
+    models: dict[str, Model]
+    states: npt.NDArray[np.float64] | None
+
+
+def run_exploration(
+    task: Task = "shoot",
+    seed: int = 0,
+    config: Mapping[str, Any] | None = None,
+    state: str | None = None,
+) -> RunExploration:
+    """The exploration log and the models of run ``seed`` of ``task`` under the run settings
+    ``config`` (:func:`cvasoccer.experiments.run`'s), computed by the Rust pipeline as that run
+    computes them; with ``state`` (``"cva"``, ``"current"``, ...), also the state vectors its
+    learner of that kind builds from the log, one row per logged step (``states``).
+
+    :func:`explore`, :func:`identify_objects` and :class:`StateBuilder` give the same log,
+    models and vectors from the run's settings (a test checks it).
+    """
+    check_task(task)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise InvalidInputError(f"seed must be an integer in 0..2**64, got {seed!r}")
+    episodes, native, states = _cvasoccer.run_exploration(task, int(seed), config_json(config), state)
+    log = ExplorationLog(task, [u for u, _ in episodes], [f for _, f in episodes])
+    return RunExploration(log, {obj: Model(m) for obj, m in native}, states)
+
+
+#: The seed stream of a run's exploration: run ``s`` explores from seed ``s | EXPLORE_STREAM``.
+EXPLORE_STREAM: int = _CONSTANTS["explore_stream"]
+
+
+#: The former name of :class:`StateBuilder` (before the Python and Rust names were made one).
+StateTracker = StateBuilder
