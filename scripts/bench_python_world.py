@@ -1,7 +1,7 @@
-"""World steps per second from Python, with the features observation of both robots.
+"""Soccer steps per second from Python, with the features observation of both robots.
 
-Measures (1) one world stepped from Python: ``World.step`` followed by both robots'
-``features`` at every step, (2) a ``WorldBatch`` of ``--batch`` worlds stepped in one call
+Measures (1) one world stepped from Python: ``Soccer.step`` followed by both robots'
+``features`` at every step, (2) a ``SoccerBatch`` of ``--batch`` worlds stepped in one call
 (the features of every world come back as one array), and (3) the passing task's
 ``StateTracker.push`` (the learner's CVA state vector) over recorded features. Both robots take random driving actions,
 each held for 5-30 steps; every step renders both cameras and runs the vision.
@@ -41,9 +41,9 @@ def driving_actions(steps: int, worlds: int, seed: int) -> npt.NDArray[np.int64]
 
 
 def bench_single(steps: int, repeats: int) -> float:
-    """Best steps/s of one World: step + both robots' features."""
+    """Best steps/s of one Soccer: step + both robots' features."""
     acts = driving_actions(steps, 1, 0)[:, 0, :].tolist()
-    world = cvasoccer.World(seed=0)
+    world = cvasoccer.Soccer(seed=0)
     best = 0.0
     for _ in range(repeats):
         world.reset(0)
@@ -57,9 +57,9 @@ def bench_single(steps: int, repeats: int) -> float:
 
 
 def bench_batch(n: int, steps: int, repeats: int) -> float:
-    """Best world steps/s of a WorldBatch of n worlds (n world steps per call)."""
+    """Best world steps/s of a SoccerBatch of n worlds (n world steps per call)."""
     acts = driving_actions(steps, n, 1)
-    batch = cvasoccer.WorldBatch(n, seed=0)
+    batch = cvasoccer.SoccerBatch(n, seed=0)
     best = 0.0
     for _ in range(repeats):
         batch.reset(0)
@@ -131,7 +131,7 @@ def main() -> None:
         )
         return
     print(f"single world (step + features of both robots): {single:10.0f} steps/s")
-    print(f"WorldBatch of {args.batch:3d} worlds:                 {batched:10.0f} steps/s")
+    print(f"SoccerBatch of {args.batch:3d} worlds:                 {batched:10.0f} steps/s")
     print(f"StateTracker.push (passing, CVA):              {tracked:10.0f} pushes/s")
     if rust is not None:
         print(f"Rust, one world:                               {rust:10.0f} steps/s")

@@ -44,7 +44,7 @@ def main() -> None:
     model = cvasoccer.identify(u, y)
     assert model.order == 2, f"identified order {model.order}, expected 2"
 
-    world = cvasoccer.World(seed=0)
+    world = cvasoccer.Soccer(seed=0)
     world.step(2, 1)
     features = world.features(0)
     assert features.shape == (23,) and np.all(np.isfinite(features))

@@ -20,7 +20,7 @@ is shown or kept in a global state: save it with ``fig.savefig(...)`` or display
 1
 >>> len(plot_residuals(model.residuals(u, y, max_lag=10)).axes)
 2
->>> world = cvasoccer.World(seed=0)
+>>> world = cvasoccer.Soccer(seed=0)
 >>> fig = show_frame(world.frame(0), world.features(0))
 >>> sorted(p.get_label() for p in fig.axes[0].patches)
 ['ball', 'goal', 'robot']
@@ -318,7 +318,7 @@ def show_frame(frame: Any, features: Any = None) -> Figure:
     the goal's corner polygon and centre, the other robot's width × height box around its
     centroid (each only when in view).
 
-    ``features`` is a 23-value vector as returned by ``World.features``; pixel coordinates have
+    ``features`` is a 23-value vector as returned by ``Soccer.features``; pixel coordinates have
     the origin at the top-left corner of the image.
     """
     img = np.asarray(frame)

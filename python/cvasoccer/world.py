@@ -4,7 +4,7 @@ Configurations are plain dicts with the Rust defaults (:func:`default_config`); 
 fields you change, nested as in the default.
 
 >>> import cvasoccer
->>> world = cvasoccer.World(seed=0)
+>>> world = cvasoccer.Soccer(seed=0)
 >>> world.frame(0).shape, world.frame(0).dtype.name
 ((120, 160, 3), 'uint8')
 >>> events = world.step(2, 0)          # shooter forward, passer stops
@@ -27,8 +27,8 @@ from cvasoccer.errors import InvalidInputError, ShapeError
 __all__ = [
     "ACTIONS",
     "FEATURE_NAMES",
-    "World",
-    "WorldBatch",
+    "Soccer",
+    "SoccerBatch",
     "Snapshot",
     "default_config",
     "default_task_config",
@@ -90,8 +90,9 @@ def _action(name: str, a: Any) -> int:
     return i
 
 
-class World:
-    """The soccer world with both robots' cameras (robot 0: shooter, robot 1: passer).
+class Soccer:
+    """The soccer world with both robots' cameras (robot 0: shooter, robot 1: passer): the Rust
+    ``cvasoccer_sim::perception::Soccer``, physics and both eyes.
 
     ``step`` releases the GIL, so worlds in different threads step in parallel. One world is
     not shared: a call made from another thread while a step runs raises ``RuntimeError``
@@ -99,7 +100,7 @@ class World:
     """
 
     def __init__(self, config: dict[str, Any] | None = None, seed: int = 0) -> None:
-        self._native = _cvasoccer.World(config_json(config), seed)
+        self._native = _cvasoccer.Soccer(config_json(config), seed)
 
     def reset(self, seed: int = 0) -> None:
         """Back to the start state; ``seed`` drives the start jitter and the camera noise."""
@@ -160,16 +161,16 @@ class World:
         self._native.restore(snapshot)
 
 
-class WorldBatch:
+class SoccerBatch:
     """``n`` worlds stepped in one call, without Python work per world.
 
-    Like :class:`World`, a batch belongs to one thread at a time: a call from another thread
+    Like :class:`Soccer`, a batch belongs to one thread at a time: a call from another thread
     while one runs raises ``RuntimeError`` ("Already borrowed"). A batch whose estimated
     memory (about 16 bytes per camera pixel and 100 kB per world) exceeds 8 GiB is refused
     with :class:`ConfigError` before anything is allocated.
 
     >>> import numpy as np, cvasoccer
-    >>> batch = cvasoccer.WorldBatch(4, seed=0)
+    >>> batch = cvasoccer.SoccerBatch(4, seed=0)
     >>> batch.step(np.full((4, 2), 2)).shape
     (4, 2, 23)
     """
@@ -177,7 +178,7 @@ class WorldBatch:
     def __init__(self, n: int, config: dict[str, Any] | None = None, seed: int = 0) -> None:
         if n < 1:
             raise InvalidInputError(f"n must be >= 1, got {n}")
-        self._native = _cvasoccer.WorldBatch(n, config_json(config), seed)
+        self._native = _cvasoccer.SoccerBatch(n, config_json(config), seed)
         self.n = n
 
     def __len__(self) -> int:
@@ -195,3 +196,8 @@ class WorldBatch:
         if a.shape != (self.n, 2):
             raise ShapeError(f"actions must have shape ({self.n}, 2), got {a.shape}")
         return self._native.step(np.ascontiguousarray(a, dtype=np.int64).reshape(-1))
+
+
+#: The former names of :class:`Soccer` and :class:`SoccerBatch`, kept for existing code.
+World = Soccer
+WorldBatch = SoccerBatch

@@ -64,11 +64,11 @@ def test_an_exploration_too_long_for_memory_is_refused_before_it_starts() -> Non
 
 def test_a_world_batch_too_large_for_memory_is_refused() -> None:
     with pytest.raises(cvasoccer.ConfigError, match="limit"):
-        cvasoccer.WorldBatch(10**5)
+        cvasoccer.SoccerBatch(10**5)
 
 
 def test_a_tampered_snapshot_is_refused_and_never_reaches_the_physics(reseal: Reseal) -> None:
-    world = cvasoccer.World({"camera": {"width": 32, "height": 24}}, seed=2)
+    world = cvasoccer.Soccer({"camera": {"width": 32, "height": 24}}, seed=2)
     for _ in range(5):
         world.step(2, 1)
     # rapier's internals are not part of a snapshot: smuggling them in is an unknown field.
@@ -88,4 +88,4 @@ def test_a_finished_episode_refuses_steps_with_a_clear_error() -> None:
 
 def test_unknown_keys_in_a_native_config_are_named() -> None:
     with pytest.raises(cvasoccer.ConfigError, match="unknown setting `camera.widht`"):
-        cvasoccer._cvasoccer.World(json.dumps({"camera": {"widht": 10}}), 0)
+        cvasoccer._cvasoccer.Soccer(json.dumps({"camera": {"widht": 10}}), 0)

@@ -79,7 +79,7 @@ def test_an_accepted_world_config_keeps_every_body_inside(
     overrides: dict[str, Any], action: int
 ) -> None:
     try:
-        world = cvasoccer.World({"world": overrides, "camera": {"width": 32, "height": 24}})
+        world = cvasoccer.Soccer({"world": overrides, "camera": {"width": 32, "height": 24}})
     except (cvasoccer.ConfigError, cvasoccer.InvalidInputError):
         return
     field = world.config["world"]["field"]
@@ -120,7 +120,7 @@ def test_a_mutated_model_json_loads_or_is_refused(model_json: str, data: Any) ->
 
 @given(st.data())
 def test_a_mutated_snapshot_is_refused(data: Any) -> None:
-    world = cvasoccer.World({"camera": {"width": 32, "height": 24}}, seed=1)
+    world = cvasoccer.Soccer({"camera": {"width": 32, "height": 24}}, seed=1)
     world.step(2, 1)
     text = list(world.snapshot().to_json())
     original = "".join(text)

@@ -23,7 +23,7 @@ def test_the_shared_constants_come_from_the_native_module() -> None:
     assert cvasoccer.ACTIONS == ((0, 0), (1, 1), (1, 0), (1, -1), (-1, 1), (-1, 0), (-1, -1))
     assert cvasoccer.ACTIONS == tuple(tuple(a) for a in native["actions"])
     assert cvasoccer.FEATURE_NAMES == tuple(native["feature_names"])
-    assert len(cvasoccer.FEATURE_NAMES) == cvasoccer.World(seed=0).features(0).shape[0] == 23
+    assert len(cvasoccer.FEATURE_NAMES) == cvasoccer.Soccer(seed=0).features(0).shape[0] == 23
     # The object blocks tile the feature vector, each followed by its visibility flag.
     starts = sorted((s.start, s.stop) for s in _state.OBJECT_SLICES.values())
     assert starts == [(0, 4), (4, 15), (15, 20)]

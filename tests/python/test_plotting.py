@@ -228,7 +228,7 @@ def test_plot_residuals_titles_say_not_white_for_a_too_small_model(
 
 
 def test_show_frame_draws_the_features_where_they_are() -> None:
-    world = cvasoccer.World(seed=0)
+    world = cvasoccer.Soccer(seed=0)
     frame, f = world.frame(0), world.features(0)
     assert f[20] == f[21] == f[22] == 1.0  # the kick-off view shows all three objects
     fig = show_frame(frame, f)
@@ -250,7 +250,7 @@ def test_show_frame_draws_the_features_where_they_are() -> None:
 
 
 def test_show_frame_skips_objects_out_of_view_and_checks_input() -> None:
-    world = cvasoccer.World(seed=0)
+    world = cvasoccer.Soccer(seed=0)
     f = world.features(1).copy()  # the passer sees the ball only
     assert f[20] == 1.0 and f[21] == f[22] == 0.0
     fig = show_frame(world.frame(1), f)

@@ -1,4 +1,4 @@
-"""World, WorldBatch and snapshots from Python."""
+"""Soccer, SoccerBatch and snapshots from Python."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ import cvasoccer
 Reseal = Callable[[str, Callable[[dict[str, Any]], None]], str]
 
 
-def run(world: cvasoccer.World, n: int) -> np.ndarray:
+def run(world: cvasoccer.Soccer, n: int) -> np.ndarray:
     out = []
     for t in range(n):
         world.step(2 if t % 20 < 12 else 1, 3)
@@ -25,7 +25,7 @@ def run(world: cvasoccer.World, n: int) -> np.ndarray:
 
 
 def test_frame_and_features() -> None:
-    world = cvasoccer.World(seed=0)
+    world = cvasoccer.Soccer(seed=0)
     frame = world.frame(0)
     assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
     f = world.features(0)
@@ -37,7 +37,7 @@ def test_frame_and_features() -> None:
 
 
 def test_driving_forward_moves_the_robot() -> None:
-    world = cvasoccer.World(seed=0)
+    world = cvasoccer.Soccer(seed=0)
     x0 = world.poses[0, 0]
     for _ in range(30):
         world.step(2, 0)
@@ -52,7 +52,7 @@ def test_each_robot_has_its_own_body() -> None:
     assert passer["max_steer"] != shooter["max_steer"]
     assert passer["camera_tilt_deg"] != shooter["camera_tilt_deg"]
     # Each drives at its own speed: one second forward covers `speed` metres.
-    world = cvasoccer.World(seed=0)
+    world = cvasoccer.Soccer(seed=0)
     world.place_robot(0, -1.5, -1.0, 0.0)
     world.place_robot(1, -1.5, 1.0, 0.0)
     x0 = world.poses[:, 0].copy()
@@ -62,7 +62,7 @@ def test_each_robot_has_its_own_body() -> None:
     assert covered[0] == pytest.approx(shooter["speed"], rel=0.01)
     assert covered[1] == pytest.approx(passer["speed"], rel=0.01)
     # An entry is merged into that robot's own defaults.
-    w = cvasoccer.World({"world": {"robots": [{}, {"speed": 0.3}]}})
+    w = cvasoccer.Soccer({"world": {"robots": [{}, {"speed": 0.3}]}})
     robots = w.config["world"]["robots"]
     assert robots[0] == shooter
     assert robots[1] == {**passer, "speed": 0.3}
@@ -70,15 +70,15 @@ def test_each_robot_has_its_own_body() -> None:
 
 def test_bad_robot_settings_name_the_robot_and_the_field() -> None:
     with pytest.raises(cvasoccer.ConfigError, match=r"robots\[1\]\.camera_tilt_deg"):
-        cvasoccer.World({"world": {"robots": [{}, {"camera_tilt_deg": 95.0}]}})
+        cvasoccer.Soccer({"world": {"robots": [{}, {"camera_tilt_deg": 95.0}]}})
     with pytest.raises(cvasoccer.ConfigError, match=r"robots\[0\]\.max_steer"):
-        cvasoccer.World({"world": {"robots": [{"max_steer": 2.0}, {}]}})
+        cvasoccer.Soccer({"world": {"robots": [{"max_steer": 2.0}, {}]}})
     with pytest.raises(cvasoccer.ConfigError, match="exactly 2 robots"):
-        cvasoccer.World({"world": {"robots": [{}]}})
+        cvasoccer.Soccer({"world": {"robots": [{}]}})
 
 
 def test_determinism_and_snapshot_restore() -> None:
-    a, b = cvasoccer.World(seed=5), cvasoccer.World(seed=5)
+    a, b = cvasoccer.Soccer(seed=5), cvasoccer.Soccer(seed=5)
     np.testing.assert_array_equal(run(a, 40), run(b, 40))
     snap = pickle.loads(pickle.dumps(a.snapshot()))
     first = run(a, 40)
@@ -87,15 +87,15 @@ def test_determinism_and_snapshot_restore() -> None:
 
 
 def test_config_overrides_and_errors() -> None:
-    world = cvasoccer.World({"camera": {"width": 80, "height": 60}})
+    world = cvasoccer.Soccer({"camera": {"width": 80, "height": 60}})
     assert world.frame(1).shape == (60, 80, 3)
     with pytest.raises(cvasoccer.ConfigError, match="width"):
-        cvasoccer.World({"camera": {"width": 0}})
+        cvasoccer.Soccer({"camera": {"width": 0}})
     with pytest.raises(cvasoccer.InvalidInputError, match="unknown setting"):
-        cvasoccer.World({"camera": {"widht": 80}})
+        cvasoccer.Soccer({"camera": {"widht": 80}})
     # The native constructors name an unknown key too (they used to ignore it).
     with pytest.raises(cvasoccer.ConfigError, match="unknown setting `camera.widht`"):
-        cvasoccer._cvasoccer.World('{"camera": {"widht": 80}}', 0)
+        cvasoccer._cvasoccer.Soccer('{"camera": {"widht": 80}}', 0)
     with pytest.raises(cvasoccer.ConfigError, match="unknown setting `max_stepz`"):
         cvasoccer._cvasoccer.TaskEnv("shoot", None, '{"max_stepz": 3}', 0)
     # A step after the end of an episode names that, not a config problem.
@@ -105,7 +105,7 @@ def test_config_overrides_and_errors() -> None:
     with pytest.raises(cvasoccer.InvalidInputError, match="episode has ended") as caught:
         env.step(0)
     assert not isinstance(caught.value, cvasoccer.ConfigError)
-    world = cvasoccer.World()
+    world = cvasoccer.Soccer()
     with pytest.raises(cvasoccer.InvalidInputError, match="action"):
         world.step(7, 0)
     with pytest.raises(cvasoccer.ConfigError):
@@ -113,8 +113,8 @@ def test_config_overrides_and_errors() -> None:
 
 
 def test_batch_matches_single_worlds() -> None:
-    batch = cvasoccer.WorldBatch(3, seed=10)
-    singles = [cvasoccer.World(seed=10 + i) for i in range(3)]
+    batch = cvasoccer.SoccerBatch(3, seed=10)
+    singles = [cvasoccer.Soccer(seed=10 + i) for i in range(3)]
     actions = np.array([[2, 1], [1, 0], [3, 5]])
     for _ in range(10):
         out = batch.step(actions)
@@ -127,7 +127,7 @@ def test_batch_matches_single_worlds() -> None:
 
 
 def test_snapshot_json_is_checked_before_use(reseal: Reseal) -> None:
-    world = cvasoccer.World(seed=4)
+    world = cvasoccer.Soccer(seed=4)
     for _ in range(10):
         world.step(2, 1)
     text = world.snapshot().to_json()
@@ -146,13 +146,13 @@ def test_snapshot_json_is_checked_before_use(reseal: Reseal) -> None:
     with pytest.raises(cvasoccer.ConfigError, match="does not reproduce"):
         cvasoccer._cvasoccer.Snapshot.from_json(reseal(text, flip_first_action))
     # A snapshot restores only into a world of the same configuration (camera included).
-    small = cvasoccer.World({"camera": {"width": 80, "height": 60}})
+    small = cvasoccer.Soccer({"camera": {"width": 80, "height": 60}})
     with pytest.raises(cvasoccer.ConfigError, match="camera"):
         small.restore(back)
 
 
 def test_a_batch_too_large_for_memory_is_refused_before_allocating() -> None:
     with pytest.raises(cvasoccer.ConfigError, match="limit of 8192 MB"):
-        cvasoccer.WorldBatch(10**5)
+        cvasoccer.SoccerBatch(10**5)
     with pytest.raises(cvasoccer.ConfigError, match="n at most"):
-        cvasoccer.WorldBatch(400, {"camera": {"width": 1024, "height": 1024}})
+        cvasoccer.SoccerBatch(400, {"camera": {"width": 1024, "height": 1024}})

@@ -84,7 +84,7 @@ fn ball_array<'py>(py: Python<'py>, soccer: &Soccer) -> Bound<'py, PyArray1<f64>
 }
 
 /// The soccer world with both robots' cameras.
-#[pyclass(module = "cvasoccer._cvasoccer")]
+#[pyclass(module = "cvasoccer._cvasoccer", name = "Soccer")]
 #[derive(Debug)]
 pub struct World {
     inner: Soccer,
@@ -237,7 +237,7 @@ pub(crate) fn check_batch_memory(
 }
 
 /// Many worlds stepped in one call (no Python work per world).
-#[pyclass(module = "cvasoccer._cvasoccer")]
+#[pyclass(module = "cvasoccer._cvasoccer", name = "SoccerBatch")]
 #[derive(Debug)]
 pub struct WorldBatch {
     worlds: Vec<Soccer>,

@@ -26,7 +26,7 @@ from pettingzoo import ParallelEnv  # type: ignore[import-untyped]
 
 from cvasoccer.envs.single import _F32_MAX, action_index, camera_size, feature_space
 from cvasoccer.errors import InvalidInputError
-from cvasoccer.world import World
+from cvasoccer.world import Soccer
 
 __all__ = ["SoccerParallelEnv", "AGENTS", "parallel_env"]
 
@@ -38,7 +38,7 @@ class SoccerParallelEnv(ParallelEnv):  # type: ignore[misc]
     """Shooter and passer acting together on the soccer world; shared reward 1 on a goal.
 
     ``max_cycles`` is the episode length limit in steps; ``world_config`` as for
-    :class:`cvasoccer.World`. Each reset draws the world's seed from the generator seeded by
+    :class:`cvasoccer.Soccer`. Each reset draws the world's seed from the generator seeded by
     ``reset(seed=...)``; that seed moves the start positions by up to ``start_jitter`` (m) and
     the headings by up to ``start_heading_jitter`` (rad) around the world's kick-off placement
     (these two override the same fields of ``world_config``; the world's own default is no
@@ -77,7 +77,7 @@ class SoccerParallelEnv(ParallelEnv):  # type: ignore[misc]
             "start_jitter": float(start_jitter),
             "start_heading_jitter": float(start_heading_jitter),
         }
-        self._world = World(cfg, 0)
+        self._world = Soccer(cfg, 0)
         width, height = camera_size(world_config)
         self.possible_agents: list[str] = list(AGENTS)
         self.agents: list[str] = []
@@ -98,7 +98,7 @@ class SoccerParallelEnv(ParallelEnv):  # type: ignore[misc]
         return self.action_spaces[agent]
 
     @property
-    def world(self) -> World:
+    def world(self) -> Soccer:
         """The underlying world (to place the ball or robots in scripted set-ups)."""
         return self._world
 
