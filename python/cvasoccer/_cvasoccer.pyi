@@ -8,21 +8,21 @@ import numpy.typing as npt
 
 __all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskBatch", "TaskEnv", "Soccer", "SoccerBatch", "__version__", "check_run_config", "constants", "default_run_config", "default_speed_curves_config", "default_table_config", "default_task_config", "default_world_config", "explore_task", "identify_log", "identify_segments", "merge_config", "read_reproduce_config", "run_config_with_episodes", "run_experiment", "run_exploration", "run_speed_curves", "run_table", "split_missing"]
 
-# The spellings each string argument accepts (private: type-checking only).
-_Task = Literal["shoot", "pass"]
-_State = Literal["current", "current_full", "memory", "window", "cva"]
-_Table = Literal["table1", "table2", "table3", "fig5", "fig6", "diagnostic"]
-_Object = Literal["ball", "goal", "robot"]
-_Criterion = Literal["aic", "aicc", "bic"]
-_ParamCount = Literal["larimore", "full"]
-_LagRule = Literal["common_sample", "paper", "parsimonious"]
-_Method = Literal["future_inputs_removed", "paper_literal"]
-_OrderRule = Literal["innovation", "simulation", "search"]
-_EstimatorKind = Literal["kalman", "window"]
-_Gain = Literal["regression", "riccati"]
-_Centre = Literal["auto", "always", "never"]
-_X0Form = Literal["predictor", "simulation"]
-_Autoreset = Literal["next_step", "same_step", "disabled"]
+# The spellings each string argument accepts, declared once in cvasoccer._names.
+from cvasoccer._names import Autoreset as _Autoreset
+from cvasoccer._names import Centre as _Centre
+from cvasoccer._names import Criterion as _Criterion
+from cvasoccer._names import EstimatorKind as _EstimatorKind
+from cvasoccer._names import Gain as _Gain
+from cvasoccer._names import LagRule as _LagRule
+from cvasoccer._names import Method as _Method
+from cvasoccer._names import Object as _Object
+from cvasoccer._names import OrderRule as _OrderRule
+from cvasoccer._names import ParamCount as _ParamCount
+from cvasoccer._names import State as _State
+from cvasoccer._names import Table as _Table
+from cvasoccer._names import Task as _Task
+from cvasoccer._names import X0Form as _X0Form
 
 __version__: str
 

@@ -33,7 +33,7 @@ from cvasoccer.world import Task, merge_config
 if TYPE_CHECKING:
     from cvasoccer.experiments import RunConfig
 
-State = Literal["current", "current_full", "memory", "window", "cva"]
+from cvasoccer._names import State as State
 #: What a trial calls: ``run``'s signature (task, state, seed, full config) -> result dict.
 Runner = Callable[[Task, State, int, "RunConfig"], Mapping[str, Any]]
 

@@ -70,7 +70,7 @@ __all__ = [
     "with_episodes",
 ]
 
-Table = Literal["table1", "table2", "table3", "fig5", "fig6", "diagnostic"]
+from cvasoccer._names import Table
 
 # The settings and results as the Rust side writes them (`cvasoccer-experiments`' serde types).
 # Settings are partial (``total=False``): what a config leaves out takes the default. Enum

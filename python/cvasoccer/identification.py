@@ -29,17 +29,19 @@ from cvasoccer.errors import ShapeError
 __all__ = ["identify", "Model", "Estimator"]
 
 Segments = list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]
-Criterion = Literal["aic", "aicc", "bic"]
-ParamCount = Literal["larimore", "full"]
-LagRule = Literal["common_sample", "paper", "parsimonious"]
-Method = Literal["future_inputs_removed", "paper_literal"]
-Past = Literal["arx", "search"]
-OrderRule = Literal["innovation", "simulation", "search"]
-EstimatorKind = Literal["kalman", "window"]
-Gain = Literal["regression", "riccati"]
-Missing = Literal["error", "split"]
-Centre = Literal["auto", "always", "never"]
-X0Form = Literal["predictor", "simulation"]
+from cvasoccer._names import (
+    Centre,
+    Criterion,
+    EstimatorKind,
+    Gain,
+    LagRule,
+    Method,
+    Missing,
+    OrderRule,
+    ParamCount,
+    Past,
+    X0Form,
+)
 
 
 def _segments(u: Any, y: Any) -> tuple[Segments, bool]:

@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from cvasoccer import _cvasoccer
+from cvasoccer._names import Autoreset, Object
 from cvasoccer.errors import InvalidInputError, ShapeError
 from cvasoccer.identification import Model
 from cvasoccer.world import ACTIONS, Task, config_json
@@ -57,7 +58,6 @@ __all__ = [
     "state_models",
 ]
 
-TaskName = Literal["shoot", "pass"]
 
 #: The two tasks.
 TASKS: tuple[str, ...] = ("shoot", "pass")
@@ -122,14 +122,14 @@ def native_batch(
         config_json(task_config),
         0,
         # The native side checks the spelling.
-        cast(Literal["next_step", "same_step", "disabled"], autoreset),
+        cast(Autoreset, autoreset),
         frames,
     )
 
 
-def _object_names(objects: Sequence[str]) -> list[Literal["ball", "goal", "robot"]]:
+def _object_names(objects: Sequence[str]) -> list[Object]:
     """``objects`` for the native state builder, which checks the names."""
-    return cast(list[Literal["ball", "goal", "robot"]], list(objects))
+    return cast(list[Object], list(objects))
 
 
 def object_dim(obj: str) -> int:

@@ -55,7 +55,7 @@ def default_config() -> dict[str, Any]:
 
 
 #: The two tasks.
-Task = Literal["shoot", "pass"]
+from cvasoccer._names import Task as Task
 
 
 def default_task_config(kind: Task = "shoot") -> dict[str, Any]:

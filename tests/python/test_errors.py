@@ -97,3 +97,10 @@ def test_read_config_merges_a_partial_file_into_the_defaults(tmp_path: Path) -> 
     assert cfg["table2"]["first_seed"] == default["first_seed"]
     assert cfg["table2"]["run"]["learn"]["episodes"] == default["run"]["learn"]["episodes"]
     assert cfg["table1"] == ex.default_table_config("table1")
+
+
+def test_the_native_module_raises_exactly_the_classes_declared_here() -> None:
+    # The Rust side declares the classes it raises once (crates/py/src/errors.rs); each is one
+    # of cvasoccer.errors, and every class here but the Python-only WorkerError is raised there.
+    native = set(_cvasoccer.constants()["error_classes"])
+    assert native == set(errors.__all__) - {"WorkerError"}

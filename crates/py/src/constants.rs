@@ -48,6 +48,7 @@ pub fn constants(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("flags", flags)?;
     d.set_item("min_segment", MIN_SEGMENT)?;
     // Run `s` explores from seed `s | explore_stream`.
+    d.set_item("error_classes", crate::errors::CLASS_NAMES.to_vec())?;
     d.set_item("explore_stream", cvasoccer_experiments::exploration_seed(0))?;
     Ok(d)
 }

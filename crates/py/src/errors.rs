@@ -22,40 +22,45 @@ use pyo3::exceptions::{PyException, PyImportError, PyKeyboardInterrupt};
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 
-/// The classes of `cvasoccer.errors`.
-pub mod classes {
-    pyo3::import_exception!(cvasoccer.errors, CvaSoccerError);
-    pyo3::import_exception!(cvasoccer.errors, InvalidInputError);
-    pyo3::import_exception!(cvasoccer.errors, ShapeError);
-    pyo3::import_exception!(cvasoccer.errors, NonFiniteError);
-    pyo3::import_exception!(cvasoccer.errors, TooFewSamplesError);
-    pyo3::import_exception!(cvasoccer.errors, ConfigError);
-    pyo3::import_exception!(cvasoccer.errors, FileError);
-    pyo3::import_exception!(cvasoccer.errors, NumericalError);
-    pyo3::import_exception!(cvasoccer.errors, InternalError);
+/// Declares the exception classes of `cvasoccer.errors` raised here, once: their handles
+/// (`import_exception!`), their names, and their resolution at import.
+macro_rules! exception_classes {
+    ($($name:ident),* $(,)?) => {
+        /// The classes of `cvasoccer.errors`.
+        pub mod classes {
+            $(pyo3::import_exception!(cvasoccer.errors, $name);)*
+        }
+
+        /// The names of [`classes`], as `cvasoccer.errors` spells them.
+        pub const CLASS_NAMES: &[&str] = &[$(stringify!($name)),*];
+
+        /// Resolves every class (they exist: [`check_classes`] looked), so later raises reuse them.
+        fn resolve_classes(py: Python<'_>) {
+            $(let _ = py.get_type::<classes::$name>();)*
+        }
+    };
 }
 
-use classes::*;
+exception_classes!(
+    CvaSoccerError,
+    InvalidInputError,
+    ShapeError,
+    NonFiniteError,
+    TooFewSamplesError,
+    ConfigError,
+    FileError,
+    NumericalError,
+    InternalError,
+);
 
-/// The names of [`classes`], as `cvasoccer.errors` spells them.
-const CLASS_NAMES: [&str; 9] = [
-    "CvaSoccerError",
-    "InvalidInputError",
-    "ShapeError",
-    "NonFiniteError",
-    "TooFewSamplesError",
-    "ConfigError",
-    "FileError",
-    "NumericalError",
-    "InternalError",
-];
+use classes::*;
 
 /// Checks that `cvasoccer.errors` defines every exception class raised here and resolves them
 /// (an `ImportError` naming the missing one otherwise), at the extension's import.
 pub fn check_classes(py: Python<'_>) -> PyResult<()> {
     let module = py.import("cvasoccer.errors")?;
     for name in CLASS_NAMES {
-        let class = module.getattr(name).map_err(|e| {
+        let class = module.getattr(*name).map_err(|e| {
             PyImportError::new_err(format!("cvasoccer.errors has no exception class {name}: {e}"))
         })?;
         let is_exception = class
@@ -67,18 +72,7 @@ pub fn check_classes(py: Python<'_>) -> PyResult<()> {
             )));
         }
     }
-    // Every class is there: resolving them now cannot fail, and later raises reuse them.
-    let _ = (
-        py.get_type::<CvaSoccerError>(),
-        py.get_type::<InvalidInputError>(),
-        py.get_type::<ShapeError>(),
-        py.get_type::<NonFiniteError>(),
-        py.get_type::<TooFewSamplesError>(),
-        py.get_type::<ConfigError>(),
-        py.get_type::<FileError>(),
-        py.get_type::<NumericalError>(),
-        py.get_type::<InternalError>(),
-    );
+    resolve_classes(py);
     Ok(())
 }
 

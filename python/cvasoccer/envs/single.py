@@ -61,7 +61,7 @@ __all__ = [
     "action_index",
 ]
 
-ObservationMode = Literal["features", "image", "state"]
+from cvasoccer._names import ObservationMode
 OBSERVATION_MODES: tuple[str, ...] = ("features", "image", "state")
 
 _F32_MAX = float(np.finfo(np.float32).max)
