@@ -359,7 +359,7 @@ pub(crate) fn markdown(r: &Report) -> String {
     );
     s.push_str("## The task diagnostic\n\n");
     s.push_str(&diagnostic_markdown(&r.diagnostic));
-    s.push_str(DIAGNOSTIC_NOTES);
+    s.push_str(&diagnostic_notes(f64::from(r.config.diagnostic.soccer.world.dt)));
     if let Some(sc) = &r.speed_curves {
         let c = &sc.config;
         let task = &c.run.shoot;
@@ -606,17 +606,24 @@ pub(crate) fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
     }
 }
 
-pub(crate) const DIAGNOSTIC_NOTES: &str = "
+/// The diagnostic's explanation, with the memory shooter's horizon at world step `dt`.
+pub(crate) fn diagnostic_notes(dt: f64) -> String {
+    let memory_s = f64::from(crate::diagnostic::MEMORY_STEPS) * dt;
+    format!(
+        "
 Before any learner runs: scripted shooters on the shooting task (the passer runs up and kicks),
 one steering by the ball's current image x and standing still while it sees no ball
-(reactive), one that keeps steering by the last seen image x for up to 1 s (memory), and one
-that knows the ball's true position and velocity and steers for a point just behind its
-predicted position on its line to the goal (oracle). A setting in which the reactive shooter
+(reactive), one that keeps steering by the last seen image x for up to {MEMORY_STEPS} steps
+({memory_s:.1} s; memory), and one that knows the ball's true position and velocity and steers
+for a point just behind its predicted position on its line to the goal (oracle). A setting in which the reactive shooter
 fails and the oracle does not needs the ball's motion, which the current image lacks; the rows
 with a visibility gap (the ball hidden from the shooter for a stretch of steps while it rolls)
 are such a setting. `diagnostic.png` draws the table.
 
-";
+",
+        MEMORY_STEPS = crate::diagnostic::MEMORY_STEPS
+    )
+}
 
 pub(crate) const TABLE2_NOTES: &str = "
 The outcome table above shows where the episodes are lost. The ablations behind the defaults
