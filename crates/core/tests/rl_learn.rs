@@ -674,3 +674,75 @@ fn sarsa_and_q_learning_steps_differ_only_in_the_bootstrap() {
     assert!((sarsa_step / target(low) - q_step / target(best)).abs() < 1e-9);
     assert!(best > low && q_step > sarsa_step);
 }
+
+/// The noisy chain run with Sarsa updates: the learner's next action is chosen before its update.
+fn noisy_chain_run_sarsa(learner: &mut dyn Learner, seed: u64) {
+    let mut r = rng(seed);
+    for _ in 0..200 {
+        let mut s = r.random_range(0..N);
+        let mut x = vec![s as f64 + r.random_range(-0.2..0.2), r.random_range(-1.0..1.0)];
+        let mut a = learner.act(&x, &mut r).unwrap();
+        for _ in 0..30 {
+            let (rew, next) = chain_step(s, a);
+            let Some(n) = next else {
+                learner.update_sarsa(&x, a, rew, None).unwrap();
+                break;
+            };
+            let xn = vec![n as f64 + r.random_range(-0.2..0.2), r.random_range(-1.0..1.0)];
+            let b = learner.act(&xn, &mut r).unwrap();
+            learner.update_sarsa(&x, a, rew, Some((&xn, b))).unwrap();
+            (s, x, a) = (n, xn, b);
+        }
+        learner.end_episode();
+    }
+}
+
+#[test]
+fn seeded_tile_runs_match_their_golden_hashes() {
+    // Golden hashes of the tile-coded learner's weights after a Q(λ) run and a Sarsa(λ) run
+    // (labelled: they pin the TD step's arithmetic, which the tabular learner shares).
+    let mut q = tile_learner(11);
+    noisy_chain_run(&mut q, 11);
+    let coder = tile_learner(11).coder().clone();
+    let config = QConfig { lambda: 0.6, sarsa: true, ..QConfig::default() };
+    let mut sarsa = LinearTileQ::new(coder, 3, config).unwrap();
+    noisy_chain_run_sarsa(&mut sarsa, 11);
+    let (hq, hs) = (fnv(q.values()), fnv(sarsa.values()));
+    assert_eq!((hq, hs), GOLDEN_TILES, "weights hashes {hq:#018x} {hs:#018x}");
+}
+
+const GOLDEN_TILES: (u64, u64) = (0xb78c_8e81_aa82_2e45, 0x70e5_5adc_8181_4bd9);
+
+#[test]
+fn learn_step_is_sarsa_or_q_learning_as_configured() {
+    // The learner owns the on/off-policy choice: learn_step with `sarsa` set is the Sarsa run,
+    // without it the Q-learning run, weight for weight.
+    let run = |sarsa: bool| {
+        let l = tile_learner(11);
+        let mut config = l.q_config().clone();
+        config.sarsa = sarsa;
+        let mut l = LinearTileQ::new(l.coder().clone(), 3, config).unwrap();
+        let mut r = rng(11);
+        for _ in 0..200 {
+            let mut s = r.random_range(0..N);
+            let mut x = vec![s as f64 + r.random_range(-0.2..0.2), r.random_range(-1.0..1.0)];
+            let mut a = l.act(&x, &mut r).unwrap();
+            for _ in 0..30 {
+                let (rew, next) = chain_step(s, a);
+                let xn = next
+                    .map(|n| vec![n as f64 + r.random_range(-0.2..0.2), r.random_range(-1.0..1.0)]);
+                let b = l.learn_step(&x, a, rew, xn.as_deref(), &mut r).unwrap();
+                let (Some(n), Some(xn)) = (next, xn) else { break };
+                assert_eq!(b.is_some(), sarsa);
+                a = match b {
+                    Some(b) => b,
+                    None => l.act(&xn, &mut r).unwrap(),
+                };
+                (s, x) = (n, xn);
+            }
+            l.end_episode();
+        }
+        fnv(l.values())
+    };
+    assert_eq!((run(false), run(true)), GOLDEN_TILES);
+}

@@ -137,8 +137,7 @@ fn episode(
     x.extend_from_slice(builder.push(&[0.0, 0.0], env.features())?);
     let repeat = decisions.repeat.max(1);
     let max_hold = decisions.max_hold.max(repeat);
-    let sarsa = learn && learner.q_config().sarsa;
-    // Sarsa picks the next decision's action before its update.
+    // Sarsa picks the next decision's action before its update (`Learner::learn_step`).
     let mut chosen: Option<usize> = None;
     loop {
         let a = if let Some(a) = chosen.take() {
@@ -175,17 +174,10 @@ fn episode(
         }
         let next = builder.last();
         if learn {
+            // A timeout is not a terminal state: it bootstraps on `next`.
             let terminal = outcome.is_some_and(|o| o != Outcome::Timeout);
-            if sarsa {
-                // A timeout is not a terminal state: it bootstraps on the action the learner
-                // would take there.
-                let b = if terminal { None } else { Some(learner.act(next, rng)?) };
-                learner.update_sarsa(x, a, reward, b.map(|b| (next, b)))?;
-                chosen = b.filter(|_| outcome.is_none());
-            } else {
-                let bootstrap = if terminal { None } else { Some(next) };
-                learner.update(x, a, reward, bootstrap)?;
-            }
+            let b = learner.learn_step(x, a, reward, (!terminal).then_some(next), rng)?;
+            chosen = b.filter(|_| outcome.is_none());
         }
         if let Some(outcome) = outcome {
             if learn {

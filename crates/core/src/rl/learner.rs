@@ -66,6 +66,34 @@ pub trait Learner {
     ) -> Result<()> {
         self.td_update(x, a, r, next.map(|(xn, b)| (xn, Some(b))))
     }
+    /// One learning step after `x --a--> next` with reward `r`, on- or off-policy as the
+    /// settings say ([`QConfig::sarsa`]): Sarsa first picks the action `b` it will take in
+    /// `next` (with [`Learner::act`]) and bootstraps on it, Q-learning bootstraps on the best
+    /// action. `next = None` for a terminal transition. Returns `b` (Sarsa, not terminal):
+    /// the action to take next, or `None`.
+    ///
+    /// # Errors
+    /// As [`Learner::update_sarsa`].
+    fn learn_step(
+        &mut self,
+        x: &[f64],
+        a: usize,
+        r: f64,
+        next: Option<&[f64]>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Option<usize>> {
+        if self.q_config().sarsa {
+            let b = match next {
+                Some(xn) => Some(self.act(xn, rng)?),
+                None => None,
+            };
+            self.update_sarsa(x, a, r, next.zip(b))?;
+            Ok(b)
+        } else {
+            self.update(x, a, r, next)?;
+            Ok(None)
+        }
+    }
     /// The TD step behind [`Learner::update`] and [`Learner::update_sarsa`]: `next` is
     /// `Some((x', None))` to bootstrap on the best action of `x'`, `Some((x', Some(b)))` on
     /// action `b`, `None` for a terminal transition.
@@ -149,6 +177,46 @@ fn behave(
         traces.clear();
     }
     a
+}
+
+/// The TD(λ) step both learners share, on values linear in binary features: `active` are the
+/// features of the visited input (a table has one, the state's row; tile coding one per
+/// tiling), `values[f * na + b]` the weight of feature f for action b. Moves each active
+/// feature's weight for action `a` by `step` (λ = 0), or, with traces, replaces the active
+/// features' traces (1 for `a`, 0 for the other actions) and moves every traced weight by
+/// `step` times its trace; a terminal transition ends the traces.
+#[allow(clippy::too_many_arguments)]
+fn td_step(
+    values: &mut [f64],
+    traces: &mut Traces,
+    config: &QConfig,
+    active: &[usize],
+    na: usize,
+    a: usize,
+    step: f64,
+    terminal: bool,
+) {
+    if config.lambda == 0.0 {
+        for &f in active {
+            values[f * na + a] += step;
+        }
+        return;
+    }
+    if traces.len() != values.len() {
+        *traces = Traces::new(values.len());
+    }
+    for &f in active {
+        for b in 0..na {
+            if b != a {
+                traces.zero(f * na + b);
+            }
+        }
+        traces.set_one(f * na + a);
+    }
+    traces.apply_and_decay(values, step, config.gamma * config.lambda, config.trace_threshold);
+    if terminal {
+        traces.clear();
+    }
 }
 
 /// The bootstrap value of a TD step from the action values `q` of the next input: action `b`'s
@@ -399,29 +467,8 @@ impl<Qz: Quantizer> Learner for TabularQ<Qz> {
         let idx = s * na + a;
         let delta = r + self.config.gamma * bootstrap - self.q[idx];
         self.visits[idx] += 1;
-        if self.config.lambda == 0.0 {
-            self.q[idx] += self.config.alpha(self.episode) * delta;
-            return Ok(());
-        }
-        if self.traces.len() != self.q.len() {
-            self.traces = Traces::new(self.q.len());
-        }
-        for b in 0..na {
-            if b != a {
-                self.traces.zero(s * na + b);
-            }
-        }
-        self.traces.set_one(idx);
-        let decay = self.config.gamma * self.config.lambda;
-        self.traces.apply_and_decay(
-            &mut self.q,
-            self.config.alpha(self.episode) * delta,
-            decay,
-            self.config.trace_threshold,
-        );
-        if next.is_none() {
-            self.traces.clear();
-        }
+        let step = self.config.alpha(self.episode) * delta;
+        td_step(&mut self.q, &mut self.traces, &self.config, &[s], na, a, step, next.is_none());
         Ok(())
     }
 
@@ -621,30 +668,8 @@ impl Learner for LinearTileQ {
         let q_sa: f64 = feats.iter().map(|&f| self.w[f * na + a]).sum();
         let delta = r + self.config.gamma * bootstrap - q_sa;
         let step = self.config.alpha(self.episode) / self.coder.n_tilings() as f64 * delta;
-        if self.config.lambda == 0.0 {
-            for &f in &feats {
-                self.w[f * na + a] += step;
-            }
-            self.cache.values[k] = Some(feats);
-            return Ok(());
-        }
-        if self.traces.len() != self.w.len() {
-            self.traces = Traces::new(self.w.len());
-        }
-        for &f in &feats {
-            for b in 0..na {
-                if b != a {
-                    self.traces.zero(f * na + b);
-                }
-            }
-            self.traces.set_one(f * na + a);
-        }
+        td_step(&mut self.w, &mut self.traces, &self.config, &feats, na, a, step, next.is_none());
         self.cache.values[k] = Some(feats);
-        let decay = self.config.gamma * self.config.lambda;
-        self.traces.apply_and_decay(&mut self.w, step, decay, self.config.trace_threshold);
-        if next.is_none() {
-            self.traces.clear();
-        }
         Ok(())
     }
 

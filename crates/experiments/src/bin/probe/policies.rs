@@ -281,7 +281,6 @@ pub(crate) fn oracle(a: &OracleArgs) -> Result<()> {
      -> Result<bool> {
         env.reset(seed)?;
         let mut x = state(env);
-        let sarsa = learn && learner.q_config().sarsa;
         let mut chosen: Option<usize> = None;
         loop {
             let a = if let Some(a) = chosen.take() {
@@ -307,13 +306,8 @@ pub(crate) fn oracle(a: &OracleArgs) -> Result<()> {
             let xn = state(env);
             if learn {
                 let term = out.is_some_and(|o| o != Outcome::Timeout);
-                if sarsa {
-                    let b = if term { None } else { Some(learner.act(&xn, rng)?) };
-                    learner.update_sarsa(&x, a, r, b.map(|b| (xn.as_slice(), b)))?;
-                    chosen = b.filter(|_| out.is_none());
-                } else {
-                    learner.update(&x, a, r, if term { None } else { Some(&xn) })?;
-                }
+                let b = learner.learn_step(&x, a, r, (!term).then_some(xn.as_slice()), rng)?;
+                chosen = b.filter(|_| out.is_none());
             }
             if let Some(o) = out {
                 if learn {
