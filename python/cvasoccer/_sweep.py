@@ -22,7 +22,7 @@ import types
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal, cast
+from typing import Any, Literal, cast
 
 import numpy as np
 
@@ -30,8 +30,7 @@ from cvasoccer import _cvasoccer
 from cvasoccer.errors import ConfigError, InvalidInputError, WorkerError
 from cvasoccer.world import Task, merge_config
 
-if TYPE_CHECKING:
-    from cvasoccer.experiments import RunConfig
+from cvasoccer._types import RunConfig
 
 from cvasoccer._names import State as State
 #: What a trial calls: ``run``'s signature (task, state, seed, full config) -> result dict.

@@ -17,6 +17,7 @@ pub mod agents;
 pub mod camera;
 pub mod config;
 pub mod error;
+pub mod frame;
 pub mod image_io;
 pub mod perception;
 pub mod robot;

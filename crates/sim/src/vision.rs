@@ -27,8 +27,8 @@ use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
-use crate::camera::Frame;
 use crate::error::{Error, Result};
+use crate::frame::Frame;
 
 /// Length of the ball feature vector: (cx, cy, area, radius).
 pub const BALL_DIM: usize = 4;
