@@ -187,7 +187,7 @@ def explore(
     steps; episode ``e`` starts, and draws its actions, from seed ``seed + e``.
 
     This is the Rust pipeline's exploration: a run of the experiments with seed ``s`` explores
-    with the seed :func:`cvasoccer.experiments.exploration` names and logs the same steps.
+    from seed ``s | EXPLORE_STREAM`` and logs the same steps (:func:`run_exploration`).
     """
     kind = check_task(task)
     if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
@@ -195,12 +195,22 @@ def explore(
     lo, hi = int(hold[0]), int(hold[1])
     if lo < 1 or hi < lo:
         raise InvalidInputError(f"hold must be (lo, hi) with 1 <= lo <= hi, got {hold!r}")
+    episodes_log = _cvasoccer.explore_task(
+        kind, int(episodes), (lo, hi), _seed(seed), config_json(world_config), config_json(task_config)
+    )
+    return _log(task, episodes_log)
+
+
+def _seed(seed: Any) -> int:
+    """``seed`` as a native seed, or :class:`InvalidInputError`."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise InvalidInputError(f"seed must be an integer in 0..2**64, got {seed!r}")
-    episodes_log = _cvasoccer.explore_task(
-        kind, int(episodes), (lo, hi), int(seed), config_json(world_config), config_json(task_config)
-    )
-    return ExplorationLog(task, [u for u, _ in episodes_log], [f for _, f in episodes_log])
+    return int(seed)
+
+
+def _log(task: str, episodes: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float32]]]) -> ExplorationLog:
+    """The native side's (u, features) episodes as an :class:`ExplorationLog`."""
+    return ExplorationLog(task, [u for u, _ in episodes], [f for _, f in episodes])
 
 
 def identify_objects(log: ExplorationLog, *, max_lag: int = 5, **search: Any) -> dict[str, Model]:
@@ -420,10 +430,8 @@ def run_exploration(
     models and vectors from the run's settings (a test checks it).
     """
     check_task(task)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
-        raise InvalidInputError(f"seed must be an integer in 0..2**64, got {seed!r}")
-    episodes, native, states = _cvasoccer.run_exploration(task, int(seed), config_json(config), state)
-    log = ExplorationLog(task, [u for u, _ in episodes], [f for _, f in episodes])
+    episodes, native, states = _cvasoccer.run_exploration(task, _seed(seed), config_json(config), state)
+    log = _log(task, episodes)
     return RunExploration(log, {obj: Model(m) for obj, m in native}, states)
 
 

@@ -383,8 +383,10 @@ pub fn same_variant(a: &str, b: &str) -> bool {
 /// Why settings given as JSON were refused: the path of the setting when one is to blame.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct JsonConfigError {
-    /// The setting's path (`learn.episodez`) for a key that is not a setting.
+    /// The setting's path (`learn.episodez`) when one is to blame.
     pub field: Option<String>,
+    /// Whether `field` is a key that is not a setting (else a setting with a wrong value).
+    pub unknown_key: bool,
     /// What is wrong, naming the setting.
     pub message: String,
 }
@@ -408,7 +410,7 @@ pub fn from_json_onto<T: Serialize + serde::de::DeserializeOwned>(
     base: &T,
     text: &str,
 ) -> std::result::Result<T, JsonConfigError> {
-    let plain = |message: String| JsonConfigError { field: None, message };
+    let plain = |message: String| JsonConfigError { field: None, unknown_key: false, message };
     let given: serde_json::Value = serde_json::from_str(text).map_err(|e| plain(e.to_string()))?;
     if !given.is_object() {
         return Err(plain("the settings must be a JSON object".into()));
@@ -417,15 +419,13 @@ pub fn from_json_onto<T: Serialize + serde::de::DeserializeOwned>(
     merge_json(&mut merged, &given, "").map_err(|key| JsonConfigError {
         message: format!("unknown setting `{key}`"),
         field: Some(key),
+        unknown_key: true,
     })?;
     serde_path_to_error::deserialize(merged).map_err(|e| {
-        let path = e.path().to_string();
-        let field = (path != ".").then_some(path);
-        let message = match &field {
-            Some(p) => format!("{p}: {}", e.inner()),
-            None => e.inner().to_string(),
-        };
-        JsonConfigError { field, message }
+        // The message names the path whenever it is known (`table2.seeds: invalid type ...`).
+        let message = e.to_string();
+        let field = (message != e.inner().to_string()).then(|| e.path().to_string());
+        JsonConfigError { field, unknown_key: false, message }
     })
 }
 

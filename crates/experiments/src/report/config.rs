@@ -144,22 +144,16 @@ impl ReproduceConfig {
     /// # Errors
     /// As [`ReproduceConfig::from_json_file`].
     pub fn from_json(text: &str) -> Result<Self> {
-        let invalid = |message: String| Error::Io {
-            path: "config".to_owned(),
-            message: format!("not a valid configuration: {message}"),
-        };
-        let given: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| invalid(e.to_string()))?;
-        if !given.is_object() {
-            return Err(invalid("the settings must be a JSON object".into()));
-        }
-        let mut merged =
-            serde_json::to_value(Self::default()).map_err(|e| invalid(e.to_string()))?;
-        cvasoccer_sim::config::merge_json(&mut merged, &given, "").map_err(|key| {
-            Error::InvalidConfig { field: "--config", reason: format!("{key} is not a setting") }
-        })?;
-        // A wrong value is named by its path (`table2.seeds: invalid type ...`).
-        serde_path_to_error::deserialize(merged).map_err(|e| invalid(e.to_string()))
+        cvasoccer_sim::config::from_json_onto(&Self::default(), text).map_err(|e| match e.field {
+            Some(key) if e.unknown_key => Error::InvalidConfig {
+                field: "--config",
+                reason: format!("{key} is not a setting"),
+            },
+            _ => Error::Io {
+                path: "config".to_owned(),
+                message: format!("not a valid configuration: {}", e.message),
+            },
+        })
     }
 
     /// A tiny version for smoke tests (seconds even without optimisation).
