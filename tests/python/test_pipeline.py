@@ -77,6 +77,9 @@ def test_explore_is_seeded_and_checks_its_arguments() -> None:
     for bad in ({"episodes": 0}, {"hold": (3, 2)}, {"seed": -1}):
         with pytest.raises(cvasoccer.InvalidInputError):
             pl.explore("shoot", **bad)
+    # Refused before anything runs, not an exploration that fills the memory.
+    with pytest.raises(cvasoccer.ConfigError, match="explore.episodes"):
+        pl.explore("shoot", episodes=10**12)
     with pytest.raises(cvasoccer.ConfigError, match="unknown setting `camera.widht`") as e:
         pl.explore("shoot", episodes=1, world_config={"camera": {"widht": 3}})
     assert e.value.field == "camera.widht"

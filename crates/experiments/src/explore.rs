@@ -79,6 +79,7 @@ pub fn explore(
     seed: u64,
 ) -> Result<ExplorationLog> {
     check_hold("explore.hold", config.hold)?;
+    check_steps("explore.episodes", config.episodes, task.max_steps as usize)?;
     let mut env = Task::new(soccer.clone(), task.clone(), seed)?;
     let mut policy = RandomWalk::with_hold(seed ^ 0xE1A0, config.hold[0], config.hold[1]);
     let mut log = ExplorationLog::default();
