@@ -328,8 +328,8 @@ pub struct Camera {
     /// written out only where something depth-tested is drawn (`valid`), and at the end of an
     /// image.
     depth: Vec<f32>,
-    /// Per row, the spans the walls and the goal (depth written, never tested) left on it, in
-    /// drawing order, until the row is written out.
+    /// Per row, the spans the walls and the goal (depth written, never tested) and the robots'
+    /// faces in front of them left on it, in drawing order, until the row is written out.
     row_spans: Vec<DepthSpan>,
     row_span_count: Vec<u8>,
     /// Per row, the pixels `lo..hi` of `depth` written out (`lo >= hi`: none).
@@ -581,6 +581,40 @@ impl Camera {
         }
     }
 
+    /// An upper bound on the inverse depth of pixels `i0..i1` of row `j` (0 if nothing with depth
+    /// covers them), without writing it out: the largest of what is written out there and of the
+    /// deferred walls' and recorded spans' values at the ends of their stretches in `i0..i1`
+    /// (each is linear along the row); the deferred walls only if `walls`.
+    fn depth_bound(&self, j: usize, i0: usize, i1: usize, walls: bool) -> f32 {
+        let w = self.config.width;
+        let mut m = 0.0f32;
+        let [lo, hi] = self.valid[j];
+        let (a, b) = (i0.max(lo as usize), i1.min(hi as usize));
+        if a < b {
+            m = self.depth[j * w + a..j * w + b].iter().fold(m, |m, &z| m.max(z));
+        }
+        let mut ends = |s0: usize, s1: usize, w0: f32, slope: f32| {
+            let (lo, hi) = (s0.max(i0), s1.min(i1));
+            if lo < hi {
+                let first = w0 + slope * ((lo - s0) as u32) as f32;
+                let last = w0 + slope * ((hi - 1 - s0) as u32) as f32;
+                m = m.max(first).max(last);
+            }
+        };
+        for outline in self.deferred.iter().filter(|_| walls) {
+            if outline.r0 as usize <= j && j < outline.r1 as usize {
+                let (s0, s1) = outline.pixels(j as u32, w as f32);
+                let p = outline.plane;
+                ends(s0, s1, p.a * (s0 as f32 + 0.5) + p.b * (j as f32 + 0.5) + p.c, p.a);
+            }
+        }
+        let n = usize::from(self.row_span_count[j]);
+        for span in &self.row_spans[j * MAX_ROW_SPANS..j * MAX_ROW_SPANS + n] {
+            ends(span.i0 as usize, span.i1 as usize, span.w0, span.a);
+        }
+        m
+    }
+
     /// The whole of row `j`'s depth ([`Camera::depth_range`]).
     fn depth_row(&mut self, j: usize) {
         self.depth_range(j, 0, self.config.width);
@@ -824,35 +858,72 @@ impl Camera {
             Target::Rgb => (0, f32::NEG_INFINITY),
             Target::Labels(lut) => ball_label(lut, colour),
         };
+        // Labels where nothing drawn so far can be in front of the ball need neither its depth
+        // nor its shade: every hit is in front of the near plane (the whole ball is), no shade
+        // exceeds `safe` (the brightest shade is 1, and its rounding error is far below the margin),
+        // and a hit's 1/t is at least `far_inv`: a pixel is the ball's exactly where its ray hits
+        // the sphere (`disc >= 0`).
+        let bright_bound =
+            BALL_AMBIENT + (1.0 - BALL_AMBIENT) * (1.0 + 1e-5 * (1.0 + dot(q, q).sqrt() * inv_r));
+        let unshaded = matches!(target, Target::Labels(_))
+            && q[2] - r > 2.0 * near
+            && q[0] * q[0] - cc < -1e-3 * cc
+            && safe >= bright_bound;
+        let far_inv = (1.0 - 1e-4) / (q[2] + r);
         // Along a row (fixed yn) the ray d = (xn, yn, 1) meets the sphere where
         // disc(xn) = (d.q)^2 - (d.d) cc >= 0, a quadratic A xn^2 + B xn + C with A = r^2 - q1^2 - q2^2.
         let qa = q[0] * q[0] - cc;
-        for j in y0..y1 {
-            let yn = (j as f32 + 0.5 - self.cy) * inv_fy;
-            let e = yn * q[1] + q[2];
-            let s2 = yn * yn + 1.0;
-            let (i0, i1) = if qa < 0.0 {
+        // Each row's span, every row at once (a loop without branches, so that it vectorises).
+        let (cx, cy, fx, wf) = (self.cx, self.cy, self.fx, w as f32);
+        let spans = self.span_i0[y0..y1].iter_mut().zip(self.span_i1[y0..y1].iter_mut());
+        if qa < 0.0 {
+            for (j, (a, b)) in (y0 as u32..).zip(spans) {
+                let yn = (j as f32 + 0.5 - cy) * inv_fy;
+                let e = yn * q[1] + q[2];
+                let s2 = yn * yn + 1.0;
                 let qb = 2.0 * q[0] * e;
                 let qc = e * e - s2 * cc;
                 let dd = qb * qb - 4.0 * qa * qc;
-                if !(dd >= 0.0) {
-                    continue;
-                }
                 let root = dd.sqrt();
                 // qa < 0: the smaller root comes with +root.
                 let lo = (-qb + root) / (2.0 * qa);
                 let hi = (-qb - root) / (2.0 * qa);
-                span_pixels(self.cx + self.fx * lo, self.cx + self.fx * hi, w)
-            } else {
-                (x0, x1)
-            };
+                // The pixels whose centres lie in [lo, hi) (`span_pixels`); none if no root.
+                let l = ceil_u32(cx + fx * lo - 0.5, wf);
+                let h = ceil_u32(cx + fx * hi - 0.5, wf).max(l);
+                let real = dd >= 0.0;
+                *a = if real { l } else { 0 };
+                *b = if real { h } else { 0 };
+            }
+        } else {
+            for (a, b) in spans {
+                (*a, *b) = (x0 as u32, x1 as u32);
+            }
+        }
+        // The deferred walls, bounded over the ball's whole box at once (inverse depth is linear
+        // on each, so its largest value there is at a corner): when they are all behind the
+        // ball, rows need not look at them.
+        let walls_behind = unshaded && {
+            let (xa, xb) = (x0 as f32 + 0.5, x1.max(x0 + 1) as f32 - 0.5);
+            let (ya, yb) = (y0 as f32 + 0.5, y1.max(y0 + 1) as f32 - 0.5);
+            self.deferred.iter().all(|o| {
+                let p = o.plane;
+                let v = |x: f32, y: f32| p.a * x + p.b * y + p.c;
+                let m = v(xa, ya).max(v(xb, ya)).max(v(xa, yb)).max(v(xb, yb));
+                (o.r1 as usize) <= y0 || (o.r0 as usize) >= y1 || m * (1.0 + 1e-3) < far_inv
+            })
+        };
+        for j in y0..y1 {
+            let yn = (j as f32 + 0.5 - self.cy) * inv_fy;
+            let e = yn * q[1] + q[2];
+            let s2 = yn * yn + 1.0;
+            let (i0, i1) = (self.span_i0[j] as usize, self.span_i1[j] as usize);
             let (i0, i1) = (i0.max(x0), i1.min(x1));
             if i0 >= i1 {
                 continue;
             }
             // The ray through pixel i: its parameter t at the front hit (in camera z units),
             // whether it hits in front of the near plane, and the shade there.
-            let cx = self.cx;
             let ray = |i: usize| {
                 let xn = ((i as u32) as f32 + 0.5 - cx) * inv_fx;
                 let bq = xn * q[0] + e;
@@ -867,6 +938,43 @@ impl Camera {
                     * inv_r;
                 (t, hit, BALL_AMBIENT + (1.0 - BALL_AMBIENT) * lit.max(0.0))
             };
+            if unshaded && self.depth_bound(j, i0, i1, !walls_behind) < far_inv {
+                self.extend(j, i0, i1);
+                // As `ray` computes them.
+                let xn = |i: usize| ((i as u32) as f32 + 0.5 - cx) * inv_fx;
+                let disc = |i: usize| {
+                    let xn = xn(i);
+                    let bq = xn * q[0] + e;
+                    bq * bq - (xn * xn + s2) * cc
+                };
+                // The computed disc is within `tol` of the exact quadratic of the computed xn
+                // (a few roundings of terms no larger than these), which is concave (`qa < 0`,
+                // with a margin) and xn grows with i: between two pixels whose disc exceeds
+                // 2 tol, every pixel's is positive. Only the ends are tested one by one.
+                let xa = xn(i0).abs().max(xn(i1 - 1).abs());
+                let b = xa * q[0].abs() + e.abs();
+                let tol = 16.0 * f32::EPSILON * (b * b + (xa * xa + s2) * cc);
+                let out = &mut self.labels[j * w + i0..j * w + i1];
+                let (mut lo, mut hi) = (0, out.len());
+                while lo < hi {
+                    let d = disc(i0 + lo);
+                    out[lo] = if d >= 0.0 { ball_label } else { out[lo] };
+                    lo += 1;
+                    if d > 2.0 * tol {
+                        break;
+                    }
+                }
+                while lo < hi {
+                    let d = disc(i0 + hi - 1);
+                    out[hi - 1] = if d >= 0.0 { ball_label } else { out[hi - 1] };
+                    hi -= 1;
+                    if d > 2.0 * tol {
+                        break;
+                    }
+                }
+                out[lo..hi].fill(ball_label);
+                continue;
+            }
             if let Target::Labels(lut) = target {
                 self.depth_range(j, i0, i1);
                 self.extend(j, i0, i1);
@@ -1172,6 +1280,22 @@ impl Camera {
                     }
                 }
                 (_, DepthMode::Test) if matches!(target, Target::Labels(_)) => {
+                    // In front of everything drawn on the row so far (its nearest point is at an
+                    // end: inverse depth is monotone along the span): it wins every test, and its
+                    // depth can wait with the walls' for a row that needs it.
+                    let n = usize::from(self.row_span_count[j]);
+                    let [lo, hi] = self.valid[j];
+                    if lo >= hi && n < MAX_ROW_SPANS {
+                        let last = w0 + plane.a * ((i1 - 1 - i0) as u32) as f32;
+                        if w0.min(last) > self.depth_bound(j, i0, i1, true) {
+                            self.row_spans[j * MAX_ROW_SPANS + n] =
+                                DepthSpan { i0: i0 as u32, i1: i1 as u32, w0, a: plane.a };
+                            self.row_span_count[j] += 1;
+                            self.extend(j, i0, i1);
+                            self.labels[row + i0..row + i1].fill(label);
+                            continue;
+                        }
+                    }
                     self.depth_range(j, i0, i1);
                     self.extend(j, i0, i1);
                     // Branchless, so that it vectorises.
