@@ -888,7 +888,7 @@ impl Camera {
                 // qa < 0: the smaller root comes with +root.
                 let lo = (-qb + root) / (2.0 * qa);
                 let hi = (-qb - root) / (2.0 * qa);
-                // The pixels whose centres lie in [lo, hi) (`span_pixels`); none if no root.
+                // The pixels whose centres lie in [lo, hi), clamped to the row; none if no root.
                 let l = ceil_u32(cx + fx * lo - 0.5, wf);
                 let h = ceil_u32(cx + fx * hi - 0.5, wf).max(l);
                 let real = dd >= 0.0;
@@ -1406,14 +1406,6 @@ fn ceil_u32(v: f32, n: f32) -> u32 {
     let c = v.max(0.0).min(n);
     let t = c as u32;
     t + u32::from((t as f32) < c)
-}
-
-/// Pixels `i` whose centres `i + 0.5` lie in `[xl, xr)`, clamped to the row.
-#[inline]
-fn span_pixels(xl: f32, xr: f32, w: usize) -> (usize, usize) {
-    let i0 = ceil_index(xl - 0.5, w);
-    let i1 = ceil_index(xr - 0.5, w);
-    (i0, i1.max(i0))
 }
 
 /// The pose of robot `viewer` of a checked `scene` ([`check_scene`]): what [`Camera::render`]
