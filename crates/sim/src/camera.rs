@@ -311,6 +311,17 @@ struct DepthPlane {
     c: f32,
 }
 
+impl DepthPlane {
+    /// `w(x, y)` raised by more than the rounding of any way a row of an image `width` pixels
+    /// wide computes it (from its value at a span's start, `w0 + a s`): an upper bound on what the
+    /// plane writes at pixel centre `(x, y)`.
+    #[inline]
+    fn bound(&self, x: f32, y: f32, width: usize) -> f32 {
+        let size = self.a.abs() * width as f32 + self.b.abs() * y.abs() + self.c.abs();
+        self.a * x + self.b * y + self.c + 16.0 * f32::EPSILON * size
+    }
+}
+
 /// A pinhole camera with preallocated colour and depth buffers, reused every frame.
 #[derive(Debug, Clone)]
 pub struct Camera {
@@ -583,8 +594,8 @@ impl Camera {
 
     /// An upper bound on the inverse depth of pixels `i0..i1` of row `j` (0 if nothing with depth
     /// covers them), without writing it out: the largest of what is written out there and of the
-    /// deferred walls' and recorded spans' values at the ends of their stretches in `i0..i1`
-    /// (each is linear along the row); the deferred walls only if `walls`.
+    /// recorded spans' values at the ends of their stretches in `i0..i1` (each is linear along the
+    /// row) and of the deferred walls' planes at the ends of `i0..i1`; the walls only if `walls`.
     fn depth_bound(&self, j: usize, i0: usize, i1: usize, walls: bool) -> f32 {
         let w = self.config.width;
         let mut m = 0.0f32;
@@ -593,24 +604,26 @@ impl Camera {
         if a < b {
             m = self.depth[j * w + a..j * w + b].iter().fold(m, |m, &z| m.max(z));
         }
-        let mut ends = |s0: usize, s1: usize, w0: f32, slope: f32| {
-            let (lo, hi) = (s0.max(i0), s1.min(i1));
-            if lo < hi {
-                let first = w0 + slope * ((lo - s0) as u32) as f32;
-                let last = w0 + slope * ((hi - 1 - s0) as u32) as f32;
-                m = m.max(first).max(last);
-            }
-        };
-        for outline in self.deferred.iter().filter(|_| walls) {
-            if outline.r0 as usize <= j && j < outline.r1 as usize {
-                let (s0, s1) = outline.pixels(j as u32, w as f32);
-                let p = outline.plane;
-                ends(s0, s1, p.a * (s0 as f32 + 0.5) + p.b * (j as f32 + 0.5) + p.c, p.a);
+        if walls {
+            // A wall's plane at the ends of i0..i1 bounds its pixels there, even where it does not
+            // reach them.
+            let (xa, xb, y) = (i0 as f32 + 0.5, (i1 - 1) as f32 + 0.5, j as f32 + 0.5);
+            for outline in &self.deferred {
+                if outline.r0 as usize <= j && j < outline.r1 as usize {
+                    m = m.max(outline.plane.bound(xa, y, w)).max(outline.plane.bound(xb, y, w));
+                }
             }
         }
         let n = usize::from(self.row_span_count[j]);
         for span in &self.row_spans[j * MAX_ROW_SPANS..j * MAX_ROW_SPANS + n] {
-            ends(span.i0 as usize, span.i1 as usize, span.w0, span.a);
+            let (s0, s1) = (span.i0 as usize, span.i1 as usize);
+            let (lo, hi) = (s0.max(i0), s1.min(i1));
+            if lo < hi {
+                // As write_depth computes them.
+                let first = span.w0 + span.a * ((lo - s0) as u32) as f32;
+                let last = span.w0 + span.a * ((hi - 1 - s0) as u32) as f32;
+                m = m.max(first).max(last);
+            }
         }
         m
     }
@@ -907,10 +920,9 @@ impl Camera {
             let (xa, xb) = (x0 as f32 + 0.5, x1.max(x0 + 1) as f32 - 0.5);
             let (ya, yb) = (y0 as f32 + 0.5, y1.max(y0 + 1) as f32 - 0.5);
             self.deferred.iter().all(|o| {
-                let p = o.plane;
-                let v = |x: f32, y: f32| p.a * x + p.b * y + p.c;
+                let v = |x: f32, y: f32| o.plane.bound(x, y, w);
                 let m = v(xa, ya).max(v(xb, ya)).max(v(xa, yb)).max(v(xb, yb));
-                (o.r1 as usize) <= y0 || (o.r0 as usize) >= y1 || m * (1.0 + 1e-3) < far_inv
+                (o.r1 as usize) <= y0 || (o.r0 as usize) >= y1 || m < far_inv
             })
         };
         for j in y0..y1 {
@@ -1181,11 +1193,21 @@ impl Camera {
         };
         let mut px = [[0.0f32; 2]; 8];
         let (mut ymin, mut ymax) = (f32::INFINITY, f32::NEG_INFINITY);
+        let (mut xmin, mut xmax) = (f32::INFINITY, f32::NEG_INFINITY);
         for k in 0..n {
             let p = clipped[k];
             px[k] = [self.cx + self.fx * p[0] / p[2], self.cy + self.fy * p[1] / p[2]];
             ymin = ymin.min(px[k][1]);
             ymax = ymax.max(px[k][1]);
+            xmin = xmin.min(px[k][0]);
+            xmax = xmax.max(px[k][0]);
+        }
+        // Wholly left or right of every pixel centre (an edge's crossings lie between its ends,
+        // up to rounding far below the margin): no row has a pixel.
+        let wf = self.config.width as f32;
+        let margin = 1e-3 * (1.0 + xmin.abs().max(xmax.abs()));
+        if xmax + margin < 0.5 || xmin - margin > wf - 0.5 {
+            return None;
         }
         let h = self.config.height;
         let r0 = ceil_index(ymin - 0.5, h);
