@@ -487,12 +487,19 @@ fn push_runs(labels: &[u8], x: u32, y: u32, runs: &mut Vec<Run>) {
         {
             k += WIDE;
         }
-        while let Some(next) = labels.get(k..k + 8)
-            && word(next) == same
-        {
+        // Eight at a time: the first label that differs is the lowest non-zero byte of the
+        // difference (little-endian).
+        let mut ended = false;
+        while let Some(next) = labels.get(k..k + 8) {
+            let diff = word(next) ^ same;
+            if diff != 0 {
+                k += (diff.trailing_zeros() / 8) as usize;
+                ended = true;
+                break;
+            }
             k += 8;
         }
-        while k < labels.len() && labels[k] == class {
+        while !ended && k < labels.len() && labels[k] == class {
             k += 1;
         }
         if class != 0 {
