@@ -191,7 +191,8 @@ class Fig6Config(TypedDict, total=False):
 
 
 class DiagnosticConfig(TypedDict, total=False):
-    """The task diagnostic: the world, the task, the grid of kick speeds and gaps, the trials."""
+    """The task diagnostic: the world, the task, the grid of kick directions, gaps and speeds,
+    the trials (``kick_angles`` empty: the task's own direction only)."""
 
     soccer: dict[str, Any]
     task: dict[str, Any]
@@ -200,6 +201,7 @@ class DiagnosticConfig(TypedDict, total=False):
     gaps: list[list[list[int]]]
     trials: int
     first_seed: int
+    kick_angles: list[list[float]]
 
 
 class SpeedCurvesConfig(TypedDict, total=False):
@@ -306,7 +308,7 @@ class Fig6Result(TypedDict):
 
 class DiagnosticResult(TypedDict):
     """The diagnostic: its settings, the scripted policies and each grid point's ``speed``,
-    ``gap`` and ``success`` (%, one per policy)."""
+    ``gap``, ``kick_angle`` and ``success`` (%, one per policy)."""
 
     config: DiagnosticConfig
     policies: list[str]
@@ -321,8 +323,8 @@ class SpeedCurve(TypedDict):
 
 
 class SpeedCurvesResult(TypedDict):
-    """The learners' speed curves: the settings, the grid points ([gap, kick speed], gap-major)
-    and one curve per state kind."""
+    """The learners' speed curves: the settings, the grid points ([gap, kick speed], gap-major,
+    in the task's own kick direction) and one curve per state kind."""
 
     config: SpeedCurvesConfig
     points: list[list[Any]]

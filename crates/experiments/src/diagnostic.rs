@@ -11,8 +11,8 @@
 //!   ball's line to the goal.
 //!
 //! A setting in which the reactive shooter fails and the oracle succeeds needs what the current
-//! image lacks: the ball's motion. [`diagnose`] scores every policy over a grid of kick speeds and
-//! visibility gaps.
+//! image lacks: the ball's motion. [`diagnose`] scores every policy over a grid of kick
+//! directions, visibility gaps and kick speeds.
 
 use std::sync::atomic::AtomicBool;
 
@@ -192,6 +192,26 @@ pub struct DiagnosticConfig {
     pub trials: usize,
     /// First episode seed; every policy plays the same episodes.
     pub first_seed: u64,
+    /// The kick directions of the grid, each a [`TaskConfig::kick_angle`] range (rad): every
+    /// gap and speed runs with each, direction first. Empty: the task's own only.
+    pub kick_angles: Vec<[f32; 2]>,
+}
+
+/// Kicks square across the shooter's path (the task's default), from ahead of it and from
+/// behind: the [`DiagnosticConfig::kick_angles`] of `make reproduce`.
+pub const KICK_DIRECTIONS: [[f32; 2]; 3] = [[1.22, 1.92], [0.6, 1.0], [2.2, 2.6]];
+
+/// One point of the diagnostic's grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridPoint {
+    /// The kick direction, a [`TaskConfig::kick_angle`] range.
+    pub kick_angle: [f32; 2],
+    /// The visibility gap, `[gap_start, gap_length]`.
+    pub gap: [[u32; 2]; 2],
+    /// The kick speed: the centre of the point's range.
+    pub speed: f32,
+    /// The shooting task's settings at this point.
+    pub task: TaskConfig,
 }
 
 impl Default for DiagnosticConfig {
@@ -204,6 +224,7 @@ impl Default for DiagnosticConfig {
             gaps: vec![[[0, 0], [0, 0]], [[10, 20], [30, 50]]],
             trials: 200,
             first_seed: 900_000,
+            kick_angles: Vec::new(),
         }
     }
 }
@@ -250,26 +271,60 @@ impl DiagnosticConfig {
                 reason: format!("gap {g:?}: {e}"),
             })?;
         }
+        if self.kick_angles.len() > 10 {
+            return bad(
+                "diagnostic.kick_angles",
+                format!("at most 10 directions, got {}", self.kick_angles.len()),
+            );
+        }
+        for &a in &self.kick_angles {
+            TaskConfig { kick_angle: a, ..self.task.clone() }.validate().map_err(|e| {
+                Error::InvalidConfig {
+                    field: "diagnostic.kick_angles",
+                    reason: format!("direction {a:?}: {e}"),
+                }
+            })?;
+        }
         Ok(())
     }
 
-    /// The grid, gap-major: each point's visibility gap, kick speed (the centre of its range)
-    /// and shooting task settings.
+    /// The kick directions of the grid: [`DiagnosticConfig::kick_angles`], or the task's own.
     #[must_use]
-    pub fn grid(&self) -> Vec<([[u32; 2]; 2], f32, TaskConfig)> {
-        self.gaps
-            .iter()
-            .flat_map(|&g| {
-                self.speeds.iter().map(move |&v| {
+    pub fn directions(&self) -> Vec<[f32; 2]> {
+        if self.kick_angles.is_empty() {
+            vec![self.task.kick_angle]
+        } else {
+            self.kick_angles.clone()
+        }
+    }
+
+    /// The direction the learners' speed curves play: the task's own if the grid has it, else
+    /// the grid's first.
+    #[must_use]
+    pub fn own_direction(&self) -> [f32; 2] {
+        let all = self.directions();
+        if all.contains(&self.task.kick_angle) { self.task.kick_angle } else { all[0] }
+    }
+
+    /// The grid, direction-major, then gap-major: each point's kick direction, visibility gap,
+    /// kick speed and shooting task settings.
+    #[must_use]
+    pub fn grid(&self) -> Vec<GridPoint> {
+        let mut points = Vec::new();
+        for kick_angle in self.directions() {
+            for &gap in &self.gaps {
+                for &speed in &self.speeds {
                     let task = TaskConfig {
                         kind: TaskKind::Shoot,
-                        kick_speed: self.range(v),
-                        ..self.with_gap(&self.task, g)
+                        kick_speed: self.range(speed),
+                        kick_angle,
+                        ..self.with_gap(&self.task, gap)
                     };
-                    (g, v, task)
-                })
-            })
-            .collect()
+                    points.push(GridPoint { kick_angle, gap, speed, task });
+                }
+            }
+        }
+        points
     }
 
     fn with_gap(&self, task: &TaskConfig, gap: [[u32; 2]; 2]) -> TaskConfig {
@@ -281,13 +336,17 @@ impl DiagnosticConfig {
     }
 }
 
-/// One grid point of the diagnostic: a kick speed range and a visibility gap.
+/// One grid point of the diagnostic: a kick speed range, a visibility gap and a kick direction.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DiagnosticPoint {
     /// The centre of the point's kick speed range (m/s).
     pub speed: f32,
     /// The point's visibility gap, `[gap_start, gap_length]`.
     pub gap: [[u32; 2]; 2],
+    /// The point's kick direction, a [`TaskConfig::kick_angle`] range (rad); absent from the
+    /// results of versions without the direction axis, which ran the task's own.
+    #[serde(default)]
+    pub kick_angle: Option<[f32; 2]>,
     /// Success rate (%) of each policy of [`Scripted::ALL`], in that order.
     pub success: Vec<f64>,
 }
@@ -312,23 +371,27 @@ impl Diagnostic {
     }
 }
 
-/// Scores every scripted policy at every gap and speed of the grid, in parallel over the
-/// points.
+/// Scores every scripted policy at every direction, gap and speed of the grid, in parallel over
+/// the points.
 pub fn diagnose(config: &DiagnosticConfig, cancel: Option<&AtomicBool>) -> Result<Diagnostic> {
     config.validate()?;
     let points = config
         .grid()
         .par_iter()
-        .map(|(gap, v, task)| {
-            let (gap, v) = (*gap, *v);
+        .map(|g| {
             let success = Scripted::ALL
                 .iter()
                 .map(|&p| {
                     cancelled(cancel)?;
-                    success_rate(&config.soccer, task, p, config.first_seed, config.trials)
+                    success_rate(&config.soccer, &g.task, p, config.first_seed, config.trials)
                 })
                 .collect::<Result<Vec<_>>>()?;
-            Ok(DiagnosticPoint { speed: v, gap, success })
+            Ok(DiagnosticPoint {
+                speed: g.speed,
+                gap: g.gap,
+                kick_angle: Some(g.kick_angle),
+                success,
+            })
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(Diagnostic { config: config.clone(), policies: Scripted::ALL.to_vec(), points })

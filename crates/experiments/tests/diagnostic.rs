@@ -31,6 +31,31 @@ fn the_anticipation_setting_defeats_the_reactive_shooter_but_not_the_oracle() {
 }
 
 #[test]
+fn the_kick_direction_is_an_axis_of_the_grid() {
+    let config = DiagnosticConfig {
+        kick_angles: vec![[0.6, 1.0], [2.2, 2.6]],
+        ..quick(TaskConfig::of(TaskKind::Shoot))
+    };
+    let d = diagnose(&config, None).unwrap();
+    assert_eq!(d.points.len(), 2);
+    assert_eq!(d.points[0].kick_angle, Some([0.6, 1.0]));
+    assert_eq!(d.points[1].kick_angle, Some([2.2, 2.6]));
+    let score = |i, p| d.success(i, p).unwrap();
+    // A ball passed from ahead stays in view as it comes: the current image suffices. One from
+    // behind defeats the reactive shooter and the oracle's interception alike.
+    let (ahead, behind) = (score(0, Scripted::Reactive), score(1, Scripted::Reactive));
+    assert!(
+        ahead >= 85.0 && ahead >= behind + 30.0,
+        "reactive: ahead {ahead} %, behind {behind} %"
+    );
+    let (ahead, behind) = (score(0, Scripted::Oracle), score(1, Scripted::Oracle));
+    assert!(ahead >= 85.0 && behind <= 40.0, "oracle: ahead {ahead} %, behind {behind} %");
+    // Without directions, the grid plays the task's own.
+    let d = diagnose(&quick(TaskConfig::of(TaskKind::Shoot)), None).unwrap();
+    assert_eq!(d.points[0].kick_angle, Some(TaskConfig::of(TaskKind::Shoot).kick_angle));
+}
+
+#[test]
 fn bad_diagnostic_settings_are_refused() {
     for (c, field) in [
         (DiagnosticConfig { speeds: vec![], ..Default::default() }, "diagnostic.speeds"),
@@ -42,6 +67,14 @@ fn bad_diagnostic_settings_are_refused() {
         (
             DiagnosticConfig { gaps: vec![[[5, 2], [0, 0]]], ..Default::default() },
             "diagnostic.gaps",
+        ),
+        (
+            DiagnosticConfig { kick_angles: vec![[2.0, 1.0]], ..Default::default() },
+            "diagnostic.kick_angles",
+        ),
+        (
+            DiagnosticConfig { kick_angles: vec![[0.6, 1.0]; 11], ..Default::default() },
+            "diagnostic.kick_angles",
         ),
     ] {
         let e = diagnose(&c, None).unwrap_err().to_string();
@@ -62,10 +95,12 @@ fn the_learners_are_scored_at_every_point_of_the_grid() {
         seed: 3,
         trials: 30,
     };
+    // Two directions: the learners play the task's own (the second here) only.
     let grid = DiagnosticConfig {
         speeds: vec![0.5, 1.0],
         gaps: vec![[[0, 0], [0, 0]], [[10, 20], [30, 50]]],
         trials: 10,
+        kick_angles: vec![[0.6, 1.0], TaskConfig::of(TaskKind::Shoot).kick_angle],
         ..Default::default()
     };
     let s = speed_curves(&config, &grid, None).unwrap();

@@ -32,6 +32,8 @@ fn tiny_reproduction_writes_a_complete_report() {
         "search_goal.png",
         "diagnostic.csv",
         "diagnostic.png",
+        "diagnostic_kick2.png",
+        "diagnostic_kick3.png",
         "fig6.gif",
         "learning_anticipation_shoot.png",
         "speed_learners.csv",

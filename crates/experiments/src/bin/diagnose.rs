@@ -4,14 +4,15 @@
 //! ```text
 //! cargo run --release -p cvasoccer-experiments --bin diagnose -- [--quick | --config FILE] [--out DIR] [--threads N]
 //! ```
-//! Writes `DIR/diagnostic.json`, `DIR/diagnostic.csv`, `DIR/diagnostic.png` and the settings used
-//! as `DIR/config.json`.
+//! Prints the table of `REPORT.md` and writes `DIR/diagnostic.json`, `DIR/diagnostic.csv`,
+//! `DIR/diagnostic.png` (with several kick directions, `DIR/diagnostic_kick<k>.png` for the k-th
+//! from 2) and the settings used as `DIR/config.json`.
 
 use std::process::ExitCode;
 
 use cvasoccer_experiments::cli::CliArgs;
 use cvasoccer_experiments::diagnose;
-use cvasoccer_experiments::report::{write_diagnostic, write_json};
+use cvasoccer_experiments::report::{diagnostic_markdown, write_diagnostic, write_json};
 
 fn main() -> ExitCode {
     CliArgs::run_main(
@@ -20,18 +21,8 @@ fn main() -> ExitCode {
         |args| {
             let config = args.start()?;
             let d = diagnose(&config.diagnostic, None)?;
-            print!("speed (m/s)");
-            for p in &d.policies {
-                print!("  {:>8}", p.name());
-            }
-            println!();
-            for point in &d.points {
-                print!("{:>11.2}", point.speed);
-                for s in &point.success {
-                    print!("  {s:>7.1}%");
-                }
-                println!();
-            }
+            // The report's table: a row per grid point (kick direction, speed, gap).
+            print!("{}", diagnostic_markdown(&d));
             write_json(&args.out.join("diagnostic.json"), &d)?;
             write_diagnostic(&d, &args.out)?;
             args.finish(&config)

@@ -42,7 +42,10 @@ impl Default for ReproduceConfig {
             paper: None,
             table3: Table3Config::default(),
             fig5: Fig5Config::default(),
-            diagnostic: DiagnosticConfig::default(),
+            diagnostic: DiagnosticConfig {
+                kick_angles: crate::diagnostic::KICK_DIRECTIONS.to_vec(),
+                ..DiagnosticConfig::default()
+            },
             speed_curves: Some(SpeedCurvesConfig::default()),
             fig6: Fig6Config::default(),
         }
@@ -109,6 +112,7 @@ impl ReproduceConfig {
         c.table3.seeds = 3;
         c.fig5.run = run.clone();
         c.diagnostic.trials = 40;
+        c.diagnostic.kick_angles = Vec::new();
         c.speed_curves = Some(SpeedCurvesConfig {
             run: run.clone().in_anticipation(),
             states: vec![StateKind::Current, StateKind::Cva],

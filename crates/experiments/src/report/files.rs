@@ -28,18 +28,23 @@ pub fn write_fig5(f: &Fig5, out: &Path) -> Result<()> {
 }
 
 /// A CSV of the diagnostic's grid: one row per (gap, kick speed) point, one success column
-/// (%) per name.
+/// (%) per name; with `directions`, each row led by its kick direction (rad).
 pub(crate) fn grid_csv<'a>(
     names: impl Iterator<Item = &'a str>,
+    directions: Option<&[[f32; 2]]>,
     rows: impl Iterator<Item = ([[u32; 2]; 2], f32, Vec<f64>)>,
 ) -> String {
     let mut csv =
-        String::from("kick_speed_m_s,gap_start_lo,gap_start_hi,gap_length_lo,gap_length_hi");
+        String::from(if directions.is_some() { "kick_angle_lo,kick_angle_hi," } else { "" });
+    csv.push_str("kick_speed_m_s,gap_start_lo,gap_start_hi,gap_length_lo,gap_length_hi");
     for name in names {
         let _ = write!(csv, ",{name}_success_pct");
     }
     csv.push('\n');
-    for ([[a, b], [c, e]], v, success) in rows {
+    for (i, ([[a, b], [c, e]], v, success)) in rows.enumerate() {
+        if let Some([lo, hi]) = directions.and_then(|d| d.get(i)) {
+            let _ = write!(csv, "{lo:.3},{hi:.3},");
+        }
         let _ = write!(csv, "{v:.3},{a},{b},{c},{e}");
         for x in success {
             let _ = write!(csv, ",{x:.2}");
@@ -60,19 +65,61 @@ pub(crate) fn distinct_gaps(points: impl Iterator<Item = [[u32; 2]; 2]>) -> Vec<
     gaps
 }
 
-/// Writes `diagnostic.csv` (one row per kick speed, one column per scripted shooter) and
-/// `diagnostic.png` (success against kick speed).
+/// The kick directions of a diagnostic's points, each once, in the order they first come; empty
+/// for results without the direction axis.
+pub(crate) fn distinct_directions(d: &Diagnostic) -> Vec<[f32; 2]> {
+    let mut all = Vec::new();
+    for a in d.points.iter().filter_map(|q| q.kick_angle) {
+        if !all.contains(&a) {
+            all.push(a);
+        }
+    }
+    all
+}
+
+/// Writes `diagnostic.csv` (one row per grid point, one column per scripted shooter) and
+/// `diagnostic.png` (success against kick speed); with more than one kick direction, the first
+/// direction's in `diagnostic.png` and the k-th's in `diagnostic_kick<k>.png` (k from 2).
 pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
+    let directions = distinct_directions(d);
+    let several = directions.len() > 1;
+    let angles: Vec<[f32; 2]> = d.points.iter().map(|q| q.kick_angle.unwrap_or_default()).collect();
     let csv = grid_csv(
         d.policies.iter().map(|p| p.name()),
+        several.then_some(&angles[..]),
         d.points.iter().map(|q| (q.gap, q.speed, q.success.clone())),
     );
     write_text(&out.join("diagnostic.csv"), &csv)?;
+    if !several {
+        return diagnostic_plot(d, None, &out.join("diagnostic.png"));
+    }
+    for (k, a) in directions.iter().enumerate() {
+        let name = if k == 0 {
+            "diagnostic.png".to_owned()
+        } else {
+            format!("diagnostic_kick{}.png", k + 1)
+        };
+        diagnostic_plot(d, Some(*a), &out.join(name))?;
+    }
+    Ok(())
+}
+
+/// Success against kick speed of every scripted shooter under each gap, for the points of kick
+/// direction `direction` (all points if `None`).
+fn diagnostic_plot(d: &Diagnostic, direction: Option<[f32; 2]>, path: &Path) -> Result<()> {
+    let title = match direction {
+        None => "Scripted shooters against the kick speed".to_owned(),
+        Some([lo, hi]) => {
+            format!("Scripted shooters against the kick speed, kicks at {lo:.2}-{hi:.2} rad")
+        }
+    };
     let mut plot = LinePlot::new(640, 360)
-        .title("Scripted shooters against the kick speed")
+        .title(&title)
         .labels("kick speed (m/s)", "success (%)")
         .y_range(0.0, 100.0);
-    let gaps = distinct_gaps(d.points.iter().map(|q| q.gap));
+    let here: Vec<&DiagnosticPoint> =
+        d.points.iter().filter(|q| direction.is_none() || q.kick_angle == direction).collect();
+    let gaps = distinct_gaps(here.iter().map(|q| q.gap));
     // Identical curves (the oracle does not look at the image, so a gap leaves it alone; the
     // memory shooter is the reactive one while the ball stays in view) are drawn once, under
     // one label naming them all.
@@ -84,8 +131,7 @@ pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
             format!(", hidden {}-{} steps", gap[1][0], gap[1][1])
         };
         for (j, p) in d.policies.iter().enumerate() {
-            let pts: Vec<(f64, f64)> = d
-                .points
+            let pts: Vec<(f64, f64)> = here
                 .iter()
                 .filter(|q| q.gap == *gap)
                 .map(|q| (f64::from(q.speed), q.success[j]))
@@ -100,7 +146,7 @@ pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
     for ((label, pts), colour) in series.into_iter().zip(PLOT_COLOURS.iter().cycle()) {
         plot = plot.with(label, pts, *colour);
     }
-    plot.write(&out.join("diagnostic.png"))
+    plot.write(path)
 }
 
 /// Writes `frames` as an animated GIF at 15 frames/s (each frame's own palette), looping.
@@ -141,6 +187,7 @@ pub fn write_gif(frames: &[Frame], path: &Path) -> Result<()> {
 pub fn write_speed_curves(s: &SpeedCurves, d: &Diagnostic, out: &Path) -> Result<()> {
     let csv = grid_csv(
         s.curves.iter().map(|c| c.state.name()),
+        None,
         s.points
             .iter()
             .enumerate()
@@ -152,6 +199,8 @@ pub fn write_speed_curves(s: &SpeedCurves, d: &Diagnostic, out: &Path) -> Result
         .labels("kick speed (m/s)", "success (%)")
         .y_range(0.0, 100.0);
     let gaps = distinct_gaps(s.points.iter().map(|&(g, _)| g));
+    // The scripted shooters in the direction the learners play.
+    let own = d.config.own_direction();
     let mut colours = PLOT_COLOURS.iter().cycle();
     for gap in &gaps {
         let tag = if gap[1] == [0, 0] {
@@ -180,7 +229,7 @@ pub fn write_speed_curves(s: &SpeedCurves, d: &Diagnostic, out: &Path) -> Result
                 .points
                 .iter()
                 .enumerate()
-                .filter(|(_, q)| q.gap == *gap)
+                .filter(|(_, q)| q.gap == *gap && q.kick_angle.is_none_or(|a| a == own))
                 .filter_map(|(i, q)| Some((f64::from(q.speed), d.success(i, p)?)))
                 .collect();
             if !pts.is_empty() {

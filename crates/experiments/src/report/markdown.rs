@@ -59,24 +59,31 @@ pub fn speed_curves_markdown(s: &SpeedCurves) -> String {
     md
 }
 
-/// The Markdown of the diagnostic: success (%) per kick speed, one column per policy and gap.
+/// The Markdown of the diagnostic: success (%) per kick speed, one column per policy and gap;
+/// with more than one kick direction, each row led by its direction.
 #[must_use]
 pub fn diagnostic_markdown(d: &Diagnostic) -> String {
+    let several = super::files::distinct_directions(d).len() > 1;
     let mut s = format!(
         "**Scripted shooters, success (%) over {} episodes per point (episode seeds from {})**\n\n",
         d.config.trials, d.config.first_seed
     );
-    s.push_str("| kick speed (m/s) | visibility gap (start, length; steps) |");
+    s.push_str(if several { "| kick angle (rad) |" } else { "|" });
+    s.push_str(" kick speed (m/s) | visibility gap (start, length; steps) |");
     for p in &d.policies {
         let _ = write!(s, " {} |", p.name());
     }
-    s.push_str("\n|---|---|");
+    s.push_str(if several { "\n|---|---|---|" } else { "\n|---|---|" });
     s.push_str(&"---|".repeat(d.policies.len()));
     s.push('\n');
     for q in &d.points {
         let [[a, b], [c, e]] = q.gap;
         let gap =
             if [c, e] == [0, 0] { "none".to_owned() } else { format!("{a}–{b}, {c}–{e}") };
+        if several {
+            let [lo, hi] = q.kick_angle.unwrap_or_default();
+            let _ = write!(s, "| {lo:.2}–{hi:.2} ");
+        }
         let _ = write!(s, "| {:.2} ± {:.2} | {gap} |", q.speed, d.config.spread);
         for v in &q.success {
             let _ = write!(s, " {v:.1} |");
@@ -359,7 +366,10 @@ pub(crate) fn markdown(r: &Report) -> String {
     );
     s.push_str("## The task diagnostic\n\n");
     s.push_str(&diagnostic_markdown(&r.diagnostic));
-    s.push_str(&diagnostic_notes(f64::from(r.config.diagnostic.soccer.world.dt)));
+    s.push_str(&diagnostic_notes(
+        f64::from(r.config.diagnostic.soccer.world.dt),
+        super::files::distinct_directions(&r.diagnostic).len(),
+    ));
     if let Some(sc) = &r.speed_curves {
         let c = &sc.config;
         let task = &c.run.shoot;
@@ -607,8 +617,15 @@ pub(crate) fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
 }
 
 /// The diagnostic's explanation, with the memory shooter's horizon at world step `dt`.
-pub(crate) fn diagnostic_notes(dt: f64) -> String {
+pub(crate) fn diagnostic_notes(dt: f64, directions: usize) -> String {
     let memory_s = f64::from(crate::diagnostic::MEMORY_STEPS) * dt;
+    let draws = if directions > 1 {
+        "`diagnostic.png` draws the first kick direction's rows, `diagnostic_kick<k>.png` the \
+         k-th's (the kick angle: between the shooter's heading and the direction from the point \
+         where the ball crosses its path to the passer)."
+    } else {
+        "`diagnostic.png` draws the table."
+    };
     format!(
         "
 Before any learner runs: scripted shooters on the shooting task (the passer runs up and kicks),
@@ -618,7 +635,7 @@ one steering by the ball's current image x and standing still while it sees no b
 for a point just behind its predicted position on its line to the goal (oracle). A setting in which the reactive shooter
 fails and the oracle does not needs the ball's motion, which the current image lacks; the rows
 with a visibility gap (the ball hidden from the shooter for a stretch of steps while it rolls)
-are such a setting. `diagnostic.png` draws the table.
+are such a setting. {draws}
 
 ",
         MEMORY_STEPS = crate::diagnostic::MEMORY_STEPS

@@ -25,7 +25,8 @@ use super::tables::{
     Table3Config, fig5, fig6, speed_curves, table1, table2, table3,
 };
 use super::{
-    Diagnostic, DiagnosticConfig, Object, Outcomes, QuantizerKind, RunConfig, StateKind, diagnose,
+    Diagnostic, DiagnosticConfig, DiagnosticPoint, Object, Outcomes, QuantizerKind, RunConfig,
+    StateKind, diagnose,
 };
 use cvasoccer_sim::camera::Frame;
 use cvasoccer_sim::error::{Error, Result};

@@ -73,14 +73,16 @@ pub struct SpeedCurve {
 pub struct SpeedCurves {
     /// The settings they ran with.
     pub config: SpeedCurvesConfig,
-    /// The grid points (gap, kick speed), gap-major as [`DiagnosticConfig::grid`].
+    /// The grid points (gap, kick speed) of [`DiagnosticConfig::own_direction`], gap-major as
+    /// [`DiagnosticConfig::grid`].
     pub points: Vec<([[u32; 2]; 2], f32)>,
     /// One curve per state kind.
     pub curves: Vec<SpeedCurve>,
 }
 
 /// Trains one shooting learner per state kind of `config` (one exploration and identification
-/// shared by all), then scores each greedily at every point of `grid`'s grid, over
+/// shared by all), then scores each greedily at every point of `grid`'s grid in its own kick
+/// direction ([`DiagnosticConfig::own_direction`]), over
 /// `config.trials` episodes per point (the evaluation episodes of the run's seed). Learners
 /// train in parallel.
 pub fn speed_curves(
@@ -92,7 +94,8 @@ pub fn speed_curves(
     grid.validate()?;
     let run = &config.run;
     let (log, models) = explore_and_identify(run, TaskKind::Shoot, config.seed)?;
-    let points = grid.grid();
+    let own = grid.own_direction();
+    let points: Vec<_> = grid.grid().into_iter().filter(|g| g.kick_angle == own).collect();
     let curves = config
         .states
         .par_iter()
@@ -102,9 +105,9 @@ pub fn speed_curves(
                 train_learner(run, TaskKind::Shoot, state, config.seed, &log, &models, cancel)?;
             let learn = crate::LearnConfig { eval_trials: config.trials, ..run.learn.clone() };
             let mut success = Vec::with_capacity(points.len());
-            for (_, _, task) in &points {
+            for g in &points {
                 cancelled(cancel)?;
-                trained.env = Task::new(run.soccer.clone(), task.clone(), config.seed)?;
+                trained.env = Task::new(run.soccer.clone(), g.task.clone(), config.seed)?;
                 let outcomes = trained.evaluate(&learn, config.seed, cancel)?;
                 success.push(100.0 * outcomes.success_rate());
             }
@@ -113,7 +116,7 @@ pub fn speed_curves(
         .collect::<Result<Vec<_>>>()?;
     Ok(SpeedCurves {
         config: config.clone(),
-        points: points.into_iter().map(|(g, v, _)| (g, v)).collect(),
+        points: points.into_iter().map(|g| (g.gap, g.speed)).collect(),
         curves,
     })
 }
