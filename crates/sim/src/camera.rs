@@ -255,6 +255,14 @@ struct DepthSpan {
     a: f32,
 }
 
+impl DepthSpan {
+    /// The inverse depth of pixel `i0 + s`, as every writer and bound computes it.
+    #[inline]
+    fn at(&self, s: u32) -> f32 {
+        self.w0 + self.a * s as f32
+    }
+}
+
 /// An edge of a projected polygon, crossing the centres of rows `j0..j1`.
 #[derive(Debug, Clone, Copy, Default)]
 struct Edge {
@@ -619,13 +627,23 @@ impl Camera {
             let (s0, s1) = (span.i0 as usize, span.i1 as usize);
             let (lo, hi) = (s0.max(i0), s1.min(i1));
             if lo < hi {
-                // As write_depth computes them.
-                let first = span.w0 + span.a * ((lo - s0) as u32) as f32;
-                let last = span.w0 + span.a * ((hi - 1 - s0) as u32) as f32;
-                m = m.max(first).max(last);
+                m = m.max(span.at((lo - s0) as u32)).max(span.at((hi - 1 - s0) as u32));
             }
         }
         m
+    }
+
+    /// Records `span` on row `j` to be written out with the row's depth, unless the row's depth
+    /// is already partly written out or holds [`MAX_ROW_SPANS`] spans; whether it did.
+    fn defer_span(&mut self, j: usize, span: DepthSpan) -> bool {
+        let n = usize::from(self.row_span_count[j]);
+        let [lo, hi] = self.valid[j];
+        if lo < hi || n >= MAX_ROW_SPANS {
+            return false;
+        }
+        self.row_spans[j * MAX_ROW_SPANS + n] = span;
+        self.row_span_count[j] += 1;
+        true
     }
 
     /// The whole of row `j`'s depth ([`Camera::depth_range`]).
@@ -644,12 +662,13 @@ impl Camera {
         let row = &mut self.depth[j * w..(j + 1) * w];
         row[a..b].fill(0.0);
         // A span i0..i1 whose pixels from i0 get w0 + slope * s, limited to a..b.
-        let mut put = |i0: usize, i1: usize, w0: f32, slope: f32| {
-            let (lo, hi) = (i0.max(a), i1.min(b));
+        let mut put = |span: DepthSpan| {
+            let i0 = span.i0 as usize;
+            let (lo, hi) = (i0.max(a), (span.i1 as usize).min(b));
             if lo < hi {
                 // A u32 counter: its conversion to f32 vectorises, a usize's does not.
                 for (s, z) in ((lo - i0) as u32..).zip(row[lo..hi].iter_mut()) {
-                    *z = w0 + slope * s as f32;
+                    *z = span.at(s);
                 }
             }
         };
@@ -661,11 +680,11 @@ impl Camera {
             // As draw_polygon would have recorded it.
             let p = outline.plane;
             let w0 = p.a * (i0 as f32 + 0.5) + p.b * (j as f32 + 0.5) + p.c;
-            put(i0, i1, w0, p.a);
+            put(DepthSpan { i0: i0 as u32, i1: i1 as u32, w0, a: p.a });
         }
         let n = usize::from(self.row_span_count[j]);
-        for span in &self.row_spans[j * MAX_ROW_SPANS..j * MAX_ROW_SPANS + n] {
-            put(span.i0 as usize, span.i1 as usize, span.w0, span.a);
+        for &span in &self.row_spans[j * MAX_ROW_SPANS..j * MAX_ROW_SPANS + n] {
+            put(span);
         }
     }
 
@@ -934,13 +953,17 @@ impl Camera {
             if i0 >= i1 {
                 continue;
             }
-            // The ray through pixel i: its parameter t at the front hit (in camera z units),
-            // whether it hits in front of the near plane, and the shade there.
-            let ray = |i: usize| {
+            // The ray d through pixel i: (xn, d.q, d.d, disc).
+            let quadratic = |i: usize| {
                 let xn = ((i as u32) as f32 + 0.5 - cx) * inv_fx;
                 let bq = xn * q[0] + e;
                 let a = xn * xn + s2;
-                let disc = bq * bq - a * cc;
+                (xn, bq, a, bq * bq - a * cc)
+            };
+            // Its parameter t at the front hit (in camera z units), whether it hits in front of
+            // the near plane, and the shade there.
+            let ray = |i: usize| {
+                let (xn, bq, a, disc) = quadratic(i);
                 let t = (bq - disc.max(0.0).sqrt()) / a;
                 // A NaN disc or t fails both tests, as it must.
                 let hit = disc >= 0.0 && t > near;
@@ -952,18 +975,12 @@ impl Camera {
             };
             if unshaded && self.depth_bound(j, i0, i1, !walls_behind) < far_inv {
                 self.extend(j, i0, i1);
-                // As `ray` computes them.
-                let xn = |i: usize| ((i as u32) as f32 + 0.5 - cx) * inv_fx;
-                let disc = |i: usize| {
-                    let xn = xn(i);
-                    let bq = xn * q[0] + e;
-                    bq * bq - (xn * xn + s2) * cc
-                };
+                let disc = |i: usize| quadratic(i).3;
                 // The computed disc is within `tol` of the exact quadratic of the computed xn
                 // (a few roundings of terms no larger than these), which is concave (`qa < 0`,
                 // with a margin) and xn grows with i: between two pixels whose disc exceeds
                 // 2 tol, every pixel's is positive. Only the ends are tested one by one.
-                let xa = xn(i0).abs().max(xn(i1 - 1).abs());
+                let xa = quadratic(i0).0.abs().max(quadratic(i1 - 1).0.abs());
                 let b = xa * q[0].abs() + e.abs();
                 let tol = 16.0 * f32::EPSILON * (b * b + (xa * xa + s2) * cc);
                 let out = &mut self.labels[j * w + i0..j * w + i1];
@@ -1285,14 +1302,9 @@ impl Camera {
                         }
                     }
                     if mode == DepthMode::Write {
-                        let n = usize::from(self.row_span_count[j]);
-                        let [lo, hi] = self.valid[j];
-                        if lo >= hi && n < MAX_ROW_SPANS {
-                            // Kept for later: most rows never need their depth.
-                            self.row_spans[j * MAX_ROW_SPANS + n] =
-                                DepthSpan { i0: i0 as u32, i1: i1 as u32, w0, a: plane.a };
-                            self.row_span_count[j] += 1;
-                        } else {
+                        // Kept for later when it can be: most rows never need their depth.
+                        let span = DepthSpan { i0: i0 as u32, i1: i1 as u32, w0, a: plane.a };
+                        if !self.defer_span(j, span) {
                             self.depth_row(j);
                             // A u32 counter: its conversion to f32 vectorises, a usize's does not.
                             for (s, z) in (0u32..).zip(self.depth[row + i0..row + i1].iter_mut()) {
@@ -1305,18 +1317,12 @@ impl Camera {
                     // In front of everything drawn on the row so far (its nearest point is at an
                     // end: inverse depth is monotone along the span): it wins every test, and its
                     // depth can wait with the walls' for a row that needs it.
-                    let n = usize::from(self.row_span_count[j]);
-                    let [lo, hi] = self.valid[j];
-                    if lo >= hi && n < MAX_ROW_SPANS {
-                        let last = w0 + plane.a * ((i1 - 1 - i0) as u32) as f32;
-                        if w0.min(last) > self.depth_bound(j, i0, i1, true) {
-                            self.row_spans[j * MAX_ROW_SPANS + n] =
-                                DepthSpan { i0: i0 as u32, i1: i1 as u32, w0, a: plane.a };
-                            self.row_span_count[j] += 1;
-                            self.extend(j, i0, i1);
-                            self.labels[row + i0..row + i1].fill(label);
-                            continue;
-                        }
+                    let span = DepthSpan { i0: i0 as u32, i1: i1 as u32, w0, a: plane.a };
+                    let front = w0.min(span.at((i1 - 1 - i0) as u32));
+                    if front > self.depth_bound(j, i0, i1, true) && self.defer_span(j, span) {
+                        self.extend(j, i0, i1);
+                        self.labels[row + i0..row + i1].fill(label);
+                        continue;
                     }
                     self.depth_range(j, i0, i1);
                     self.extend(j, i0, i1);
@@ -1324,7 +1330,7 @@ impl Camera {
                     let depth = &mut self.depth[row + i0..row + i1];
                     let out = &mut self.labels[row + i0..row + i1];
                     for (s, (z, l)) in (0u32..).zip(depth.iter_mut().zip(out.iter_mut())) {
-                        let inv = w0 + plane.a * s as f32;
+                        let inv = span.at(s);
                         let keep = inv <= *z;
                         *z = if keep { *z } else { inv };
                         *l = if keep { *l } else { label };

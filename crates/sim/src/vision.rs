@@ -488,18 +488,16 @@ fn push_runs(labels: &[u8], x: u32, y: u32, runs: &mut Vec<Run>) {
             k += WIDE;
         }
         // Eight at a time: the first label that differs is the lowest non-zero byte of the
-        // difference (little-endian).
-        let mut ended = false;
+        // difference (little-endian); then one at a time (at once done after a difference).
         while let Some(next) = labels.get(k..k + 8) {
             let diff = word(next) ^ same;
             if diff != 0 {
                 k += (diff.trailing_zeros() / 8) as usize;
-                ended = true;
                 break;
             }
             k += 8;
         }
-        while !ended && k < labels.len() && labels[k] == class {
+        while k < labels.len() && labels[k] == class {
             k += 1;
         }
         if class != 0 {
