@@ -27,22 +27,22 @@ pub fn write_fig5(f: &Fig5, out: &Path) -> Result<()> {
         .write(&out.join("fig5_goal_corner_y.png"))
 }
 
-/// A CSV of the diagnostic's grid: one row per (gap, kick speed) point, one success column
-/// (%) per name; with `directions`, each row led by its kick direction (rad).
+/// A CSV of the diagnostic's grid: one row per (kick direction, gap, kick speed) point, one
+/// success column (%) per name; the direction (rad) leads each row when `directions` says so.
 pub(crate) fn grid_csv<'a>(
     names: impl Iterator<Item = &'a str>,
-    directions: Option<&[[f32; 2]]>,
-    rows: impl Iterator<Item = ([[u32; 2]; 2], f32, Vec<f64>)>,
+    directions: bool,
+    rows: impl Iterator<Item = (Option<[f32; 2]>, [[u32; 2]; 2], f32, Vec<f64>)>,
 ) -> String {
-    let mut csv =
-        String::from(if directions.is_some() { "kick_angle_lo,kick_angle_hi," } else { "" });
+    let mut csv = String::from(if directions { "kick_angle_lo,kick_angle_hi," } else { "" });
     csv.push_str("kick_speed_m_s,gap_start_lo,gap_start_hi,gap_length_lo,gap_length_hi");
     for name in names {
         let _ = write!(csv, ",{name}_success_pct");
     }
     csv.push('\n');
-    for (i, ([[a, b], [c, e]], v, success)) in rows.enumerate() {
-        if let Some([lo, hi]) = directions.and_then(|d| d.get(i)) {
+    for (angle, [[a, b], [c, e]], v, success) in rows {
+        if directions {
+            let [lo, hi] = angle.unwrap_or_default();
             let _ = write!(csv, "{lo:.3},{hi:.3},");
         }
         let _ = write!(csv, "{v:.3},{a},{b},{c},{e}");
@@ -54,27 +54,22 @@ pub(crate) fn grid_csv<'a>(
     csv
 }
 
-/// The gaps of a grid, each once, in the order they first come.
-pub(crate) fn distinct_gaps(points: impl Iterator<Item = [[u32; 2]; 2]>) -> Vec<[[u32; 2]; 2]> {
-    let mut gaps = Vec::new();
-    for g in points {
-        if !gaps.contains(&g) {
-            gaps.push(g);
-        }
-    }
-    gaps
-}
-
-/// The kick directions of a diagnostic's points, each once, in the order they first come; empty
-/// for results without the direction axis.
-pub(crate) fn distinct_directions(d: &Diagnostic) -> Vec<[f32; 2]> {
+/// The values of a grid axis (its gaps, its kick directions), each once, in the order they first
+/// come.
+pub(crate) fn distinct<T: PartialEq>(values: impl Iterator<Item = T>) -> Vec<T> {
     let mut all = Vec::new();
-    for a in d.points.iter().filter_map(|q| q.kick_angle) {
-        if !all.contains(&a) {
-            all.push(a);
+    for v in values {
+        if !all.contains(&v) {
+            all.push(v);
         }
     }
     all
+}
+
+/// The kick directions of a diagnostic's points ([`distinct`]); empty for results without the
+/// direction axis.
+pub(crate) fn distinct_directions(d: &Diagnostic) -> Vec<[f32; 2]> {
+    distinct(d.points.iter().filter_map(|q| q.kick_angle))
 }
 
 /// Writes `diagnostic.csv` (one row per grid point, one column per scripted shooter) and
@@ -83,11 +78,10 @@ pub(crate) fn distinct_directions(d: &Diagnostic) -> Vec<[f32; 2]> {
 pub fn write_diagnostic(d: &Diagnostic, out: &Path) -> Result<()> {
     let directions = distinct_directions(d);
     let several = directions.len() > 1;
-    let angles: Vec<[f32; 2]> = d.points.iter().map(|q| q.kick_angle.unwrap_or_default()).collect();
     let csv = grid_csv(
         d.policies.iter().map(|p| p.name()),
-        several.then_some(&angles[..]),
-        d.points.iter().map(|q| (q.gap, q.speed, q.success.clone())),
+        several,
+        d.points.iter().map(|q| (q.kick_angle, q.gap, q.speed, q.success.clone())),
     );
     write_text(&out.join("diagnostic.csv"), &csv)?;
     if !several {
@@ -119,7 +113,7 @@ fn diagnostic_plot(d: &Diagnostic, direction: Option<[f32; 2]>, path: &Path) -> 
         .y_range(0.0, 100.0);
     let here: Vec<&DiagnosticPoint> =
         d.points.iter().filter(|q| direction.is_none() || q.kick_angle == direction).collect();
-    let gaps = distinct_gaps(here.iter().map(|q| q.gap));
+    let gaps = distinct(here.iter().map(|q| q.gap));
     // Identical curves (the oracle does not look at the image, so a gap leaves it alone; the
     // memory shooter is the reactive one while the ball stays in view) are drawn once, under
     // one label naming them all.
@@ -187,18 +181,18 @@ pub fn write_gif(frames: &[Frame], path: &Path) -> Result<()> {
 pub fn write_speed_curves(s: &SpeedCurves, d: &Diagnostic, out: &Path) -> Result<()> {
     let csv = grid_csv(
         s.curves.iter().map(|c| c.state.name()),
-        None,
+        false,
         s.points
             .iter()
             .enumerate()
-            .map(|(i, &(gap, v))| (gap, v, s.curves.iter().map(|c| c.success[i]).collect())),
+            .map(|(i, &(gap, v))| (None, gap, v, s.curves.iter().map(|c| c.success[i]).collect())),
     );
     write_text(&out.join("speed_learners.csv"), &csv)?;
     let mut plot = LinePlot::new(640, 360)
         .title("Learners against the kick speed")
         .labels("kick speed (m/s)", "success (%)")
         .y_range(0.0, 100.0);
-    let gaps = distinct_gaps(s.points.iter().map(|&(g, _)| g));
+    let gaps = distinct(s.points.iter().map(|&(g, _)| g));
     // The scripted shooters in the direction the learners play.
     let own = d.config.own_direction();
     let mut colours = PLOT_COLOURS.iter().cycle();
