@@ -10,8 +10,10 @@ from typing import Literal
 
 #: The two tasks.
 Task = Literal["shoot", "pass"]
-#: What a learner learns on.
-State = Literal["current", "current_full", "memory", "window", "cva"]
+#: What a learner learns on (``"truth"``: the world's true state, a reference no robot has).
+State = Literal["current", "current_full", "memory", "window", "cva", "truth"]
+#: How a ``"truth"`` learner sees an object's true block.
+TruthViewKind = Literal["always", "in_view", "held"]
 #: The paper's tables and figures, and the task diagnostic.
 Table = Literal["table1", "table2", "table3", "fig5", "fig6", "diagnostic"]
 #: The observed objects.

@@ -37,7 +37,7 @@ from cvasoccer._names import State as State
 Runner = Callable[[Task, State, int, "RunConfig"], Mapping[str, Any]]
 
 _TASKS: tuple[Task, ...] = ("shoot", "pass")
-_STATES: tuple[State, ...] = ("current", "current_full", "memory", "window", "cva")
+_STATES: tuple[State, ...] = ("current", "current_full", "memory", "window", "cva", "truth")
 #: Grid keys that are not config paths: the task, the state and the training length (applied
 #: with ``with_episodes``, so the decay schedules scale with it).
 _SPECIAL = ("task", "state", "episodes")

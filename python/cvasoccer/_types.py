@@ -14,6 +14,8 @@ from typing import Any, TypedDict
 import numpy as np
 import numpy.typing as npt
 
+from cvasoccer._names import TruthViewKind
+
 
 class ExploreConfig(TypedDict, total=False):
     """Exploration: ``episodes`` of random actions, each held ``hold`` = [lo, hi] steps."""
@@ -70,6 +72,14 @@ QConfig = TypedDict(
 )
 
 
+class TruthViews(TypedDict, total=False):
+    """How a ``"truth"`` learner sees each object's true block (default ``"always"``)."""
+
+    ball: TruthViewKind
+    goal: TruthViewKind
+    robot: TruthViewKind
+
+
 class LearnConfig(TypedDict, total=False):
     """Learning and evaluation. ``quantizer`` is one variant, ``{"KMeans": {...}}``."""
 
@@ -86,6 +96,7 @@ class LearnConfig(TypedDict, total=False):
     eval_epsilon: float
     coast_steps: int
     hold_steps: int
+    truth_view: TruthViews
     select_every: int
     select_from: int
     select_trials: int

@@ -53,6 +53,7 @@ __all__ = [
     "Table3Config",
     "Table3Result",
     "TrainResult",
+    "TruthViews",
     "check_config",
     "default_run_config",
     "default_table_config",
@@ -96,6 +97,7 @@ from cvasoccer._types import (
     Table3Config,
     Table3Result,
     TrainResult,
+    TruthViews,
 )
 
 

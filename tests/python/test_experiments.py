@@ -43,6 +43,18 @@ def test_run_returns_result_and_is_deterministic() -> None:
     assert outcomes["success"] / 10 == a["success_rate"]
 
 
+def test_the_true_state_learns_from_the_world_and_not_from_a_state_builder() -> None:
+    r = ex.run("shoot", "truth", seed=3, config=tiny())
+    assert r["state"] == "truth" and r["models"] == []
+    # The ball (4 + flag), the goal (3 + flag), the passer (5 + flag).
+    assert r["input_dim"] == 5 + 4 + 6
+    cfg = tiny()
+    cfg["learn"]["truth_view"] = {"ball": "in_view", "robot": "held"}
+    assert ex.run("shoot", "truth", seed=3, config=cfg)["input_dim"] == r["input_dim"]
+    with pytest.raises(cvasoccer.InvalidInputError, match="'truth' state"):
+        cvasoccer._cvasoccer.StateBuilder("truth", ["ball"], [], None, 0, 0)
+
+
 def test_policy_selection_reports_its_checks() -> None:
     plain = ex.run("shoot", "current", seed=4, config=tiny())
     assert plain["train"]["checks"] == [] and plain["train"]["kept"] == 30

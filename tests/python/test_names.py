@@ -46,3 +46,4 @@ def test_past_task_and_state_spellings_match_the_native_ones() -> None:
     assert native_spellings({"shoot": {"kind": "zzz"}}) == set(typing.get_args(_names.Task))
     per_state = [{"state": "zzz", "quantizer": {"bins": {"bins_per_dim": 3}}}]
     assert native_spellings({"learn": {"per_state": per_state}}) == set(typing.get_args(_names.State))
+    assert native_spellings({"learn": {"truth_view": {"ball": "zzz"}}}) == set(typing.get_args(_names.TruthViewKind))

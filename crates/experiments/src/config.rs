@@ -9,7 +9,9 @@ use serde::{Deserialize, Serialize};
 use crate::*;
 use cvasoccer_sim::error::{Error, Result};
 use cvasoccer_sim::perception::SoccerConfig;
-use cvasoccer_sim::task::{TaskConfig, TaskKind};
+use cvasoccer_sim::task::{
+    TRUE_BALL_DIM, TRUE_GOAL_DIM, TRUE_ROBOT_DIM, TaskConfig, TaskKind, TrueState,
+};
 use cvasoccer_sim::vision::{BALL_DIM, Features, GOAL_DIM, ROBOT_DIM};
 
 /// An object a robot observes.
@@ -44,6 +46,26 @@ impl Object {
             Object::Ball => "ball",
             Object::Goal => "goal",
             Object::Robot => "robot",
+        }
+    }
+
+    /// The object's block of the true state `t` ([`TrueState`]).
+    #[must_use]
+    pub fn truth(self, t: &TrueState) -> &[f32] {
+        match self {
+            Object::Ball => &t.ball,
+            Object::Goal => &t.goal,
+            Object::Robot => &t.robot,
+        }
+    }
+
+    /// Numbers in the object's block of the true state.
+    #[must_use]
+    pub const fn truth_dim(self) -> usize {
+        match self {
+            Object::Ball => TRUE_BALL_DIM,
+            Object::Goal => TRUE_GOAL_DIM,
+            Object::Robot => TRUE_ROBOT_DIM,
         }
     }
 
@@ -89,6 +111,11 @@ pub enum StateKind {
     /// The concatenated CVA state estimates (the paper's method).
     #[serde(alias = "Cva")]
     Cva,
+    /// The world's true state in the learner's frame ([`TrueState`]: the ball's position and
+    /// velocity, the goal's position, the other robot's pose and speed), in view or not: no
+    /// robot has it, so it is not in [`StateKind::ALL`]; it tells what a perfect state estimate
+    /// would give the same learner.
+    Truth,
 }
 
 impl StateKind {
@@ -99,6 +126,16 @@ impl StateKind {
         StateKind::Memory,
         StateKind::Window,
         StateKind::Cva,
+    ];
+
+    /// Every kind a robot can build from its camera ([`StateKind::ALL`]) and the true state.
+    pub const WITH_TRUTH: [StateKind; 6] = [
+        StateKind::Current,
+        StateKind::CurrentFull,
+        StateKind::Memory,
+        StateKind::Window,
+        StateKind::Cva,
+        StateKind::Truth,
     ];
 
     /// The two kinds of the paper's Table 2.
@@ -113,6 +150,7 @@ impl StateKind {
             StateKind::Memory => "memory",
             StateKind::Window => "window",
             StateKind::Cva => "cva",
+            StateKind::Truth => "truth",
         }
     }
 
@@ -125,6 +163,7 @@ impl StateKind {
             StateKind::Memory => "current + last seen",
             StateKind::Window => "past window",
             StateKind::Cva => "CVA states",
+            StateKind::Truth => "true state",
         }
     }
 
@@ -137,7 +176,7 @@ impl StateKind {
     /// The kind named `name` ([`StateKind::name`]).
     #[must_use]
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == name)
+        Self::WITH_TRUTH.into_iter().find(|k| k.name() == name)
     }
 }
 
@@ -334,6 +373,9 @@ pub struct LearnConfig {
     /// steps out of view (see [`StateBuilder::holding`]): memory without a model, an ablation of
     /// `coast_steps`, which takes precedence for CVA states. 0 (the default) holds nothing.
     pub hold_steps: u32,
+    /// How a [`StateKind::Truth`] learner sees each object's true block: always (the default,
+    /// the reference), or only as its camera would ([`TruthView`]). The other kinds ignore it.
+    pub truth_view: TruthViews,
     /// Policy selection: from episode `select_from` on, every `select_every` training episodes
     /// and at the end, the greedy policy is scored on `select_trials` validation episodes (a
     /// seed stream of their own, the same episodes at every check) and the best-scoring values
@@ -347,6 +389,52 @@ pub struct LearnConfig {
     pub select_from: usize,
     /// Validation episodes per check (see `select_every`).
     pub select_trials: usize,
+}
+
+/// How a [`StateKind::Truth`] learner sees one object's true block ([`LearnConfig::truth_view`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TruthView {
+    /// At every step, in view or not: what a perfect estimator would give.
+    #[default]
+    Always,
+    /// Only while the learner's camera sees the object; out of view the block is zeros with the
+    /// flag 0: perfect current features.
+    InView,
+    /// As [`TruthView::InView`], but out of view the block holds the last value seen (flag ½)
+    /// until the object comes back: perfect current features with a perfect memory. Never
+    /// seen since the episode began, it is zeros with the flag 0.
+    Held,
+}
+
+/// [`TruthView`] of each object.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TruthViews {
+    /// The ball.
+    pub ball: TruthView,
+    /// The goal.
+    pub goal: TruthView,
+    /// The other robot.
+    pub robot: TruthView,
+}
+
+impl TruthViews {
+    /// Every object seen as `view`.
+    #[must_use]
+    pub const fn all(view: TruthView) -> Self {
+        Self { ball: view, goal: view, robot: view }
+    }
+
+    /// The view of `object`.
+    #[must_use]
+    pub const fn of(&self, object: Object) -> TruthView {
+        match object {
+            Object::Ball => self.ball,
+            Object::Goal => self.goal,
+            Object::Robot => self.robot,
+        }
+    }
 }
 
 /// The quantisation of one state kind (see [`LearnConfig::per_state`]).
@@ -364,12 +452,13 @@ pub struct StateQuantizer {
 /// grid (3, 4, 6 and 8 tiles shooting; 4 and 8 passing) and the same budget (4500 training
 /// episodes, 500 greedy trials), the resolution with the best mean success. The figures:
 /// `docs/experiments.md`, "The protocol's choice".
-pub const TUNED_TILES: [(StateKind, usize, usize); 5] = [
+pub const TUNED_TILES: [(StateKind, usize, usize); 6] = [
     (StateKind::Current, 4, 4),
     (StateKind::CurrentFull, 4, 4),
     (StateKind::Memory, 3, 4),
     (StateKind::Window, 3, 4),
     (StateKind::Cva, 8, 4),
+    (StateKind::Truth, 4, 4),
 ];
 
 /// [`LearnConfig::per_state`]'s default: [`TUNED_TILES`] as 8 tilings of tile coding.
@@ -474,6 +563,7 @@ impl Default for LearnConfig {
             eval_epsilon: 0.0,
             coast_steps: 60,
             hold_steps: 0,
+            truth_view: TruthViews::default(),
             select_every: 0,
             select_from: 1500,
             select_trials: 100,

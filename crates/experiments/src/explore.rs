@@ -7,7 +7,7 @@ use crate::*;
 use cvasoccer_sim::agents::{Agent, AgentView, RandomWalk};
 use cvasoccer_sim::error::{Error, Result};
 use cvasoccer_sim::perception::SoccerConfig;
-use cvasoccer_sim::task::{Task, TaskConfig};
+use cvasoccer_sim::task::{Task, TaskConfig, TrueState};
 use cvasoccer_sim::vision::Features;
 
 /// One logged step: the input that led to the observation, and the observation.
@@ -17,6 +17,10 @@ pub struct LoggedStep {
     pub u: [f64; 2],
     /// What the camera saw.
     pub features: Features,
+    /// The world's true state in the learner's frame (for [`StateKind::Truth`]; `None` in a
+    /// log built from features alone).
+    #[serde(default)]
+    pub truth: Option<TrueState>,
 }
 
 /// The exploration log: one sequence of steps per episode.
@@ -90,7 +94,11 @@ pub fn explore(
         let mut steps = Vec::with_capacity(env.config().max_steps as usize + 1);
         let mut u = [0.0, 0.0];
         loop {
-            steps.push(LoggedStep { u, features: *env.features() });
+            steps.push(LoggedStep {
+                u,
+                features: *env.features(),
+                truth: Some(env.true_state(env.learner())),
+            });
             let view = AgentView::of(env.soccer().world(), env.learner());
             let action = policy.act(&view);
             let t = env.step(action)?;

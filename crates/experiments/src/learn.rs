@@ -134,7 +134,11 @@ fn episode(
     let me = env.learner();
     let mut touched = false;
     x.clear();
-    x.extend_from_slice(builder.push(&[0.0, 0.0], env.features())?);
+    x.extend_from_slice(builder.push_with_truth(
+        &[0.0, 0.0],
+        env.features(),
+        &env.true_state(me),
+    )?);
     let repeat = decisions.repeat.max(1);
     let max_hold = decisions.max_hold.max(repeat);
     // Sarsa picks the next decision's action before its update (`Learner::learn_step`).
@@ -159,7 +163,8 @@ fn episode(
         for held in 1..=max_hold {
             let t = env.step(action)?;
             touched |= t.events.ball_touched[me];
-            let now = builder.push(&action.input(), env.features())?;
+            let now =
+                builder.push_with_truth(&action.input(), env.features(), &env.true_state(me))?;
             reward += t.reward;
             if t.outcome.is_some() {
                 outcome = t.outcome;

@@ -6,7 +6,7 @@ use cvasoccer_core::rl::{FLAG_LOST, FLAG_PREDICTED, FLAG_SEEN, FlagKind};
 
 use crate::*;
 use cvasoccer_sim::error::{Error, Result};
-use cvasoccer_sim::task::TaskKind;
+use cvasoccer_sim::task::{TaskKind, TrueState};
 use cvasoccer_sim::vision::{Features, GOAL_DIM};
 
 /// Turns observations into the learner's input vectors, online.
@@ -27,6 +27,8 @@ pub struct StateBuilder {
     unseen: Vec<u32>,
     /// [`StateKind::Window`]: each object's lag l (empty for the other kinds).
     lags: Vec<usize>,
+    /// [`StateKind::Truth`]: how each object's true block is seen.
+    truth_view: TruthViews,
     y: Vec<f64>,
     out: Vec<f64>,
 }
@@ -48,7 +50,7 @@ impl StateBuilder {
     #[must_use]
     pub fn without_models(kind: StateKind, objects: &[Object], memory_steps: u32) -> Option<Self> {
         match kind {
-            StateKind::Current | StateKind::CurrentFull => {
+            StateKind::Current | StateKind::CurrentFull | StateKind::Truth => {
                 Some(Self::with(kind, objects.to_vec(), Vec::new(), usize::MAX))
             }
             StateKind::Memory => Some(
@@ -150,6 +152,7 @@ impl StateBuilder {
             last_seen: Vec::new(),
             unseen: vec![0; n],
             lags: Vec::new(),
+            truth_view: TruthViews::default(),
             y: Vec::with_capacity(GOAL_DIM),
             out: Vec::new(),
         };
@@ -201,6 +204,14 @@ impl StateBuilder {
         self
     }
 
+    /// [`StateKind::Truth`]: sees each object's true block as `view` says (the other kinds
+    /// ignore it). A new builder sees the truth always.
+    #[must_use]
+    pub fn viewing_truth(mut self, view: TruthViews) -> Self {
+        self.truth_view = view;
+        self
+    }
+
     fn block_dim(&self, k: usize) -> usize {
         match self.kind {
             StateKind::Cva => self.estimators[k].state_dim().min(self.max_dims),
@@ -209,6 +220,7 @@ impl StateBuilder {
                 o => o.dim(),
             },
             StateKind::CurrentFull | StateKind::Memory => self.objects[k].dim(),
+            StateKind::Truth => self.objects[k].truth_dim(),
             // Until the lags are set (during construction), an empty window.
             StateKind::Window => self.lags.get(k).map_or(0, |l| l * (2 + self.objects[k].dim())),
         }
@@ -246,8 +258,69 @@ impl StateBuilder {
         self.out.iter_mut().for_each(|v| *v = 0.0);
     }
 
-    /// The learner's vector after observing `features`, with `u` the command that led to them.
+    /// The learner's vector after observing `features`, with `u` the command that led to them
+    /// (for every kind but [`StateKind::Truth`], which needs [`StateBuilder::push_with_truth`]).
     pub fn push(&mut self, u: &[f64; 2], features: &Features) -> Result<&[f64]> {
+        self.observe(u, features, None)
+    }
+
+    /// [`StateBuilder::push`] with the world's true state in the learner's frame, which
+    /// [`StateKind::Truth`] is built from (the other kinds ignore it).
+    pub fn push_with_truth(
+        &mut self,
+        u: &[f64; 2],
+        features: &Features,
+        truth: &TrueState,
+    ) -> Result<&[f64]> {
+        self.observe(u, features, Some(truth))
+    }
+
+    /// [`StateKind::Truth`]: each object's true block, as [`StateBuilder::viewing_truth`] says.
+    fn observe_truth(&mut self, features: &Features, truth: Option<&TrueState>) -> Result<()> {
+        let truth = truth.ok_or_else(|| Error::InvalidConfig {
+            field: "state",
+            reason: "the 'truth' state is built from the world's true state, and none was given \
+                     (a log or a caller with image features only)"
+                .into(),
+        })?;
+        let mut at = 0;
+        for &object in &self.objects {
+            let t = object.truth(truth);
+            let (block, flag) = self.out[at..=at + t.len()].split_at_mut(t.len());
+            let seen = object.features(features).is_some();
+            match self.truth_view.of(object) {
+                TruthView::InView | TruthView::Held if !seen => {
+                    let held = self.truth_view.of(object) == TruthView::Held
+                        && FlagKind::of(flag[0]) != FlagKind::Lost;
+                    if held {
+                        flag[0] = FLAG_PREDICTED;
+                    } else {
+                        block.iter_mut().for_each(|v| *v = 0.0);
+                        flag[0] = FLAG_LOST;
+                    }
+                }
+                _ => {
+                    for (slot, &v) in block.iter_mut().zip(t) {
+                        *slot = f64::from(v);
+                    }
+                    flag[0] = FLAG_SEEN;
+                }
+            }
+            at += t.len() + 1;
+        }
+        Ok(())
+    }
+
+    fn observe(
+        &mut self,
+        u: &[f64; 2],
+        features: &Features,
+        truth: Option<&TrueState>,
+    ) -> Result<&[f64]> {
+        if self.kind == StateKind::Truth {
+            self.observe_truth(features, truth)?;
+            return Ok(&self.out);
+        }
         let mut at = 0;
         for k in 0..self.objects.len() {
             let d = self.block_dim(k);
@@ -267,6 +340,8 @@ impl StateBuilder {
                                 *slot = f64::from(f[idx]);
                             }
                         }
+                        // Built from the true state (`observe_truth`), never here.
+                        StateKind::Truth => {}
                         StateKind::CurrentFull | StateKind::Memory => {
                             for (slot, &v) in self.out[at..at + d].iter_mut().zip(f) {
                                 *slot = f64::from(v);
@@ -340,7 +415,7 @@ impl StateBuilder {
         for episode in &log.episodes {
             self.reset();
             for step in episode {
-                rows.push(self.push(&step.u, &step.features)?.to_vec());
+                rows.push(self.observe(&step.u, &step.features, step.truth.as_ref())?.to_vec());
             }
         }
         Ok(rows)

@@ -90,14 +90,14 @@ fn every_state_kind_has_its_tuned_quantiser_unless_one_is_set_for_all() {
         }
     }
     let kinds: Vec<StateKind> = TUNED_TILES.iter().map(|t| t.0).collect();
-    assert_eq!(kinds, StateKind::ALL.to_vec(), "one tuned resolution per kind, in order");
+    assert_eq!(kinds, StateKind::WITH_TRUTH.to_vec(), "one tuned resolution per kind, in order");
     // A quantiser of one's own applies to every kind, through a JSON config too.
     let c = ReproduceConfig::from_json(
         r#"{"table2": {"run": {"learn": {"quantizer": {"Tiles": {"tiles_per_dim": 5}}}}}}"#,
     )
     .unwrap();
     c.validate().unwrap();
-    for kind in StateKind::ALL {
+    for kind in StateKind::WITH_TRUTH {
         let q = c.table2.run.learn.for_state(kind).quantizer;
         assert_eq!(
             q,

@@ -2,11 +2,11 @@
 //! written and `results.json` has the documented structure.
 
 use cvasoccer_core::rl::BinConfig;
-use cvasoccer_experiments::QuantizerKind;
 use cvasoccer_experiments::cli::CliArgs;
 use cvasoccer_experiments::plot::LinePlot;
 use cvasoccer_experiments::report::{ReproduceConfig, reproduce, write_text};
 use cvasoccer_experiments::tables::mean_std;
+use cvasoccer_experiments::{QuantizerKind, StateKind};
 
 fn tiny() -> ReproduceConfig {
     let mut c = ReproduceConfig::tiny();
@@ -152,8 +152,8 @@ fn cli_arguments_are_parsed_and_bad_ones_rejected() {
     assert_eq!((d.table2.first_seed, d.table2.seeds), (1, 20));
     assert_eq!(d.table2.protocol.report, [1, 20]);
     let p = args(&["--protocol"]).unwrap().config().unwrap();
-    assert_eq!(p.table2.states.len(), 5);
-    assert!(p.paper.is_some() && p.anticipation.as_ref().is_some_and(|a| a.states.len() == 5));
+    assert_eq!(p.table2.states, StateKind::WITH_TRUTH.to_vec(), "every kind and the truth");
+    assert!(p.paper.is_some() && p.anticipation.as_ref().is_some_and(|a| a.states.len() == 6));
     assert!(args(&["--protocol", "--quick"]).is_err());
     assert!(args(&["--seeds"]).is_err());
     assert!(args(&["--config"]).is_err());

@@ -24,7 +24,8 @@ use crate::world::{parse_kind, task_configs};
 
 fn parse_state(s: &str) -> PyResult<StateKind> {
     StateKind::from_name(s).ok_or_else(|| {
-        let names: Vec<String> = StateKind::ALL.iter().map(|k| format!("'{}'", k.name())).collect();
+        let names: Vec<String> =
+            StateKind::WITH_TRUTH.iter().map(|k| format!("'{}'", k.name())).collect();
         value_err(format!("state must be one of {}, got {s:?}", names.join(", ")))
     })
 }
@@ -207,6 +208,14 @@ impl StateBuilder {
                         .into(),
                 ));
             }
+            StateKind::Truth => {
+                return Err(value_err(
+                    "the 'truth' state is built from the world's true state, which image \
+                     features do not carry: run it through a run config (learn.state), not a \
+                     StateBuilder"
+                        .into(),
+                ));
+            }
             StateKind::Current | StateKind::CurrentFull | StateKind::Memory => {
                 if !models.is_empty() {
                     return Err(value_err(format!("the {state:?} state takes no models")));
@@ -311,7 +320,7 @@ fn log_of(
             .map(|(u, f)| {
                 let mut a = [0.0_f32; FEATURE_DIM];
                 a.iter_mut().zip(f.iter()).for_each(|(d, s)| *d = *s);
-                LoggedStep { u: [u[0], u[1]], features: Features::from_array(&a) }
+                LoggedStep { u: [u[0], u[1]], features: Features::from_array(&a), truth: None }
             })
             .collect();
         log.episodes.push(steps);

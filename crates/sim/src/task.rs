@@ -678,6 +678,58 @@ impl Task {
     }
 }
 
+/// What robot `robot` would know if it saw the world as it is, in its own frame (x ahead, y to
+/// its left): a reference state for learners, an upper bound on what any estimate from images
+/// can give. Every number is there at every step, in view or not.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrueState {
+    /// The ball's position (m) and velocity (m/s): (x, y, vx, vy).
+    pub ball: [f32; TRUE_BALL_DIM],
+    /// The goal centre's position (m) and the robot's heading on the field (rad, 0 facing the
+    /// goal's side): (x, y, heading).
+    pub goal: [f32; TRUE_GOAL_DIM],
+    /// The other robot's position (m), its heading relative to this robot's as (cos, sin), and
+    /// its speed along its heading (m/s).
+    pub robot: [f32; TRUE_ROBOT_DIM],
+}
+
+/// Numbers in [`TrueState::ball`].
+pub const TRUE_BALL_DIM: usize = 4;
+/// Numbers in [`TrueState::goal`].
+pub const TRUE_GOAL_DIM: usize = 3;
+/// Numbers in [`TrueState::robot`].
+pub const TRUE_ROBOT_DIM: usize = 5;
+
+impl Task {
+    /// The true state of the world as robot `robot` (0 or 1) would see it ([`TrueState`]).
+    ///
+    /// # Panics
+    /// If `robot >= NUM_ROBOTS` (an index bug in the caller, like slice indexing).
+    #[must_use]
+    pub fn true_state(&self, robot: usize) -> TrueState {
+        let world = self.soccer.world();
+        let me = world.robot_pose(robot);
+        let (c, s) = (me.heading.cos(), me.heading.sin());
+        let frame = |x: f32, y: f32| (x * c + y * s, -x * s + y * c);
+        let [bx, by] = world.ball_position();
+        let [vx, vy] = world.ball_velocity();
+        let (bx, by) = frame(bx - me.x, by - me.y);
+        let (vx, vy) = frame(vx, vy);
+        let (gx, gy) = frame(0.5 * world.config().field.length - me.x, -me.y);
+        let other = (robot + 1) % NUM_ROBOTS;
+        let them = world.robot_pose(other);
+        let (ox, oy) = frame(them.x - me.x, them.y - me.y);
+        let turn = wrap_angle(them.heading - me.heading);
+        let ([ux, uy], _) = world.robot_velocity(other);
+        let speed = ux * them.heading.cos() + uy * them.heading.sin();
+        TrueState {
+            ball: [bx, by, vx, vy],
+            goal: [gx, gy, wrap_angle(me.heading)],
+            robot: [ox, oy, turn.cos(), turn.sin(), speed],
+        }
+    }
+}
+
 /// Adds independent Gaussian measurement noise to the features of the objects in view.
 ///
 /// Every coordinate and length (centres, corners, radius, width, height) gets noise of standard

@@ -76,15 +76,16 @@ impl ReproduceConfig {
     }
 
     /// The whole protocol (`--protocol`, `make protocol`): every state kind of
-    /// [`StateKind::ALL`] in the default task and the anticipation setting, and the paper's
-    /// recipe ([`RunConfig::paper`]) with its two kinds, all on the report seeds.
+    /// [`StateKind::ALL`] and the true-state reference ([`StateKind::Truth`]) in the default
+    /// task and the anticipation setting, and the paper's recipe ([`RunConfig::paper`]) with its
+    /// two kinds, all on the report seeds.
     #[must_use]
     pub fn protocol() -> Self {
         let mut c = Self::default();
-        c.table2.states = StateKind::ALL.to_vec();
+        c.table2.states = StateKind::WITH_TRUTH.to_vec();
         c.anticipation = Some(Table2Config {
             run: RunConfig::anticipation(),
-            states: StateKind::ALL.to_vec(),
+            states: StateKind::WITH_TRUTH.to_vec(),
             ..Table2Config::default()
         });
         c.paper = Some(Table2Config { run: RunConfig::paper(), ..Table2Config::default() });

@@ -252,7 +252,7 @@ pub fn write_learning_curves_named(t: &Table2, out: &Path, prefix: &str, what: &
             .labels("training episode", "success rate")
             .y_range(0.0, 1.0);
         let mut any = false;
-        for (state, colour) in StateKind::ALL.into_iter().zip(PLOT_COLOURS) {
+        for (state, colour) in StateKind::WITH_TRUTH.into_iter().zip(PLOT_COLOURS) {
             if let Some(c) = t.cell(task, state) {
                 let curve = c.curve.iter().map(|&(e, s)| (e as f64, s)).collect();
                 plot = plot.with(state.label(), curve, colour);

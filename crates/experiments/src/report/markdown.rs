@@ -236,8 +236,10 @@ pub fn table2_markdown(t: &Table2) -> String {
 /// Every state kind run, one row each, with the per-seed success rates (seed by seed, in seed
 /// order, so the kinds pair up by column): the baselines beside the paper's two kinds.
 pub(crate) fn kinds_markdown(t: &Table2) -> String {
-    let kinds: Vec<StateKind> =
-        StateKind::ALL.into_iter().filter(|&k| t.cells.iter().any(|c| c.state == k)).collect();
+    let kinds: Vec<StateKind> = StateKind::WITH_TRUTH
+        .into_iter()
+        .filter(|&k| t.cells.iter().any(|c| c.state == k))
+        .collect();
     let mut s = String::from("\n| task | state | success (%) | per seed |\n|---|---|---|---|\n");
     for task in TaskKind::ALL {
         for &k in &kinds {
@@ -519,8 +521,10 @@ pub(crate) fn table2_settings(run: &RunConfig) -> String {
     } else {
         s.push_str("It evaluates the policy at the end of the training (`select_every` 0). ");
     }
-    let kinds: Vec<StateKind> =
-        StateKind::ALL.into_iter().filter(|k| l.for_state(*k).quantizer != l.quantizer).collect();
+    let kinds: Vec<StateKind> = StateKind::WITH_TRUTH
+        .into_iter()
+        .filter(|k| l.for_state(*k).quantizer != l.quantizer)
+        .collect();
     for (task, name) in [(TaskKind::Shoot, "Shooting"), (TaskKind::Pass, "Passing")] {
         if kinds.is_empty() {
             let _ = write!(
@@ -529,7 +533,7 @@ pub(crate) fn table2_settings(run: &RunConfig) -> String {
                 quantizer_words(l.quantizer.for_task(task), task)
             );
         } else {
-            let each: Vec<String> = StateKind::ALL
+            let each: Vec<String> = StateKind::WITH_TRUTH
                 .into_iter()
                 .map(|k| {
                     let q = l.for_state(k).quantizer;

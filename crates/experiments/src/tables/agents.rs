@@ -102,7 +102,7 @@ pub fn explore_other(
         for _ in 0..config.steps {
             let f = world.features(SHOOTER).copied().unwrap_or_default();
             let f = add_feature_noise(&f, config.feature_noise, &mut noise);
-            steps.push(LoggedStep { u, features: f });
+            steps.push(LoggedStep { u, features: f, truth: None });
             let a0 = observer.act(&AgentView::of(world.world(), SHOOTER));
             let a1 = other.act(&AgentView::of(world.world(), PASSER));
             world.step([a0, a1], Viewers::Only(SHOOTER))?;

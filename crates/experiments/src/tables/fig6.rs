@@ -129,7 +129,11 @@ impl Player {
 
     /// Observes, and returns the action for this step (a new decision every `repeat` steps).
     fn act(&mut self, task: &Task, repeat: u32, rng: &mut ChaCha8Rng) -> Result<Action> {
-        let x = self.trained.builder.push(&self.action.input(), task.features_of(self.robot))?;
+        let x = self.trained.builder.push_with_truth(
+            &self.action.input(),
+            task.features_of(self.robot),
+            &task.true_state(self.robot),
+        )?;
         if self.held == 0 {
             let learner: &dyn Learner = self.trained.learner.as_ref();
             let a = greedy_action(learner, x, rng)?;

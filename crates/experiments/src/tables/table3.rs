@@ -164,7 +164,7 @@ pub fn explore_pair(
             for i in 0..NUM_ROBOTS {
                 let f = world.features(i).copied().unwrap_or_default();
                 let f = add_feature_noise(&f, config.feature_noise, &mut noise[i]);
-                eps[i].push(LoggedStep { u: u[i], features: f });
+                eps[i].push(LoggedStep { u: u[i], features: f, truth: None });
                 actions[i] = agents[i].act(&AgentView::of(world.world(), i));
             }
             world.step(actions, Viewers::All)?;
