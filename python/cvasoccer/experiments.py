@@ -144,7 +144,9 @@ def run(
 ) -> RunResult:
     """Explores, identifies the object models, learns (Sarsa(λ) by default, ``learn.q.sarsa``
     false for the paper's Q-learning) and evaluates the greedy
-    policy. ``state="current"`` is the paper's baseline (current image features only).
+    policy. ``state="current"`` is the paper's baseline (current image features only);
+    ``state="truth"`` learns on the world's true state, a reference no robot has
+    (``learn.truth_view`` hides parts of it as the camera would).
 
     Returns a dict with ``success_rate``, the learning curve (``train.curve``: pairs of episodes
     done and success rate), ``input_dim``, the models' ``(object, lag, order, log|R|)`` and
