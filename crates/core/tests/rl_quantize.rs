@@ -251,6 +251,60 @@ fn tile_features_are_in_range_and_local() {
 }
 
 #[test]
+fn quantile_ranges_keep_the_tiles_where_the_data_is_and_flags_whole() {
+    // Dimension 0: uniform on [0, 1] with 1 % of values far out at 100. Dimension 1: a flag,
+    // 1 nearly always, sometimes 0.5 or 0.
+    let mut r = rng(4);
+    let rows: Vec<Vec<f64>> = (0..2000)
+        .map(|i| {
+            let x = if i % 100 == 0 { 100.0 } else { r.random_range(0.0..1.0) };
+            let flag = match i % 50 {
+                0 => 0.0,
+                1 => 0.5,
+                _ => 1.0,
+            };
+            vec![x, flag]
+        })
+        .collect();
+    let cfg = |q| TileConfig {
+        n_tilings: 4,
+        tiles_per_dim: 4,
+        range_quantile: q,
+        ..TileConfig::default()
+    };
+    let shared = |t: &TileCoder, a: &[f64], b: &[f64]| {
+        let (fa, fb) = (t.features(a).unwrap(), t.features(b).unwrap());
+        fa.iter().zip(&fb).filter(|(x, y)| x == y).count()
+    };
+    let whole = TileCoder::fit_rows(&cfg(0.0), &rows).unwrap();
+    let robust = TileCoder::fit_rows(&cfg(0.02), &rows).unwrap();
+    // The whole range puts [0, 1] in one tile of 25 units; the quantiles spread it over four.
+    assert_eq!(shared(&whole, &[0.1, 1.0], &[0.9, 1.0]), 4);
+    assert_eq!(shared(&robust, &[0.1, 1.0], &[0.9, 1.0]), 0);
+    // The far values clamp to the border tiles, as out-of-range inputs do.
+    assert_eq!(shared(&robust, &[100.0, 1.0], &[1.0, 1.0]), 4);
+    // The flag keeps its three values apart under both.
+    for t in [&whole, &robust] {
+        assert!(shared(t, &[0.5, 0.0], &[0.5, 0.5]) < 4);
+        assert!(shared(t, &[0.5, 0.5], &[0.5, 1.0]) < 4);
+    }
+    // 0 is the default and gives the whole range, bit for bit.
+    assert_eq!(TileConfig::default().range_quantile, 0.0);
+    assert_eq!(
+        TileCoder::fit_rows(
+            &TileConfig { n_tilings: 4, tiles_per_dim: 4, ..TileConfig::default() },
+            &rows
+        )
+        .unwrap(),
+        whole
+    );
+    for bad in [-0.1, 0.25, f64::NAN] {
+        let err = TileCoder::fit_rows(&cfg(bad), &rows).unwrap_err().to_string();
+        assert!(err.contains("range_quantile"), "{err}");
+    }
+}
+
+#[test]
 fn tile_features_hash_when_the_grids_do_not_fit() {
     let rows = random_rows(300, 12, 3);
     let cfg = TileConfig {

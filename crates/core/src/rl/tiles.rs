@@ -23,7 +23,16 @@ pub struct TileConfig {
     /// Which dimensions share a grid: all of them (the default), each object's block alone, or
     /// each pair of object blocks. The last two need the blocks ([`TileCoder::fit_blocks`]).
     pub groups: TileGroups,
+    /// Fraction q of the exploration data left outside each grid at either end, in [0, 0.25):
+    /// a dimension's grid spans its q and 1 − q quantiles instead of its minimum and maximum
+    /// (0, the default), so a few far values do not widen every tile; inputs beyond are clamped
+    /// to the border tiles. A dimension with at most [`DISCRETE_VALUES`] distinct values (a
+    /// visibility flag) keeps its whole range.
+    pub range_quantile: f64,
 }
+
+/// Distinct values up to which a dimension keeps its whole range ([`TileConfig::range_quantile`]).
+pub const DISCRETE_VALUES: usize = 3;
 
 /// Which input dimensions are tiled together (see [`TileConfig::groups`]).
 ///
@@ -51,6 +60,7 @@ impl Default for TileConfig {
             leading_dims: None,
             memory_size: 1 << 16,
             groups: TileGroups::Whole,
+            range_quantile: 0.0,
         }
     }
 }
@@ -70,6 +80,9 @@ impl TileConfig {
         }
         if self.memory_size == 0 || self.memory_size > super::MAX_STATES {
             return bad("memory_size", "must be in 1..=MAX_STATES");
+        }
+        if !(0.0..0.25).contains(&self.range_quantile) {
+            return bad("range_quantile", "must be in [0, 0.25)");
         }
         check_leading_dims(self.leading_dims)
     }
@@ -169,6 +182,9 @@ impl TileCoder {
                 low[j] = low[j].min(z[j]);
                 high[j] = high[j].max(z[j]);
             }
+        }
+        if config.range_quantile > 0.0 {
+            quantile_ranges(rows, &standardizer, config.range_quantile, &mut low, &mut high);
         }
         let active_dims: Vec<usize> = (0..dims).filter(|&j| standardizer.scale[j] > 0.0).collect();
         let block_dims = |&(start, len): &(usize, usize)| -> Vec<usize> {
@@ -297,6 +313,39 @@ impl TileCoder {
         let mut out = vec![0; self.n_tilings()];
         self.features_into(x, &mut out)?;
         Ok(out)
+    }
+}
+
+/// Narrows each dimension's `[low, high]` (standardised) to its `q` and `1 − q` quantiles, except
+/// for dimensions with at most [`DISCRETE_VALUES`] distinct values or whose quantiles coincide.
+fn quantile_ranges(
+    rows: &Rows,
+    standardizer: &Standardizer,
+    q: f64,
+    low: &mut [f64],
+    high: &mut [f64],
+) {
+    let mut z = vec![0.0; low.len()];
+    let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.n); low.len()];
+    for i in 0..rows.n {
+        standardizer.apply_into(rows.row(i), &mut z);
+        for (c, &v) in columns.iter_mut().zip(&z) {
+            c.push(v);
+        }
+    }
+    for (j, c) in columns.iter_mut().enumerate() {
+        c.sort_unstable_by(f64::total_cmp);
+        let distinct = 1 + c.windows(2).filter(|w| w[0] != w[1]).take(DISCRETE_VALUES).count();
+        if distinct <= DISCRETE_VALUES {
+            continue;
+        }
+        let last = c.len() - 1;
+        let at = |p: f64| c[((p * last as f64).round() as usize).min(last)];
+        let (lo, hi) = (at(q), at(1.0 - q));
+        if hi > lo {
+            low[j] = lo;
+            high[j] = hi;
+        }
     }
 }
 
