@@ -7,7 +7,8 @@
 //! 3. [`StateBuilder`]: online, the learner turns each observation into the vector it learns on —
 //!    the concatenated CVA states μ(t+1) of the objects (the [`StateKind::Cva`] method), or the
 //!    current image features only (the paper's baseline, [`StateKind::Current`]) — plus one
-//!    visibility flag per object.
+//!    visibility flag per object. [`StateKind::Truth`] reads the world's true state instead
+//!    ([`StateBuilder::push_with_truth`]): a reference no robot has.
 //! 4. [`train`] and [`evaluate`]: Sarsa(λ) (or the paper's Q-learning) on the quantised vectors,
 //!    then the greedy policy over many trials. The learner decides every
 //!    [`LearnConfig::action_repeat`] camera frames (see [`Decisions`]).
@@ -24,7 +25,7 @@
 //! ## Out of view
 //! Each object's block ends with a visibility flag. An object in view has flag 1. When it leaves
 //! the view, its CVA estimator coasts for up to [`LearnConfig::coast_steps`] steps: the Kalman
-//! predictor makes its time update without the measurement update ([`StateEstimator::coast`]),
+//! predictor makes its time update without the measurement update ([`cvasoccer_core::model::StateEstimator::coast`]),
 //! so a ball that rolled out of view keeps rolling in the state and the goal keeps its place
 //! relative to the robot's turns; the flag is ½. After that the block is zeros with flag 0, and the estimator restarts when the
 //! object comes back (from the zero state, the mean). With `coast_steps = 0` (the paper's reading)

@@ -45,7 +45,7 @@ pub struct AgentExploreConfig {
 
 impl AgentExploreConfig {
     /// Checks the settings (`field` names them in errors): episodes and steps positive and
-    /// within [`super::MAX_LOGGED_STEPS`] together, a valid hold, a finite non-negative noise.
+    /// within [`crate::MAX_LOGGED_STEPS`] together, a valid hold, a finite non-negative noise.
     ///
     /// # Errors
     /// [`Error::InvalidConfig`] naming the first bad setting.

@@ -48,7 +48,7 @@ impl Table1Config {
     /// Checks every setting before anything runs.
     ///
     /// # Errors
-    /// [`Error::InvalidConfig`] naming the first bad setting.
+    /// [`cvasoccer_sim::Error::InvalidConfig`] naming the first bad setting.
     pub fn validate(&self) -> Result<()> {
         self.run.validate()?;
         self.agents.validate("table1.agents")?;

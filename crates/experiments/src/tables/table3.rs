@@ -42,7 +42,7 @@ impl Table3Config {
     /// Checks every setting before anything runs.
     ///
     /// # Errors
-    /// [`Error::InvalidConfig`] naming the first bad setting.
+    /// [`cvasoccer_sim::Error::InvalidConfig`] naming the first bad setting.
     pub fn validate(&self) -> Result<()> {
         self.run.validate()?;
         crate::check_steps("table3", self.episodes, self.steps)?;
