@@ -142,9 +142,9 @@ pub struct ResidualTest {
     pub inputs: Vec<usize>,
     /// Number of residual samples N used.
     pub samples: usize,
-    /// r_εε(τ)[i][j] = corr(ε_i(t), ε_j(t+τ)), τ = 0..=M: (M+1) × q' × q', row-major.
+    /// r_εε(τ)\[i\]\[j\] = corr(ε_i(t), ε_j(t+τ)), τ = 0..=M: (M+1) × q' × q', row-major.
     pub autocorrelation: Vec<f64>,
-    /// r_uε(τ)[j][i] = corr(u_j(t), ε_i(t+τ)), τ = −M..=M: (2M+1) × m' × q', row-major.
+    /// r_uε(τ)\[j\]\[i\] = corr(u_j(t), ε_i(t+τ)), τ = −M..=M: (2M+1) × m' × q', row-major.
     pub cross_correlation: Vec<f64>,
     /// Half-width 2.576/√N of the 99 % band of a single correlation.
     pub band: f64,

@@ -768,7 +768,7 @@ impl World {
 
     /// Gives the ball velocity `velocity` where it is (a kick: the ball may be touching a robot,
     /// unlike [`World::set_ball`], which checks a new placement). Errors if the velocity is not
-    /// finite or faster than [`MAX_BALL_SPEED`](crate::config::MAX_BALL_SPEED); the world is
+    /// finite or faster than [`MAX_BALL_SPEED`]; the world is
     /// unchanged then.
     pub fn kick(&mut self, velocity: [f32; 2]) -> Result<()> {
         check_ball_velocity("kick velocity", velocity)?;

@@ -184,10 +184,10 @@ impl Default for ObjectBinsConfig {
 /// block varies slowest).
 ///
 /// Each block ends with the object's visibility flag (see
-/// [`StateBuilder::blocks`](super::StateBuilder::blocks)). The bin edges are quantiles of the
+/// `StateBuilder::blocks` of the experiments). The bin edges are quantiles of the
 /// in-view rows only, so no resolution is spent on the zeros that stand for "out of view", and
 /// a CVA state near zero is never confused with an object out of view. If the fitting rows hold
-/// predicted states of an object (flag ½, see [`StateBuilder::coasting`](super::StateBuilder::coasting)),
+/// predicted states of an object (flag ½, see the experiments' `StateBuilder::coasting`),
 /// its block gets a second set of cells with the same edges for them: "predicted to be there"
 /// stays apart from "seen there". Taking the leading dimensions is the paper's priority of the
 /// state vectors: CVA states come ordered by canonical correlation, so a few carry most of what

@@ -26,13 +26,13 @@ pub struct TileConfig {
     /// Fraction q of the exploration data left outside each grid at either end, in [0, 0.25):
     /// a dimension's grid spans its q and 1 − q quantiles instead of its minimum and maximum
     /// (0, the default), so a few far values do not widen every tile; inputs beyond are clamped
-    /// to the border tiles. A dimension with at most [`DISCRETE_VALUES`] distinct values (a
-    /// visibility flag) keeps its whole range.
+    /// to the border tiles. A dimension with at most 3 distinct values (a visibility flag) keeps
+    /// its whole range.
     pub range_quantile: f64,
 }
 
 /// Distinct values up to which a dimension keeps its whole range ([`TileConfig::range_quantile`]).
-pub const DISCRETE_VALUES: usize = 3;
+const DISCRETE_VALUES: usize = 3;
 
 /// Which input dimensions are tiled together (see [`TileConfig::groups`]).
 ///
