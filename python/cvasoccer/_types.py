@@ -80,6 +80,14 @@ class TruthViews(TypedDict, total=False):
     robot: TruthViewKind
 
 
+class ObjectStateDims(TypedDict, total=False):
+    """Leading CVA states of one object's model in place of ``max_state_dims`` (``None``: that)."""
+
+    ball: int | None
+    goal: int | None
+    robot: int | None
+
+
 class LearnConfig(TypedDict, total=False):
     """Learning and evaluation. ``quantizer`` is one variant, ``{"KMeans": {...}}``."""
 
@@ -90,6 +98,7 @@ class LearnConfig(TypedDict, total=False):
     per_state: list[dict[str, Any]]
     curve_points: int
     max_state_dims: int
+    state_dims: ObjectStateDims
     action_repeat: int
     hold_until_state_changes: bool
     max_hold: int

@@ -342,6 +342,8 @@ pub struct LearnConfig {
     /// vectors"). Default 3: passing with Sarsa(λ 0.9), seeds 1–20, 71.0 % against 66.4 % with 4
     /// (seeds 1–10: 70.4 against 66.7; 11–20: 71.5 against 66.0).
     pub max_state_dims: usize,
+    /// Leading CVA states of one object's model in place of `max_state_dims` (`None`: that).
+    pub state_dims: ObjectStateDims,
     /// The learner decides every `action_repeat` steps and holds its action in between (≥ 1).
     /// One camera frame moves the image by a fraction of a pixel, so a decision per frame gives
     /// Q-learning differences it cannot resolve; the estimator still sees every frame. Default
@@ -405,6 +407,31 @@ pub enum TruthView {
     /// until the object comes back: perfect current features with a perfect memory. Never
     /// seen since the episode began, it is zeros with the flag 0.
     Held,
+}
+
+/// The number of leading CVA states the learner takes of each object's model
+/// ([`LearnConfig::state_dims`]; `None`: [`LearnConfig::max_state_dims`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObjectStateDims {
+    /// The ball.
+    pub ball: Option<usize>,
+    /// The goal.
+    pub goal: Option<usize>,
+    /// The other robot.
+    pub robot: Option<usize>,
+}
+
+impl ObjectStateDims {
+    /// The count of `object`, if set.
+    #[must_use]
+    pub const fn of(&self, object: Object) -> Option<usize> {
+        match object {
+            Object::Ball => self.ball,
+            Object::Goal => self.goal,
+            Object::Robot => self.robot,
+        }
+    }
 }
 
 /// [`TruthView`] of each object.
@@ -557,6 +584,7 @@ impl Default for LearnConfig {
             per_state: tuned_per_state(),
             curve_points: 20,
             max_state_dims: 3,
+            state_dims: ObjectStateDims::default(),
             action_repeat: 3,
             hold_until_state_changes: false,
             max_hold: 30,
@@ -696,6 +724,18 @@ impl RunConfig {
                 field: "learn.episodes",
                 reason: "must be > 0".into(),
             });
+        }
+        for (o, d) in [
+            ("ball", self.learn.state_dims.ball),
+            ("goal", self.learn.state_dims.goal),
+            ("robot", self.learn.state_dims.robot),
+        ] {
+            if d == Some(0) {
+                return Err(Error::InvalidConfig {
+                    field: "learn.state_dims",
+                    reason: format!("the {o}'s state count must be >= 1 or null, got 0"),
+                });
+            }
         }
         if self.learn.select_every > 0 && self.learn.select_trials == 0 {
             return Err(Error::InvalidConfig {

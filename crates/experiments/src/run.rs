@@ -116,7 +116,8 @@ pub fn run_builder(
     let learn = config.learn.for_state(state);
     let builder = StateBuilder::new(state, task, models, learn.max_state_dims, learn.coast_steps)
         .coasting(learn.coast_steps)
-        .viewing_truth(learn.truth_view);
+        .viewing_truth(learn.truth_view)
+        .with_object_dims(learn.state_dims);
     if learn.hold_steps > 0 { builder.holding(learn.hold_steps) } else { builder }
 }
 

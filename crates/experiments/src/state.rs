@@ -29,6 +29,8 @@ pub struct StateBuilder {
     lags: Vec<usize>,
     /// [`StateKind::Truth`]: how each object's true block is seen.
     truth_view: TruthViews,
+    /// [`StateKind::Cva`]: a state count of its own for some objects (else `max_dims`).
+    object_dims: ObjectStateDims,
     y: Vec<f64>,
     out: Vec<f64>,
 }
@@ -153,6 +155,7 @@ impl StateBuilder {
             unseen: vec![0; n],
             lags: Vec::new(),
             truth_view: TruthViews::default(),
+            object_dims: ObjectStateDims::default(),
             y: Vec::with_capacity(GOAL_DIM),
             out: Vec::new(),
         };
@@ -212,9 +215,22 @@ impl StateBuilder {
         self
     }
 
+    /// [`StateKind::Cva`]: takes the leading `dims` states of the objects it names (at least
+    /// one each) instead of the builder's common count (the other kinds ignore it).
+    #[must_use]
+    pub fn with_object_dims(mut self, dims: ObjectStateDims) -> Self {
+        self.object_dims = dims;
+        self.out = vec![0.0; self.dim()];
+        self.last_seen = self.out.clone();
+        self
+    }
+
     fn block_dim(&self, k: usize) -> usize {
         match self.kind {
-            StateKind::Cva => self.estimators[k].state_dim().min(self.max_dims),
+            StateKind::Cva => {
+                let own = self.object_dims.of(self.objects[k]).map(|d| d.max(1));
+                self.estimators[k].state_dim().min(own.unwrap_or(self.max_dims))
+            }
             StateKind::Current => match self.objects[k] {
                 Object::Goal => GOAL_CURRENT.len(),
                 o => o.dim(),

@@ -302,3 +302,32 @@ fn the_baselines_see_what_their_names_say() {
     }
     assert!(StateBuilder::without_models(StateKind::Cva, &objects, 0).is_none());
 }
+
+#[test]
+fn an_object_may_keep_its_own_number_of_cva_states() {
+    use cvasoccer_experiments::ObjectStateDims;
+    let mut cfg = RunConfig::default();
+    cfg.explore.episodes = 20;
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Pass, 5).unwrap();
+    let orders: Vec<usize> = models.models.iter().map(|(_, id)| id.model.order()).collect();
+    assert!(orders.iter().all(|&n| n >= 3), "orders {orders:?}");
+    let mut common = StateBuilder::new(StateKind::Cva, TaskKind::Pass, &models, 3, 0);
+    let dims = ObjectStateDims { ball: Some(1), ..ObjectStateDims::default() };
+    let mut own =
+        StateBuilder::new(StateKind::Cva, TaskKind::Pass, &models, 3, 0).with_object_dims(dims);
+    // The ball keeps 1 state, the robot the common 3; each block ends with its flag.
+    assert_eq!(own.blocks(), vec![(0, 2), (2, 4)]);
+    assert_eq!(common.blocks(), vec![(0, 4), (4, 4)]);
+    for step in &log.episodes[0] {
+        let a = common.push(&step.u, &step.features).unwrap().to_vec();
+        let b = own.push(&step.u, &step.features).unwrap().to_vec();
+        // The ball's leading state and everything of the robot are the same numbers.
+        assert_eq!(b[0], a[0]);
+        assert_eq!(b[1], a[3]);
+        assert_eq!(&b[2..], &a[4..]);
+    }
+    // A count of 0 is refused by the run's checks, naming the object.
+    cfg.learn.state_dims.goal = Some(0);
+    let err = cfg.validate().unwrap_err().to_string();
+    assert!(err.contains("learn.state_dims") && err.contains("goal"), "{err}");
+}
