@@ -546,11 +546,16 @@ pub(crate) fn table2_settings(run: &RunConfig) -> String {
     let names = |task: TaskKind| {
         Object::observed_in(task).iter().map(|o| o.name()).collect::<Vec<_>>().join(", ")
     };
+    let own: Vec<String> = [Object::Ball, Object::Goal, Object::Robot]
+        .into_iter()
+        .filter_map(|o| l.state_dims.of(o).map(|d| format!("the {} {d}", o.name())))
+        .collect();
+    let own = if own.is_empty() { String::new() } else { format!(" ({})", own.join(", ")) };
     let _ = write!(
         s,
         "Objects: {} when shooting, {} when passing. CVA: the leading {} canonical states of \
-         each object's model plus a visibility flag; baseline: each object's current features \
-         (the goal by its centre and area), with visibility flags. ",
+         each object's model{own} plus a visibility flag; baseline: each object's current \
+         features (the goal by its centre and area), with visibility flags. ",
         names(TaskKind::Shoot),
         names(TaskKind::Pass),
         l.max_state_dims

@@ -288,6 +288,7 @@ mod tests {
         );
         assert!(text.contains("the policy at the end of the training"), "{text}");
         run.learn.max_state_dims = 2;
+        run.learn.state_dims.ball = Some(1);
         run.learn.select_every = 250;
         run.learn.coast_steps = 0;
         run.learn.q.cut_traces = true;
@@ -298,7 +299,10 @@ mod tests {
             ..Default::default()
         });
         let text = table2_settings(&run);
-        assert!(text.contains("the leading 2 canonical states"), "{text}");
+        assert!(
+            text.contains("the leading 2 canonical states of each object's model (the ball 1)"),
+            "{text}"
+        );
         assert!(
             text.contains("every `select_every` = 250 episodes from episode 1500 on and at the end, each scored on 100"),
             "{text}"
