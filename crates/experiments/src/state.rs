@@ -96,8 +96,7 @@ impl StateBuilder {
 
     fn set_lags(&mut self, lags: Vec<usize>) {
         self.lags = lags;
-        self.out = vec![0.0; self.dim()];
-        self.last_seen = self.out.clone();
+        self.size_buffers();
     }
 
     /// The paper's method: the leading `max_dims` CVA states of every identified object.
@@ -159,8 +158,7 @@ impl StateBuilder {
             y: Vec::with_capacity(GOAL_DIM),
             out: Vec::new(),
         };
-        b.out = vec![0.0; b.dim()];
-        b.last_seen = b.out.clone();
+        b.size_buffers();
         b
     }
 
@@ -207,6 +205,13 @@ impl StateBuilder {
         self
     }
 
+    /// Sizes the vector and the last-seen copy to [`StateBuilder::dim`], all zeros (after the
+    /// blocks' sizes are set or changed).
+    fn size_buffers(&mut self) {
+        self.out = vec![0.0; self.dim()];
+        self.last_seen = self.out.clone();
+    }
+
     /// [`StateKind::Truth`]: sees each object's true block as `view` says (the other kinds
     /// ignore it). A new builder sees the truth always.
     #[must_use]
@@ -220,8 +225,7 @@ impl StateBuilder {
     #[must_use]
     pub fn with_object_dims(mut self, dims: ObjectStateDims) -> Self {
         self.object_dims = dims;
-        self.out = vec![0.0; self.dim()];
-        self.last_seen = self.out.clone();
+        self.size_buffers();
         self
     }
 
@@ -304,10 +308,10 @@ impl StateBuilder {
             let t = object.truth(truth);
             let (block, flag) = self.out[at..=at + t.len()].split_at_mut(t.len());
             let seen = object.features(features).is_some();
-            match self.truth_view.of(object) {
+            let view = self.truth_view.of(object);
+            match view {
                 TruthView::InView | TruthView::Held if !seen => {
-                    let held = self.truth_view.of(object) == TruthView::Held
-                        && FlagKind::of(flag[0]) != FlagKind::Lost;
+                    let held = view == TruthView::Held && FlagKind::of(flag[0]) != FlagKind::Lost;
                     if held {
                         flag[0] = FLAG_PREDICTED;
                     } else {
