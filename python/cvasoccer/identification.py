@@ -421,10 +421,12 @@ def identify(
     regressing the state residual on the innovation (``gain="regression"``) or from the Riccati
     equation (``"riccati"``). ``missing="split"`` cuts a single (u, y) record at rows holding a
     NaN into segments (see ``Model.gaps``); the default ``"error"`` names the first NaN.
-    ``centre="auto"`` removes a channel's mean only when it differs from zero by more than three
-    standard errors (slow channels have sample means far from their expectation, and centring a
-    zero-mean channel on its sample mean biases every prediction); ``"always"`` centres every
-    channel (what the experiments do), ``"never"`` none.
+    ``centre="auto"`` centres every channel when the data need an offset and none otherwise:
+    when adding a constant to the VARX model of the chosen past, fitted to the uncentred data,
+    raises its likelihood beyond the 99.9 % quantile of χ²(q). Centring a zero-mean channel on
+    its sample mean biases every prediction (slow channels have sample means far from zero);
+    an output mean that the inputs' means explain through the dynamics needs no offset.
+    ``"always"`` centres every channel (what the experiments do), ``"never"`` none.
     """
     if missing not in ("error", "split"):
         raise ValueError(f"missing must be 'error' or 'split', got {missing!r}")

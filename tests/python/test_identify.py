@@ -263,3 +263,41 @@ def test_ctrl_c_interrupts_identify() -> None:
     finally:
         timer.cancel()
         signal.signal(signal.SIGINT, previous)
+
+
+def test_auto_centres_an_output_offset_and_leaves_input_means_alone() -> None:
+    rng = np.random.default_rng(21)
+    a = np.array([[0.9, 0.0], [0.0, -0.6]])
+    b = np.array([[1.0, 0.5], [0.0, 1.0]])
+    c = np.array([[1.0, 0.0], [0.5, 1.0], [0.0, 2.0]])
+
+    def record(n: int, shift: float) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        u = np.repeat(rng.choice([-1.0, 0.0, 1.0], size=(n // 4 + 1, 2)), 4, axis=0)[:n] + shift
+        x = np.zeros(2)
+        y = np.empty((n, 3))
+        for t in range(n):
+            y[t] = c @ x + 0.1 * rng.standard_normal(3)
+            x = a @ x + b @ u[t] + 0.05 * rng.standard_normal(2)
+        return u, y
+
+    def held_out_mse(model: cvasoccer.Model, uv: npt.NDArray[np.float64], yv: npt.NDArray[np.float64]) -> float:
+        return float(np.mean((yv - model.predict(uv, yv))[50:] ** 2))
+
+    # A sensor bias on one output: "auto" centres as "always" does and keeps the true order,
+    # where "never" spends a state on the offset.
+    bias = np.array([0.0, 0.5, 0.0])
+    (u, y), (uv, yv) = record(4000, 0.0), record(4000, 0.0)
+    auto = cvasoccer.identify(u, y + bias, centre="auto")
+    always = cvasoccer.identify(u, y + bias, centre="always")
+    never = cvasoccer.identify(u, y + bias, centre="never")
+    np.testing.assert_array_equal(auto.A, always.A)
+    assert auto.order == 2 and never.order == 3
+    assert held_out_mse(auto, uv, yv + bias) < held_out_mse(never, uv, yv + bias)
+    # Zero-mean data, and inputs with a mean the outputs follow through the dynamics: no offset,
+    # "auto" is "never".
+    for shift in (0.0, 1.0):
+        u, y = record(4000, shift)
+        auto = cvasoccer.identify(u, y, centre="auto")
+        never = cvasoccer.identify(u, y, centre="never")
+        np.testing.assert_array_equal(auto.A, never.A)
+        np.testing.assert_array_equal(auto.C, never.C)

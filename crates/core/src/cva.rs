@@ -275,14 +275,21 @@ pub fn fit(data: &IoData, lag: usize, order: usize, params: &CvaParams) -> Resul
     if order == 0 {
         return Err(Error::OrderOutOfRange { order, max: 0 });
     }
-    let scaling = Scaling::from_data_centred(data, params.drop_tolerance, params.centre)?;
-    let (m, q) = (scaling.kept_inputs.len(), scaling.kept_outputs.len());
-    let k = params.horizon.unwrap_or_else(|| default_horizon(lag, order, q));
+    let horizon = |q: usize| params.horizon.unwrap_or_else(|| default_horizon(lag, order, q));
+    let (engine, _) = crate::order::centred_engine(
+        data,
+        params.centre,
+        params.drop_tolerance,
+        crate::order::DEFAULT_MAX_PAST,
+        params.regularization,
+        |q| (lag, horizon(q)),
+    )?;
+    let (m, q) = (engine.m, engine.q);
+    let k = horizon(q);
     let max = (lag * (m + q)).min(k * q);
     if order > max {
         return Err(Error::OrderOutOfRange { order, max });
     }
-    let engine = Engine::new(data, scaling, lag, k);
     let lf = engine.lag_fit(lag, k, false, order, params.method, params.regularization)?;
     let of = lf.order_fit(order, params.regularization)?;
     engine.model(&lf, &of, params.method, params.estimator, params.gain)
@@ -661,6 +668,74 @@ impl Engine {
             out.push(n_eff as f64 * ld + 2.0 * (q * (p * d + m)) as f64);
         }
         Ok(out)
+    }
+
+    /// The likelihood-ratio statistic of an intercept in the VARX model of order `p` (≤ the
+    /// engine's `l_max`, built with horizon 1) on [`Engine::arx_criteria`]'s windows:
+    /// N_eff·(log|R̂_p| − log|R̂_p,c|), R̂_p,c the residual covariance with a constant regressor
+    /// added. Asymptotically χ²_q when the data need no offset: one the inputs' means explain
+    /// through the dynamics needs none, so only an offset of the outputs' own makes it large.
+    /// One Cholesky factor of the second moments of [u(t); z(t−1); …; z(t−p); 1; y(t)] gives both.
+    pub(crate) fn arx_offset_statistic(&self, p: usize, eps: f64) -> Result<f64> {
+        let l = self.l_max;
+        if p == 0 || p > l || self.k_max != 1 {
+            return Err(Error::InvalidParameter {
+                name: "past",
+                reason: format!(
+                    "the intercept test needs 1 <= p <= {l} on an engine of horizon 1, got p = \
+                     {p}, horizon {}",
+                    self.k_max
+                ),
+            });
+        }
+        let (g, n_eff) = self.gram(l, 1, true)?;
+        let (m, q) = (self.m, self.q);
+        let d = m + q;
+        // Per block i (z(t − l + i) on the windows t = l..n−1) and channel, the sum over the
+        // windows, from per-segment prefix sums.
+        let mut sums = vec![0.0; (l + 1) * d];
+        for (seg, z) in self.segs.iter().zip(&self.zs) {
+            let n = seg.n;
+            if n < l + 1 {
+                continue;
+            }
+            let mut prefix = vec![0.0; (n + 1) * d];
+            for s in 0..n {
+                for c in 0..d {
+                    prefix[(s + 1) * d + c] = prefix[s * d + c] + z[s * d + c];
+                }
+            }
+            for i in 0..=l {
+                for c in 0..d {
+                    sums[i * d + c] += prefix[(n - l + i) * d + c] - prefix[i * d + c];
+                }
+            }
+        }
+        // Gram indices of [u(t); z(t−1); …; z(t−p)], then the constant, then y(t).
+        let mut idx = Vec::with_capacity(m + p * d + q);
+        idx.extend((0..m).map(|c| l * d + c));
+        for i in 1..=p {
+            idx.extend((0..d).map(|c| (l - i) * d + c));
+        }
+        let kp = idx.len();
+        let ys: Vec<usize> = (0..q).map(|c| l * d + m + c).collect();
+        let all: Vec<usize> = idx.iter().chain(&ys).copied().collect();
+        let inv = 1.0 / n_eff as f64;
+        let tot = kp + 1 + q;
+        // Position k of the joint vector: the regressors, the constant at kp, then y.
+        let entry = |k: usize| (k != kp).then(|| all[if k < kp { k } else { k - 1 }]);
+        let s = Mat::from_fn(tot, tot, |i, j| match (entry(i), entry(j)) {
+            (Some(a), Some(b)) => g[(a, b)] * inv,
+            (Some(a), None) | (None, Some(a)) => sums[a] * inv,
+            (None, None) => 1.0,
+        });
+        let lf = chol_lower(s.as_ref(), eps, "the VARX normal matrix with an intercept")?;
+        let y0 = kp + 1;
+        let residual = |from: usize| {
+            let ly = lf.as_ref().submatrix(y0, from, q, tot - from);
+            log_det_spd(mm(ly, ly.transpose()).as_ref(), eps)
+        };
+        Ok(n_eff as f64 * (residual(kp) - residual(kp + 1)))
     }
 
     /// Canonical correlations, estimator and least-squares products for one (l, k); orders up to

@@ -223,8 +223,13 @@ impl IoData {
 /// signal-to-noise ratio the offset error dominates the one-step prediction error.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Centring {
-    /// Centre a channel only when its mean differs from zero by more than three standard errors
-    /// (long-run variance of an AR(1) fit to the channel).
+    /// Centre every channel when the data need an offset, else none: when a constant added to
+    /// the VARX model of the past length [`crate::order::PastRule::Arx`] chooses (fitted on the
+    /// uncentred data) raises its likelihood beyond χ²_q's 99.9 % quantile (the likelihood-ratio
+    /// test of an intercept). An output mean that the inputs' means explain through the
+    /// dynamics needs no offset; centring one while its inputs keep theirs biases the model.
+    /// Decided by [`crate::order::identify`] and [`crate::cva::fit`]; [`Scaling`] alone centres
+    /// nothing under `Auto`.
     #[default]
     #[serde(alias = "auto")]
     Auto,
@@ -267,8 +272,9 @@ impl Scaling {
         Self::from_data_centred(data, drop_tolerance, Centring::Always)
     }
 
-    /// As [`Scaling::from_data`], with the offsets chosen by `centre` (see [`Centring`]): a
-    /// channel that is not centred keeps offset 0 (its mean is then reported as 0).
+    /// As [`Scaling::from_data`], with the offsets chosen by `centre` (see [`Centring`]; `Auto`,
+    /// decided by the identification, centres nothing here): a channel that is not centred
+    /// keeps offset 0 (its mean is then reported as 0).
     ///
     /// # Errors
     /// As [`Scaling::from_data`].
@@ -361,9 +367,7 @@ fn lanes<'a>(cols: impl Iterator<Item = &'a [f64]>, f: impl Fn(f64) -> f64) -> f
 /// columns of every segment given by `cols`. Channels far from unit magnitude are summed in units
 /// of their largest |x| so that no sum overflows or underflows; sums run in eight lanes.
 ///
-/// [`Centring::Auto`] keeps the mean only when it differs from zero by more than three standard
-/// errors, the standard error from the long-run variance of an AR(1) fit (slow channels have
-/// sample means far from their expectation); a channel that is not centred gets offset 0.
+/// A channel that is not centred gets offset 0.
 fn channel_stats<'a, I: Iterator<Item = &'a [f64]>>(
     cols: &dyn Fn() -> I,
     n_total: f64,
@@ -413,32 +417,7 @@ fn channel_stats<'a, I: Iterator<Item = &'a [f64]>>(
     if !(1.0 / std).is_finite() {
         return Err(too_small(std));
     }
-    let offset = match centre {
-        Centring::Always => mean,
-        Centring::Never => 0.0,
-        Centring::Auto => {
-            let mut acc = [0.0; 8];
-            let term = |a: f64, b: f64| (a * inv - mean_u) * (b * inv - mean_u);
-            for col in cols() {
-                // Window w = (col[w], col[w + 1]) goes to lane w mod 8.
-                let nw = col.len().saturating_sub(1);
-                let (a, b) = (&col[..nw], &col[col.len() - nw..]);
-                let (mut ca, mut cb) = (a.chunks_exact(8), b.chunks_exact(8));
-                for (x, y) in (&mut ca).zip(&mut cb) {
-                    for i in 0..8 {
-                        acc[i] += term(x[i], y[i]);
-                    }
-                }
-                for (i, (&x, &y)) in ca.remainder().iter().zip(cb.remainder()).enumerate() {
-                    acc[i] += term(x, y);
-                }
-            }
-            let c1 = acc.iter().sum::<f64>();
-            let c0 = var_u * n_total;
-            let rho = if c0 > 0.0 { (c1 / c0).clamp(-0.99, 0.99) } else { 0.0 };
-            let se = std * ((1.0 + rho) / (1.0 - rho) / n_total).sqrt();
-            if mean.abs() > 3.0 * se { mean } else { 0.0 }
-        }
-    };
+    // `Auto` is decided on the uncentred data by `identify` and `fit` (see [`Centring::Auto`]).
+    let offset = if centre == Centring::Always { mean } else { 0.0 };
     Ok((offset, std, false))
 }

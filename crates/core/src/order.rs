@@ -240,7 +240,7 @@ impl Default for SearchParams {
             regularization: c.regularization,
             drop_tolerance: c.drop_tolerance,
             past: PastRule::default(),
-            max_past: 20,
+            max_past: DEFAULT_MAX_PAST,
             order_rule: OrderRule::default(),
             estimator: c.estimator,
             gain: c.gain,
@@ -440,14 +440,17 @@ pub fn identify_cancellable(
         }
     };
     params.validate()?;
-    let scaling = Scaling::from_data_centred(data, params.drop_tolerance, params.centre)?;
-    let (m, q) = (scaling.kept_inputs.len(), scaling.kept_outputs.len());
+    let eps = params.regularization;
+    let (mut engine, varx) =
+        centred_engine(data, params.centre, params.drop_tolerance, params.max_past, eps, |q| {
+            let n_max = params.max_order.unwrap_or(DEFAULT_MAX_ORDER);
+            let horizon = |l: usize| params.horizon.unwrap_or_else(|| default_horizon(l, n_max, q));
+            (params.max_lag, (1..=params.max_lag).map(horizon).max().unwrap_or(1))
+        })?;
+    let (m, q) = (engine.m, engine.q);
     let n_max = params.max_order.unwrap_or(DEFAULT_MAX_ORDER);
     let horizon = |l: usize| params.horizon.unwrap_or_else(|| default_horizon(l, n_max, q));
     let l_max = params.max_lag;
-    let k_max = (1..=l_max).map(horizon).max().unwrap_or(1);
-    let mut engine = Engine::new(data, scaling, l_max, k_max);
-    let eps = params.regularization;
     let n_cap = |l: usize| n_max.min(l * (m + q)).min(horizon(l) * q);
 
     let mut table = Vec::new();
@@ -579,7 +582,11 @@ pub fn identify_cancellable(
         PastRule::Fixed(p) => Some(p),
         PastRule::Arx => {
             check()?;
-            let (p, crit) = arx_past(&mut engine, data, m, q, params.max_past, eps)?;
+            // The intercept test's search, on the same data, when `Centring::Auto` ran it.
+            let (p, crit) = match varx {
+                Some(found) => found,
+                None => arx_past(&mut engine, data, m, q, params.max_past, eps)?,
+            };
             past_criterion = crit;
             Some(p)
         }
@@ -676,6 +683,53 @@ fn first_minimum(values: &[f64]) -> Option<usize> {
     best
 }
 
+/// [`PastRule::Arx`]'s choice: the past length and the criterion of its last search.
+type ArxPast = (usize, Vec<f64>);
+
+/// Default of [`SearchParams::max_past`] (SIPPY's horizon); also the bound of the intercept test's
+/// VARX search in [`crate::cva::fit`].
+pub const DEFAULT_MAX_PAST: usize = 20;
+
+/// The 99.9 % quantile of χ² with `dof` degrees of freedom (Wilson–Hilferty; within 3 % of the
+/// exact value for one degree of freedom, closer for more).
+fn chi2_quantile_999(dof: usize) -> f64 {
+    const Z: f64 = 3.090_232_306_167_813; // the standard normal's 99.9 % quantile
+    let k = dof.max(1) as f64;
+    let h = 2.0 / (9.0 * k);
+    k * (1.0 - h + Z * h.sqrt()).powi(3)
+}
+
+/// The identification engine for `data` with the offsets `centre` asks for, its common sample at
+/// the (l_max, k_max) that `shape` gives for the number of kept outputs. Under
+/// [`Centring::Auto`] the engine is first built without offsets and the VARX model of the
+/// [`PastRule::Arx`] order is tested for an intercept ([`Engine::arx_offset_statistic`] beyond
+/// χ²_q's 99.9 % quantile): with one, every channel is centred; the search's (p, criterion) on
+/// the uncentred data is returned for reuse when it stands.
+pub(crate) fn centred_engine(
+    data: &IoData,
+    centre: Centring,
+    drop_tolerance: f64,
+    max_past: usize,
+    eps: f64,
+    shape: impl Fn(usize) -> (usize, usize),
+) -> Result<(Engine, Option<ArxPast>)> {
+    let first = if centre == Centring::Auto { Centring::Never } else { centre };
+    let scaling = Scaling::from_data_centred(data, drop_tolerance, first)?;
+    let (m, q) = (scaling.kept_inputs.len(), scaling.kept_outputs.len());
+    let (l_max, k_max) = shape(q);
+    let mut engine = Engine::new(data, scaling, l_max, k_max);
+    if centre != Centring::Auto {
+        return Ok((engine, None));
+    }
+    let (p, crit) = arx_past(&mut engine, data, m, q, max_past, eps)?;
+    if engine.arx_offset_statistic(p, eps)? > chi2_quantile_999(q) {
+        let scaling = Scaling::from_data_centred(data, drop_tolerance, Centring::Always)?;
+        return Ok((Engine::new(data, scaling, l_max, k_max), None));
+    }
+    engine.reshape(l_max, k_max);
+    Ok((engine, Some((p, crit))))
+}
+
 /// Largest past length [`PastRule::Arx`] may try: at most `max_past`, and small enough that the
 /// VARX regression has at least ten windows per parameter row.
 fn past_cap(data: &IoData, m: usize, q: usize, max_past: usize) -> usize {
@@ -699,7 +753,7 @@ fn arx_past(
     q: usize,
     max_past: usize,
     eps: f64,
-) -> Result<(usize, Vec<f64>)> {
+) -> Result<ArxPast> {
     let cap = past_cap(data, m, q, max_past);
     let mut bound = cap.min(8);
     loop {
