@@ -1057,6 +1057,82 @@ mod tests {
         total as f64 * v.ln() + 2.0 * (n * (q + m)) as f64
     }
 
+    /// log det of the residual covariance of y(t) regressed on [u(t); z(t−1..t−p)] (and a
+    /// constant), by explicit least squares over every segment's windows t = l..n−1.
+    fn direct_varx_log_det(engine: &Engine, l: usize, p: usize, constant: bool) -> f64 {
+        let (m, q) = (engine.m, engine.q);
+        let d = m + q;
+        let (mut rows, mut targets) = (Vec::new(), Vec::new());
+        for z in engine.standardised() {
+            let n = z.len() / d;
+            for t in l..n {
+                let mut r: Vec<f64> = z[t * d..t * d + m].to_vec();
+                for i in 1..=p {
+                    r.extend_from_slice(&z[(t - i) * d..(t - i + 1) * d]);
+                }
+                if constant {
+                    r.push(1.0);
+                }
+                rows.push(r);
+                targets.push(z[t * d + m..(t + 1) * d].to_vec());
+            }
+        }
+        let k = rows[0].len();
+        let x = Mat::from_fn(rows.len(), k, |i, j| rows[i][j]);
+        let y = Mat::from_fn(rows.len(), q, |i, j| targets[i][j]);
+        // Normal equations through a Cholesky factor: X'X β = X'Y.
+        let l = crate::linalg::chol_lower((x.transpose() * &x).as_ref(), 0.0, "X'X").expect("chol");
+        let mut beta = x.transpose() * &y;
+        crate::linalg::solve_l(l.as_ref(), &mut beta);
+        crate::linalg::solve_lt(l.as_ref(), &mut beta);
+        let e = &y - &x * &beta;
+        let r = e.transpose() * &e * (1.0 / rows.len() as f64);
+        crate::linalg::log_det_spd(r.as_ref(), 0.0)
+    }
+
+    #[test]
+    fn the_intercept_statistic_is_the_explicit_likelihood_ratio() {
+        // Three segments, one too short for the windows; an offset on the second output.
+        let mut data = data(&[900, 5, 1300], 17);
+        let segs: Vec<crate::cva::IoSegment> = data
+            .segments()
+            .iter()
+            .map(|s| {
+                let y = Mat::from_fn(s.y.nrows(), 3, |i, j| s.y[(i, j)] + [0.0, 0.4, 0.0][j]);
+                crate::cva::IoSegment { u: s.u.clone(), y }
+            })
+            .collect();
+        let biased = IoData::new(segs).expect("data");
+        for (d, offset) in [(&mut data, false), (&mut biased.clone(), true)] {
+            let scaling = Scaling::from_data_centred(d, 1e-12, Centring::Never).expect("scaling");
+            let mut engine = Engine::new(d, scaling, 6, 1);
+            engine.reshape(6, 1);
+            for p in [1, 3, 6] {
+                let got = engine.arx_offset_statistic(p, 0.0).expect("statistic");
+                let n_eff = [900usize, 1300].iter().map(|n| n - 6).sum::<usize>() as f64;
+                let want = n_eff
+                    * (direct_varx_log_det(&engine, 6, p, false)
+                        - direct_varx_log_det(&engine, 6, p, true));
+                assert!((got - want).abs() < 1e-6 * (1.0 + want.abs()), "p = {p}: {got} vs {want}");
+                // A sensor offset is far beyond χ²₃'s 99.9 % quantile; none, far below it.
+                if offset {
+                    assert!(got > 10.0 * chi2_quantile_999(3), "p = {p}: {got}");
+                } else {
+                    assert!(got < chi2_quantile_999(3), "p = {p}: {got}");
+                }
+            }
+            assert!(matches!(
+                engine.arx_offset_statistic(7, 0.0),
+                Err(Error::InvalidParameter { name: "past", .. })
+            ));
+        }
+        // Wilson–Hilferty against tabulated quantiles.
+        for (dof, exact) in [(1, 10.828), (3, 16.266), (11, 31.264)] {
+            let approx = chi2_quantile_999(dof);
+            assert!((approx / exact - 1.0).abs() < 0.035, "{dof}: {approx} vs {exact}");
+        }
+    }
+
     #[test]
     fn all_orders_log_dets_equal_each_orders_own_fit() {
         let data = data(&[3000, 1500], 11);
