@@ -280,7 +280,7 @@ pub fn fit(data: &IoData, lag: usize, order: usize, params: &CvaParams) -> Resul
         data,
         params.centre,
         params.drop_tolerance,
-        crate::order::DEFAULT_MAX_PAST,
+        crate::order::TestPast::Fixed(lag),
         params.regularization,
         |q| (lag, horizon(q)),
     )?;
@@ -691,23 +691,27 @@ impl Engine {
         let (g, n_eff) = self.gram(l, 1, true)?;
         let (m, q) = (self.m, self.q);
         let d = m + q;
-        // Per block i (z(t − l + i) on the windows t = l..n−1) and channel, the sum over the
-        // windows, from per-segment prefix sums.
+        // Per block i (z(t − l + i) on the windows t = l..n−1: rows i..=n−1−l+i) and channel,
+        // the sum over the windows: the segment's total less its first i rows and its last
+        // l − i.
         let mut sums = vec![0.0; (l + 1) * d];
+        let mut total = vec![0.0; d];
         for (seg, z) in self.segs.iter().zip(&self.zs) {
             let n = seg.n;
             if n < l + 1 {
                 continue;
             }
-            let mut prefix = vec![0.0; (n + 1) * d];
-            for s in 0..n {
-                for c in 0..d {
-                    prefix[(s + 1) * d + c] = prefix[s * d + c] + z[s * d + c];
+            total.fill(0.0);
+            for row in z.chunks_exact(d) {
+                for (t, &v) in total.iter_mut().zip(row) {
+                    *t += v;
                 }
             }
             for i in 0..=l {
                 for c in 0..d {
-                    sums[i * d + c] += prefix[(n - l + i) * d + c] - prefix[i * d + c];
+                    let head: f64 = (0..i).map(|s| z[s * d + c]).sum();
+                    let tail: f64 = (n - l + i..n).map(|s| z[s * d + c]).sum();
+                    sums[i * d + c] += total[c] - head - tail;
                 }
             }
         }

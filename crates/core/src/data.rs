@@ -224,9 +224,10 @@ impl IoData {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Centring {
     /// Centre every channel when the data need an offset, else none: when a constant added to
-    /// the VARX model of the past length [`crate::order::PastRule::Arx`] chooses (fitted on the
-    /// uncentred data) raises its likelihood beyond χ²_q's 99.9 % quantile (the likelihood-ratio
-    /// test of an intercept). An output mean that the inputs' means explain through the
+    /// a VARX model fitted on the uncentred data raises its likelihood beyond χ²_q's 99.9 %
+    /// quantile (the likelihood-ratio test of an intercept; the VARX past is the one
+    /// [`crate::order::PastRule::Arx`] chooses in [`crate::order::identify`], the fit's own lag
+    /// in [`crate::cva::fit`]). An output mean that the inputs' means explain through the
     /// dynamics needs no offset; centring one while its inputs keep theirs biases the model.
     /// Decided by [`crate::order::identify`] and [`crate::cva::fit`]; [`Scaling`] alone centres
     /// nothing under `Auto`.

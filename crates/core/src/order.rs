@@ -441,12 +441,18 @@ pub fn identify_cancellable(
     };
     params.validate()?;
     let eps = params.regularization;
-    let (mut engine, varx) =
-        centred_engine(data, params.centre, params.drop_tolerance, params.max_past, eps, |q| {
+    let (mut engine, varx) = centred_engine(
+        data,
+        params.centre,
+        params.drop_tolerance,
+        TestPast::Search(params.max_past),
+        eps,
+        |q| {
             let n_max = params.max_order.unwrap_or(DEFAULT_MAX_ORDER);
             let horizon = |l: usize| params.horizon.unwrap_or_else(|| default_horizon(l, n_max, q));
             (params.max_lag, (1..=params.max_lag).map(horizon).max().unwrap_or(1))
-        })?;
+        },
+    )?;
     let (m, q) = (engine.m, engine.q);
     let n_max = params.max_order.unwrap_or(DEFAULT_MAX_ORDER);
     let horizon = |l: usize| params.horizon.unwrap_or_else(|| default_horizon(l, n_max, q));
@@ -686,8 +692,7 @@ fn first_minimum(values: &[f64]) -> Option<usize> {
 /// [`PastRule::Arx`]'s choice: the past length and the criterion of its last search.
 type ArxPast = (usize, Vec<f64>);
 
-/// Default of [`SearchParams::max_past`] (SIPPY's horizon); also the bound of the intercept test's
-/// VARX search in [`crate::cva::fit`].
+/// Default of [`SearchParams::max_past`] (SIPPY's horizon).
 pub const DEFAULT_MAX_PAST: usize = 20;
 
 /// The 99.9 % quantile of χ² with `dof` degrees of freedom (Wilson–Hilferty; within 3 % of the
@@ -699,17 +704,26 @@ fn chi2_quantile_999(dof: usize) -> f64 {
     k * (1.0 - h + Z * h.sqrt()).powi(3)
 }
 
+/// How [`centred_engine`] chooses the VARX past of its intercept test.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum TestPast {
+    /// [`PastRule::Arx`]'s search up to this bound (the search is then reused by the refit).
+    Search(usize),
+    /// This past (a single fit's own lag: no search).
+    Fixed(usize),
+}
+
 /// The identification engine for `data` with the offsets `centre` asks for, its common sample at
 /// the (l_max, k_max) that `shape` gives for the number of kept outputs. Under
-/// [`Centring::Auto`] the engine is first built without offsets and the VARX model of the
-/// [`PastRule::Arx`] order is tested for an intercept ([`Engine::arx_offset_statistic`] beyond
-/// χ²_q's 99.9 % quantile): with one, every channel is centred; the search's (p, criterion) on
-/// the uncentred data is returned for reuse when it stands.
+/// [`Centring::Auto`] the engine is first built without offsets and the VARX model of the past
+/// `past` gives is tested for an intercept ([`Engine::arx_offset_statistic`] beyond χ²_q's
+/// 99.9 % quantile): with one, every channel is centred; a search's (p, criterion) on the
+/// uncentred data is returned for reuse when it stands.
 pub(crate) fn centred_engine(
     data: &IoData,
     centre: Centring,
     drop_tolerance: f64,
-    max_past: usize,
+    past: TestPast,
     eps: f64,
     shape: impl Fn(usize) -> (usize, usize),
 ) -> Result<(Engine, Option<ArxPast>)> {
@@ -721,13 +735,22 @@ pub(crate) fn centred_engine(
     if centre != Centring::Auto {
         return Ok((engine, None));
     }
-    let (p, crit) = arx_past(&mut engine, data, m, q, max_past, eps)?;
+    let (p, search) = match past {
+        TestPast::Search(max_past) => {
+            let (p, crit) = arx_past(&mut engine, data, m, q, max_past, eps)?;
+            (p, Some((p, crit)))
+        }
+        TestPast::Fixed(p) => {
+            engine.reshape(p.max(1), 1);
+            (p.max(1), None)
+        }
+    };
     if engine.arx_offset_statistic(p, eps)? > chi2_quantile_999(q) {
         let scaling = Scaling::from_data_centred(data, drop_tolerance, Centring::Always)?;
         return Ok((Engine::new(data, scaling, l_max, k_max), None));
     }
     engine.reshape(l_max, k_max);
-    Ok((engine, Some((p, crit))))
+    Ok((engine, search))
 }
 
 /// Largest past length [`PastRule::Arx`] may try: at most `max_past`, and small enough that the
