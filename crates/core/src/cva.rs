@@ -722,13 +722,16 @@ impl Engine {
             idx.extend((0..d).map(|c| (l - i) * d + c));
         }
         let kp = idx.len();
-        let ys: Vec<usize> = (0..q).map(|c| l * d + m + c).collect();
-        let all: Vec<usize> = idx.iter().chain(&ys).copied().collect();
+        // The joint vector's Gram indices: the regressors, the constant (None), then y(t).
+        let joint: Vec<Option<usize>> = idx
+            .into_iter()
+            .map(Some)
+            .chain([None])
+            .chain((0..q).map(|c| Some(l * d + m + c)))
+            .collect();
         let inv = 1.0 / n_eff as f64;
-        let tot = kp + 1 + q;
-        // Position k of the joint vector: the regressors, the constant at kp, then y.
-        let entry = |k: usize| (k != kp).then(|| all[if k < kp { k } else { k - 1 }]);
-        let s = Mat::from_fn(tot, tot, |i, j| match (entry(i), entry(j)) {
+        let tot = joint.len();
+        let s = Mat::from_fn(tot, tot, |i, j| match (joint[i], joint[j]) {
             (Some(a), Some(b)) => g[(a, b)] * inv,
             (Some(a), None) | (None, Some(a)) => sums[a] * inv,
             (None, None) => 1.0,

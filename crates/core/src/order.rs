@@ -441,22 +441,21 @@ pub fn identify_cancellable(
     };
     params.validate()?;
     let eps = params.regularization;
+    let n_max = params.max_order.unwrap_or(DEFAULT_MAX_ORDER);
+    let l_max = params.max_lag;
+    // The horizon of lag l with q kept outputs.
+    let horizon_of =
+        |l: usize, q: usize| params.horizon.unwrap_or_else(|| default_horizon(l, n_max, q));
     let (mut engine, varx) = centred_engine(
         data,
         params.centre,
         params.drop_tolerance,
         TestPast::Search(params.max_past),
         eps,
-        |q| {
-            let n_max = params.max_order.unwrap_or(DEFAULT_MAX_ORDER);
-            let horizon = |l: usize| params.horizon.unwrap_or_else(|| default_horizon(l, n_max, q));
-            (params.max_lag, (1..=params.max_lag).map(horizon).max().unwrap_or(1))
-        },
+        |q| (l_max, (1..=l_max).map(|l| horizon_of(l, q)).max().unwrap_or(1)),
     )?;
     let (m, q) = (engine.m, engine.q);
-    let n_max = params.max_order.unwrap_or(DEFAULT_MAX_ORDER);
-    let horizon = |l: usize| params.horizon.unwrap_or_else(|| default_horizon(l, n_max, q));
-    let l_max = params.max_lag;
+    let horizon = |l: usize| horizon_of(l, q);
     let n_cap = |l: usize| n_max.min(l * (m + q)).min(horizon(l) * q);
 
     let mut table = Vec::new();
