@@ -488,17 +488,35 @@ pub const TUNED_TILES: [(StateKind, usize, usize); 6] = [
     (StateKind::Truth, 4, 4),
 ];
 
-/// [`LearnConfig::per_state`]'s default: [`TUNED_TILES`] as 8 tilings of tile coding.
+/// Weights per action of every state kind's tile coder, (shooting, passing); a coder whose grids
+/// have more tiles hashes them into these. Chosen on tuning seeds, every kind with the same
+/// table: passing with 2²⁰ weights against 2¹⁶, seeds 117–140, current and CVA states in both
+/// settings, +0.80 ± 0.39 points over 96 paired runs, every row ahead; shooting lost 2.7
+/// points in the anticipation setting with 2²⁰ (seeds 101–112), so it keeps 2¹⁶, whose
+/// collisions share values between far-apart tiles. The figures: `docs/experiments.md`, "The
+/// tile coder's capacity".
+pub const TUNED_MEMORY: (usize, usize) = (1 << 16, 1 << 20);
+
+/// [`LearnConfig::per_state`]'s default: [`TUNED_TILES`] as 8 tilings of tile coding, in
+/// tables of [`TUNED_MEMORY`] weights.
 #[must_use]
 pub fn tuned_per_state() -> Vec<StateQuantizer> {
-    let tiles = |n| {
-        Box::new(QuantizerKind::Tiles(TileConfig { tiles_per_dim: n, ..TileConfig::default() }))
+    let tiles = |n, memory_size| {
+        Box::new(QuantizerKind::Tiles(TileConfig {
+            tiles_per_dim: n,
+            memory_size,
+            ..TileConfig::default()
+        }))
     };
+    let (shoot_memory, pass_memory) = TUNED_MEMORY;
     TUNED_TILES
         .iter()
         .map(|&(state, shoot, pass)| StateQuantizer {
             state,
-            quantizer: QuantizerKind::ByTask { shoot: tiles(shoot), pass: tiles(pass) },
+            quantizer: QuantizerKind::ByTask {
+                shoot: tiles(shoot, shoot_memory),
+                pass: tiles(pass, pass_memory),
+            },
         })
         .collect()
 }

@@ -78,13 +78,20 @@ fn the_paper_preset_runs_end_to_end() {
 #[test]
 fn every_state_kind_has_its_tuned_quantiser_unless_one_is_set_for_all() {
     use cvasoccer_core::rl::TileConfig;
-    use cvasoccer_experiments::{QuantizerKind, RunConfig, StateKind, TUNED_TILES};
+    use cvasoccer_experiments::{QuantizerKind, RunConfig, StateKind, TUNED_MEMORY, TUNED_TILES};
     let run = RunConfig::default();
+    let (shoot_memory, pass_memory) = TUNED_MEMORY;
     for (kind, shoot, pass) in TUNED_TILES {
         let q = run.learn.for_state(kind).quantizer;
-        for (task, tiles) in [(TaskKind::Shoot, shoot), (TaskKind::Pass, pass)] {
+        for (task, tiles, memory) in
+            [(TaskKind::Shoot, shoot, shoot_memory), (TaskKind::Pass, pass, pass_memory)]
+        {
             match q.for_task(task) {
-                QuantizerKind::Tiles(t) => assert_eq!(t.tiles_per_dim, tiles, "{kind:?} {task:?}"),
+                QuantizerKind::Tiles(t) => {
+                    assert_eq!(t.tiles_per_dim, tiles, "{kind:?} {task:?}");
+                    assert_eq!(t.memory_size, memory, "{kind:?} {task:?}");
+                    assert_eq!(t.n_tilings, 8, "{kind:?} {task:?}");
+                }
                 other => panic!("{kind:?}: {other:?}"),
             }
         }

@@ -609,7 +609,7 @@ pub(crate) fn quantizer_words(q: &QuantizerKind, task: TaskKind) -> String {
         }
         QuantizerKind::Tiles(c) => format!(
             "tile coding with a linear Q function ({} tilings of {} tiles per dimension over {}, \
-             hashed into {} weights per action)",
+             at most {} weights per action: grids with more tiles are hashed into them)",
             c.n_tilings,
             c.tiles_per_dim,
             c.leading_dims
