@@ -740,8 +740,9 @@ pub(crate) fn centred_engine(
             (p, Some((p, crit)))
         }
         TestPast::Fixed(p) => {
-            engine.reshape(p.max(1), 1);
-            (p.max(1), None)
+            let p = p.max(1);
+            engine.reshape(p, 1);
+            (p, None)
         }
     };
     if engine.arx_offset_statistic(p, eps)? > chi2_quantile_999(q) {
