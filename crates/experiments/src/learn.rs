@@ -141,6 +141,7 @@ fn episode(
     )?);
     let repeat = decisions.repeat.max(1);
     let max_hold = decisions.max_hold.max(repeat);
+    let looks = builder.looks();
     // Sarsa picks the next decision's action before its update (`Learner::learn_step`).
     let mut chosen: Option<usize> = None;
     loop {
@@ -161,11 +162,20 @@ fn episode(
         let mut reward = 0.0;
         let mut outcome = None;
         for held in 1..=max_hold {
-            let t = env.step(action)?;
+            // The vector is used at the end of the hold, and after `repeat` steps with a key
+            // (whether the state changed); a builder without memory needs no other step.
+            let used = held >= repeat;
+            let t = env.step_unseen(action)?;
             touched |= t.events.ball_touched[me];
+            reward += t.reward;
+            if !(used || t.outcome.is_some()) && looks != Looks::EveryStep {
+                continue;
+            }
+            if looks != Looks::Never {
+                env.look()?;
+            }
             let now =
                 builder.push_with_truth(&action.input(), env.features(), &env.true_state(me))?;
-            reward += t.reward;
             if t.outcome.is_some() {
                 outcome = t.outcome;
                 break;

@@ -31,8 +31,23 @@ pub struct StateBuilder {
     truth_view: TruthViews,
     /// [`StateKind::Cva`]: a state count of its own for some objects (else `max_dims`).
     object_dims: ObjectStateDims,
+    /// Look at every step, needed or not ([`StateBuilder::looking_every_step`]).
+    look_always: bool,
     y: Vec<f64>,
     out: Vec<f64>,
+}
+
+/// At which steps a [`StateBuilder`] needs the learner's features: the steps it is not pushed
+/// at, the learner need not look ([`cvasoccer_sim::task::Task::step_unseen`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Looks {
+    /// Every step: the vector carries the past (an estimator, a window, a held block).
+    EveryStep,
+    /// Only at the steps whose vector is used: it is a function of that step's features and the
+    /// true state alone.
+    WhenUsed,
+    /// Never: the vector is built from the true state alone (the features given are ignored).
+    Never,
 }
 
 /// Goal features kept by the baseline: centre and area (the corners add no information a
@@ -155,6 +170,7 @@ impl StateBuilder {
             lags: Vec::new(),
             truth_view: TruthViews::default(),
             object_dims: ObjectStateDims::default(),
+            look_always: false,
             y: Vec::with_capacity(GOAL_DIM),
             out: Vec::new(),
         };
@@ -269,6 +285,36 @@ impl StateBuilder {
     #[must_use]
     pub fn kind(&self) -> StateKind {
         self.kind
+    }
+
+    /// At which steps this builder needs the learner's features ([`Looks`]).
+    #[must_use]
+    pub fn looks(&self) -> Looks {
+        if self.look_always {
+            return Looks::EveryStep;
+        }
+        match self.kind {
+            StateKind::Current | StateKind::CurrentFull if self.hold_steps == 0 => Looks::WhenUsed,
+            StateKind::Truth => {
+                let views = self.objects.iter().map(|&o| self.truth_view.of(o));
+                if views.clone().any(|v| v == TruthView::Held) {
+                    Looks::EveryStep
+                } else if views.clone().all(|v| v == TruthView::Always) {
+                    Looks::Never
+                } else {
+                    Looks::WhenUsed
+                }
+            }
+            _ => Looks::EveryStep,
+        }
+    }
+
+    /// The same builder, asking for the learner's features at every step ([`Looks::EveryStep`])
+    /// even when it needs them at fewer: the same vectors at the full camera cost.
+    #[must_use]
+    pub fn looking_every_step(mut self) -> Self {
+        self.look_always = true;
+        self
     }
 
     /// Forgets the past (start of an episode).

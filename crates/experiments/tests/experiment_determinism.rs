@@ -6,8 +6,8 @@ use cvasoccer_experiments::tables::{
     AgentExploreConfig, OtherBehaviour, Table1Config, Table2Config, explore_other, table1, table2,
 };
 use cvasoccer_experiments::{
-    Decisions, QuantizerKind, RunConfig, Selection, StateBuilder, StateKind, evaluate,
-    explore_and_identify, fit_learner, learn_with, run, train,
+    Decisions, Looks, Object, QuantizerKind, RunConfig, Selection, StateBuilder, StateKind,
+    TruthView, TruthViews, evaluate, explore_and_identify, fit_learner, learn_with, run, train,
 };
 use cvasoccer_sim::task::TaskKind;
 
@@ -227,4 +227,57 @@ fn selection_keeps_the_best_checked_policy() {
         }
     }
     panic!("fewer than 2 of 10 seeds kept an earlier check ({restored})");
+}
+
+/// A learner whose vector needs only the steps it decides at looks only then (its camera renders
+/// a third of the frames at `action_repeat` 3), and learns and scores bit for bit what the same
+/// learner looking at every step does; a builder with memory looks at every step.
+#[test]
+fn looking_only_when_the_vector_is_used_changes_nothing() {
+    use cvasoccer_sim::task::Task;
+    let mut cfg = tiny();
+    cfg.learn.quantizer = QuantizerKind::default();
+    cfg.soccer.camera.noise = cvasoccer_sim::camera::NoiseMode::Sim;
+    let views = |v| {
+        StateBuilder::without_models(StateKind::Truth, Object::observed_in(TaskKind::Shoot), 0)
+            .unwrap()
+            .viewing_truth(TruthViews::all(v))
+    };
+    for task in TaskKind::ALL {
+        let (log, models) = explore_and_identify(&cfg, task, 5).unwrap();
+        let kinds = [
+            (StateBuilder::new(StateKind::Current, task, &models, 4, 0), Looks::WhenUsed),
+            (StateBuilder::new(StateKind::CurrentFull, task, &models, 4, 0), Looks::WhenUsed),
+            (StateBuilder::new(StateKind::Memory, task, &models, 4, 30), Looks::EveryStep),
+            (StateBuilder::new(StateKind::Cva, task, &models, 4, 0), Looks::EveryStep),
+            (StateBuilder::new(StateKind::Truth, task, &models, 4, 0), Looks::Never),
+        ];
+        for (builder, looks) in kinds {
+            assert_eq!(builder.looks(), looks, "{:?}", builder.kind());
+            assert_eq!(builder.clone().looking_every_step().looks(), Looks::EveryStep);
+            if looks == Looks::EveryStep {
+                continue;
+            }
+            let rows = builder.clone().replay(&log).unwrap();
+            let blocks = builder.blocks();
+            let decisions = Decisions::every(cfg.learn.action_repeat);
+            let go = |mut b: StateBuilder| {
+                let mut env = Task::new(cfg.soccer.clone(), cfg.task(task), 9).unwrap();
+                let mut learner = fit_learner(&cfg.learn, task, &rows, &blocks, 9).unwrap().0;
+                let t = train(&mut env, &mut b, learner.as_mut(), &decisions, 30, 3, 9, None, None)
+                    .unwrap();
+                let e = evaluate(&mut env, &mut b, learner.as_mut(), &decisions, 10, 0.0, 11, None)
+                    .unwrap();
+                (t.curve, t.steps, learner.values().to_vec(), e.success, e.trials())
+            };
+            let lazy = go(builder.clone());
+            let eager = go(builder.looking_every_step());
+            assert!(lazy == eager, "{task:?} {:?}: looking less changed the run", looks);
+            assert!(lazy.1 > 30 * 3, "{task:?}: {} steps", lazy.1);
+        }
+    }
+    // The views of the truth: seen-only is a function of the step, held needs the steps between.
+    assert_eq!(views(TruthView::InView).looks(), Looks::WhenUsed);
+    assert_eq!(views(TruthView::Held).looks(), Looks::EveryStep);
+    assert_eq!(views(TruthView::Always).looks(), Looks::Never);
 }

@@ -21,8 +21,10 @@
 //!
 //! An episode ends on success, when the ball leaves play (touches a wall outside the goal mouth, or
 //! goes into the goal when passing), or after [`TaskConfig::max_steps`] steps. Only the learner's
-//! camera is rendered at each step, and the learner measures its features with
-//! [`TaskConfig::feature_noise`] pixels of noise ([`add_feature_noise`]). A visibility gap
+//! camera is rendered at each step (or only when asked: [`Task::step_unseen`], [`Task::look`]),
+//! and the learner measures its features with [`TaskConfig::feature_noise`] pixels of noise
+//! ([`add_feature_noise`]), drawn from a stream of each step's own: what the learner measures at
+//! a step does not depend on whether it looked at the steps before. A visibility gap
 //! ([`TaskConfig::gap_start`], [`TaskConfig::gap_length`]) hides the ball from the learner for a
 //! few steps of every episode.
 
@@ -31,6 +33,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::agents::{Agent, AgentView, Patrol};
+use crate::camera::NoiseMode;
 use crate::config::positive;
 use crate::error::{Error, Result};
 use crate::perception::{Soccer, SoccerConfig, Viewers};
@@ -360,8 +363,13 @@ pub struct Task {
     config: TaskConfig,
     steps: u32,
     done: bool,
+    /// The episode's measurement noise: step `t`'s draws come from its stream `2 t` (the
+    /// learner) and `2 t + 1` (the other robot), each from its start.
     noise_rng: ChaCha8Rng,
     features: Features,
+    /// Whether `features` are the current step's (false after [`Task::step_unseen`] until
+    /// [`Task::look`]).
+    looked: bool,
     /// The kick velocity waiting for the passer's first touch ([`PassStyle::RunUp`]).
     kick: Option<[f32; 2]>,
     /// The receiver's behaviour when passing with [`Receiver::Patrol`].
@@ -387,6 +395,7 @@ impl Task {
             done: false,
             noise_rng: ChaCha8Rng::seed_from_u64(seed),
             features: Features::default(),
+            looked: false,
             kick: None,
             patrol: None,
             gap: (0, 0),
@@ -439,12 +448,21 @@ impl Task {
         Ok(())
     }
 
-    /// The learner's measured features: its eye's output plus the measurement noise, without
-    /// the ball during the episode's visibility gap (the noise is drawn either way, so a gap does
-    /// not change the noise of later steps).
+    /// Sets the noise generator to the start of step `steps`' stream for robot slot `slot` (0:
+    /// the learner, 1: the other robot).
+    fn noise_stream(&mut self, slot: u64) -> &mut ChaCha8Rng {
+        self.noise_rng.set_stream(2 * u64::from(self.steps) + slot);
+        self.noise_rng.set_word_pos(0);
+        &mut self.noise_rng
+    }
+
+    /// The learner's measured features: its eye's output plus the measurement noise of this
+    /// step's stream, without the ball during the episode's visibility gap.
     fn measure(&mut self) {
         let eye = self.soccer.features(self.learner()).copied().unwrap_or_default();
-        self.features = add_feature_noise(&eye, self.config.feature_noise, &mut self.noise_rng);
+        let sigma = self.config.feature_noise;
+        self.features = add_feature_noise(&eye, sigma, self.noise_stream(0));
+        self.looked = true;
         if (self.gap.0..self.gap.1).contains(&self.steps) {
             self.features.ball = Default::default();
             self.features.ball_visible = false;
@@ -532,6 +550,20 @@ impl Task {
     ///
     /// Stepping a finished episode is an error (call [`Task::reset`]).
     pub fn step(&mut self, action: Action) -> Result<Transition> {
+        let t = self.step_unseen(action)?;
+        self.look()?;
+        Ok(t)
+    }
+
+    /// [`Task::step`] without the learner's look: its camera is not rendered (in
+    /// [`crate::camera::NoiseMode::Sim`]; the `real` mode's camera noise is a stream over frames,
+    /// and renders at once) until [`Task::look`], and [`Task::features`] keep the last look's
+    /// features until then. The step, its reward and its outcome are those of [`Task::step`],
+    /// and so are the features a later look measures: a learner that needs the features only at
+    /// some steps looks only then.
+    ///
+    /// Stepping a finished episode is an error (call [`Task::reset`]).
+    pub fn step_unseen(&mut self, action: Action) -> Result<Transition> {
         if self.done {
             return Err(Error::EpisodeOver);
         }
@@ -544,7 +576,10 @@ impl Task {
             actions[SHOOTER] = patrol.act(&AgentView::of(self.soccer.world(), SHOOTER));
         }
         actions[learner] = action;
-        let events = self.soccer.step(actions, Viewers::Only(learner))?;
+        let sim = self.soccer.config().camera.noise == NoiseMode::Sim;
+        let viewers = if sim { Viewers::None } else { Viewers::Only(learner) };
+        let events = self.soccer.step(actions, viewers)?;
+        self.looked = false;
         if events.ball_touched[PASSER]
             && let Some(velocity) = self.kick.take()
         {
@@ -555,11 +590,30 @@ impl Task {
             }
         }
         self.steps += 1;
-        self.measure();
+        if !sim {
+            self.measure();
+        }
         let outcome = self.judge(&events);
         self.done = outcome.is_some();
         let reward = if outcome == Some(Outcome::Success) { 1.0 } else { 0.0 };
         Ok(Transition { reward, outcome, events })
+    }
+
+    /// The learner looks (its camera renders, unless it already has this step) and measures
+    /// its features; the same features [`Task::step`] gives.
+    pub fn look(&mut self) -> Result<&Features> {
+        if !self.looked {
+            self.soccer.observe(Viewers::Only(self.learner()))?;
+            self.measure();
+        }
+        Ok(&self.features)
+    }
+
+    /// Whether [`Task::features`] are this step's (false after [`Task::step_unseen`] until
+    /// [`Task::look`]).
+    #[must_use]
+    pub fn has_looked(&self) -> bool {
+        self.looked
     }
 
     fn judge(&self, events: &StepEvents) -> Option<Outcome> {
@@ -598,7 +652,9 @@ impl Task {
         self.config.kind.learner()
     }
 
-    /// What the learner measures now (its camera's features plus the measurement noise).
+    /// What the learner measured at its last look (its camera's features plus the measurement
+    /// noise): this step's, unless [`Task::step_unseen`] has stepped since (see
+    /// [`Task::has_looked`]).
     #[must_use]
     pub fn features(&self) -> &Features {
         &self.features
@@ -606,7 +662,7 @@ impl Task {
 
     /// Both robots' actions for one step, for a caller that drives both (no scripted kick
     /// or patrol acts); both cameras render and both robots measure their features (the
-    /// learner's first, so its noise is drawn as in [`Task::step`]). The episode is judged as
+    /// learner's noise as in [`Task::step`], the other's from a stream of its own). The episode is judged as
     /// the task's. Call [`Task::observe_both`] after [`Task::reset`] for the other robot's
     /// first features.
     ///
@@ -636,8 +692,8 @@ impl Task {
     fn measure_other(&mut self) {
         let other = (self.learner() + 1) % NUM_ROBOTS;
         let eye = self.soccer.features(other).copied().unwrap_or_default();
-        self.other_features =
-            add_feature_noise(&eye, self.config.feature_noise, &mut self.noise_rng);
+        let sigma = self.config.feature_noise;
+        self.other_features = add_feature_noise(&eye, sigma, self.noise_stream(1));
     }
 
     /// What robot `robot` measures now: the learner's features, or the other robot's as last

@@ -302,6 +302,56 @@ fn same_seed_same_episode_bit_for_bit() {
     assert_ne!(trace(11), trace(12));
 }
 
+/// A step without the learner's look changes nothing but when the camera renders: looking at
+/// some steps only measures there what looking at every step measures, in both noise modes, and
+/// the steps, rewards and outcomes are the same.
+#[test]
+fn looking_later_measures_what_looking_at_once_measures() {
+    use cvasoccer_sim::camera::NoiseMode;
+    for (kind, noise) in [
+        (TaskKind::Shoot, NoiseMode::Sim),
+        (TaskKind::Pass, NoiseMode::Sim),
+        (TaskKind::Shoot, NoiseMode::Real),
+    ] {
+        let mut soccer = SoccerConfig::default();
+        soccer.camera.noise = noise;
+        let config = TaskConfig { gap_start: [4, 4], gap_length: [6, 6], ..TaskConfig::of(kind) };
+        let mut eager = Task::new(soccer.clone(), config.clone(), 3).unwrap();
+        let mut lazy = Task::new(soccer, config, 3).unwrap();
+        let (mut looks, mut seen) = (0, 0);
+        for k in 0..60 {
+            let a = Action::ALL[(k / 4) % Action::COUNT];
+            let te = eager.step(a).unwrap();
+            let tl = lazy.step_unseen(a).unwrap();
+            assert_eq!((te.reward, te.outcome, te.events), (tl.reward, tl.outcome, tl.events));
+            let stale = *lazy.features();
+            if noise == NoiseMode::Sim {
+                assert!(!lazy.has_looked(), "step {k}");
+            }
+            if k % 3 == 2 || te.done() {
+                let f = *lazy.look().unwrap();
+                assert!(lazy.has_looked());
+                assert_eq!(
+                    f.as_array().map(f32::to_bits),
+                    eager.features().as_array().map(f32::to_bits)
+                );
+                assert_eq!(f.ball_visible, eager.features().ball_visible);
+                // A second look renders nothing new.
+                assert_eq!(lazy.look().unwrap().as_array(), f.as_array());
+                looks += 1;
+                seen += usize::from(f.ball_visible || f.goal_visible);
+            } else if noise == NoiseMode::Sim {
+                // Until it looks, the learner keeps its last look's features.
+                assert_eq!(lazy.features().as_array(), stale.as_array());
+            }
+            if te.done() {
+                break;
+            }
+        }
+        assert!(looks >= 5 && seen >= 3, "{kind:?} {noise:?}: {looks} looks, {seen} with objects");
+    }
+}
+
 #[test]
 fn bad_settings_are_rejected() {
     let bad = |f: &dyn Fn(&mut TaskConfig)| {
