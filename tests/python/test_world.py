@@ -156,3 +156,25 @@ def test_a_batch_too_large_for_memory_is_refused_before_allocating() -> None:
         cvasoccer.SoccerBatch(10**5)
     with pytest.raises(cvasoccer.ConfigError, match="n at most"):
         cvasoccer.SoccerBatch(400, {"camera": {"width": 1024, "height": 1024}})
+
+
+def test_a_task_renders_when_its_features_are_asked_for() -> None:
+    # Read at every step or at every third: the same features and frames at the steps read.
+    every = cvasoccer._cvasoccer.TaskEnv("shoot", None, None, 5)
+    some = cvasoccer._cvasoccer.TaskEnv("shoot", None, None, 5)
+    every.reset(8)
+    some.reset(8)
+    seen = 0
+    for k in range(45):
+        a = (k // 5) % 7
+        t = every.step(a)
+        assert some.step(a) == t
+        f = every.features()
+        if k % 3 == 2 or t[1] is not None:
+            # The frame first: it too is this step's, not the last look's.
+            np.testing.assert_array_equal(some.frame(), every.frame())
+            np.testing.assert_array_equal(some.features(), f)
+            seen += int(np.any(f != 0))
+        if t[1] is not None:
+            break
+    assert seen >= 5

@@ -361,18 +361,21 @@ impl TaskEnv {
     fn reset(&mut self, seed: u64) -> PyResult<()> {
         guard(|| self.inner.reset(seed).map_err(sim_err))
     }
-    /// One learner step: returns (reward, outcome or None).
+    /// One learner step: returns (reward, outcome or None). The camera renders when the step's
+    /// features or frame are first asked for.
     fn step(&mut self, action_index: i64) -> PyResult<(f64, Option<&'static str>)> {
         let a = action(action_index)?;
-        let t = guard(|| self.inner.step(a).map_err(sim_err))?;
+        let t = guard(|| self.inner.step_unseen(a).map_err(sim_err))?;
         Ok((t.reward, outcome_name(t.outcome)))
     }
     /// The learner's current features (23 float32).
-    fn features<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        features_array(py, self.inner.features())
+    fn features<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let f = guard(|| self.inner.look().copied().map_err(sim_err))?;
+        Ok(features_array(py, &f))
     }
     /// The learner's current camera frame.
-    fn frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    fn frame<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        guard(|| self.inner.look().map(|_| ()).map_err(sim_err))?;
         frame_array(py, self.inner.soccer(), self.inner.learner())
     }
     /// Index of the learning robot.
