@@ -200,11 +200,13 @@ class Fig5Config(TypedDict, total=False):
 
 
 class Fig6Config(TypedDict, total=False):
-    """Fig. 6: the run settings, the state kind, the seed, the joint trials and the animation."""
+    """Fig. 6: the run settings, the state kind, the first seed and the number of pairs of
+    learners (``seeds``), the joint trials and the animation."""
 
     run: RunConfig
     state: str
     seed: int
+    seeds: int
     trials: int
     animated_trial: int
     frame_every: int
@@ -310,8 +312,21 @@ class Fig5Result(TypedDict):
     rms: list[float]
 
 
+class Fig6Pair(TypedDict):
+    """Fig. 6: one pair of learners' seed, joint success, passes, receptions (%) and each
+    learner's own success in its own task."""
+
+    seed: int
+    success: float
+    passed: float
+    received: float
+    alone: list[float]
+
+
 class Fig6Result(TypedDict):
-    """Fig. 6: both learned policies together over ``trials`` joint episodes."""
+    """Fig. 6: both learned policies together over ``trials`` joint episodes; every field but
+    ``pairs`` is the first pair's (seed ``seed``), ``pairs`` has one entry per seed of
+    ``seeds``."""
 
     state: str
     trials: int
@@ -324,6 +339,7 @@ class Fig6Result(TypedDict):
     alone: list[float]
     animated_seed: int
     animated_steps: int
+    pairs: list[Fig6Pair]
 
 
 class DiagnosticResult(TypedDict):

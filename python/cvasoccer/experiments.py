@@ -34,6 +34,7 @@ __all__ = [
     "Fig5Config",
     "Fig5Result",
     "Fig6Config",
+    "Fig6Pair",
     "Fig6Result",
     "LearnConfig",
     "ObjectStateDims",
@@ -79,6 +80,7 @@ from cvasoccer._types import (
     Fig5Config,
     Fig5Result,
     Fig6Config,
+    Fig6Pair,
     Fig6Result,
     LearnConfig,
     ObjectStateDims,
@@ -237,8 +239,9 @@ def fig5(seed: int = 0, config: Fig5Config | None = None) -> Fig5Result:
 def fig6(config: Fig6Config | None = None) -> Fig6Result:
     """Fig. 6: both learned policies together (the passer's and the shooter's learners, each
     trained in its own task), over ``trials`` joint episodes: ``success`` (%: passed, touched by
-    the shooter, goal), ``passed``, ``received``, ``outcomes`` and each learner's ``alone`` score.
-    The animated episode is written by the ``fig6`` binary."""
+    the shooter, goal), ``passed``, ``received``, ``outcomes`` and each learner's ``alone`` score;
+    with ``seeds`` > 1 one pair of learners per seed, each pair's figures in ``pairs``. The
+    animated episode is written by the ``fig6`` binary."""
     return cast(Fig6Result, _table("fig6", 0, config))
 
 

@@ -203,6 +203,11 @@ def test_fig6_from_python() -> None:
     assert set(f) == set(typing.get_type_hints(ex.Fig6Result))
     assert f["trials"] == 8 and f["state"] == "cva"
     assert 0.0 <= f["success"] <= f["received"] <= f["passed"] <= 100.0
+    assert [p["seed"] for p in f["pairs"]] == [1] and f["pairs"][0]["success"] == f["success"]
+    two = ex.fig6({"run": run, "trials": 8, "frame_every": 5, "seeds": 2})
+    assert [p["seed"] for p in two["pairs"]] == [1, 2] and two["pairs"][0] == f["pairs"][0]
+    with pytest.raises(cvasoccer.ConfigError, match="fig6.seeds"):
+        ex.fig6({"run": run, "trials": 8, "seeds": 0})
     with pytest.raises(cvasoccer.ConfigError, match="fig6.animated_trial"):
         ex.fig6({"run": run, "trials": 8, "animated_trial": 8})
 

@@ -12,6 +12,7 @@ fn tiny() -> ReproduceConfig {
     let mut c = ReproduceConfig::tiny();
     c.table2.run.learn.episodes = 100;
     c.table2.run.learn.eval_trials = 20;
+    c.fig6.seeds = 2;
     c
 }
 
@@ -107,6 +108,7 @@ fn tiny_reproduction_writes_a_complete_report() {
         let own = r.model_of == r.data_of;
         assert!(r.compared == 2 && (!own || r.worse_than_own == 0), "{r:?}");
     }
+    assert_eq!(report.fig6.pairs.iter().map(|p| p.seed).collect::<Vec<_>>(), [1, 2]);
     // Fig. 5 traces are full length and of pixel size.
     assert_eq!(report.fig5.ball_y.len(), 100);
     assert!(report.fig5.rms.iter().all(|r| r.is_finite() && *r > 0.0 && *r < 50.0));
@@ -130,6 +132,7 @@ fn tiny_reproduction_writes_a_complete_report() {
         "over 2 seeds",
         "Model swap over 2 seeds",
         "camera tilt -30°",
+        "Over the 2 pairs of seeds 1–2: the joint success is",
     ] {
         assert!(md.contains(heading), "REPORT.md lacks {heading}");
     }

@@ -49,6 +49,39 @@ fn both_learners_play_together_and_the_counts_add_up() {
             .iter()
             .all(|fr| fr.width == frames[0].width && fr.rgb.len() == fr.width * fr.height * 3)
     );
-    let bad = Fig6Config { animated_trial: 12, ..c };
+    assert_eq!(f.pairs.len(), 1);
+    assert_eq!(
+        (f.pairs[0].seed, f.pairs[0].success, f.pairs[0].alone),
+        (c.seed, f.success, f.alone)
+    );
+    assert_eq!(f.success_spread(), (f.success, 0.0));
+    let bad = Fig6Config { animated_trial: 12, ..c.clone() };
     assert!(fig6(&bad, None).unwrap_err().to_string().contains("fig6.animated_trial"));
+    let bad = Fig6Config { seeds: 0, ..c.clone() };
+    assert!(fig6(&bad, None).unwrap_err().to_string().contains("fig6.seeds"));
+    let bad = Fig6Config { seed: u64::MAX, seeds: 2, ..c.clone() };
+    assert!(fig6(&bad, None).unwrap_err().to_string().contains("overflows"));
+    // Three pairs: the first is the single pair's run bit for bit (animation included), each
+    // other one its own seed's single run.
+    let three = Fig6Config { seeds: 3, ..c.clone() };
+    let (g, frames3) = fig6(&three, None).unwrap();
+    assert_eq!(g.pairs.len(), 3);
+    assert_eq!(g.pairs[0], f.pairs[0]);
+    assert_eq!(
+        (g.success, g.outcomes.trials(), g.animated_steps),
+        (f.success, 12, f.animated_steps)
+    );
+    assert_eq!(frames3.len(), frames.len());
+    assert!(frames3.iter().zip(&frames).all(|(a, b)| a.rgb == b.rgb));
+    let (third, _) = fig6(&Fig6Config { seed: c.seed + 2, ..c.clone() }, None).unwrap();
+    assert_eq!(g.pairs[2], third.pairs[0]);
+    assert_eq!(
+        g.pairs.iter().map(|p| p.seed).collect::<Vec<_>>(),
+        [c.seed, c.seed + 1, c.seed + 2]
+    );
+    let (mean, std) = g.success_spread();
+    let v: Vec<f64> = g.pairs.iter().map(|p| p.success).collect();
+    assert!((mean - v.iter().sum::<f64>() / 3.0).abs() < 1e-12);
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 2.0;
+    assert!((std - var.sqrt()).abs() < 1e-12);
 }

@@ -52,6 +52,10 @@ impl Default for ReproduceConfig {
     }
 }
 
+/// Pairs of learners `make protocol` plays Fig. 6 with (report seeds 1–10): one pair's joint
+/// success varies several-fold from seed to seed.
+pub const PROTOCOL_FIG6_PAIRS: usize = 10;
+
 impl ReproduceConfig {
     /// Checks every part ([`Table1Config::validate`] and the others) before anything runs.
     ///
@@ -77,8 +81,9 @@ impl ReproduceConfig {
 
     /// The whole protocol (`--protocol`, `make protocol`): every state kind of
     /// [`StateKind::ALL`] and the true-state reference ([`StateKind::Truth`]) in the default
-    /// task and the anticipation setting, and the paper's recipe ([`RunConfig::paper`]) with its
-    /// two kinds, all on the report seeds.
+    /// task and the anticipation setting, the paper's recipe ([`RunConfig::paper`]) with its
+    /// two kinds, and Fig. 6 over [`PROTOCOL_FIG6_PAIRS`] pairs of learners, all on the report
+    /// seeds.
     #[must_use]
     pub fn protocol() -> Self {
         let mut c = Self::default();
@@ -89,6 +94,7 @@ impl ReproduceConfig {
             ..Table2Config::default()
         });
         c.paper = Some(Table2Config { run: RunConfig::paper(), ..Table2Config::default() });
+        c.fig6.seeds = PROTOCOL_FIG6_PAIRS;
         c
     }
 

@@ -30,6 +30,30 @@ pub fn fig6_markdown(f: &Fig6, c: &Fig6Config) -> String {
         f.alone[1],
         f.animated_seed,
         f.animated_steps
+    ) + &fig6_pairs_markdown(f)
+}
+
+/// With more than one pair of learners, their joint success: mean ± std and per seed.
+fn fig6_pairs_markdown(f: &Fig6) -> String {
+    let (Some(first), Some(last)) = (f.pairs.first(), f.pairs.last()) else {
+        return String::new();
+    };
+    if f.pairs.len() < 2 {
+        return String::new();
+    }
+    let (mean, std) = f.success_spread();
+    let per_seed =
+        f.pairs.iter().map(|p| format!("{:.1}", p.success)).collect::<Vec<_>>().join(", ");
+    let alone = |r: usize| f.pairs.iter().map(|p| p.alone[r]).sum::<f64>() / f.pairs.len() as f64;
+    format!(
+        "\nOver the {} pairs of seeds {}–{}: the joint success is **{mean:.1} ± {std:.1} %** (mean ± \
+         std; per seed {per_seed}), the shooters alone {:.1} % and the passers alone {:.1} % on \
+         average.\n",
+        f.pairs.len(),
+        first.seed,
+        last.seed,
+        alone(0),
+        alone(1),
     )
 }
 

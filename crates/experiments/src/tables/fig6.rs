@@ -28,8 +28,11 @@ pub struct Fig6Config {
     pub run: RunConfig,
     /// What both learners learn on.
     pub state: StateKind,
-    /// The seed of both training runs.
+    /// The seed of both training runs (the first pair's, with `seeds` > 1).
     pub seed: u64,
+    /// How many pairs of learners are trained and scored: seeds `seed..seed + seeds`, each pair
+    /// on its own joint episodes; the animation is the first pair's. Default 1.
+    pub seeds: usize,
     /// Joint episodes scored.
     pub trials: usize,
     /// Which joint episode is animated (0: the first).
@@ -44,6 +47,7 @@ impl Default for Fig6Config {
             run: RunConfig::default(),
             state: StateKind::Cva,
             seed: 1,
+            seeds: 1,
             trials: 500,
             animated_trial: 0,
             frame_every: 2,
@@ -58,6 +62,15 @@ impl Fig6Config {
         let bad = |field, reason: String| Err(Error::InvalidConfig { field, reason });
         if self.trials == 0 || self.trials > 1_000_000 {
             return bad("fig6.trials", format!("must be in 1..=1000000, got {}", self.trials));
+        }
+        if self.seeds == 0 || self.seeds > 1000 {
+            return bad("fig6.seeds", format!("must be in 1..=1000, got {}", self.seeds));
+        }
+        if self.seed.checked_add(self.seeds as u64).is_none() {
+            return bad(
+                "fig6.seed",
+                format!("seed {} + {} seeds overflows", self.seed, self.seeds),
+            );
         }
         if self.animated_trial >= self.trials {
             return bad(
@@ -81,7 +94,22 @@ impl Fig6Config {
     }
 }
 
-/// Fig. 6's results.
+/// One pair of learners' joint figures ([`Fig6::pairs`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Fig6Pair {
+    /// The seed both learners trained with.
+    pub seed: u64,
+    /// Joint success (%), as [`Fig6::success`].
+    pub success: f64,
+    /// Episodes (%) in which the passer pushed the ball.
+    pub passed: f64,
+    /// Episodes (%) in which the shooter touched the ball after the passer had.
+    pub received: f64,
+    /// Each learner's own greedy success (%) in its own task, as [`Fig6::alone`].
+    pub alone: [f64; NUM_ROBOTS],
+}
+
+/// Fig. 6's results: every field but `pairs` is the first pair's (seed [`Fig6Config::seed`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fig6 {
     /// What both learners learned on.
@@ -110,6 +138,24 @@ pub struct Fig6 {
     pub animated_seed: u64,
     /// Steps in the animated episode.
     pub animated_steps: usize,
+    /// Every pair's figures, in seed order (one per [`Fig6Config::seeds`]).
+    pub pairs: Vec<Fig6Pair>,
+}
+
+impl Fig6 {
+    /// The joint success (%) over the pairs: mean and sample standard deviation (0 for one).
+    #[must_use]
+    pub fn success_spread(&self) -> (f64, f64) {
+        let v: Vec<f64> = self.pairs.iter().map(|p| p.success).collect();
+        let n = v.len().max(1) as f64;
+        let mean = v.iter().sum::<f64>() / n;
+        let var = if v.len() > 1 {
+            v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
+        } else {
+            0.0
+        };
+        (mean, var.sqrt())
+    }
 }
 
 /// A learner acting in the joint episode: its state and decision rhythm.
@@ -175,14 +221,45 @@ fn composite(task: &Task) -> Result<Frame> {
 }
 
 /// Trains both learners (each in its own task, from its own exploration), then plays the joint
-/// episodes; returns the results and the animated episode's frames.
+/// episodes; with [`Fig6Config::seeds`] > 1, one pair per seed (in parallel). Returns the results
+/// and the first pair's animated episode's frames.
 pub fn fig6(config: &Fig6Config, cancel: Option<&AtomicBool>) -> Result<(Fig6, Vec<Frame>)> {
+    use rayon::prelude::*;
     config.validate()?;
+    let mut all = (0..config.seeds as u64)
+        .into_par_iter()
+        .map(|k| {
+            let seed = config.seed + k;
+            fig6_pair(config, seed, (k == 0).then_some(config.animated_trial), cancel)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let pairs = all
+        .iter()
+        .zip(config.seed..)
+        .map(|((f, _), seed)| Fig6Pair {
+            seed,
+            success: f.success,
+            passed: f.passed,
+            received: f.received,
+            alone: f.alone,
+        })
+        .collect();
+    let (mut fig, frames) = all.swap_remove(0);
+    fig.pairs = pairs;
+    Ok((fig, frames))
+}
+
+/// One pair of learners trained with `seed`; `animated`: the joint episode to animate, if any.
+fn fig6_pair(
+    config: &Fig6Config,
+    seed: u64,
+    animated: Option<usize>,
+    cancel: Option<&AtomicBool>,
+) -> Result<(Fig6, Vec<Frame>)> {
     let train = |task: TaskKind| -> Result<(Trained, f64)> {
-        let (log, models) = explore_and_identify(&config.run, task, config.seed)?;
-        let mut t =
-            train_learner(&config.run, task, config.state, config.seed, &log, &models, cancel)?;
-        let alone = t.evaluate(&config.run.learn, config.seed, cancel)?;
+        let (log, models) = explore_and_identify(&config.run, task, seed)?;
+        let mut t = train_learner(&config.run, task, config.state, seed, &log, &models, cancel)?;
+        let alone = t.evaluate(&config.run.learn, seed, cancel)?;
         Ok((t, 100.0 * alone.success_rate()))
     };
     let (shooter, passer) = rayon::join(|| train(TaskKind::Shoot), || train(TaskKind::Pass));
@@ -192,9 +269,9 @@ pub fn fig6(config: &Fig6Config, cancel: Option<&AtomicBool>) -> Result<(Fig6, V
         Player { trained: shooter.0, robot: SHOOTER, action: Action::Stop, held: 0 },
         Player { trained: passer.0, robot: PASSER, action: Action::Stop, held: 0 },
     ];
-    let mut task = Task::new(config.run.soccer.clone(), config.joint_task(), config.seed)?;
+    let mut task = Task::new(config.run.soccer.clone(), config.joint_task(), seed)?;
     let repeat = config.run.learn.action_repeat;
-    let first = evaluation_seed(config.seed) ^ 0x0F16;
+    let first = evaluation_seed(seed) ^ 0x0F16;
     let mut rng = ChaCha8Rng::seed_from_u64(first);
     let (mut goals, mut passed, mut received) = (0usize, 0usize, 0usize);
     let (mut passer_goals, mut shooter_goals) = (0usize, 0usize);
@@ -208,7 +285,7 @@ pub fn fig6(config: &Fig6Config, cancel: Option<&AtomicBool>) -> Result<(Fig6, V
         task.reset(first.wrapping_add(i as u64))?;
         task.observe_both()?;
         players.iter_mut().for_each(Player::reset);
-        let animate = i == config.animated_trial;
+        let animate = animated == Some(i);
         let (mut pushed, mut got, mut touched) = (false, false, false);
         let mut steps = 0;
         let outcome = loop {
@@ -250,6 +327,7 @@ pub fn fig6(config: &Fig6Config, cancel: Option<&AtomicBool>) -> Result<(Fig6, V
         alone,
         animated_seed: first.wrapping_add(config.animated_trial as u64),
         animated_steps,
+        pairs: Vec::new(),
     };
     Ok((fig, frames))
 }
