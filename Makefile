@@ -55,8 +55,8 @@ reproduce:
 quick:
 	cargo run --release --locked -p cvasoccer-experiments --bin reproduce -- --quick --out results/quick
 
-## The whole protocol: every state kind and the true-state reference in both settings, and the
-## paper's recipe, on the report seeds.
+## The whole protocol: every state kind and the true-state reference in both settings, the
+## paper's recipe and Fig. 6 over ten pairs of learners, on the report seeds.
 protocol:
 	cargo run --release --locked -p cvasoccer-experiments --bin reproduce -- --protocol --out results/protocol
 

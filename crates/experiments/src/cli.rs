@@ -15,8 +15,8 @@ pub struct CliArgs {
     /// The small configuration (about 30 s for `reproduce`).
     #[arg(long, conflicts_with_all = ["config", "protocol"])]
     pub quick: bool,
-    /// The whole protocol: every state kind in both settings and the paper's recipe, on the
-    /// report seeds (several times `reproduce`'s defaults).
+    /// The whole protocol: every state kind in both settings, the paper's recipe and Fig. 6
+    /// over ten pairs of learners, on the report seeds (several times `reproduce`'s defaults).
     #[arg(long, conflicts_with = "config")]
     pub protocol: bool,
     /// Output directory.
