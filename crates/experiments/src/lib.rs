@@ -56,4 +56,4 @@ pub use state::*;
 
 pub use cvasoccer_core::rl::{FLAG_LOST, FLAG_PREDICTED, FLAG_SEEN};
 pub(crate) use learn::{cancelled, greedy_action};
-pub(crate) use run::{EVAL_STREAM, EXPLORE_STREAM};
+pub(crate) use run::{AGENTS_STREAM, FRESH_STREAM, PAIR_STREAM};

@@ -9,22 +9,46 @@ use cvasoccer_sim::error::Result;
 use cvasoccer_sim::task::{Task, TaskKind};
 
 /// Seed streams of one run, kept apart so that exploration, training and evaluation never
-/// share an episode start.
+/// share an episode start ([`episode_block`]).
 pub(crate) const EXPLORE_STREAM: u64 = 1 << 40;
 const TRAIN_STREAM: u64 = 2 << 40;
 pub(crate) const EVAL_STREAM: u64 = 3 << 40;
 const SELECT_STREAM: u64 = 4 << 40;
+/// Streams of the tables' own explorations (the other robot's, the robot pair's).
+pub(crate) const AGENTS_STREAM: u64 = 5 << 40;
+pub(crate) const PAIR_STREAM: u64 = 6 << 40;
+/// Fig. 5's fresh data.
+pub(crate) const FRESH_STREAM: u64 = 7 << 40;
+
+/// SplitMix64's output function: a bijection of `u64` that spreads nearby inputs far apart.
+const fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The seed of the first episode of stream `stream` of run `seed`; episode i starts from this
+/// plus i. Each (run, stream) pair's block of consecutive episode seeds starts at a pseudo-random
+/// point of the 64-bit seed space, so that the blocks of different runs (seeds 1 and 2, say)
+/// and of one run's streams do not share episodes: ten thousand blocks of a million episodes
+/// meet with a probability below 10⁻⁵. (Blocks at `seed + i` from a common offset, as before,
+/// shared all but one episode between consecutive seeds.)
+#[must_use]
+pub const fn episode_block(seed: u64, stream: u64) -> u64 {
+    mix(mix(seed) ^ stream)
+}
 
 /// The seed of the first exploration episode of run `seed` (episode i starts from this + i).
 #[must_use]
 pub const fn exploration_seed(seed: u64) -> u64 {
-    seed | EXPLORE_STREAM
+    episode_block(seed, EXPLORE_STREAM)
 }
 
 /// The seed of the first evaluation episode of run `seed` (episode i starts from this + i).
 #[must_use]
 pub const fn evaluation_seed(seed: u64) -> u64 {
-    seed | EVAL_STREAM
+    episode_block(seed, EVAL_STREAM)
 }
 
 /// Result of one learning run (one task, one state kind, one seed).
@@ -137,7 +161,7 @@ pub fn train_learner(
     let (mut learner, key) = fit_learner(learn, task, &rows, &builder.blocks(), seed)?;
     let decisions = decisions(&config.learn, key.as_deref());
     let mut env = Task::new(config.soccer.clone(), config.task(task), seed)?;
-    let selection = config.learn.selection(seed | SELECT_STREAM);
+    let selection = config.learn.selection(episode_block(seed, SELECT_STREAM));
     let train = train(
         &mut env,
         &mut builder,
@@ -145,7 +169,7 @@ pub fn train_learner(
         &decisions,
         config.learn.episodes,
         config.learn.curve_points,
-        seed | TRAIN_STREAM,
+        episode_block(seed, TRAIN_STREAM),
         selection.as_ref(),
         cancel,
     )?;

@@ -122,9 +122,9 @@ fn bad_settings_fail_before_running() {
     cfg.shoot.max_steps = 5;
     let e = run(&cfg, TaskKind::Shoot, StateKind::Current, 1, None).unwrap_err();
     assert!(e.to_string().contains("never in view for 12 consecutive steps"), "{e}");
-    // With 40-step episodes the shooter sees too little of the passer to identify it, and the
+    // With 30-step episodes the shooter sees too little of the passer to identify it, and the
     // error says which object.
-    cfg.shoot.max_steps = 40;
+    cfg.shoot.max_steps = 30;
     let e = run(&cfg, TaskKind::Shoot, StateKind::Current, 1, None).unwrap_err();
     assert!(e.to_string().contains("identifying the robot's model"), "{e}");
     cfg.pass.max_steps = 40;
@@ -280,4 +280,28 @@ fn looking_only_when_the_vector_is_used_changes_nothing() {
     assert_eq!(views(TruthView::InView).looks(), Looks::WhenUsed);
     assert_eq!(views(TruthView::Held).looks(), Looks::EveryStep);
     assert_eq!(views(TruthView::Always).looks(), Looks::Never);
+}
+
+/// Runs of consecutive seeds draw their episodes from blocks far apart: no two runs' (or one
+/// run's two streams') explorations, trainings or evaluations share an episode start.
+#[test]
+fn runs_of_different_seeds_share_no_episode() {
+    use cvasoccer_experiments::{episode_block, evaluation_seed, exploration_seed};
+    const LONGEST: u64 = 1 << 24;
+    let mut starts: Vec<(u64, (u64, u64))> = Vec::new();
+    for seed in (0..200).chain(900_000..900_020).chain([u64::MAX]) {
+        for stream in 0..8u64 {
+            starts.push((episode_block(seed, stream << 40), (seed, stream)));
+        }
+        assert_eq!(exploration_seed(seed), episode_block(seed, 1 << 40));
+        assert_eq!(evaluation_seed(seed), episode_block(seed, 3 << 40));
+    }
+    starts.sort_unstable();
+    for w in starts.windows(2) {
+        let gap = w[1].0 - w[0].0;
+        assert!(gap >= LONGEST, "blocks of {:?} and {:?} are {gap} apart", w[0].1, w[1].1);
+    }
+    // The last block does not wrap round onto the first.
+    let (first, last) = (starts[0].0, starts[starts.len() - 1].0);
+    assert!(first.wrapping_sub(last) >= LONGEST);
 }

@@ -182,7 +182,7 @@ impl ReproduceConfig {
         c.table2.run = run.clone();
         c.table2.seeds = 1;
         c.table3.run = crate::tables::with_table_order_cap(run.clone());
-        c.table3.episodes = 15;
+        c.table3.episodes = 30;
         c.table3.steps = 100;
         c.table1.seeds = 2;
         c.table3.seeds = 2;

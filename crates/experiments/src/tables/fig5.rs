@@ -92,7 +92,7 @@ pub fn fig5(config: &Fig5Config, seed: u64, cancel: Option<&AtomicBool>) -> Resu
         &run.soccer,
         &cvasoccer_sim::task::TaskConfig::of(TaskKind::Shoot),
         &run.explore,
-        seed.wrapping_add(0x0F15) | crate::EVAL_STREAM,
+        crate::episode_block(seed, crate::FRESH_STREAM),
     )?;
     let find = |o: Object| {
         models.models.iter().find(|(m, _)| *m == o).map(|(_, id)| id).ok_or_else(|| {

@@ -162,7 +162,7 @@ fn table1_rows(
         &run.soccer,
         &cvasoccer_sim::task::TaskConfig::of(TaskKind::Shoot),
         &run.explore,
-        seed | crate::EXPLORE_STREAM,
+        crate::exploration_seed(seed),
     )?;
     cancelled(cancel)?;
     let jobs: [(&str, Option<OtherBehaviour>, Object); 4] = [
@@ -171,12 +171,14 @@ fn table1_rows(
         ("random walk", Some(OtherBehaviour::RandomWalk), Object::Robot),
         ("move to the ball", Some(OtherBehaviour::MoveToBall), Object::Robot),
     ];
+    // Both behaviours of the other robot from the same episode starts.
+    let block = crate::episode_block(seed, crate::AGENTS_STREAM);
     let results: Vec<Result<(ModelRow, Identification)>> = jobs
         .par_iter()
         .map(|&(name, behaviour, object)| match behaviour {
             None => identify_row(name, &log, object, &run.search),
             Some(b) => {
-                let other = explore_other(&run.soccer, b, agents, seed ^ 0x7AB1E1, cancel)?;
+                let other = explore_other(&run.soccer, b, agents, block, cancel)?;
                 identify_row(name, &other, object, &run.search)
             }
         })

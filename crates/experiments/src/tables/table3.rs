@@ -252,7 +252,8 @@ fn table3_once(
     seed: u64,
     cancel: Option<&AtomicBool>,
 ) -> Result<Table3Once> {
-    let [shooter_log, passer_log] = explore_pair(soccer, config, seed, cancel)?;
+    let block = crate::episode_block(seed, crate::PAIR_STREAM);
+    let [shooter_log, passer_log] = explore_pair(soccer, config, block, cancel)?;
     let search = &config.run.search;
     type View<'a> = (&'a str, &'a ExplorationLog, Vec<(&'a str, Object)>);
     let views: [View<'_>; 2] = [
