@@ -6,7 +6,7 @@ from typing import Any, Literal, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskBatch", "TaskEnv", "Soccer", "SoccerBatch", "__version__", "check_run_config", "constants", "default_run_config", "default_speed_curves_config", "default_table_config", "default_task_config", "default_world_config", "explore_task", "identify_log", "identify_segments", "merge_config", "read_reproduce_config", "run_config_with_episodes", "run_experiment", "run_exploration", "run_speed_curves", "run_table", "split_missing"]
+__all__ = ["Estimator", "Model", "Snapshot", "StateBuilder", "TaskBatch", "TaskEnv", "Soccer", "SoccerBatch", "__version__", "check_run_config", "constants", "default_run_config", "default_speed_curves_config", "default_table_config", "default_task_config", "default_world_config", "exploration_seed", "explore_task", "identify_log", "identify_segments", "merge_config", "read_reproduce_config", "run_config_with_episodes", "run_experiment", "run_exploration", "run_speed_curves", "run_table", "split_missing"]
 
 # The spellings each string argument accepts, declared once in cvasoccer._names.
 from cvasoccer._names import Autoreset as _Autoreset
@@ -27,6 +27,7 @@ from cvasoccer._names import X0Form as _X0Form
 __version__: str
 
 def constants() -> dict[str, Any]: ...
+def exploration_seed(seed: int) -> int: ...
 
 def identify_segments(
     segments: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]],

@@ -52,6 +52,7 @@ __all__ = [
     "StateBuilder",
     "default_coast_steps",
     "explore",
+    "exploration_seed",
     "identify_objects",
     "native_batch",
     "native_task",
@@ -187,7 +188,7 @@ def explore(
     steps; episode ``e`` starts, and draws its actions, from seed ``seed + e``.
 
     This is the Rust pipeline's exploration: a run of the experiments with seed ``s`` explores
-    from seed ``s | EXPLORE_STREAM`` and logs the same steps (:func:`run_exploration`).
+    from seed ``exploration_seed(s)`` and logs the same steps (:func:`run_exploration`).
     """
     kind = check_task(task)
     if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
@@ -435,8 +436,10 @@ def run_exploration(
     return RunExploration(log, {obj: Model(m) for obj, m in native}, states)
 
 
-#: The seed stream of a run's exploration: run ``s`` explores from seed ``s | EXPLORE_STREAM``.
-EXPLORE_STREAM: int = _CONSTANTS["explore_stream"]
+def exploration_seed(seed: int) -> int:
+    """The seed of a run's first exploration episode: run ``seed`` explores from
+    ``exploration_seed(seed) + e`` (episode ``e``), a block apart from every other run's."""
+    return _cvasoccer.exploration_seed(_seed(seed))
 
 
 #: The former name of :class:`StateBuilder` (before the Python and Rust names were made one).

@@ -28,7 +28,7 @@ def test_python_pipeline_gives_the_runs_log_models_and_states(task: Task) -> Non
         task,
         episodes=cfg["explore"]["episodes"],
         hold=(cfg["explore"]["hold"][0], cfg["explore"]["hold"][1]),
-        seed=seed | pl.EXPLORE_STREAM,
+        seed=pl.exploration_seed(seed),
     )
     assert len(log.u) == len(run.log.u) == 12
     for a, b in zip(log.u, run.log.u, strict=True):

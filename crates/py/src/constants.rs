@@ -47,8 +47,13 @@ pub fn constants(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     flags.set_item("lost", FLAG_LOST)?;
     d.set_item("flags", flags)?;
     d.set_item("min_segment", MIN_SEGMENT)?;
-    // Run `s` explores from seed `s | explore_stream`.
     d.set_item("error_classes", crate::errors::CLASS_NAMES.to_vec())?;
-    d.set_item("explore_stream", cvasoccer_experiments::exploration_seed(0))?;
     Ok(d)
+}
+
+/// The seed of the first exploration episode of a run with seed `seed` (episode e explores
+/// from this + e): each run's block of episodes lies apart from every other run's.
+#[pyfunction]
+pub fn exploration_seed(seed: u64) -> u64 {
+    cvasoccer_experiments::exploration_seed(seed)
 }

@@ -19,6 +19,7 @@ fn _cvasoccer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::check_classes(m.py())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(constants::constants, m)?)?;
+    m.add_function(wrap_pyfunction!(constants::exploration_seed, m)?)?;
     m.add_function(wrap_pyfunction!(identify::identify_segments, m)?)?;
     m.add_function(wrap_pyfunction!(identify::split_missing, m)?)?;
     m.add_class::<identify::Model>()?;
