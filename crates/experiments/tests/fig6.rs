@@ -55,6 +55,11 @@ fn both_learners_play_together_and_the_counts_add_up() {
         (c.seed, f.success, f.alone)
     );
     assert_eq!(f.success_spread(), (f.success, 0.0));
+    // Results written before `pairs` existed still read, with no pairs.
+    let mut old = serde_json::to_value(&f).unwrap();
+    old.as_object_mut().unwrap().remove("pairs");
+    let back: cvasoccer_experiments::tables::Fig6 = serde_json::from_value(old).unwrap();
+    assert!(back.pairs.is_empty() && back.success == f.success);
     let bad = Fig6Config { animated_trial: 12, ..c.clone() };
     assert!(fig6(&bad, None).unwrap_err().to_string().contains("fig6.animated_trial"));
     let bad = Fig6Config { seeds: 0, ..c.clone() };

@@ -138,7 +138,9 @@ pub struct Fig6 {
     pub animated_seed: u64,
     /// Steps in the animated episode.
     pub animated_steps: usize,
-    /// Every pair's figures, in seed order (one per [`Fig6Config::seeds`]).
+    /// Every pair's figures, in seed order (one per [`Fig6Config::seeds`]; empty in results
+    /// written before it existed).
+    #[serde(default)]
     pub pairs: Vec<Fig6Pair>,
 }
 
