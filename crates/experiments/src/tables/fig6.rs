@@ -145,18 +145,15 @@ pub struct Fig6 {
 }
 
 impl Fig6 {
-    /// The joint success (%) over the pairs: mean and sample standard deviation (0 for one).
+    /// The joint success (%) over the pairs: mean and sample standard deviation (0 for one;
+    /// both 0 for results without pairs).
     #[must_use]
     pub fn success_spread(&self) -> (f64, f64) {
+        if self.pairs.is_empty() {
+            return (0.0, 0.0);
+        }
         let v: Vec<f64> = self.pairs.iter().map(|p| p.success).collect();
-        let n = v.len().max(1) as f64;
-        let mean = v.iter().sum::<f64>() / n;
-        let var = if v.len() > 1 {
-            v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
-        } else {
-            0.0
-        };
-        (mean, var.sqrt())
+        super::mean_std(&v)
     }
 }
 
