@@ -14,6 +14,8 @@ Task = Literal["shoot", "pass"]
 State = Literal["current", "current_full", "memory", "window", "cva", "truth"]
 #: How a ``"truth"`` learner sees an object's true block.
 TruthViewKind = Literal["always", "in_view", "held"]
+#: Which camera frames a CVA estimator measures (``"decisions"``: only those the learner decides at).
+EstimatorFrames = Literal["every", "decisions"]
 #: The paper's tables and figures, and the task diagnostic.
 Table = Literal["table1", "table2", "table3", "fig5", "fig6", "diagnostic"]
 #: The observed objects.

@@ -14,7 +14,7 @@ from typing import Any, TypedDict
 import numpy as np
 import numpy.typing as npt
 
-from cvasoccer._names import TruthViewKind
+from cvasoccer._names import EstimatorFrames, TruthViewKind
 
 
 class ExploreConfig(TypedDict, total=False):
@@ -104,6 +104,7 @@ class LearnConfig(TypedDict, total=False):
     max_hold: int
     eval_epsilon: float
     coast_steps: int
+    estimator_frames: EstimatorFrames
     hold_steps: int
     truth_view: TruthViews
     select_every: int

@@ -47,3 +47,6 @@ def test_past_task_and_state_spellings_match_the_native_ones() -> None:
     per_state = [{"state": "zzz", "quantizer": {"bins": {"bins_per_dim": 3}}}]
     assert native_spellings({"learn": {"per_state": per_state}}) == set(typing.get_args(_names.State))
     assert native_spellings({"learn": {"truth_view": {"ball": "zzz"}}}) == set(typing.get_args(_names.TruthViewKind))
+    assert native_spellings({"learn": {"estimator_frames": "zzz"}}) == set(
+        typing.get_args(_names.EstimatorFrames)
+    )

@@ -826,6 +826,71 @@ impl StateSpaceModel {
         StateEstimator::new(self)
     }
 
+    /// A fresh online estimator for measurements at one frame in `every` (the others coasted,
+    /// [`StateEstimator::coast`]): the Kalman kind's gain at a measured frame is the
+    /// steady-state one of that rhythm instead of K. With the innovation form's noises
+    /// (w = K e: Q = K R Kᵀ, S = K R), the state r = `every` frames on is
+    /// x(t+r) = Aʳ x(t) + (inputs) + Σᵢ Aⁱ K e(t+r−1−i), measured by y = C x + D u + e; [`dare`]
+    /// for (Aʳ, C, Σᵢ₌₀..ᵣ₋₁ Aⁱ K R Kᵀ Aⁱᵀ, Aʳ⁻¹ K R, R) gives the prediction error covariance P
+    /// at the measured frames, and the gain there is G = (A P Cᵀ + K R)(C P Cᵀ + R)⁻¹ (the
+    /// following r − 1 time updates then carry the estimate to the next measured frame).
+    /// `every` = 1 is [`StateSpaceModel::estimator`], K itself; the window kind ignores the
+    /// rhythm.
+    ///
+    /// [`dare`]: crate::kalman::dare
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `every` = 0; [`Error::Numerical`] when the Riccati
+    /// equation of the rhythm has no stabilising solution.
+    pub fn estimator_measuring_every(&self, every: usize) -> Result<StateEstimator> {
+        if every == 0 {
+            return Err(Error::InvalidParameter {
+                name: "every",
+                reason: "an estimator measures one frame in `every` >= 1, got 0".into(),
+            });
+        }
+        let mut e = StateEstimator::new(self);
+        if every == 1 || self.estimator_kind != EstimatorKind::Kalman || self.order == 0 {
+            return Ok(e);
+        }
+        let (a, c, k, r) = (self.a(), self.c(), self.k(), self.r());
+        let kr = mm(k.as_ref(), r.as_ref());
+        let krk = mm(kr.as_ref(), k.transpose());
+        let (n, q) = (self.order, c.nrows());
+        let mut power = Mat::<f64>::identity(n, n);
+        let mut noise = Mat::<f64>::zeros(n, n);
+        for _ in 0..every {
+            noise += mm(mm(power.as_ref(), krk.as_ref()).as_ref(), power.transpose());
+            power = mm(a.as_ref(), power.as_ref());
+        }
+        // `power` is Aʳ; the cross term is Aʳ⁻¹ K R.
+        let mut before = Mat::<f64>::identity(n, n);
+        for _ in 1..every {
+            before = mm(a.as_ref(), before.as_ref());
+        }
+        let cross = mm(before.as_ref(), kr.as_ref());
+        let noise = (noise.as_ref() + noise.transpose()) * 0.5;
+        let sol = crate::kalman::dare(
+            power.as_ref(),
+            c.as_ref(),
+            noise.as_ref(),
+            cross.as_ref(),
+            r.as_ref(),
+        )
+        .map_err(|err| {
+            Error::Numerical(format!("the gain for one measured frame in {every}: {err}"))
+        })?;
+        let apc = mm(mm(a.as_ref(), sol.p.as_ref()).as_ref(), c.transpose()) + kr;
+        let inv = crate::kalman::spd_inverse(sol.innovation.as_ref(), "the innovation covariance")?;
+        let gain = mm(apc.as_ref(), inv.as_ref());
+        for i in 0..n {
+            for j in 0..q {
+                e.k[i * q + j] = gain[(i, j)];
+            }
+        }
+        Ok(e)
+    }
+
     /// Covariance (original units, q×q) of the one-step prediction error y(t) − ŷ(t) over all
     /// rows t ≥ l of all segments.
     ///

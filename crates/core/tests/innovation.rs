@@ -341,3 +341,86 @@ fn many_short_segments_fall_back_to_the_search_fit() {
     let id = identify(&data, &p).expect("identify");
     assert_eq!(id.model.lag(), id.search_lag, "the search's own fit was kept");
 }
+
+/// Log det of the covariance of y(t) − ŷ(t) at the frames t ≡ 0 (mod `every`) from 99 on, with
+/// `est` measuring only those frames (and coasting through the others): ŷ(t) is predicted from
+/// the measurements up to t − `every`. Infinite when the estimate diverges.
+fn measured_frame_log_det(
+    mut est: cvasoccer_core::model::StateEstimator,
+    every: usize,
+    u: &Mat<f64>,
+    y: &Mat<f64>,
+) -> f64 {
+    let row = |m: &Mat<f64>, t: usize| (0..m.ncols()).map(|j| m[(t, j)]).collect::<Vec<_>>();
+    let mut errors = Vec::new();
+    for t in 0..y.nrows() {
+        let (ut, yt) = (row(u, t), row(y, t));
+        if t % every == 0 {
+            if t >= 99 {
+                let pred = est.predict_output(&ut).expect("predict");
+                errors.push(yt.iter().zip(&pred).map(|(a, b)| a - b).collect::<Vec<_>>());
+            }
+            if est.push(&ut, &yt).is_err() {
+                return f64::INFINITY;
+            }
+        } else if est.coast(&ut).is_err() {
+            return f64::INFINITY;
+        }
+    }
+    let q = y.ncols();
+    let cov = Mat::from_fn(q, q, |i, j| {
+        errors.iter().map(|e| e[i] * e[j]).sum::<f64>() / errors.len() as f64
+    });
+    log_det(cov.as_ref())
+}
+
+#[test]
+fn an_estimator_measuring_one_frame_in_three_gets_the_gain_of_that_rhythm() {
+    let every = 3;
+    for (seed, sv) in [(41u64, 0.3), (42, 0.1), (43, 0.5), (44, 0.05)] {
+        let mut rg = rng(seed);
+        let sys = rolling_ball(0.3, sv);
+        let (u, y) = generate(&sys, 20_000, &mut rg);
+        let (ut, yt) = generate(&sys, 60_000, &mut rg);
+        let model = identify(&io(&u, &y), &SearchParams::default()).expect("identify").model;
+        // The true predictor of that rhythm: the Kalman predictor of the system seen every
+        // third frame (A³, the process noise of three frames), whose innovation covariance is
+        // the smallest error any estimator measuring those frames can have there.
+        let mut lifted = sys.clone();
+        let n = sys.a.nrows();
+        let mut power = Mat::<f64>::identity(n, n);
+        let mut noise = Mat::<f64>::zeros(n, n);
+        for _ in 0..every {
+            noise = &noise + &mm(&mm(&power, &sys.q_noise), &power.transpose().to_owned());
+            power = mm(&sys.a, &power);
+        }
+        lifted.a = power;
+        lifted.q_noise = noise;
+        let (_, innovation) = kalman(&lifted);
+        let best = log_det(innovation.as_ref());
+        let own = model.estimator_measuring_every(every).expect("gain of the rhythm");
+        let rhythm = measured_frame_log_det(own, every, &ut, &yt) - best;
+        let plain = measured_frame_log_det(model.estimator(), every, &ut, &yt) - best;
+        println!(
+            "seed {seed}: Δ log det at the measured frames: rhythm's gain {rhythm:.4}, K {plain:.4}"
+        );
+        assert!(rhythm.abs() < 0.1, "seed {seed}: the rhythm's gain is {rhythm:.4} from the best");
+        assert!(rhythm < plain - 0.1, "seed {seed}: {rhythm:.4} against K's {plain:.4}");
+    }
+}
+
+#[test]
+fn measuring_every_frame_is_the_plain_estimator_and_zero_is_an_error() {
+    let mut rg = rng(43);
+    let sys = random_stable_system(3, 4, 2, SIGMA, SIGMA, &mut rg);
+    let (u, y) = generate(&sys, 5_000, &mut rg);
+    let model = identify(&io(&u, &y), &SearchParams::default()).expect("identify").model;
+    let (mut a, mut b) = (model.estimator(), model.estimator_measuring_every(1).expect("every 1"));
+    for t in 0..200 {
+        let ut = [u[(t, 0)], u[(t, 1)]];
+        let yt: Vec<f64> = (0..4).map(|j| y[(t, j)]).collect();
+        assert_eq!(a.push(&ut, &yt).expect("push"), b.push(&ut, &yt).expect("push"));
+    }
+    let err = model.estimator_measuring_every(0).expect_err("every = 0");
+    assert!(matches!(err, Error::InvalidParameter { name: "every", .. }), "{err}");
+}

@@ -346,7 +346,8 @@ pub struct LearnConfig {
     pub state_dims: ObjectStateDims,
     /// The learner decides every `action_repeat` steps and holds its action in between (≥ 1).
     /// One camera frame moves the image by a fraction of a pixel, so a decision per frame gives
-    /// Q-learning differences it cannot resolve; the estimator still sees every frame. Default
+    /// Q-learning differences it cannot resolve (what the CVA estimators measure in between:
+    /// [`LearnConfig::estimator_frames`]). Default
     /// 3 (seeds 1–10, 3000 episodes, current / CVA, %): shooting (8 × 6 tiles) 81.6 / 88.3,
     /// against 82.5 / 88.6 with 2 and 84.4 / 88.0 with 4 (and 4500 episodes); passing
     /// 66.7 / 75.4, against 65.8 / 73.9 with 4 and 65.3 / 73.0 with 6.
@@ -371,6 +372,14 @@ pub struct LearnConfig {
     /// view while the passer turns to the ball (30 or 150 steps gave 63 %); with the default
     /// Sarsa(λ 0.9) and 3 states the gain is 1.3 points (seeds 1–20: 71.0 against 69.7 %).
     pub coast_steps: u32,
+    /// Which camera frames a CVA estimator measures: only those the learner decides at (the
+    /// default, [`EstimatorFrames::Decisions`]: the frames the current features see), the
+    /// Kalman time update alone between them with the gain of that rhythm, or every one
+    /// ([`EstimatorFrames::Every`], the paper's: its past window is of consecutive frames). The
+    /// other state kinds ignore it. Tuning seeds 101–120, CVA states, decisions / every (%):
+    /// default shooting 82.7 / 84.7, passing 79.4 / 76.9; anticipation shooting 62.0 / 62.4,
+    /// passing 77.0 / 77.0 (level on average, +0.03), for two thirds of a run's time.
+    pub estimator_frames: EstimatorFrames,
     /// Both state kinds hold an object's last seen block through up to this many consecutive
     /// steps out of view (see [`StateBuilder::holding`]): memory without a model, an ablation of
     /// `coast_steps`, which takes precedence for CVA states. 0 (the default) holds nothing.
@@ -407,6 +416,24 @@ pub enum TruthView {
     /// until the object comes back: perfect current features with a perfect memory. Never
     /// seen since the episode began, it is zeros with the flag 0.
     Held,
+}
+
+/// Which camera frames a CVA estimator measures ([`LearnConfig::estimator_frames`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EstimatorFrames {
+    /// Every frame: the learner looks at every step, whether it decides there or not (the
+    /// paper's reading).
+    Every,
+    /// Only the frames the learner decides at (every [`LearnConfig::action_repeat`] steps, an
+    /// episode's last, and each frame while an estimator starts, [`StateBuilder::starting`]):
+    /// between them each estimator makes the Kalman time update alone ([`StateBuilder::skip`]),
+    /// and at them it corrects with the steady-state gain of that rhythm
+    /// ([`cvasoccer_core::model::StateSpaceModel::estimator_measuring_every`]; the every-frame
+    /// gain K, measuring one frame in three, lets the estimate drift off or diverge). The
+    /// learner then sees the images the current features see, at their camera cost.
+    #[default]
+    Decisions,
 }
 
 /// The number of leading CVA states the learner takes of each object's model
@@ -608,6 +635,7 @@ impl Default for LearnConfig {
             max_hold: 30,
             eval_epsilon: 0.0,
             coast_steps: 60,
+            estimator_frames: EstimatorFrames::Decisions,
             hold_steps: 0,
             truth_view: TruthViews::default(),
             select_every: 0,
@@ -679,8 +707,9 @@ impl RunConfig {
 
     /// The paper's recipe end to end: its lag rule, the literal CVA with the lag search's own
     /// past, the window estimator, one-step Watkins Q-learning (λ = 0, traces cut), every one
-    /// of the n* states of each model, and no coasting (an object out of view restarts its
-    /// estimator). The rest (exploration, quantiser, training length) as the defaults.
+    /// of the n* states of each model, no coasting (an object out of view restarts its
+    /// estimator), and every frame measured. The rest (exploration, quantiser, training length)
+    /// as the defaults.
     #[must_use]
     pub fn paper() -> Self {
         let mut c = Self { search: SearchParams::paper(), ..Self::default() };
@@ -689,6 +718,7 @@ impl RunConfig {
         c.learn.q.cut_traces = true;
         c.learn.max_state_dims = 1000;
         c.learn.coast_steps = 0;
+        c.learn.estimator_frames = EstimatorFrames::Every;
         c
     }
 

@@ -168,11 +168,14 @@ fn episode(
             let t = env.step_unseen(action)?;
             touched |= t.events.ball_touched[me];
             reward += t.reward;
-            if !(used || t.outcome.is_some()) && looks != Looks::EveryStep {
-                continue;
-            }
-            if looks != Looks::Never {
+            let measure =
+                used || t.outcome.is_some() || builder.measures_every_step() || builder.starting();
+            if looks == Looks::EveryStep || (measure && looks != Looks::Never) {
                 env.look()?;
+            }
+            if !measure {
+                builder.skip(&action.input())?;
+                continue;
             }
             let now =
                 builder.push_with_truth(&action.input(), env.features(), &env.true_state(me))?;

@@ -128,21 +128,27 @@ impl std::fmt::Debug for Trained {
     }
 }
 
-/// The state builder a run of `state` on `task` learns with: its models, dimensions, coasting
-/// and holding as `config.learn` sets them for that state kind.
-#[must_use]
+/// The state builder a run of `state` on `task` learns with: its models, dimensions, coasting,
+/// holding and measured frames as `config.learn` sets them for that state kind.
+///
+/// # Errors
+/// As [`StateBuilder::measuring_at_decisions`].
 pub fn run_builder(
     config: &RunConfig,
     task: TaskKind,
     state: StateKind,
     models: &ObjectModels,
-) -> StateBuilder {
+) -> Result<StateBuilder> {
     let learn = config.learn.for_state(state);
     let builder = StateBuilder::new(state, task, models, learn.max_state_dims, learn.coast_steps)
         .coasting(learn.coast_steps)
         .viewing_truth(learn.truth_view)
         .with_object_dims(learn.state_dims);
-    if learn.hold_steps > 0 { builder.holding(learn.hold_steps) } else { builder }
+    let builder = if learn.hold_steps > 0 { builder.holding(learn.hold_steps) } else { builder };
+    match learn.estimator_frames {
+        EstimatorFrames::Every => Ok(builder),
+        EstimatorFrames::Decisions => builder.measuring_at_decisions(learn.action_repeat),
+    }
 }
 
 /// Trains a learner of `state` on `task` from an existing exploration log and models.
@@ -156,7 +162,7 @@ pub fn train_learner(
     cancel: Option<&AtomicBool>,
 ) -> Result<Trained> {
     let learn = &config.learn.for_state(state);
-    let mut builder = run_builder(config, task, state, models);
+    let mut builder = run_builder(config, task, state, models)?;
     let rows = builder.replay(log)?;
     let (mut learner, key) = fit_learner(learn, task, &rows, &builder.blocks(), seed)?;
     let decisions = decisions(&config.learn, key.as_deref());

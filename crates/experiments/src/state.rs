@@ -15,6 +15,8 @@ pub struct StateBuilder {
     kind: StateKind,
     objects: Vec<Object>,
     estimators: Vec<StateEstimator>,
+    /// [`StateKind::Cva`]: the model of each object (its estimator's source).
+    models: Vec<StateSpaceModel>,
     max_dims: usize,
     /// Longest run of missing observations an estimator coasts through (0: reset at once).
     coast_steps: u32,
@@ -33,6 +35,9 @@ pub struct StateBuilder {
     object_dims: ObjectStateDims,
     /// Look at every step, needed or not ([`StateBuilder::looking_every_step`]).
     look_always: bool,
+    /// [`StateKind::Cva`]: the estimators measure only the frames the learner decides at, one
+    /// in this many ([`StateBuilder::measuring_at_decisions`]); `None`: every frame.
+    decision_repeat: Option<u32>,
     y: Vec<f64>,
     out: Vec<f64>,
 }
@@ -117,12 +122,14 @@ impl StateBuilder {
     /// The paper's method: the leading `max_dims` CVA states of every identified object.
     #[must_use]
     pub fn cva(models: &ObjectModels, max_dims: usize) -> Self {
-        Self::with(
+        let mut b = Self::with(
             StateKind::Cva,
             models.models.iter().map(|(o, _)| *o).collect(),
             models.models.iter().map(|(_, id)| id.model.estimator()).collect(),
             max_dims.max(1),
-        )
+        );
+        b.models = models.models.iter().map(|(_, id)| id.model.clone()).collect();
+        b
     }
 
     /// CVA states from a model per object, in the order given (for models identified or
@@ -143,12 +150,14 @@ impl StateBuilder {
                 });
             }
         }
-        Ok(Self::with(
+        let mut b = Self::with(
             StateKind::Cva,
             objects.iter().map(|(o, _)| *o).collect(),
             objects.iter().map(|(_, m)| m.estimator()).collect(),
             max_dims.max(1),
-        ))
+        );
+        b.models = objects.iter().map(|(_, m)| (*m).clone()).collect();
+        Ok(b)
     }
 
     fn with(
@@ -162,6 +171,7 @@ impl StateBuilder {
             kind,
             objects,
             estimators,
+            models: Vec::new(),
             max_dims,
             coast_steps: 0,
             hold_steps: 0,
@@ -171,6 +181,7 @@ impl StateBuilder {
             truth_view: TruthViews::default(),
             object_dims: ObjectStateDims::default(),
             look_always: false,
+            decision_repeat: None,
             y: Vec::with_capacity(GOAL_DIM),
             out: Vec::new(),
         };
@@ -290,9 +301,19 @@ impl StateBuilder {
     /// At which steps this builder needs the learner's features ([`Looks`]).
     #[must_use]
     pub fn looks(&self) -> Looks {
-        if self.look_always {
-            return Looks::EveryStep;
-        }
+        if self.look_always { Looks::EveryStep } else { self.needs() }
+    }
+
+    /// Whether every step is to be pushed (the vector carries the past of every frame): else
+    /// only the steps whose vector is used, and those [`StateBuilder::starting`] asks for, the
+    /// others [`StateBuilder::skip`]ped. [`StateBuilder::looking_every_step`] does not change it.
+    #[must_use]
+    pub fn measures_every_step(&self) -> bool {
+        self.needs() == Looks::EveryStep
+    }
+
+    /// The steps this builder needs features at, [`StateBuilder::looking_every_step`] aside.
+    fn needs(&self) -> Looks {
         match self.kind {
             StateKind::Current | StateKind::CurrentFull if self.hold_steps == 0 => Looks::WhenUsed,
             StateKind::Truth => {
@@ -305,12 +326,87 @@ impl StateBuilder {
                     Looks::WhenUsed
                 }
             }
+            StateKind::Cva if self.decision_repeat.is_some() => Looks::WhenUsed,
             _ => Looks::EveryStep,
         }
     }
 
+    /// [`StateKind::Cva`]: the estimators measure only the frames the learner decides at, every
+    /// `repeat` steps ([`crate::EstimatorFrames::Decisions`]); the caller pushes those and
+    /// [`StateBuilder::skip`]s the others, and [`StateBuilder::looks`] says
+    /// [`Looks::WhenUsed`]. [`StateBuilder::replay`] measures one step in `repeat` of each
+    /// logged episode, from its first. The other kinds ignore it (their vectors do not depend
+    /// on unmeasured frames, or they need every one).
+    ///
+    /// Each Kalman estimator's gain at the measured frames becomes the steady-state gain of
+    /// that rhythm ([`StateSpaceModel::estimator_measuring_every`]).
+    ///
+    /// # Errors
+    /// As [`StateSpaceModel::estimator_measuring_every`]: a model without a stabilising gain
+    /// for the rhythm.
+    pub fn measuring_at_decisions(mut self, repeat: u32) -> Result<Self> {
+        if self.kind == StateKind::Cva {
+            let every = repeat.max(1);
+            self.estimators = self
+                .models
+                .iter()
+                .map(|m| m.estimator_measuring_every(every as usize))
+                .collect::<std::result::Result<_, _>>()?;
+            self.decision_repeat = Some(every);
+        }
+        Ok(self)
+    }
+
+    /// With [`StateBuilder::measuring_at_decisions`]: whether some object's estimator is
+    /// starting (its object was in view at the last measured frame, but the estimator has not
+    /// yet had the l samples its start needs), so that the next frame is to be measured even if
+    /// the learner does not decide there. False for the other kinds and every frame.
+    #[must_use]
+    pub fn starting(&self) -> bool {
+        if self.decision_repeat.is_none() {
+            return false;
+        }
+        let mut at = 0;
+        for k in 0..self.objects.len() {
+            let d = self.block_dim(k);
+            if FlagKind::of(self.out[at + d]) == FlagKind::Seen && !self.estimators[k].is_ready() {
+                return true;
+            }
+            at += d + 1;
+        }
+        false
+    }
+
+    /// A step the learner did not look at, `u` the command that led to it: each CVA estimator
+    /// of an object not lost makes the time update alone ([`StateEstimator::coast`]), the
+    /// object's flag stays what the last measured frame made it, and an object out of view
+    /// then counts the step as one more out of view (its coasting and holding are limited in
+    /// steps). A lost object's estimator stays restarted. For the other kinds nothing changes.
+    ///
+    /// # Errors
+    /// As [`StateEstimator::coast`].
+    pub fn skip(&mut self, u: &[f64; 2]) -> Result<()> {
+        if self.kind != StateKind::Cva {
+            return Ok(());
+        }
+        let mut at = 0;
+        for k in 0..self.objects.len() {
+            let d = self.block_dim(k);
+            if FlagKind::of(self.out[at + d]) != FlagKind::Lost {
+                let mu = self.estimators[k].coast(u)?;
+                self.out[at..at + d].copy_from_slice(&mu[..d]);
+                if self.unseen[k] > 0 {
+                    self.unseen[k] = self.unseen[k].saturating_add(1);
+                }
+            }
+            at += d + 1;
+        }
+        Ok(())
+    }
+
     /// The same builder, asking for the learner's features at every step ([`Looks::EveryStep`])
-    /// even when it needs them at fewer: the same vectors at the full camera cost.
+    /// even when it needs them at fewer: the same vectors at the full camera cost (it still
+    /// measures only the steps it did, [`StateBuilder::measures_every_step`]).
     #[must_use]
     pub fn looking_every_step(mut self) -> Self {
         self.look_always = true;
@@ -475,13 +571,19 @@ impl StateBuilder {
         &self.out
     }
 
-    /// Replays the exploration log and returns every vector built (the quantiser's fitting data).
+    /// Replays the exploration log and returns every vector built (the quantiser's fitting data):
+    /// one per step, or with [`StateBuilder::measuring_at_decisions`] one per measured step.
     pub fn replay(&mut self, log: &ExplorationLog) -> Result<Vec<Vec<f64>>> {
         let mut rows = Vec::with_capacity(log.n_steps());
+        let every = self.decision_repeat.unwrap_or(1) as usize;
         for episode in &log.episodes {
             self.reset();
-            for step in episode {
-                rows.push(self.observe(&step.u, &step.features, step.truth.as_ref())?.to_vec());
+            for (i, step) in episode.iter().enumerate() {
+                if i % every == 0 || self.starting() {
+                    rows.push(self.observe(&step.u, &step.features, step.truth.as_ref())?.to_vec());
+                } else {
+                    self.skip(&step.u)?;
+                }
             }
         }
         Ok(rows)

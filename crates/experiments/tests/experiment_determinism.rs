@@ -231,7 +231,8 @@ fn selection_keeps_the_best_checked_policy() {
 
 /// A learner whose vector needs only the steps it decides at looks only then (its camera renders
 /// a third of the frames at `action_repeat` 3), and learns and scores bit for bit what the same
-/// learner looking at every step does; a builder with memory looks at every step.
+/// learner looking at every step does; a builder with memory looks at every step, unless its
+/// estimators measure only the decision frames.
 #[test]
 fn looking_only_when_the_vector_is_used_changes_nothing() {
     use cvasoccer_sim::task::Task;
@@ -250,6 +251,13 @@ fn looking_only_when_the_vector_is_used_changes_nothing() {
             (StateBuilder::new(StateKind::CurrentFull, task, &models, 4, 0), Looks::WhenUsed),
             (StateBuilder::new(StateKind::Memory, task, &models, 4, 30), Looks::EveryStep),
             (StateBuilder::new(StateKind::Cva, task, &models, 4, 0), Looks::EveryStep),
+            (
+                StateBuilder::new(StateKind::Cva, task, &models, 4, 0)
+                    .coasting(60)
+                    .measuring_at_decisions(cfg.learn.action_repeat)
+                    .unwrap(),
+                Looks::WhenUsed,
+            ),
             (StateBuilder::new(StateKind::Truth, task, &models, 4, 0), Looks::Never),
         ];
         for (builder, looks) in kinds {

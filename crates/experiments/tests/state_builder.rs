@@ -331,3 +331,66 @@ fn an_object_may_keep_its_own_number_of_cva_states() {
     let err = cfg.validate().unwrap_err().to_string();
     assert!(err.contains("learn.state_dims") && err.contains("goal"), "{err}");
 }
+
+/// CVA estimators measuring only every third frame (the decision frames), with the gain of that
+/// rhythm, stay closer to the every-frame states at the measured frames than the same
+/// estimators with the every-frame gain K; the flags are the measured frames' own, held between
+/// them; while an estimator starts, every frame is measured; replaying the log gives one row per
+/// measured frame.
+#[test]
+fn estimators_measuring_the_decision_frames_follow_the_every_frame_states() {
+    let mut cfg = RunConfig::default();
+    cfg.explore.episodes = 40;
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 3).unwrap();
+    let new = || StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4, 0).coasting(60);
+    let mut every = new();
+    let mut rhythm = new().measuring_at_decisions(3).unwrap();
+    let mut plain = new();
+    assert!(every.measures_every_step() && !rhythm.measures_every_step());
+    let blocks = every.blocks();
+    let flags: Vec<usize> = blocks.iter().map(|&(s, l)| s + l - 1).collect();
+    let (mut rhythm_err, mut plain_err, mut compared, mut measured, mut started) =
+        (0.0, 0.0, 0, 0, 0);
+    for episode in &log.episodes {
+        every.reset();
+        rhythm.reset();
+        plain.reset();
+        for (t, step) in episode.iter().enumerate() {
+            let truth = every.push(&step.u, &step.features).unwrap().to_vec();
+            let starting = rhythm.starting();
+            if t % 3 == 0 || starting {
+                started += usize::from(t % 3 != 0);
+                measured += 1;
+                let x = rhythm.push(&step.u, &step.features).unwrap().to_vec();
+                let y = plain.push(&step.u, &step.features).unwrap().to_vec();
+                for &f in &flags {
+                    assert_eq!(x[f] == FLAG_SEEN, truth[f] == FLAG_SEEN, "a measured frame's flag");
+                }
+                if t % 3 == 0 && t >= 30 {
+                    for &(s, l) in &blocks {
+                        if truth[s + l - 1] == FLAG_SEEN {
+                            rhythm_err += norm(&x[s..s + l - 1], &truth[s..s + l - 1]);
+                            plain_err += norm(&y[s..s + l - 1], &truth[s..s + l - 1]);
+                            compared += 1;
+                        }
+                    }
+                }
+            } else {
+                let before: Vec<f64> = flags.iter().map(|&f| rhythm.last()[f]).collect();
+                rhythm.skip(&step.u).unwrap();
+                plain.skip(&step.u).unwrap();
+                let after: Vec<f64> = flags.iter().map(|&f| rhythm.last()[f]).collect();
+                assert_eq!(before, after, "a skipped frame keeps the flags");
+            }
+        }
+    }
+    let (r, p) = (rhythm_err / compared as f64, plain_err / compared as f64);
+    println!(
+        "{compared} blocks: distance to the every-frame states, rhythm's gain {r:.4}, K {p:.4}; {started} start frames measured"
+    );
+    assert!(compared > 1000, "{compared} blocks compared");
+    assert!(started > 0, "no estimator start was measured frame by frame");
+    assert!(r < 0.8 * p, "the rhythm's gain {r:.4} against K's {p:.4}");
+    let rows = new().measuring_at_decisions(3).unwrap().replay(&log).unwrap();
+    assert_eq!(rows.len(), measured, "one replayed row per measured frame");
+}

@@ -402,9 +402,11 @@ pub fn run_exploration<'py>(
     let (log, models, rows) = detached(py, || {
         let (log, models) = explore_and_identify(&config, kind, seed).map_err(sim_err)?;
         let rows = match state {
-            Some(state) => {
-                Some(run_builder(&config, kind, state, &models).replay(&log).map_err(sim_err)?)
-            }
+            Some(state) => Some(
+                run_builder(&config, kind, state, &models)
+                    .and_then(|mut b| b.replay(&log))
+                    .map_err(sim_err)?,
+            ),
             None => None,
         };
         Ok((log, models, rows))

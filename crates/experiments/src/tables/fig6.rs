@@ -174,16 +174,24 @@ impl Player {
 
     /// Observes, and returns the action for this step (a new decision every `repeat` steps).
     fn act(&mut self, task: &Task, repeat: u32, rng: &mut ChaCha8Rng) -> Result<Action> {
-        let x = self.trained.builder.push_with_truth(
-            &self.action.input(),
-            task.features_of(self.robot),
-            &task.true_state(self.robot),
-        )?;
-        if self.held == 0 {
-            let learner: &dyn Learner = self.trained.learner.as_ref();
-            let a = greedy_action(learner, x, rng)?;
-            self.action = Action::from_index(a).unwrap_or(Action::Stop);
-            self.held = repeat.max(1);
+        let builder = &mut self.trained.builder;
+        let measure = self.held == 0 || builder.measures_every_step() || builder.starting();
+        if measure {
+            let x = builder.push_with_truth(
+                &self.action.input(),
+                task.features_of(self.robot),
+                &task.true_state(self.robot),
+            )?;
+            if self.held == 0 {
+                let learner: &dyn Learner = self.trained.learner.as_ref();
+                let a = greedy_action(learner, x, rng)?;
+                self.action = Action::from_index(a).unwrap_or(Action::Stop);
+                self.held = repeat.max(1);
+            }
+        } else {
+            // A frame between decisions, which a builder that does not look at every step
+            // does not measure (as in training).
+            builder.skip(&self.action.input())?;
         }
         self.held -= 1;
         Ok(self.action)
