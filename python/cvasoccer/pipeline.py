@@ -51,6 +51,7 @@ __all__ = [
     "FLAG_SEEN",
     "StateBuilder",
     "default_coast_steps",
+    "default_measure_every",
     "explore",
     "exploration_seed",
     "identify_objects",
@@ -305,6 +306,14 @@ def default_coast_steps() -> int:
     return int(_learn_defaults()["coast_steps"])
 
 
+def default_measure_every() -> int:
+    """One frame in how many the experiments' CVA estimators measure: ``learn.action_repeat``
+    with ``learn.estimator_frames = "decisions"`` (the default: the frames the learner decides
+    at), 1 with ``"every"``."""
+    learn = _learn_defaults()
+    return int(learn["action_repeat"]) if learn["estimator_frames"] == "decisions" else 1
+
+
 def default_max_state_dims() -> int:
     """The experiments' default ``learn.max_state_dims``."""
     return int(_learn_defaults()["max_state_dims"])
@@ -323,6 +332,12 @@ class StateBuilder:
     memory without a model: through up to that many missing steps, once coasting has ended,
     the last state seen is held (flag 0.5).
 
+    ``measure_every`` (``None``: :func:`default_measure_every`, the experiments' 3) is the
+    rhythm of the frames the caller measures: :meth:`push` one frame in that many (and every
+    frame while :attr:`starting`), :meth:`skip` the others; each Kalman estimator then corrects
+    with the steady-state gain of that rhythm. A caller that measures every frame (the
+    Gymnasium environments) passes 1.
+
     The vectors are built by the native state builder the experiments use, so they are the
     ones the experiments' learner sees. :meth:`StateBuilder.current` gives the baseline's
     vectors (current features) the same way.
@@ -335,6 +350,7 @@ class StateBuilder:
         max_state_dims: int | Literal["all"] | None = None,
         coast_steps: int | None = None,
         hold_steps: int = 0,
+        measure_every: int | None = None,
     ) -> None:
         dims: int | None
         if max_state_dims is None:
@@ -349,13 +365,20 @@ class StateBuilder:
             coast_steps = default_coast_steps()
         self.coast_steps: int = _steps("coast_steps", coast_steps, none_ok=True)
         self.hold_steps: int = _steps("hold_steps", hold_steps)
+        if measure_every is None:
+            measure_every = default_measure_every()
+        if _steps("measure_every", measure_every, none_ok=True) < 1:
+            raise InvalidInputError(f"measure_every must be an integer >= 1 or None, got {measure_every!r}")
+        self.measure_every: int = int(measure_every)
         self.objects = tuple(objects)
         missing = [o for o in self.objects if o not in models]
         if missing:
             raise InvalidInputError(f"no model for {missing}; models has {sorted(models)}")
         native = [models[o]._native for o in self.objects]
         self._set_native(
-            _cvasoccer.StateBuilder("cva", _object_names(self.objects), native, dims, self.coast_steps, self.hold_steps)
+            _cvasoccer.StateBuilder(
+                "cva", _object_names(self.objects), native, dims, self.coast_steps, self.hold_steps, self.measure_every
+            )
         )
 
     @classmethod
@@ -367,6 +390,7 @@ class StateBuilder:
         tracker = cls.__new__(cls)
         tracker.coast_steps = 0
         tracker.hold_steps = _steps("hold_steps", hold_steps)
+        tracker.measure_every = 1
         tracker.objects = tuple(objects)
         tracker._set_native(_cvasoccer.StateBuilder("current", _object_names(tracker.objects), [], None, 0, tracker.hold_steps))
         return tracker
@@ -394,6 +418,17 @@ class StateBuilder:
         u64 = np.asarray(u, dtype=np.float64)
         f32 = np.asarray(features, dtype=np.float32)
         return self._native.push(u64, f32).astype(np.float32)
+
+    def skip(self, u: npt.NDArray[np.float64]) -> npt.NDArray[np.float32]:
+        """A frame not measured, ``u`` the input that led to it: each estimator makes the time
+        update alone and the flags stay (see ``measure_every``). Returns the state after it."""
+        return self._native.skip(np.asarray(u, dtype=np.float64)).astype(np.float32)
+
+    @property
+    def starting(self) -> bool:
+        """Whether the next frame is to be measured although it is not one of the rhythm's (an
+        estimator is starting); always false with ``measure_every`` 1."""
+        return bool(self._native.starting)
 
 
 def _steps(name: str, value: Any, *, none_ok: bool = False) -> int:

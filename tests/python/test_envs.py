@@ -332,6 +332,34 @@ def test_tracker_takes_the_experiments_coasting_default_and_checks_it(
             StateBuilder(OBJECTS["shoot"], models["shoot"], coast_steps=bad)  # type: ignore[arg-type]
 
 
+def test_tracker_takes_the_experiments_measuring_rhythm_and_checks_it(
+    models: dict[str, dict[str, cvasoccer.Model]],
+) -> None:
+    learn = cvasoccer.experiments.default_run_config()["learn"]
+    assert learn["estimator_frames"] == "decisions"
+    assert StateBuilder(OBJECTS["shoot"], models["shoot"]).measure_every == learn["action_repeat"]
+    every = StateBuilder(OBJECTS["shoot"], models["shoot"], measure_every=1)
+    assert every.measure_every == 1 and not every.starting
+    for bad in (0, -1, 2.5, True, "3"):
+        with pytest.raises(cvasoccer.InvalidInputError, match="measure_every"):
+            StateBuilder(OBJECTS["shoot"], models["shoot"], measure_every=bad)  # type: ignore[arg-type]
+    # A skipped frame moves a seen object's state on without changing the flags.
+    log = explore("shoot", episodes=3, seed=1)
+    rhythm = StateBuilder(OBJECTS["shoot"], models["shoot"], coast_steps=60)
+    flags = [a + n - 1 for a, n in rhythm._native.blocks]  # noqa: SLF001
+    moved = 0
+    for u, f in zip(log.u, log.features, strict=True):
+        rhythm.reset()
+        for t in range(len(u) - 1):
+            x = rhythm.push(u[t], f[t])
+            y = rhythm.skip(u[t + 1])
+            np.testing.assert_array_equal(x[flags], y[flags])
+            moved += int(x[flags[0]] == 1.0 and not np.array_equal(x, y))
+    assert moved > 10
+    with pytest.raises(cvasoccer.ShapeError, match="u must have 2 values"):
+        rhythm.skip(np.zeros(3))
+
+
 def test_tracker_holds_the_last_seen_state_and_checks_its_input(
     models: dict[str, dict[str, cvasoccer.Model]],
 ) -> None:

@@ -17,7 +17,8 @@ def native_spellings(config: dict[str, Any]) -> set[str]:
     """The snake_case variant names the native parser lists when ``config`` names none."""
     with pytest.raises(cvasoccer.ConfigError, match="unknown variant `zzz`") as e:
         ex.check_config(config)
-    listed = re.findall(r"`([A-Za-z_]+)`", str(e.value).split("expected one of", 1)[1])
+    # serde lists many variants as "expected one of `a`, `b`, ...", two as "expected `a` or `b`".
+    listed = re.findall(r"`([A-Za-z_]+)`", re.split(r"expected (?:one of )?", str(e.value), maxsplit=1)[1])
     return {name for name in listed if name == name.lower()}
 
 

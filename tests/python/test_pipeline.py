@@ -46,14 +46,24 @@ def test_python_pipeline_gives_the_runs_log_models_and_states(task: Task) -> Non
         np.testing.assert_array_equal(mine.A, theirs.A)
         np.testing.assert_array_equal(mine.K, theirs.K)
 
-    # The same state vectors: StateBuilder at its defaults is the run's CVA builder.
+    # The same state vectors: StateBuilder at its defaults is the run's CVA builder, which
+    # measures one frame in measure_every (and each frame while an estimator starts).
     builder = pl.StateBuilder(pl.OBJECTS[task], models)
+    assert builder.measure_every == pl.default_measure_every() == 3
     rows: list[npt.NDArray[np.float32]] = []
+    starts = 0
     for u, f in zip(log.u, log.features, strict=True):
         builder.reset()
-        rows.extend(builder.push(u[t], f[t]) for t in range(len(u)))
+        for t in range(len(u)):
+            if t % builder.measure_every == 0 or builder.starting:
+                starts += t % builder.measure_every != 0
+                rows.append(builder.push(u[t], f[t]))
+            else:
+                builder.skip(u[t])
+    assert starts > 0
     assert run.states is not None
-    assert run.states.shape == (log.n_steps, builder.dim)
+    assert run.states.shape == (len(rows), builder.dim)
+    assert len(rows) < log.n_steps
     np.testing.assert_array_equal(np.asarray(rows), run.states.astype(np.float32))
     # Coasting and flags were exercised: some step is out of view with a predicted state.
     flags = run.states[:, [a + n - 1 for a, n in _blocks(builder)]]

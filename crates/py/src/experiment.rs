@@ -185,7 +185,7 @@ pub struct StateBuilder {
 #[pymethods]
 impl StateBuilder {
     #[new]
-    #[pyo3(signature = (state, objects, models, max_state_dims=None, coast_steps=0, hold_steps=0))]
+    #[pyo3(signature = (state, objects, models, max_state_dims=None, coast_steps=0, hold_steps=0, measure_every=1))]
     fn new(
         state: &str,
         objects: Vec<String>,
@@ -193,7 +193,11 @@ impl StateBuilder {
         max_state_dims: Option<usize>,
         coast_steps: u32,
         hold_steps: u32,
+        measure_every: u32,
     ) -> PyResult<Self> {
+        if measure_every == 0 {
+            return Err(value_err("measure_every must be >= 1, got 0".into()));
+        }
         let objects = objects.iter().map(|o| parse_object(o)).collect::<PyResult<Vec<_>>>()?;
         let dims = max_state_dims.unwrap_or(usize::MAX);
         if dims == 0 {
@@ -237,7 +241,39 @@ impl StateBuilder {
                 SimStateBuilder::cva_with(&given, dims).map_err(sim_err)?
             }
         };
-        Ok(Self { inner: inner.coasting(coast_steps).holding(hold_steps) })
+        let inner = inner.coasting(coast_steps).holding(hold_steps);
+        let inner = if measure_every > 1 {
+            guard(|| inner.measuring_at_decisions(measure_every).map_err(sim_err))?
+        } else {
+            inner
+        };
+        Ok(Self { inner })
+    }
+
+    /// A frame not measured (one between decisions, `u` the input that led to it): the CVA
+    /// estimators make the time update alone, the flags stay (nothing changes for the other
+    /// kinds). Returns the vector after it.
+    fn skip<'py>(
+        &mut self,
+        py: Python<'py>,
+        u: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let u: [f64; 2] =
+            u.as_array().iter().copied().collect::<Vec<_>>().try_into().map_err(
+                |v: Vec<f64>| shape_err(format!("u must have 2 values, got {}", v.len())),
+            )?;
+        let out = guard(|| {
+            self.inner.skip(&u).map_err(sim_err)?;
+            Ok(self.inner.last().to_vec())
+        })?;
+        Ok(out.into_pyarray(py))
+    }
+
+    /// Whether the next frame is to be measured although no decision falls on it (an
+    /// estimator is starting); always false when every frame is measured.
+    #[getter]
+    fn starting(&self) -> bool {
+        self.inner.starting()
     }
 
     /// The vector after observing `features` (the 23 image features), with `u` = (v, φ) the
