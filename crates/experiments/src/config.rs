@@ -431,7 +431,9 @@ pub enum EstimatorFrames {
     /// and at them it corrects with the steady-state gain of that rhythm
     /// ([`cvasoccer_core::model::StateSpaceModel::estimator_measuring_every`]; the every-frame
     /// gain K, measuring one frame in three, lets the estimate drift off or diverge). The
-    /// learner then sees the images the current features see, at their camera cost.
+    /// learner then sees the images the current features see, at their camera cost. With
+    /// [`LearnConfig::hold_until_state_changes`] every frame after a hold's first
+    /// `action_repeat` is a possible decision, and every frame is measured.
     #[default]
     Decisions,
 }

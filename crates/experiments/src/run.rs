@@ -145,9 +145,13 @@ pub fn run_builder(
         .viewing_truth(learn.truth_view)
         .with_object_dims(learn.state_dims);
     let builder = if learn.hold_steps > 0 { builder.holding(learn.hold_steps) } else { builder };
+    // Holding until the state changes looks at every frame after the first `action_repeat`
+    // of a hold, each a possible decision: those runs measure every frame.
     match learn.estimator_frames {
-        EstimatorFrames::Every => Ok(builder),
-        EstimatorFrames::Decisions => builder.measuring_at_decisions(learn.action_repeat),
+        EstimatorFrames::Decisions if !learn.hold_until_state_changes => {
+            builder.measuring_at_decisions(learn.action_repeat)
+        }
+        _ => Ok(builder),
     }
 }
 
