@@ -597,6 +597,18 @@ pub(crate) fn table2_settings(run: &RunConfig) -> String {
     } else {
         s.push_str("Out of view, an object is lost at once (zeros, flag 0; the paper's reading). ");
     }
+    if l.estimator_frames == crate::EstimatorFrames::Decisions && !l.hold_until_state_changes {
+        let _ = write!(
+            s,
+            "The CVA estimators measure the frames the learner decides at (one in {}, and each \
+             frame while an estimator starts: `estimator_frames` \"decisions\"), the images the \
+             current features see, with the Kalman gain of that rhythm; between them the time \
+             update alone. ",
+            l.action_repeat
+        );
+    } else {
+        s.push_str("The CVA estimators measure every camera frame. ");
+    }
     if l.hold_steps > 0 {
         let _ = write!(
             s,
