@@ -378,10 +378,12 @@ impl StateBuilder {
     }
 
     /// A step the learner did not look at, `u` the command that led to it: each CVA estimator
-    /// of an object not lost makes the time update alone ([`StateEstimator::coast`]), the
-    /// object's flag stays what the last measured frame made it, and an object out of view
-    /// then counts the step as one more out of view (its coasting and holding are limited in
-    /// steps). A lost object's estimator stays restarted. For the other kinds nothing changes.
+    /// that is tracking its object (in view or coasting) makes the time update alone
+    /// ([`StateEstimator::coast`]), every object's flag stays what the last measured frame
+    /// made it, and an object out of view then counts the step as one more out of view (its
+    /// coasting and holding are limited in steps). A restarted estimator (a lost or held
+    /// object) stays restarted, and a held block stays held. For the other kinds nothing
+    /// changes.
     ///
     /// # Errors
     /// As [`StateEstimator::coast`].
@@ -392,12 +394,14 @@ impl StateBuilder {
         let mut at = 0;
         for k in 0..self.objects.len() {
             let d = self.block_dim(k);
-            if FlagKind::of(self.out[at + d]) != FlagKind::Lost {
+            if self.unseen[k] > 0 {
+                self.unseen[k] = self.unseen[k].saturating_add(1);
+            }
+            // A ready estimator is tracking (in view, or coasting); one that is not has been
+            // restarted (a lost or held object) and starts again from the next measurement.
+            if self.estimators[k].is_ready() {
                 let mu = self.estimators[k].coast(u)?;
                 self.out[at..at + d].copy_from_slice(&mu[..d]);
-                if self.unseen[k] > 0 {
-                    self.unseen[k] = self.unseen[k].saturating_add(1);
-                }
             }
             at += d + 1;
         }

@@ -394,3 +394,57 @@ fn estimators_measuring_the_decision_frames_follow_the_every_frame_states() {
     let rows = new().measuring_at_decisions(3).unwrap().replay(&log).unwrap();
     assert_eq!(rows.len(), measured, "one replayed row per measured frame");
 }
+
+/// Measuring the decision frames, an object held after its coasting ended keeps its held block
+/// through the skipped frames, and its restarted estimator is not moved by them: when the
+/// object comes back, its estimator starts as a fresh one does.
+#[test]
+fn skipped_frames_keep_a_held_block_and_a_restarted_estimator() {
+    let mut cfg = RunConfig::default();
+    cfg.explore.episodes = 40;
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 3).unwrap();
+    let new = || {
+        StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4, 0)
+            .coasting(2)
+            .holding(100)
+            .measuring_at_decisions(3)
+            .unwrap()
+    };
+    let (start, len) = new().blocks()[1];
+    let flag = start + len - 1;
+    let (mut held_skips, mut restarts) = (0, 0);
+    // An episode whose goal is in view for its first 60 steps.
+    for episode in log.episodes.iter().filter(|e| e.len() > 100) {
+        if !episode[..60].iter().all(|s| s.features.goal_visible) {
+            continue;
+        }
+        let mut b = new();
+        let mut held: Option<Vec<f64>> = None;
+        for (t, step) in episode.iter().enumerate().take(100) {
+            let mut f = step.features;
+            // The goal hidden for steps 30..60, then back.
+            f.goal_visible = f.goal_visible && !(30..60).contains(&t);
+            if t % 3 == 0 || b.starting() {
+                let x = b.push(&step.u, &f).unwrap().to_vec();
+                if t == 60 {
+                    // Back in view: as a fresh estimator starting at this step would be.
+                    let mut fresh = new();
+                    let y = fresh.push(&step.u, &f).unwrap();
+                    assert_eq!(x[start..=flag], y[start..=flag], "the goal restarts at t = 60");
+                    restarts += 1;
+                }
+                if (36..60).contains(&t) {
+                    assert_eq!(x[flag], FLAG_PREDICTED, "held at t = {t}");
+                    held = Some(x[start..flag].to_vec());
+                }
+            } else {
+                b.skip(&step.u).unwrap();
+                if let Some(h) = held.as_ref().filter(|_| (36..60).contains(&t)) {
+                    assert_eq!(&b.last()[start..flag], &h[..], "a skip moved the held block");
+                    held_skips += 1;
+                }
+            }
+        }
+    }
+    assert!(restarts > 0 && held_skips > 10, "{restarts} restarts, {held_skips} held skips");
+}
