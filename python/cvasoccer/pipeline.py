@@ -327,16 +327,17 @@ class StateBuilder:
     consecutive steps, with the state the model predicts; 0 after that, with zeros for the state.
     ``max_state_dims=None`` and ``coast_steps=None`` take the defaults of the experiments
     (``learn.max_state_dims`` and ``learn.coast_steps`` of
-    :func:`cvasoccer.experiments.default_run_config`), so that the state matches the one the
-    paper's experiments learn on; ``max_state_dims="all"`` keeps every state. ``hold_steps`` (default 0) is the experiments' ablation of
+    :func:`cvasoccer.experiments.default_run_config`), so that, measured as they measure (see
+    ``measure_every``), the state matches the one the paper's experiments learn on; ``max_state_dims="all"`` keeps every state. ``hold_steps`` (default 0) is the experiments' ablation of
     memory without a model: through up to that many missing steps, once coasting has ended,
     the last state seen is held (flag 0.5).
 
-    ``measure_every`` (``None``: :func:`default_measure_every`, the experiments' 3) is the
-    rhythm of the frames the caller measures: :meth:`push` one frame in that many (and every
-    frame while :attr:`starting`), :meth:`skip` the others; each Kalman estimator then corrects
-    with the steady-state gain of that rhythm. A caller that measures every frame (the
-    Gymnasium environments) passes 1.
+    ``measure_every`` (default 1: every frame is pushed) is the rhythm of the frames the caller
+    measures: :meth:`push` one frame in that many (and every frame while :attr:`starting`),
+    :meth:`skip` the others; each Kalman estimator then corrects with the steady-state gain of
+    that rhythm. The experiments' learner measures the frames it decides at,
+    ``measure_every=default_measure_every()`` (3); with that and the same pushes and skips the
+    vectors are the runs' own.
 
     The vectors are built by the native state builder the experiments use, so they are the
     ones the experiments' learner sees. :meth:`StateBuilder.current` gives the baseline's
@@ -350,7 +351,7 @@ class StateBuilder:
         max_state_dims: int | Literal["all"] | None = None,
         coast_steps: int | None = None,
         hold_steps: int = 0,
-        measure_every: int | None = None,
+        measure_every: int = 1,
     ) -> None:
         dims: int | None
         if max_state_dims is None:
@@ -365,10 +366,8 @@ class StateBuilder:
             coast_steps = default_coast_steps()
         self.coast_steps: int = _steps("coast_steps", coast_steps, none_ok=True)
         self.hold_steps: int = _steps("hold_steps", hold_steps)
-        if measure_every is None:
-            measure_every = default_measure_every()
-        if _steps("measure_every", measure_every, none_ok=True) < 1:
-            raise InvalidInputError(f"measure_every must be an integer >= 1 or None, got {measure_every!r}")
+        if _steps("measure_every", measure_every) < 1:
+            raise InvalidInputError(f"measure_every must be an integer >= 1, got {measure_every!r}")
         self.measure_every: int = int(measure_every)
         self.objects = tuple(objects)
         missing = [o for o in self.objects if o not in models]

@@ -32,7 +32,7 @@ from cvasoccer.envs import (
     explore,
     identify_objects,
 )
-from cvasoccer.pipeline import ACTION_INPUTS, OBJECT_FLAGS, OBJECT_SLICES
+from cvasoccer.pipeline import ACTION_INPUTS, OBJECT_FLAGS, OBJECT_SLICES, default_measure_every
 from cvasoccer.envs.parallel import AGENTS, SoccerParallelEnv
 
 # Small exploration so that building a "state" environment stays fast.
@@ -337,15 +337,15 @@ def test_tracker_takes_the_experiments_measuring_rhythm_and_checks_it(
 ) -> None:
     learn = cvasoccer.experiments.default_run_config()["learn"]
     assert learn["estimator_frames"] == "decisions"
-    assert StateBuilder(OBJECTS["shoot"], models["shoot"]).measure_every == learn["action_repeat"]
-    every = StateBuilder(OBJECTS["shoot"], models["shoot"], measure_every=1)
+    assert default_measure_every() == learn["action_repeat"]
+    every = StateBuilder(OBJECTS["shoot"], models["shoot"])
     assert every.measure_every == 1 and not every.starting
-    for bad in (0, -1, 2.5, True, "3"):
+    for bad in (0, -1, 2.5, True, "3", None):
         with pytest.raises(cvasoccer.InvalidInputError, match="measure_every"):
             StateBuilder(OBJECTS["shoot"], models["shoot"], measure_every=bad)  # type: ignore[arg-type]
     # A skipped frame moves a seen object's state on without changing the flags.
     log = explore("shoot", episodes=3, seed=1)
-    rhythm = StateBuilder(OBJECTS["shoot"], models["shoot"], coast_steps=60)
+    rhythm = StateBuilder(OBJECTS["shoot"], models["shoot"], coast_steps=60, measure_every=3)
     flags = [a + n - 1 for a, n in rhythm._native.blocks]  # noqa: SLF001
     moved = 0
     for u, f in zip(log.u, log.features, strict=True):

@@ -46,10 +46,10 @@ def test_python_pipeline_gives_the_runs_log_models_and_states(task: Task) -> Non
         np.testing.assert_array_equal(mine.A, theirs.A)
         np.testing.assert_array_equal(mine.K, theirs.K)
 
-    # The same state vectors: StateBuilder at its defaults is the run's CVA builder, which
-    # measures one frame in measure_every (and each frame while an estimator starts).
-    builder = pl.StateBuilder(pl.OBJECTS[task], models)
-    assert builder.measure_every == pl.default_measure_every() == 3
+    # The same state vectors: StateBuilder at the experiments' rhythm is the run's CVA builder,
+    # which measures one frame in measure_every (and each frame while an estimator starts).
+    builder = pl.StateBuilder(pl.OBJECTS[task], models, measure_every=pl.default_measure_every())
+    assert builder.measure_every == 3
     rows: list[npt.NDArray[np.float32]] = []
     starts = 0
     for u, f in zip(log.u, log.features, strict=True):

@@ -250,8 +250,8 @@ class ObservationSetup:
 
     def _tracker(self) -> StateBuilder:
         assert self.models is not None
-        # An environment measures every frame it steps.
-        return StateBuilder(OBJECTS[self.task], self.models, *self._tracker_args, measure_every=1)
+        # An environment measures every frame it steps (measure_every 1, the default).
+        return StateBuilder(OBJECTS[self.task], self.models, *self._tracker_args)
 
     def tracker(self) -> StateBuilder | None:
         """A new state tracker in the ``"state"`` mode, ``None`` in the others."""
