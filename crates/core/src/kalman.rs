@@ -62,7 +62,7 @@ fn inverse(a: MatRef<'_, f64>, what: &str) -> Result<Mat<f64>> {
     }
 }
 
-fn sym(a: &Mat<f64>) -> Mat<f64> {
+pub(crate) fn sym(a: &Mat<f64>) -> Mat<f64> {
     Mat::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
 }
 

@@ -857,19 +857,18 @@ impl StateSpaceModel {
         let kr = mm(k.as_ref(), r.as_ref());
         let krk = mm(kr.as_ref(), k.transpose());
         let (n, q) = (self.order, c.nrows());
+        // Σᵢ₌₀..ᵣ₋₁ Aⁱ K R Kᵀ Aⁱᵀ, with `power` = Aⁱ; after the loop `before` is Aʳ⁻¹ and
+        // `power` Aʳ.
         let mut power = Mat::<f64>::identity(n, n);
+        let mut before = power.clone();
         let mut noise = Mat::<f64>::zeros(n, n);
         for _ in 0..every {
             noise += mm(mm(power.as_ref(), krk.as_ref()).as_ref(), power.transpose());
-            power = mm(a.as_ref(), power.as_ref());
-        }
-        // `power` is Aʳ; the cross term is Aʳ⁻¹ K R.
-        let mut before = Mat::<f64>::identity(n, n);
-        for _ in 1..every {
-            before = mm(a.as_ref(), before.as_ref());
+            before = power;
+            power = mm(a.as_ref(), before.as_ref());
         }
         let cross = mm(before.as_ref(), kr.as_ref());
-        let noise = (noise.as_ref() + noise.transpose()) * 0.5;
+        let noise = crate::kalman::sym(&noise);
         let sol = crate::kalman::dare(
             power.as_ref(),
             c.as_ref(),
