@@ -168,8 +168,7 @@ fn episode(
             let t = env.step_unseen(action)?;
             touched |= t.events.ball_touched[me];
             reward += t.reward;
-            let measure =
-                used || t.outcome.is_some() || builder.measures_every_step() || builder.starting();
+            let measure = builder.measures(used || t.outcome.is_some());
             if looks == Looks::EveryStep || (measure && looks != Looks::Never) {
                 env.look()?;
             }

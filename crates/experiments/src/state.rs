@@ -377,6 +377,15 @@ impl StateBuilder {
         false
     }
 
+    /// Whether a step is to be pushed (else [`StateBuilder::skip`]ped): a step whose vector is
+    /// `used`, every step of a builder that measures every one
+    /// ([`StateBuilder::measures_every_step`]), and every step while an estimator starts
+    /// ([`StateBuilder::starting`]).
+    #[must_use]
+    pub fn measures(&self, used: bool) -> bool {
+        used || self.measures_every_step() || self.starting()
+    }
+
     /// A step the learner did not look at, `u` the command that led to it: each CVA estimator
     /// that is tracking its object (in view or coasting) makes the time update alone
     /// ([`StateEstimator::coast`]), every object's flag stays what the last measured frame
@@ -583,7 +592,7 @@ impl StateBuilder {
         for episode in &log.episodes {
             self.reset();
             for (i, step) in episode.iter().enumerate() {
-                if i % every == 0 || self.starting() {
+                if self.measures(i % every == 0) {
                     rows.push(self.observe(&step.u, &step.features, step.truth.as_ref())?.to_vec());
                 } else {
                     self.skip(&step.u)?;

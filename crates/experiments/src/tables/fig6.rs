@@ -175,8 +175,7 @@ impl Player {
     /// Observes, and returns the action for this step (a new decision every `repeat` steps).
     fn act(&mut self, task: &Task, repeat: u32, rng: &mut ChaCha8Rng) -> Result<Action> {
         let builder = &mut self.trained.builder;
-        let measure = self.held == 0 || builder.measures_every_step() || builder.starting();
-        if measure {
+        if builder.measures(self.held == 0) {
             let x = builder.push_with_truth(
                 &self.action.input(),
                 task.features_of(self.robot),
