@@ -174,6 +174,16 @@ fn parse_object(s: &str) -> PyResult<Object> {
     }
 }
 
+/// The input u = (v, φ) of a step, or a shape error naming its length.
+fn input_pair(u: &PyReadonlyArray1<'_, f64>) -> PyResult<[f64; 2]> {
+    u.as_array()
+        .iter()
+        .copied()
+        .collect::<Vec<_>>()
+        .try_into()
+        .map_err(|v: Vec<f64>| shape_err(format!("u must have 2 values, got {}", v.len())))
+}
+
 /// The learner's state vector online, as the experiments build it: per object its leading CVA
 /// states (or its current features) and its visibility flag.
 #[pyclass(module = "cvasoccer._cvasoccer")]
@@ -258,10 +268,7 @@ impl StateBuilder {
         py: Python<'py>,
         u: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let u: [f64; 2] =
-            u.as_array().iter().copied().collect::<Vec<_>>().try_into().map_err(
-                |v: Vec<f64>| shape_err(format!("u must have 2 values, got {}", v.len())),
-            )?;
+        let u = input_pair(&u)?;
         let out = guard(|| {
             self.inner.skip(&u).map_err(sim_err)?;
             Ok(self.inner.last().to_vec())
@@ -284,11 +291,7 @@ impl StateBuilder {
         u: PyReadonlyArray1<'py, f64>,
         features: PyReadonlyArray1<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (u, f) = (u.as_array(), features.as_array());
-        let u: [f64; 2] =
-            u.iter().copied().collect::<Vec<_>>().try_into().map_err(|v: Vec<f64>| {
-                shape_err(format!("u must have 2 values, got {}", v.len()))
-            })?;
+        let (u, f) = (input_pair(&u)?, features.as_array());
         let f: [f32; FEATURE_DIM] =
             f.iter().copied().collect::<Vec<_>>().try_into().map_err(|v: Vec<f32>| {
                 shape_err(format!("features must have {FEATURE_DIM} values, got {}", v.len()))
