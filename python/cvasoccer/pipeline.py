@@ -307,9 +307,9 @@ def default_coast_steps() -> int:
 
 
 def default_measure_every() -> int:
-    """One frame in how many the experiments' CVA estimators measure: ``learn.action_repeat``
-    with ``learn.estimator_frames = "decisions"`` (the default: the frames the learner decides
-    at), 1 with ``"every"``."""
+    """One frame in how many the experiments' CVA estimators and memory measure:
+    ``learn.action_repeat`` with ``learn.estimator_frames = "decisions"`` (the default: the
+    frames the learner decides at), 1 with ``"every"``."""
     learn = _learn_defaults()
     return int(learn["action_repeat"]) if learn["estimator_frames"] == "decisions" else 1
 
@@ -381,17 +381,29 @@ class StateBuilder:
         )
 
     @classmethod
-    def current(cls, objects: Sequence[str], hold_steps: int = 0) -> StateBuilder:
+    def current(cls, objects: Sequence[str], hold_steps: int = 0, measure_every: int = 1) -> StateBuilder:
         """The paper's baseline: per object its current features and its visibility flag (the
         ball's 4 features, the goal's centre and area, the other robot's 5 features); an
         object out of view is zeros with flag 0, or, with ``hold_steps``, its last seen features
-        with flag 0.5 for up to that many steps. No models, no coasting."""
+        with flag 0.5 for up to that many steps. No models, no coasting.
+
+        With ``hold_steps``, ``measure_every`` is the rhythm of the measured frames as for the CVA
+        states: the block held is the last one seen at a pushed frame, and each :meth:`skip`
+        counts one more step out of view (the experiments' memory measures the frames the
+        learner decides at). Without a hold the vector is of the frame pushed alone, and
+        ``measure_every`` changes nothing."""
         tracker = cls.__new__(cls)
         tracker.coast_steps = 0
         tracker.hold_steps = _steps("hold_steps", hold_steps)
-        tracker.measure_every = 1
+        if _steps("measure_every", measure_every) < 1:
+            raise InvalidInputError(f"measure_every must be an integer >= 1, got {measure_every!r}")
+        tracker.measure_every = int(measure_every)
         tracker.objects = tuple(objects)
-        tracker._set_native(_cvasoccer.StateBuilder("current", _object_names(tracker.objects), [], None, 0, tracker.hold_steps))
+        tracker._set_native(
+            _cvasoccer.StateBuilder(
+                "current", _object_names(tracker.objects), [], None, 0, tracker.hold_steps, tracker.measure_every
+            )
+        )
         return tracker
 
     def _set_native(self, native: _cvasoccer.StateBuilder) -> None:
@@ -420,7 +432,8 @@ class StateBuilder:
 
     def skip(self, u: npt.NDArray[np.float64]) -> npt.NDArray[np.float32]:
         """A frame not measured, ``u`` the input that led to it: each estimator makes the time
-        update alone and the flags stay (see ``measure_every``). Returns the state after it."""
+        update alone, the flags stay and a held block's steps out of view go on (see
+        ``measure_every``). Returns the state after it."""
         return self._native.skip(np.asarray(u, dtype=np.float64)).astype(np.float32)
 
     @property

@@ -70,6 +70,40 @@ def test_python_pipeline_gives_the_runs_log_models_and_states(task: Task) -> Non
     assert (flags == pl.FLAG_PREDICTED).any() and (flags == pl.FLAG_SEEN).any()
 
 
+@pytest.mark.parametrize("task", ["shoot", "pass"])
+def test_held_current_features_at_the_runs_rhythm_are_the_runs_memory(task: Task) -> None:
+    # The current features held through 7 steps out of view, measured as the run measures
+    # them (the decision frames): the run's replayed rows, one per measured frame.
+    hold = 7
+    config: dict[str, Any] = {**SMALL, "learn": {"hold_steps": hold}}
+    run = pl.run_exploration(task, 5, config, state="current")
+    every = pl.default_measure_every()
+    builder = pl.StateBuilder.current(pl.OBJECTS[task], hold_steps=hold, measure_every=every)
+    assert builder.measure_every == every == 3
+    rows: list[npt.NDArray[np.float32]] = []
+    for u, f in zip(run.log.u, run.log.features, strict=True):
+        builder.reset()
+        for t in range(len(u)):
+            assert not builder.starting
+            if t % every == 0:
+                rows.append(builder.push(u[t], f[t]))
+            else:
+                builder.skip(u[t])
+    assert run.states is not None
+    assert len(rows) < run.log.n_steps
+    np.testing.assert_array_equal(np.asarray(rows), run.states.astype(np.float32))
+    flags = run.states[:, [a + n - 1 for a, n in _blocks(builder)]]
+    assert (flags == pl.FLAG_PREDICTED).any() and (flags == pl.FLAG_LOST).any()
+    # Without a hold the rhythm changes nothing: every frame's own features.
+    plain = pl.StateBuilder.current(pl.OBJECTS[task], measure_every=every)
+    lazy = [plain.push(u[t], f[t]) for u, f in zip(run.log.u, run.log.features, strict=True) for t in range(len(u))]
+    again = pl.StateBuilder.current(pl.OBJECTS[task])
+    eager = [again.push(u[t], f[t]) for u, f in zip(run.log.u, run.log.features, strict=True) for t in range(len(u))]
+    np.testing.assert_array_equal(np.asarray(lazy), np.asarray(eager))
+    with pytest.raises(cvasoccer.InvalidInputError, match="measure_every"):
+        pl.StateBuilder.current(pl.OBJECTS[task], hold_steps=hold, measure_every=0)
+
+
 def _blocks(builder: pl.StateBuilder) -> list[tuple[int, int]]:
     return [tuple(b) for b in builder._native.blocks]  # type: ignore[misc]
 

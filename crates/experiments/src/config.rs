@@ -375,10 +375,13 @@ pub struct LearnConfig {
     /// Which camera frames a CVA estimator measures: only those the learner decides at (the
     /// default, [`EstimatorFrames::Decisions`]: the frames the current features see), the
     /// Kalman time update alone between them with the gain of that rhythm, or every one
-    /// ([`EstimatorFrames::Every`], the paper's: its past window is of consecutive frames). The
-    /// other state kinds ignore it. Tuning seeds 101–120, CVA states, decisions / every (%):
-    /// default shooting 82.7 / 84.7, passing 79.4 / 76.9; anticipation shooting 62.0 / 62.4,
-    /// passing 77.0 / 77.0 (level on average, +0.03), for two thirds of a run's time.
+    /// ([`EstimatorFrames::Every`], the paper's: its past window is of consecutive frames).
+    /// Memory (a held block, [`StateKind::Memory`] or `hold_steps`) follows it too: at the
+    /// decision frames it holds the last block seen at one, so that every kind but the raw
+    /// window sees the same images. The other kinds ignore it. Tuning seeds 101–120, CVA
+    /// states, decisions / every (%): default shooting 82.7 / 84.7, passing 79.4 / 76.9;
+    /// anticipation shooting 62.0 / 62.4, passing 77.0 / 77.0 (level on average, +0.03), for
+    /// two thirds of a run's time.
     pub estimator_frames: EstimatorFrames,
     /// Both state kinds hold an object's last seen block through up to this many consecutive
     /// steps out of view (see [`StateBuilder::holding`]): memory without a model, an ablation of
@@ -418,7 +421,8 @@ pub enum TruthView {
     Held,
 }
 
-/// Which camera frames a CVA estimator measures ([`LearnConfig::estimator_frames`]).
+/// Which camera frames a CVA estimator, or memory's held block, measures
+/// ([`LearnConfig::estimator_frames`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EstimatorFrames {
@@ -430,8 +434,9 @@ pub enum EstimatorFrames {
     /// between them each estimator makes the Kalman time update alone ([`StateBuilder::skip`]),
     /// and at them it corrects with the steady-state gain of that rhythm
     /// ([`cvasoccer_core::model::StateSpaceModel::estimator_measuring_every`]; the every-frame
-    /// gain K, measuring one frame in three, lets the estimate drift off or diverge). The
-    /// learner then sees the images the current features see, at their camera cost. With
+    /// gain K, measuring one frame in three, lets the estimate drift off or diverge). Memory
+    /// holds the last block seen at a measured frame, its hold counted in steps. The learner
+    /// then sees the images the current features see, at their camera cost. With
     /// [`LearnConfig::hold_until_state_changes`] every frame after a hold's first
     /// `action_repeat` is a possible decision, and every frame is measured.
     #[default]

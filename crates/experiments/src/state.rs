@@ -35,8 +35,9 @@ pub struct StateBuilder {
     object_dims: ObjectStateDims,
     /// Look at every step, needed or not ([`StateBuilder::looking_every_step`]).
     look_always: bool,
-    /// [`StateKind::Cva`]: the estimators measure only the frames the learner decides at, one
-    /// in this many ([`StateBuilder::measuring_at_decisions`]); `None`: every frame.
+    /// The frames the learner decides at, one in this many
+    /// ([`StateBuilder::measuring_at_decisions`]): the builders that carry a past across frames
+    /// (CVA's estimators, a held block) measure only those; `None`: every frame.
     decision_repeat: Option<u32>,
     y: Vec<f64>,
     out: Vec<f64>,
@@ -326,17 +327,39 @@ impl StateBuilder {
                     Looks::WhenUsed
                 }
             }
-            StateKind::Cva if self.decision_repeat.is_some() => Looks::WhenUsed,
+            _ if self.at_decisions().is_some() => Looks::WhenUsed,
             _ => Looks::EveryStep,
         }
     }
 
-    /// [`StateKind::Cva`]: the estimators measure only the frames the learner decides at, every
-    /// `repeat` steps ([`crate::EstimatorFrames::Decisions`]); the caller pushes those and
+    /// The rhythm this builder measures at ([`StateBuilder::measuring_at_decisions`]), if it is
+    /// one that carries a past across frames (CVA states, or a kind that holds the last seen
+    /// block: memory); `None` for every frame, and for the kinds without such a past (the
+    /// current features, whose vector is of the step it is used at; the window, whose vector is
+    /// of consecutive frames; the true state).
+    fn at_decisions(&self) -> Option<u32> {
+        self.decision_repeat.filter(|_| self.carries_past())
+    }
+
+    /// Whether the vector carries a past that a skipped frame moves on: CVA's estimators, or
+    /// a held block of the features (memory).
+    fn carries_past(&self) -> bool {
+        match self.kind {
+            StateKind::Cva => true,
+            StateKind::Current | StateKind::CurrentFull | StateKind::Memory => self.hold_steps > 0,
+            StateKind::Window | StateKind::Truth => false,
+        }
+    }
+
+    /// The builders that carry a past across frames measure only the frames the learner
+    /// decides at, every `repeat` steps ([`crate::EstimatorFrames::Decisions`]): the CVA
+    /// estimators, and a held block ([`StateBuilder::holding`], memory), which then holds the
+    /// last block seen at a measured frame. The caller pushes those frames and
     /// [`StateBuilder::skip`]s the others, and [`StateBuilder::looks`] says
     /// [`Looks::WhenUsed`]. [`StateBuilder::replay`] measures one step in `repeat` of each
-    /// logged episode, from its first. The other kinds ignore it (their vectors do not depend
-    /// on unmeasured frames, or they need every one).
+    /// logged episode, from its first. The other kinds ignore it (the current features'
+    /// vector is of the step it is used at already; the window's is of consecutive frames; the
+    /// true state's is not seen).
     ///
     /// Each Kalman estimator's gain at the measured frames becomes the steady-state gain of
     /// that rhythm ([`StateSpaceModel::estimator_measuring_every`]).
@@ -352,8 +375,8 @@ impl StateBuilder {
                 .iter()
                 .map(|m| m.estimator_measuring_every(every as usize))
                 .collect::<std::result::Result<_, _>>()?;
-            self.decision_repeat = Some(every);
         }
+        self.decision_repeat = Some(repeat.max(1));
         Ok(self)
     }
 
@@ -363,7 +386,7 @@ impl StateBuilder {
     /// the learner does not decide there. False for the other kinds and every frame.
     #[must_use]
     pub fn starting(&self) -> bool {
-        if self.decision_repeat.is_none() {
+        if self.kind != StateKind::Cva || self.at_decisions().is_none() {
             return false;
         }
         let mut at = 0;
@@ -391,13 +414,14 @@ impl StateBuilder {
     /// ([`StateEstimator::coast`]), every object's flag stays what the last measured frame
     /// made it, and an object out of view then counts the step as one more out of view (its
     /// coasting and holding are limited in steps). A restarted estimator (a lost or held
-    /// object) stays restarted, and a held block stays held. For the other kinds nothing
-    /// changes.
+    /// object) stays restarted, and a held block stays held. A builder that holds blocks
+    /// without a model (memory) counts the steps out of view alone; for the kinds without a
+    /// past nothing changes.
     ///
     /// # Errors
     /// As [`StateEstimator::coast`].
     pub fn skip(&mut self, u: &[f64; 2]) -> Result<()> {
-        if self.kind != StateKind::Cva {
+        if !self.carries_past() {
             return Ok(());
         }
         let mut at = 0;
@@ -408,7 +432,7 @@ impl StateBuilder {
             }
             // A ready estimator is tracking (in view, or coasting); one that is not has been
             // restarted (a lost or held object) and starts again from the next measurement.
-            if self.estimators[k].is_ready() {
+            if self.estimators.get(k).is_some_and(StateEstimator::is_ready) {
                 let mu = self.estimators[k].coast(u)?;
                 self.out[at..at + d].copy_from_slice(&mu[..d]);
             }
@@ -588,7 +612,7 @@ impl StateBuilder {
     /// one per step, or with [`StateBuilder::measuring_at_decisions`] one per measured step.
     pub fn replay(&mut self, log: &ExplorationLog) -> Result<Vec<Vec<f64>>> {
         let mut rows = Vec::with_capacity(log.n_steps());
-        let every = self.decision_repeat.unwrap_or(1) as usize;
+        let every = self.at_decisions().unwrap_or(1) as usize;
         for episode in &log.episodes {
             self.reset();
             for (i, step) in episode.iter().enumerate() {

@@ -231,8 +231,9 @@ fn selection_keeps_the_best_checked_policy() {
 
 /// A learner whose vector needs only the steps it decides at looks only then (its camera renders
 /// a third of the frames at `action_repeat` 3), and learns and scores bit for bit what the same
-/// learner looking at every step does; a builder with memory looks at every step, unless its
-/// estimators measure only the decision frames.
+/// learner looking at every step does; a builder with memory looks at every step, unless it
+/// measures only the decision frames (CVA's estimators, memory's held block; the raw window
+/// stacks consecutive frames and looks at every one).
 #[test]
 fn looking_only_when_the_vector_is_used_changes_nothing() {
     use cvasoccer_sim::task::Task;
@@ -250,6 +251,18 @@ fn looking_only_when_the_vector_is_used_changes_nothing() {
             (StateBuilder::new(StateKind::Current, task, &models, 4, 0), Looks::WhenUsed),
             (StateBuilder::new(StateKind::CurrentFull, task, &models, 4, 0), Looks::WhenUsed),
             (StateBuilder::new(StateKind::Memory, task, &models, 4, 30), Looks::EveryStep),
+            (
+                StateBuilder::new(StateKind::Memory, task, &models, 4, 30)
+                    .measuring_at_decisions(cfg.learn.action_repeat)
+                    .unwrap(),
+                Looks::WhenUsed,
+            ),
+            (
+                StateBuilder::new(StateKind::Window, task, &models, 4, 0)
+                    .measuring_at_decisions(cfg.learn.action_repeat)
+                    .unwrap(),
+                Looks::EveryStep,
+            ),
             (StateBuilder::new(StateKind::Cva, task, &models, 4, 0), Looks::EveryStep),
             (
                 StateBuilder::new(StateKind::Cva, task, &models, 4, 0)

@@ -448,3 +448,53 @@ fn skipped_frames_keep_a_held_block_and_a_restarted_estimator() {
     }
     assert!(restarts > 0 && held_skips > 10, "{restarts} restarts, {held_skips} held skips");
 }
+
+/// Memory measuring the decision frames holds the last block seen at one, its hold counted in
+/// steps: at the decision frames its vectors are those of an every-frame memory shown each
+/// decision frame's features until the next (so the frames between matter not at all), the
+/// hold running out between two decision frames included.
+#[test]
+fn memory_at_the_decision_frames_holds_what_it_saw_at_them() {
+    let mut cfg = RunConfig::default();
+    cfg.explore.episodes = 40;
+    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 3).unwrap();
+    // A hold of 7 steps runs out between two decision frames.
+    let new = || StateBuilder::new(StateKind::Memory, TaskKind::Shoot, &models, 4, 7);
+    let mut every = new();
+    let mut rhythm = new().measuring_at_decisions(3).unwrap();
+    assert!(every.measures_every_step() && !rhythm.measures_every_step());
+    let flags: Vec<usize> = every.blocks().iter().map(|&(s, l)| s + l - 1).collect();
+    let (mut measured, mut held, mut lost, mut differs) = (0, 0, 0, 0);
+    for episode in &log.episodes {
+        every.reset();
+        rhythm.reset();
+        let mut shown = episode[0].features;
+        for (t, step) in episode.iter().enumerate() {
+            if t % 3 == 0 {
+                shown = step.features;
+            }
+            let x = every.push(&step.u, &shown).unwrap().to_vec();
+            assert!(!rhythm.starting(), "memory has no estimator to start");
+            if !rhythm.measures(t % 3 == 0) {
+                rhythm.skip(&step.u).unwrap();
+                differs += usize::from(step.features != shown);
+                continue;
+            }
+            measured += 1;
+            let y = rhythm.push(&step.u, &step.features).unwrap();
+            assert_eq!(&x[..], y, "step {t}: memory at the decision frames");
+            held += flags.iter().filter(|&&f| y[f] == FLAG_PREDICTED).count();
+            lost += flags.iter().filter(|&&f| y[f] == FLAG_LOST).count();
+        }
+    }
+    println!(
+        "{measured} measured frames: {held} blocks held, {lost} lost; {differs} skipped frames differ"
+    );
+    assert!(held > 100 && lost > 100 && differs > 1000, "{held} held, {lost} lost, {differs}");
+    let rows = new().measuring_at_decisions(3).unwrap().replay(&log).unwrap();
+    assert_eq!(rows.len(), measured, "one replayed row per measured frame");
+    // Without a hold the current features ignore the rhythm: every logged step is replayed.
+    let current = StateBuilder::new(StateKind::Current, TaskKind::Shoot, &models, 4, 0);
+    let rows = current.measuring_at_decisions(3).unwrap().replay(&log).unwrap();
+    assert_eq!(rows.len(), log.n_steps());
+}

@@ -261,8 +261,9 @@ impl StateBuilder {
     }
 
     /// A frame not measured (one between decisions, `u` the input that led to it): the CVA
-    /// estimators make the time update alone, the flags stay (nothing changes for the other
-    /// kinds). Returns the vector after it.
+    /// estimators make the time update alone, the flags stay, and a held block's steps out of
+    /// view go on (nothing changes for the current features without a hold). Returns the
+    /// vector after it.
     fn skip<'py>(
         &mut self,
         py: Python<'py>,

@@ -603,11 +603,11 @@ pub(crate) fn table2_settings(run: &RunConfig) -> String {
             "The CVA estimators measure the frames the learner decides at (one in {}, and each \
              frame while an estimator starts: `estimator_frames` \"decisions\"), the images the \
              current features see, with the Kalman gain of that rhythm; between them the time \
-             update alone. ",
+             update alone; memory holds the last block seen at those frames. ",
             l.action_repeat
         );
     } else {
-        s.push_str("The CVA estimators measure every camera frame. ");
+        s.push_str("The CVA estimators and memory measure every camera frame. ");
     }
     if l.hold_steps > 0 {
         let _ = write!(

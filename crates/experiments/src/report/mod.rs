@@ -288,9 +288,10 @@ mod tests {
         );
         assert!(text.contains("the policy at the end of the training"), "{text}");
         assert!(text.contains("measure the frames the learner decides at (one in 3"), "{text}");
+        assert!(text.contains("memory holds the last block seen at those frames"), "{text}");
         let mut every = run.clone();
         every.learn.estimator_frames = crate::EstimatorFrames::Every;
-        assert!(table2_settings(&every).contains("measure every camera frame"));
+        assert!(table2_settings(&every).contains("memory measure every camera frame"));
         run.learn.max_state_dims = 2;
         run.learn.state_dims.ball = Some(1);
         run.learn.select_every = 250;
