@@ -1,10 +1,26 @@
 //! The learner's state vectors: visibility flags, and the CVA estimators coasting through
 //! observations that are missing.
 
+use std::sync::OnceLock;
+
 use cvasoccer_experiments::{
-    FLAG_LOST, FLAG_PREDICTED, FLAG_SEEN, RunConfig, StateBuilder, StateKind, explore_and_identify,
+    ExplorationLog, FLAG_LOST, FLAG_PREDICTED, FLAG_SEEN, ObjectModels, RunConfig, StateBuilder,
+    StateKind, explore_and_identify,
 };
 use cvasoccer_sim::task::TaskKind;
+
+/// A default run's exploration of `episodes` episodes of `task` from `seed`, and its models.
+fn explored(task: TaskKind, episodes: usize, seed: u64) -> (ExplorationLog, ObjectModels) {
+    let mut cfg = RunConfig::default();
+    cfg.explore.episodes = episodes;
+    explore_and_identify(&cfg, task, seed).unwrap()
+}
+
+/// 40 shooting episodes from seed 3, explored once for the tests that share them.
+fn shooting_40() -> &'static (ExplorationLog, ObjectModels) {
+    static DATA: OnceLock<(ExplorationLog, ObjectModels)> = OnceLock::new();
+    DATA.get_or_init(|| explored(TaskKind::Shoot, 40, 3))
+}
 
 fn norm(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt()
@@ -12,13 +28,11 @@ fn norm(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn coasting_predicts_the_goal_through_gaps_and_then_gives_up() {
-    let mut cfg = RunConfig::default();
-    cfg.explore.episodes = 40;
-    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 3).unwrap();
+    let (log, models) = shooting_40();
     let coast: u32 = 8;
-    let mut full = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4, 0);
+    let mut full = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, models, 4, 0);
     let mut gapped =
-        StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4, 0).coasting(coast);
+        StateBuilder::new(StateKind::Cva, TaskKind::Shoot, models, 4, 0).coasting(coast);
     let blocks = full.blocks();
     // The goal is the second object of the shooting task.
     let (start, len) = blocks[1];
@@ -102,9 +116,7 @@ fn coasting_predicts_the_goal_through_gaps_and_then_gives_up() {
 
 #[test]
 fn without_coasting_and_for_the_baseline_an_object_out_of_view_is_lost_at_once() {
-    let mut cfg = RunConfig::default();
-    cfg.explore.episodes = 20;
-    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 4).unwrap();
+    let (log, models) = explored(TaskKind::Shoot, 20, 4);
     for kind in [StateKind::Cva, StateKind::Current] {
         let mut b = StateBuilder::new(kind, TaskKind::Shoot, &models, 4, 0)
             .coasting(if kind == StateKind::Current { 50 } else { 0 });
@@ -126,9 +138,7 @@ fn without_coasting_and_for_the_baseline_an_object_out_of_view_is_lost_at_once()
 
 #[test]
 fn holding_keeps_the_last_seen_features_for_a_while() {
-    let mut cfg = RunConfig::default();
-    cfg.explore.episodes = 20;
-    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 5).unwrap();
+    let (log, models) = explored(TaskKind::Shoot, 20, 5);
     let hold = 5;
     let mut b = StateBuilder::new(StateKind::Current, TaskKind::Shoot, &models, 4, 0).holding(hold);
     let (start, len) = b.blocks()[1];
@@ -167,9 +177,7 @@ fn holding_keeps_the_last_seen_features_for_a_while() {
 
 #[test]
 fn a_longer_hold_after_coasting_holds_the_last_seen_state() {
-    let mut cfg = RunConfig::default();
-    cfg.explore.episodes = 20;
-    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 6).unwrap();
+    let (log, models) = explored(TaskKind::Shoot, 20, 6);
     let (coast, hold) = (3, 7);
     let mut b = StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4, 0)
         .coasting(coast)
@@ -212,9 +220,7 @@ fn a_longer_hold_after_coasting_holds_the_last_seen_state() {
 fn a_builder_from_models_given_by_hand_builds_the_same_vectors_and_checks_their_shape() {
     use cvasoccer_experiments::Object;
     use cvasoccer_sim::vision::Features;
-    let mut cfg = RunConfig::default();
-    cfg.explore.episodes = 20;
-    let (log, models) = explore_and_identify(&cfg, TaskKind::Pass, 5).unwrap();
+    let (log, models) = explored(TaskKind::Pass, 20, 5);
     let given: Vec<(Object, &_)> = models.models.iter().map(|(o, id)| (*o, &id.model)).collect();
     let mut a = StateBuilder::new(StateKind::Cva, TaskKind::Pass, &models, 3, 0).coasting(10);
     let mut b = StateBuilder::cva_with(&given, 3).unwrap().coasting(10);
@@ -306,9 +312,7 @@ fn the_baselines_see_what_their_names_say() {
 #[test]
 fn an_object_may_keep_its_own_number_of_cva_states() {
     use cvasoccer_experiments::ObjectStateDims;
-    let mut cfg = RunConfig::default();
-    cfg.explore.episodes = 20;
-    let (log, models) = explore_and_identify(&cfg, TaskKind::Pass, 5).unwrap();
+    let (log, models) = explored(TaskKind::Pass, 20, 5);
     let orders: Vec<usize> = models.models.iter().map(|(_, id)| id.model.order()).collect();
     assert!(orders.iter().all(|&n| n >= 3), "orders {orders:?}");
     let mut common = StateBuilder::new(StateKind::Cva, TaskKind::Pass, &models, 3, 0);
@@ -327,6 +331,7 @@ fn an_object_may_keep_its_own_number_of_cva_states() {
         assert_eq!(&b[2..], &a[4..]);
     }
     // A count of 0 is refused by the run's checks, naming the object.
+    let mut cfg = RunConfig::default();
     cfg.learn.state_dims.goal = Some(0);
     let err = cfg.validate().unwrap_err().to_string();
     assert!(err.contains("learn.state_dims") && err.contains("goal"), "{err}");
@@ -339,10 +344,8 @@ fn an_object_may_keep_its_own_number_of_cva_states() {
 /// measured frame.
 #[test]
 fn estimators_measuring_the_decision_frames_follow_the_every_frame_states() {
-    let mut cfg = RunConfig::default();
-    cfg.explore.episodes = 40;
-    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 3).unwrap();
-    let new = || StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4, 0).coasting(60);
+    let (log, models) = shooting_40();
+    let new = || StateBuilder::new(StateKind::Cva, TaskKind::Shoot, models, 4, 0).coasting(60);
     let mut every = new();
     let mut rhythm = new().measuring_at_decisions(3).unwrap();
     let mut plain = new();
@@ -391,7 +394,7 @@ fn estimators_measuring_the_decision_frames_follow_the_every_frame_states() {
     assert!(compared > 1000, "{compared} blocks compared");
     assert!(started > 0, "no estimator start was measured frame by frame");
     assert!(r < 0.8 * p, "the rhythm's gain {r:.4} against K's {p:.4}");
-    let rows = new().measuring_at_decisions(3).unwrap().replay(&log).unwrap();
+    let rows = new().measuring_at_decisions(3).unwrap().replay(log).unwrap();
     assert_eq!(rows.len(), measured, "one replayed row per measured frame");
 }
 
@@ -400,11 +403,9 @@ fn estimators_measuring_the_decision_frames_follow_the_every_frame_states() {
 /// object comes back, its estimator starts as a fresh one does.
 #[test]
 fn skipped_frames_keep_a_held_block_and_a_restarted_estimator() {
-    let mut cfg = RunConfig::default();
-    cfg.explore.episodes = 40;
-    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 3).unwrap();
+    let (log, models) = shooting_40();
     let new = || {
-        StateBuilder::new(StateKind::Cva, TaskKind::Shoot, &models, 4, 0)
+        StateBuilder::new(StateKind::Cva, TaskKind::Shoot, models, 4, 0)
             .coasting(2)
             .holding(100)
             .measuring_at_decisions(3)
@@ -455,11 +456,9 @@ fn skipped_frames_keep_a_held_block_and_a_restarted_estimator() {
 /// hold running out between two decision frames included.
 #[test]
 fn memory_at_the_decision_frames_holds_what_it_saw_at_them() {
-    let mut cfg = RunConfig::default();
-    cfg.explore.episodes = 40;
-    let (log, models) = explore_and_identify(&cfg, TaskKind::Shoot, 3).unwrap();
+    let (log, models) = shooting_40();
     // A hold of 7 steps runs out between two decision frames.
-    let new = || StateBuilder::new(StateKind::Memory, TaskKind::Shoot, &models, 4, 7);
+    let new = || StateBuilder::new(StateKind::Memory, TaskKind::Shoot, models, 4, 7);
     let mut every = new();
     let mut rhythm = new().measuring_at_decisions(3).unwrap();
     assert!(every.measures_every_step() && !rhythm.measures_every_step());
@@ -491,10 +490,10 @@ fn memory_at_the_decision_frames_holds_what_it_saw_at_them() {
         "{measured} measured frames: {held} blocks held, {lost} lost; {differs} skipped frames differ"
     );
     assert!(held > 100 && lost > 100 && differs > 1000, "{held} held, {lost} lost, {differs}");
-    let rows = new().measuring_at_decisions(3).unwrap().replay(&log).unwrap();
+    let rows = new().measuring_at_decisions(3).unwrap().replay(log).unwrap();
     assert_eq!(rows.len(), measured, "one replayed row per measured frame");
     // Without a hold the current features ignore the rhythm: every logged step is replayed.
-    let current = StateBuilder::new(StateKind::Current, TaskKind::Shoot, &models, 4, 0);
-    let rows = current.measuring_at_decisions(3).unwrap().replay(&log).unwrap();
+    let current = StateBuilder::new(StateKind::Current, TaskKind::Shoot, models, 4, 0);
+    let rows = current.measuring_at_decisions(3).unwrap().replay(log).unwrap();
     assert_eq!(rows.len(), log.n_steps());
 }
