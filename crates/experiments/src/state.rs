@@ -368,15 +368,15 @@ impl StateBuilder {
     /// As [`StateSpaceModel::estimator_measuring_every`]: a model without a stabilising gain
     /// for the rhythm.
     pub fn measuring_at_decisions(mut self, repeat: u32) -> Result<Self> {
+        let every = repeat.max(1);
         if self.kind == StateKind::Cva {
-            let every = repeat.max(1);
             self.estimators = self
                 .models
                 .iter()
                 .map(|m| m.estimator_measuring_every(every as usize))
                 .collect::<std::result::Result<_, _>>()?;
         }
-        self.decision_repeat = Some(repeat.max(1));
+        self.decision_repeat = Some(every);
         Ok(self)
     }
 
