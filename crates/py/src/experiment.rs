@@ -174,14 +174,18 @@ fn parse_object(s: &str) -> PyResult<Object> {
     }
 }
 
-/// The input u = (v, φ) of a step, or a shape error naming its length.
-fn input_pair(u: &PyReadonlyArray1<'_, f64>) -> PyResult<[f64; 2]> {
-    u.as_array()
+/// The `N` values of the vector `what` (a step's input u = (v, φ), its features), or a shape
+/// error naming its length.
+fn values<T: numpy::Element + Copy, const N: usize>(
+    a: &PyReadonlyArray1<'_, T>,
+    what: &str,
+) -> PyResult<[T; N]> {
+    a.as_array()
         .iter()
         .copied()
         .collect::<Vec<_>>()
         .try_into()
-        .map_err(|v: Vec<f64>| shape_err(format!("u must have 2 values, got {}", v.len())))
+        .map_err(|v: Vec<T>| shape_err(format!("{what} must have {N} values, got {}", v.len())))
 }
 
 /// The learner's state vector online, as the experiments build it: per object its leading CVA
@@ -269,7 +273,7 @@ impl StateBuilder {
         py: Python<'py>,
         u: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let u = input_pair(&u)?;
+        let u = values::<f64, 2>(&u, "u")?;
         let out = guard(|| {
             self.inner.skip(&u).map_err(sim_err)?;
             Ok(self.inner.last().to_vec())
@@ -292,11 +296,8 @@ impl StateBuilder {
         u: PyReadonlyArray1<'py, f64>,
         features: PyReadonlyArray1<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (u, f) = (input_pair(&u)?, features.as_array());
-        let f: [f32; FEATURE_DIM] =
-            f.iter().copied().collect::<Vec<_>>().try_into().map_err(|v: Vec<f32>| {
-                shape_err(format!("features must have {FEATURE_DIM} values, got {}", v.len()))
-            })?;
+        let u = values::<f64, 2>(&u, "u")?;
+        let f = values::<f32, FEATURE_DIM>(&features, "features")?;
         let out = guard(|| {
             self.inner.push(&u, &Features::from_array(&f)).map(<[f64]>::to_vec).map_err(sim_err)
         })?;
