@@ -366,9 +366,7 @@ class StateBuilder:
             coast_steps = default_coast_steps()
         self.coast_steps: int = _steps("coast_steps", coast_steps, none_ok=True)
         self.hold_steps: int = _steps("hold_steps", hold_steps)
-        if _steps("measure_every", measure_every) < 1:
-            raise InvalidInputError(f"measure_every must be an integer >= 1, got {measure_every!r}")
-        self.measure_every: int = int(measure_every)
+        self.measure_every: int = _measure_every(measure_every)
         self.objects = tuple(objects)
         missing = [o for o in self.objects if o not in models]
         if missing:
@@ -395,9 +393,7 @@ class StateBuilder:
         tracker = cls.__new__(cls)
         tracker.coast_steps = 0
         tracker.hold_steps = _steps("hold_steps", hold_steps)
-        if _steps("measure_every", measure_every) < 1:
-            raise InvalidInputError(f"measure_every must be an integer >= 1, got {measure_every!r}")
-        tracker.measure_every = int(measure_every)
+        tracker.measure_every = _measure_every(measure_every)
         tracker.objects = tuple(objects)
         tracker._set_native(
             _cvasoccer.StateBuilder(
@@ -441,6 +437,14 @@ class StateBuilder:
         """Whether the next frame is to be measured although it is not one of the rhythm's (an
         estimator is starting); always false with ``measure_every`` 1."""
         return bool(self._native.starting)
+
+
+def _measure_every(value: Any) -> int:
+    """``value`` as the rhythm of the measured frames (an integer >= 1), or
+    :class:`InvalidInputError` naming ``measure_every``."""
+    if _steps("measure_every", value) < 1:
+        raise InvalidInputError(f"measure_every must be an integer >= 1, got {value!r}")
+    return int(value)
 
 
 def _steps(name: str, value: Any, *, none_ok: bool = False) -> int:
