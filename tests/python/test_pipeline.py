@@ -50,16 +50,7 @@ def test_python_pipeline_gives_the_runs_log_models_and_states(task: Task) -> Non
     # which measures one frame in measure_every (and each frame while an estimator starts).
     builder = pl.StateBuilder(pl.OBJECTS[task], models, measure_every=pl.default_measure_every())
     assert builder.measure_every == 3
-    rows: list[npt.NDArray[np.float32]] = []
-    starts = 0
-    for u, f in zip(log.u, log.features, strict=True):
-        builder.reset()
-        for t in range(len(u)):
-            if t % builder.measure_every == 0 or builder.starting:
-                starts += t % builder.measure_every != 0
-                rows.append(builder.push(u[t], f[t]))
-            else:
-                builder.skip(u[t])
+    rows, starts, _ = _measured(builder, log.u, log.features)
     assert starts > 0
     assert run.states is not None
     assert run.states.shape == (len(rows), builder.dim)
@@ -80,15 +71,8 @@ def test_held_current_features_at_the_runs_rhythm_are_the_runs_memory(task: Task
     every = pl.default_measure_every()
     builder = pl.StateBuilder.current(pl.OBJECTS[task], hold_steps=hold, measure_every=every)
     assert builder.measure_every == every == 3
-    rows: list[npt.NDArray[np.float32]] = []
-    for u, f in zip(run.log.u, run.log.features, strict=True):
-        builder.reset()
-        for t in range(len(u)):
-            assert not builder.starting
-            if t % every == 0:
-                rows.append(builder.push(u[t], f[t]))
-            else:
-                builder.skip(u[t])
+    rows, _, starting = _measured(builder, run.log.u, run.log.features)
+    assert starting == 0, "memory has no estimator to start"
     assert run.states is not None
     assert len(rows) < run.log.n_steps
     np.testing.assert_array_equal(np.asarray(rows), run.states.astype(np.float32))
@@ -102,6 +86,26 @@ def test_held_current_features_at_the_runs_rhythm_are_the_runs_memory(task: Task
     np.testing.assert_array_equal(np.asarray(lazy), np.asarray(eager))
     with pytest.raises(cvasoccer.InvalidInputError, match="measure_every"):
         pl.StateBuilder.current(pl.OBJECTS[task], hold_steps=hold, measure_every=0)
+
+
+def _measured(
+    builder: pl.StateBuilder, us: list[npt.NDArray[np.float64]], features: list[npt.NDArray[np.float32]]
+) -> tuple[list[npt.NDArray[np.float32]], int, int]:
+    """Each episode pushed as the runs push it: one frame in ``measure_every`` and each frame
+    while an estimator starts, the others skipped. The vectors pushed, how many frames outside
+    the rhythm were pushed for a start, and at how many frames :attr:`starting` was true."""
+    rows: list[npt.NDArray[np.float32]] = []
+    starts = starting = 0
+    for u, f in zip(us, features, strict=True):
+        builder.reset()
+        for t in range(len(u)):
+            starting += builder.starting
+            if t % builder.measure_every == 0 or builder.starting:
+                starts += t % builder.measure_every != 0
+                rows.append(builder.push(u[t], f[t]))
+            else:
+                builder.skip(u[t])
+    return rows, starts, starting
 
 
 def _blocks(builder: pl.StateBuilder) -> list[tuple[int, int]]:
