@@ -5,9 +5,10 @@ The systems, inputs and held-out records are `bench_sippy.py`'s (`--random` case
 no SIPPY is needed. Two tables:
 
 1. **Order penalties.** The default order rule minimises N_eff·ln|R̂_n| + λ(n)·c over the orders
-   of the refitted model, with c = ln N_eff (BIC). The identification's `order_criterion` gives
-   N_eff·ln|R̂_n| back (N_eff = N − p − f + 1), so every other penalty per parameter c is scored
-   on the same fits: how often each takes the true order, and the cases it misses.
+   of the refitted model, with c = 2 ln ln N_eff (Hannan–Quinn). The identification's
+   `order_criterion` gives N_eff·ln|R̂_n| back (N_eff = N − p − f + 1), so every other penalty
+   per parameter c is scored on the same fits: how often each takes the true order, and the
+   cases it misses.
 2. **Past length.** The model's past p = f is the VARX order p̂ of smallest AIC. Each multiplier k
    refits with p = ⌈k·p̂⌉ (capped as the default search caps it) and scores the held-out one-step
    Δ log det against the true predictor (as `bench_sippy.py` does), per record length, with the
@@ -47,11 +48,20 @@ import cvasoccer  # noqa: E402
 
 MAX_PAST = 20  # the default `max_past`
 
+
+
+def hannan_quinn(n: float) -> float:
+    """The default `innovation_criterion`'s price of one parameter (0 below e windows)."""
+    return 2.0 * max(math.log(math.log(n)), 0.0) if n > 1.0 else 0.0
+
+
+DEFAULT_PENALTY = hannan_quinn
+
 PENALTIES: dict[str, Callable[[float], float]] = {
-    "BIC (default)": math.log,
+    "Hannan-Quinn (default)": hannan_quinn,
+    "BIC": math.log,
     "0.8 BIC": lambda n: 0.8 * math.log(n),
     "0.6 BIC": lambda n: 0.6 * math.log(n),
-    "Hannan-Quinn": lambda n: 2.0 * math.log(math.log(n)),
     "AIC": lambda n: 2.0,
 }
 
@@ -111,7 +121,9 @@ def run_case(case: bs.Case, multipliers: Sequence[float], val_samples: int) -> R
     q, m = model.n_outputs, model.n_inputs
     n_eff = case.samples - model.lag - model.horizon + 1
     crit = np.asarray(model.order_criterion, dtype=np.float64)
-    fit = [float(c) - params(k, q, m) * math.log(n_eff) for k, c in enumerate(crit, start=1)]
+    fit = [
+        float(c) - params(k, q, m) * DEFAULT_PENALTY(n_eff) for k, c in enumerate(crit, start=1)
+    ]
     out = Result(
         case.n, case.q, case.samples, case.seed, model.lag, model.horizon, model.order, fit,
         n_eff, {"1": delta(model)}, {"1": ms}, {"1": model.order},
@@ -141,15 +153,22 @@ def report(results: Sequence[Result], multipliers: Sequence[float]) -> str:
         shown = ", ".join(f"({n}, {q}, {s} → {c})" for n, q, s, c in misses[:8])
         more = f" and {len(misses) - 8} more" if len(misses) > 8 else ""
         lines.append(f"| {name} | {len(results) - len(misses)}/{len(results)} | {shown}{more} |")
-    lines += ["", "BIC's misses, each order's gain N_eff·(ln|R̂_n| − ln|R̂_(n−1)|) around the true n:"]
+    lines += [
+        "",
+        "The default's misses, each order's gain N_eff·(ln|R̂_n| − ln|R̂_(n−1)|) around the"
+        " true n, and BIC's misses:",
+    ]
     for r in results:
-        if r.order != r.n:
+        if r.order != r.n or pick(r, math.log) != r.n:
             gains = np.diff(r.fit)
             at = ", ".join(
                 f"n={k + 2}: {gains[k]:.1f}" for k in range(max(0, r.n - 3), min(len(gains), r.n + 1))
             )
-            per_order = (2 * r.q + bs.INPUTS) * math.log(r.n_eff)
-            lines.append(f"- ({r.n}, {r.q}, {r.samples}), p = {r.past}: {at}; BIC's price {per_order:.1f}")
+            price = (2 * r.q + bs.INPUTS) * np.array([DEFAULT_PENALTY(r.n_eff), math.log(r.n_eff)])
+            lines.append(
+                f"- ({r.n}, {r.q}, {r.samples}), p = {r.past}: {at}; price per order HQ"
+                f" {price[0]:.1f}, BIC {price[1]:.1f}; chosen HQ {r.order}, BIC {pick(r, math.log)}"
+            )
     keys = ["1"] + [f"{k:g}" for k in multipliers]
     lines += ["", "Past length p = ⌈k·p̂⌉ (k = 1: the default), held-out Δ log det:", ""]
     lines.append("| k | right order | mean Δ | vs k = 1 | cases > 0.01 better / worse | time vs k = 1 |")

@@ -43,6 +43,7 @@ def identify_segments(
     past: str = "arx",
     max_past: int = 20,
     order_rule: _OrderRule = "innovation",
+    innovation_criterion: _Criterion = "hq",
     estimator: _EstimatorKind = "kalman",
     gain: _Gain = "regression",
     centre: _Centre = "auto",

@@ -21,7 +21,7 @@ Table = Literal["table1", "table2", "table3", "fig5", "fig6", "diagnostic"]
 #: The observed objects.
 Object = Literal["ball", "goal", "robot"]
 #: Order-selection criteria.
-Criterion = Literal["aic", "aicc", "bic"]
+Criterion = Literal["aic", "aicc", "bic", "hq"]
 #: How the criterion counts parameters.
 ParamCount = Literal["larimore", "full"]
 #: How the lag is chosen.

@@ -40,6 +40,7 @@ class SearchConfig(TypedDict, total=False):
     past: str
     max_past: int
     order_rule: str
+    innovation_criterion: str
     estimator: str
     gain: str
     centre: str

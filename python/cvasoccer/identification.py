@@ -202,8 +202,8 @@ class Model:
 
     @property
     def order_criterion(self) -> npt.NDArray[np.float64]:
-        """The order rule's criterion for orders n = 1, 2, … (one-step BIC with the default
-        ``order_rule="innovation"``, simulation AIC with ``"simulation"``, empty with ``"search"``;
+        """The order rule's criterion for orders n = 1, 2, … (the one-step ``innovation_criterion``,
+        HQ by default, with the default ``order_rule="innovation"``, simulation AIC with ``"simulation"``, empty with ``"search"``;
         inf for an order not evaluated, past the search's stop, or whose simulation diverged)."""
         return self._native.order_criterion
 
@@ -397,6 +397,7 @@ def identify(
     past: Past | int = "arx",
     max_past: int = 20,
     order_rule: OrderRule = "innovation",
+    innovation_criterion: Criterion = "hq",
     estimator: EstimatorKind = "kalman",
     gain: Gain = "regression",
     missing: Missing = "error",
@@ -415,8 +416,9 @@ def identify(
     The lag search gives the paper's (l, n) (``search_lag``, ``search_order``). The returned model
     is then refitted with a longer past: ``past="arx"`` (default) takes p = f = the VARX order
     that minimises AIC up to ``max_past``, an integer fixes p, ``"search"`` keeps the search's
-    own fit. ``order_rule="innovation"`` (default) picks n by BIC on the refitted model's one-step
-    residual, ``"simulation"`` by AIC on the noise-free simulation error (SIPPY's criterion),
+    own fit. ``order_rule="innovation"`` (default) picks n by ``innovation_criterion`` (default
+    ``"hq"``, Hannan–Quinn: N·ln|R̂| + 2λ·ln ln N; ``"bic"`` the rule before it) on the refitted
+    model's one-step residual, ``"simulation"`` by AIC on the noise-free simulation error (SIPPY's criterion),
     ``"search"`` keeps the search's n. The gain K comes from
     regressing the state residual on the innovation (``gain="regression"``) or from the Riccati
     equation (``"riccati"``). ``missing="split"`` cuts a single (u, y) record at rows holding a
@@ -444,6 +446,7 @@ def identify(
             past=str(past),
             max_past=max_past,
             order_rule=order_rule,
+            innovation_criterion=innovation_criterion,
             estimator=estimator,
             gain=gain,
             centre=centre,

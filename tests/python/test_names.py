@@ -26,6 +26,7 @@ def native_spellings(config: dict[str, Any]) -> set[str]:
     ("field", "alias"),
     [
         ("criterion", _names.Criterion),
+        ("innovation_criterion", _names.Criterion),
         ("param_count", _names.ParamCount),
         ("lag_rule", _names.LagRule),
         ("method", _names.Method),

@@ -5,7 +5,7 @@
 //!
 //! - [`data`]: input/output records in segments, missing samples, channel scaling,
 //! - [`cva`]: canonical variate analysis (Larimore) of input/output data,
-//! - [`order`]: information criteria (AIC, AICc, BIC) and the lag search,
+//! - [`order`]: information criteria (AIC, AICc, BIC, HQ) and the lag search,
 //! - [`model`]: the identified state-space model, prediction and the online [`model::StateEstimator`],
 //! - [`rl`]: state quantizers and tabular Q-learning,
 //! - [`error`]: the crate's error type.

@@ -4,7 +4,8 @@
 //! # Criteria
 //! With N_eff = Σ_s (N_s − k − l + 1) windows and R̂ the standardised residual covariance of the
 //! output equation, AIC(n) = N_eff·log|R̂| + 2λ(n) (the paper's eq. 6), AICc adds the small-sample
-//! correction 2λ(λ+1)/(N_eff − λ − 1), BIC uses λ·ln N_eff. λ(n) is a choice, see [`ParamCount`];
+//! correction 2λ(λ+1)/(N_eff − λ − 1), BIC uses λ·ln N_eff and HQ (Hannan–Quinn) 2λ·ln ln N_eff.
+//! λ(n) is a choice, see [`ParamCount`];
 //! channel counts m, q in λ are those kept after dropping constant channels.
 //!
 //! # Lag rules
@@ -38,8 +39,9 @@
 //! [`Identification::search_order`]; Table 1). The returned model is then, by default, refitted
 //! for prediction: with a past p = f chosen by AIC over VARX models ([`PastRule::Arx`]; the
 //! CVA literature's long past, which a Kalman gain needs to be accurate), and with the order
-//! that minimises BIC on the one-step residual covariance of that fit's output equation
-//! ([`OrderRule::Innovation`]). SIPPY's criterion, AIC on the noise-free simulation error
+//! that minimises HQ on the one-step residual covariance of that fit's output equation
+//! ([`OrderRule::Innovation`], [`SearchParams::innovation_criterion`]; BIC, the rule before it,
+//! misses weakly excited modes HQ finds). SIPPY's criterion, AIC on the noise-free simulation error
 //! ([`OrderRule::Simulation`]), is an option: it cannot see a mode that the inputs excite only
 //! weakly but the noise drives, and AIC is not consistent, so it misses the order both ways on
 //! short records. Without inputs the search's order is kept. If the refit has too few windows
@@ -77,6 +79,10 @@ pub enum Criterion {
     /// Schwarz: N·log|R̂| + λ·ln N.
     #[serde(alias = "bic")]
     Bic,
+    /// Hannan–Quinn: N·log|R̂| + 2λ·ln ln N (the penalty taken as 0 for N < e), the
+    /// smallest penalty rate that is still consistent for the order.
+    #[serde(alias = "hq")]
+    Hq,
 }
 
 /// How λ(n), the number of free parameters, is counted.
@@ -103,13 +109,14 @@ impl ParamCount {
 }
 
 impl Criterion {
-    /// Its usual short name (`"AIC"`, `"AICc"`, `"BIC"`).
+    /// Its usual short name (`"AIC"`, `"AICc"`, `"BIC"`, `"HQ"`).
     #[must_use]
     pub const fn name(self) -> &'static str {
         match self {
             Criterion::Aic => "AIC",
             Criterion::Aicc => "AICc",
             Criterion::Bic => "BIC",
+            Criterion::Hq => "HQ",
         }
     }
 
@@ -128,6 +135,7 @@ impl Criterion {
                 }
             }
             Criterion::Bic => fit + k * n.ln(),
+            Criterion::Hq => fit + 2.0 * k * n.ln().ln().max(0.0),
         }
     }
 }
@@ -168,12 +176,14 @@ pub enum PastRule {
 /// How the order n of the returned model is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum OrderRule {
-    /// BIC of the one-step residual of the state fit's output equation,
-    /// N_eff·ln|R̂_n| + λ(n)·ln N_eff ([`SearchParams::param_count`]'s λ, R̂_n in the
-    /// standardised scale), over the orders of the fit with the chosen past. The innovation
-    /// model's likelihood sees every mode, those excited by the noise as well as those excited
-    /// by the inputs, and BIC, unlike AIC, is consistent for the order. Without inputs the lag
-    /// search's order is kept, as under [`OrderRule::Simulation`].
+    /// [`SearchParams::innovation_criterion`] (Hannan–Quinn by default,
+    /// N_eff·ln|R̂_n| + 2λ(n)·ln ln N_eff) of the one-step residual of the state fit's output
+    /// equation ([`SearchParams::param_count`]'s λ, R̂_n in the standardised scale), over the
+    /// orders of the fit with the chosen past. The innovation model's likelihood sees every
+    /// mode, those excited by the noise as well as those excited by the inputs; HQ and BIC,
+    /// unlike AIC, are consistent for the order, and HQ's lighter penalty finds weakly excited
+    /// modes BIC misses (`scripts/order_study.py`). Without inputs the lag search's order is
+    /// kept, as under [`OrderRule::Simulation`].
     #[default]
     #[serde(alias = "innovation")]
     Innovation,
@@ -217,6 +227,8 @@ pub struct SearchParams {
     pub max_past: usize,
     /// How the returned model's order is chosen.
     pub order_rule: OrderRule,
+    /// The criterion [`OrderRule::Innovation`] minimises (default [`Criterion::Hq`]).
+    pub innovation_criterion: Criterion,
     /// How the returned model estimates its state.
     pub estimator: EstimatorKind,
     /// How its Kalman gain is obtained.
@@ -242,6 +254,7 @@ impl Default for SearchParams {
             past: PastRule::default(),
             max_past: DEFAULT_MAX_PAST,
             order_rule: OrderRule::default(),
+            innovation_criterion: Criterion::Hq,
             estimator: c.estimator,
             gain: c.gain,
             centre: c.centre,
@@ -386,7 +399,8 @@ pub struct Identification {
     pub search_order: usize,
     /// [`PastRule::Arx`]'s criterion for p = 1, 2, … (empty under the other rules).
     pub past_criterion: Vec<f64>,
-    /// The order rule's criterion for n = 1, 2, … ([`OrderRule::Innovation`]'s BIC or
+    /// The order rule's criterion for n = 1, 2, … ([`OrderRule::Innovation`]'s HQ (or its
+    /// [`SearchParams::innovation_criterion`]) or
     /// [`OrderRule::Simulation`]'s AIC; empty under [`OrderRule::Search`] and without inputs;
     /// `None` for an order not evaluated, past the simulation search's stop, or whose
     /// simulation diverges).
@@ -624,7 +638,7 @@ pub fn identify_cancellable(
                 .zip(log_dets)
                 .map(|(n, ld)| {
                     let lambda = params.param_count.count(n, q, m);
-                    Criterion::Bic.value(lf.n_eff, ld, lambda)
+                    params.innovation_criterion.value(lf.n_eff, ld, lambda)
                 })
                 .collect();
             first_minimum(&order_criterion).map_or(order.min(lf.max_order()), |i| i + 1)
@@ -1195,10 +1209,10 @@ mod tests {
             let val = IoData::single(uv.clone(), yv.clone()).expect("validation data");
             let id = identify(&data, &SearchParams::default()).expect("identify");
             assert_eq!(id.model.order(), n, "seed {seed}: {:?}", id.order_criterion);
-            // The criterion is BIC on the refitted state's log|R̂|.
+            // The criterion is HQ on the refitted state's log|R̂|.
             let (model, q) = (&id.model, 5);
             let lambda = ParamCount::Larimore.count(n, q, 2);
-            let want = Criterion::Bic.value(model.n_eff(), model.log_det_r(), lambda);
+            let want = Criterion::Hq.value(model.n_eff(), model.log_det_r(), lambda);
             let got = id.order_criterion[n - 1].expect("evaluated");
             assert!((got - want).abs() < 1e-7 * want.abs(), "seed {seed}: {got} vs {want}");
             // One-step prediction on fresh data close to the true Kalman predictor's.
@@ -1209,6 +1223,22 @@ mod tests {
                 log_det(error_covariance(yv.as_ref(), pred[0].as_ref(), 100).as_ref()) - truth;
             assert!((0.0..0.05).contains(&delta), "seed {seed}: Δ log det {delta}");
         }
+    }
+
+    #[test]
+    fn each_criterion_prices_a_parameter_as_its_formula_says() {
+        // 1000 windows, log|R̂| = -2, 30 parameters.
+        let fit = 1000.0 * -2.0;
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9 * b.abs();
+        assert!(close(Criterion::Aic.value(1000, -2.0, 30), fit + 60.0));
+        assert!(close(Criterion::Bic.value(1000, -2.0, 30), fit + 30.0 * 1000f64.ln()));
+        // HQ: 2 ln ln 1000 = 3.866 per parameter, between AIC's 2 and BIC's 6.908.
+        let hq = Criterion::Hq.value(1000, -2.0, 30);
+        assert!(close(hq, fit + 60.0 * 1000f64.ln().ln()), "{hq}");
+        assert!((hq - fit) / 30.0 > 3.86 && (hq - fit) / 30.0 < 3.87);
+        // Below e windows ln ln N is negative: no penalty rather than a reward.
+        assert_eq!(Criterion::Hq.value(2, -2.0, 30), 2.0 * -2.0);
+        assert_eq!(Criterion::Hq.name(), "HQ");
     }
 
     #[test]

@@ -20,7 +20,8 @@ fn parse_criterion(s: &str) -> PyResult<Criterion> {
         "aic" => Ok(Criterion::Aic),
         "aicc" => Ok(Criterion::Aicc),
         "bic" => Ok(Criterion::Bic),
-        _ => Err(value_err(format!("criterion must be 'aic', 'aicc' or 'bic', got {s:?}"))),
+        "hq" => Ok(Criterion::Hq),
+        _ => Err(value_err(format!("criterion must be 'aic', 'aicc', 'bic' or 'hq', got {s:?}"))),
     }
 }
 
@@ -134,7 +135,7 @@ pub fn io_data(
 
 /// Identifies a state-space model (see `cvasoccer.identify`).
 #[pyfunction]
-#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method, past="arx", max_past=20, order_rule="innovation", estimator="kalman", gain="regression", centre="auto"))]
+#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method, past="arx", max_past=20, order_rule="innovation", innovation_criterion="hq", estimator="kalman", gain="regression", centre="auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify_segments(
     py: Python<'_>,
@@ -150,6 +151,7 @@ pub fn identify_segments(
     past: &str,
     max_past: usize,
     order_rule: &str,
+    innovation_criterion: &str,
     estimator: &str,
     gain: &str,
     centre: &str,
@@ -159,6 +161,7 @@ pub fn identify_segments(
         past: parse_past(past)?,
         max_past,
         order_rule: parse_order_rule(order_rule)?,
+        innovation_criterion: parse_criterion(innovation_criterion)?,
         estimator: parse_estimator(estimator)?,
         gain: parse_gain(gain)?,
         max_lag,
@@ -271,8 +274,8 @@ impl Model {
     fn past_criterion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.id.past_criterion.clone().into_pyarray(py)
     }
-    /// The order rule's criterion for n = 1, 2, … (BIC of the one-step residual with
-    /// order_rule = 'innovation', simulation AIC with 'simulation', empty with 'search'; inf for
+    /// The order rule's criterion for n = 1, 2, … (`innovation_criterion`, HQ by default, of
+    /// the one-step residual with order_rule = 'innovation', simulation AIC with 'simulation', empty with 'search'; inf for
     /// an order not evaluated or whose simulation diverged).
     #[getter]
     fn order_criterion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
