@@ -77,9 +77,12 @@ class Result:
     order: int
     fit: list[float]  # N_eff ln|R̂_n|, n = 1, 2, ...
     n_eff: int
+    kept: tuple[int, int]  # (inputs, outputs) kept after dropping constant channels
+    log_det_r: float  # ln|R̂| of the chosen order
     delta: dict[str, float]  # multiplier -> held-out Δ log det
     ms: dict[str, float]  # multiplier -> identification time
     order_at: dict[str, int]  # multiplier -> chosen order
+    past_at: dict[str, int]  # multiplier -> the refit's past p
 
 
 def params(n: int, q: int, m: int) -> int:
@@ -118,7 +121,8 @@ def run_case(case: bs.Case, multipliers: Sequence[float], val_samples: int) -> R
         return bs.error_log_det(y_val, yhat) - true
 
     model, ms = timed(lambda: cvasoccer.identify(u, y))
-    q, m = model.n_outputs, model.n_inputs
+    m = model.n_inputs - len(model.dropped_inputs)
+    q = model.n_outputs - len(model.dropped_outputs)
     n_eff = case.samples - model.lag - model.horizon + 1
     crit = np.asarray(model.order_criterion, dtype=np.float64)
     fit = [
@@ -126,7 +130,8 @@ def run_case(case: bs.Case, multipliers: Sequence[float], val_samples: int) -> R
     ]
     out = Result(
         case.n, case.q, case.samples, case.seed, model.lag, model.horizon, model.order, fit,
-        n_eff, {"1": delta(model)}, {"1": ms}, {"1": model.order},
+        n_eff, (m, q), model.log_det_r, {"1": delta(model)}, {"1": ms}, {"1": model.order},
+        {"1": model.lag},
     )
     cap = past_cap(case.samples, m, q)
     for k in multipliers:
@@ -134,13 +139,13 @@ def run_case(case: bs.Case, multipliers: Sequence[float], val_samples: int) -> R
         refit, ms_k = timed(functools.partial(cvasoccer.identify, u, y, past=p))
         key = f"{k:g}"
         out.delta[key], out.ms[key], out.order_at[key] = delta(refit), ms_k, refit.order
+        out.past_at[key] = refit.lag
     return out
 
 
 def pick(r: Result, penalty: Callable[[float], float]) -> int:
-    values = [
-        f + params(k, r.q, bs.INPUTS) * penalty(r.n_eff) for k, f in enumerate(r.fit, start=1)
-    ]
+    m, q = r.kept
+    values = [f + params(k, q, m) * penalty(r.n_eff) for k, f in enumerate(r.fit, start=1)]
     return int(np.argmin(values)) + 1
 
 
@@ -164,7 +169,7 @@ def report(results: Sequence[Result], multipliers: Sequence[float]) -> str:
             at = ", ".join(
                 f"n={k + 2}: {gains[k]:.1f}" for k in range(max(0, r.n - 3), min(len(gains), r.n + 1))
             )
-            price = (2 * r.q + bs.INPUTS) * np.array([DEFAULT_PENALTY(r.n_eff), math.log(r.n_eff)])
+            price = (2 * r.kept[1] + r.kept[0]) * np.array([DEFAULT_PENALTY(r.n_eff), math.log(r.n_eff)])
             lines.append(
                 f"- ({r.n}, {r.q}, {r.samples}), p = {r.past}: {at}; price per order HQ"
                 f" {price[0]:.1f}, BIC {price[1]:.1f}; chosen HQ {r.order}, BIC {pick(r, math.log)}"

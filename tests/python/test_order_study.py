@@ -9,43 +9,64 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
+import numpy as np
+
+import cvasoccer
+
 SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
 
 
 def load_study() -> ModuleType:
-    """The script as a module (it sets thread-count variables on import: restored here)."""
-    saved = dict(os.environ)
+    """The script as a module. It puts scripts/ on sys.path and sets thread-count variables when
+    imported: both are restored here, and neither it nor bench_sippy stays in sys.modules."""
+    saved_env, saved_path = dict(os.environ), list(sys.path)
+    saved_modules = {name: sys.modules.get(name) for name in ("order_study", "bench_sippy")}
     sys.path.insert(0, str(SCRIPTS))
     try:
         spec = importlib.util.spec_from_file_location("order_study", SCRIPTS / "order_study.py")
         assert spec is not None and spec.loader is not None
         module = importlib.util.module_from_spec(spec)
-        sys.modules["order_study"] = module
+        sys.modules["order_study"] = module  # dataclasses look their module up by name
         spec.loader.exec_module(module)
         return module
     finally:
-        sys.path.remove(str(SCRIPTS))
+        sys.path[:] = saved_path
         os.environ.clear()
-        os.environ.update(saved)
+        os.environ.update(saved_env)
+        for name, old in saved_modules.items():
+            if old is None:
+                sys.modules.pop(name, None)
+            else:
+                sys.modules[name] = old
 
 
-def test_hq_on_the_recovered_fit_terms_is_the_identifications_own_order() -> None:
+def test_the_recovered_fit_terms_are_the_identifications_own() -> None:
     study = load_study()
-    cases = study.bs.random_cases(4, 5)
-    for case in cases:
+    bs = study.bs
+    for case in bs.random_cases(4, 5):
         r = study.run_case(case, [1.5], val_samples=3000)
-        # N_eff·ln|R̂_n| recovered from `order_criterion`: HQ on it is the order identify chose.
-        assert study.pick(r, study.hannan_quinn) == r.order, case
-        assert r.order_at["1"] == r.order
-        # Lighter penalties never take smaller orders on the same fits.
-        assert study.pick(r, lambda n: 2.0) >= r.order >= study.pick(r, math.log)
-        assert all(math.isfinite(d) for d in r.delta.values())
-        # The longer past is at least the VARX order and within the search's cap.
-        assert r.past <= study.past_cap(case.samples, 2, case.q)
+        # N_eff·ln|R̂_n| at the chosen order is the model's own N_eff·log_det_r: N_eff and the
+        # parameter count the script uses are Rust's.
+        fit = r.fit[r.order - 1]
+        assert math.isclose(fit, r.n_eff * r.log_det_r, rel_tol=1e-6), (case, fit, r.log_det_r)
+        # Scored with BIC's price, the same fit terms give Rust's BIC vector, order by order.
+        rng = np.random.default_rng(case.seed)
+        system = bs.random_system(case.n, case.q, bs.INPUTS, rng)
+        u, y = bs.record(system, case.samples, rng)
+        bic = np.asarray(cvasoccer.identify(u, y, innovation_criterion="bic").order_criterion)
+        m, q = r.kept
+        for n, (f, want) in enumerate(zip(r.fit, bic, strict=True), start=1):
+            got = f + study.params(n, q, m) * math.log(r.n_eff)
+            assert math.isclose(got, want, rel_tol=1e-9), (case, n, got, want)
+        # The longer past is the one asked for: ⌈1.5 p̂⌉ within the search's cap.
+        cap = study.past_cap(case.samples, m, q)
+        assert r.past_at["1.5"] == min(math.ceil(1.5 * r.past), cap) >= r.past, case
 
 
-def test_the_past_cap_is_the_searchs() -> None:
+def test_the_hq_price_is_rusts_below_and_above_e() -> None:
     study = load_study()
+    assert study.hannan_quinn(2.0) == 0.0  # ln ln 2 < 0: no reward for parameters
+    assert math.isclose(study.hannan_quinn(1000.0), 2.0 * math.log(math.log(1000.0)))
     # 10 (p (m + q) + m + 1) samples beyond the past: q = 11, m = 2, N = 1000 allows p = 7.
     assert study.past_cap(1000, 2, 11) == 7
     assert study.past_cap(20_000, 2, 11) == 20
@@ -54,9 +75,6 @@ def test_the_past_cap_is_the_searchs() -> None:
 def test_hq_finds_the_weak_eighth_mode_bic_misses_and_predicts_better() -> None:
     # bench_sippy.py --random 20 --seed 12, its (n = 8, q = 5, N = 2000) case: BIC, the rule
     # before HQ, took 7 (as SIPPY did), 9 nats short of its penalty for the eighth mode.
-    import cvasoccer
-    import numpy as np
-
     study = load_study()
     bs = study.bs
     rng = np.random.default_rng(1639872393)

@@ -399,8 +399,8 @@ pub struct Identification {
     pub search_order: usize,
     /// [`PastRule::Arx`]'s criterion for p = 1, 2, … (empty under the other rules).
     pub past_criterion: Vec<f64>,
-    /// The order rule's criterion for n = 1, 2, … ([`OrderRule::Innovation`]'s HQ (or its
-    /// [`SearchParams::innovation_criterion`]) or
+    /// The order rule's criterion for n = 1, 2, … ([`OrderRule::Innovation`]'s
+    /// [`SearchParams::innovation_criterion`], HQ by default, or
     /// [`OrderRule::Simulation`]'s AIC; empty under [`OrderRule::Search`] and without inputs;
     /// `None` for an order not evaluated, past the simulation search's stop, or whose
     /// simulation diverges).
@@ -1232,7 +1232,7 @@ mod tests {
         let close = |a: f64, b: f64| (a - b).abs() < 1e-9 * b.abs();
         assert!(close(Criterion::Aic.value(1000, -2.0, 30), fit + 60.0));
         assert!(close(Criterion::Bic.value(1000, -2.0, 30), fit + 30.0 * 1000f64.ln()));
-        // HQ: 2 ln ln 1000 = 3.866 per parameter, between AIC's 2 and BIC's 6.908.
+        // HQ: 2 ln ln 1000 = 3.865 per parameter, between AIC's 2 and BIC's 6.908.
         let hq = Criterion::Hq.value(1000, -2.0, 30);
         assert!(close(hq, fit + 60.0 * 1000f64.ln().ln()), "{hq}");
         assert!((hq - fit) / 30.0 > 3.86 && (hq - fit) / 30.0 < 3.87);
