@@ -42,6 +42,7 @@ def identify_segments(
     method: _Method,
     past: str = "arx",
     max_past: int = 20,
+    past_factor: float = 1.0,
     order_rule: _OrderRule = "innovation",
     innovation_criterion: _Criterion = "hq",
     estimator: _EstimatorKind = "kalman",

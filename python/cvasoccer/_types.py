@@ -39,6 +39,7 @@ class SearchConfig(TypedDict, total=False):
     drop_tolerance: float
     past: str
     max_past: int
+    past_factor: float
     order_rule: str
     innovation_criterion: str
     estimator: str

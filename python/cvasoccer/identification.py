@@ -396,6 +396,7 @@ def identify(
     method: Method = "future_inputs_removed",
     past: Past | int = "arx",
     max_past: int = 20,
+    past_factor: float = 1.0,
     order_rule: OrderRule = "innovation",
     innovation_criterion: Criterion = "hq",
     estimator: EstimatorKind = "kalman",
@@ -415,8 +416,10 @@ def identify(
 
     The lag search gives the paper's (l, n) (``search_lag``, ``search_order``). The returned model
     is then refitted with a longer past: ``past="arx"`` (default) takes p = f = the VARX order
-    that minimises AIC up to ``max_past``, an integer fixes p, ``"search"`` keeps the search's
-    own fit. ``order_rule="innovation"`` (default) picks n by ``innovation_criterion`` (default
+    that minimises AIC up to ``max_past`` (times ``past_factor``, in [1, 10], within the same cap:
+    a longer past predicts better on short records, 1.5 lowering the held-out one-step log det
+    by about 0.03 at N = 1,000 in ``scripts/order_study.py``, at the cost of a larger refit), an
+    integer fixes p, ``"search"`` keeps the search's own fit. ``order_rule="innovation"`` (default) picks n by ``innovation_criterion`` (default
     ``"hq"``, Hannan–Quinn: N·ln|R̂| + 2λ·ln ln N; ``"bic"`` the rule before it) on the refitted
     model's one-step residual, ``"simulation"`` by AIC on the noise-free simulation error (SIPPY's criterion),
     ``"search"`` keeps the search's n. The gain K comes from
@@ -445,6 +448,7 @@ def identify(
             segs,
             past=str(past),
             max_past=max_past,
+            past_factor=past_factor,
             order_rule=order_rule,
             innovation_criterion=innovation_criterion,
             estimator=estimator,

@@ -10,6 +10,7 @@ from pathlib import Path
 from types import ModuleType
 
 import numpy as np
+import pytest
 
 import cvasoccer
 
@@ -92,3 +93,32 @@ def test_hq_finds_the_weak_eighth_mode_bic_misses_and_predicts_better() -> None:
     assert delta["hq"][0] == 8 and delta["bic"][0] == 7, delta
     # The right order predicts held-out data closer to the true predictor (0.065 against 0.095).
     assert delta["hq"][1] < delta["bic"][1] - 0.02, delta
+
+
+def test_a_past_factor_is_the_studys_longer_past_and_predicts_better_on_a_short_record() -> None:
+    # bench_sippy.py --random 20 --seed 13, its (n = 2, q = 4, N = 1000) case: the VARX past of 6
+    # truncates a predictor whose A - KC has spectral radius 0.93 (Δ 0.069 against SIPPY's 0.056).
+    study = load_study()
+    bs = study.bs
+    rng = np.random.default_rng(2058295043)
+    system = bs.random_system(2, 4, bs.INPUTS, rng)
+    u, y = bs.record(system, 1000, rng)
+    u_val, y_val = bs.record(system, 20_000, rng)
+    s = system
+    truth = bs.error_log_det(y_val, bs.one_step_predictions(s.a, s.b, s.c, s.d, s.k, u_val, y_val))
+
+    def delta(model: cvasoccer.Model) -> float:
+        yhat = np.asarray(model.predict(u_val, y_val, steps=1), dtype=np.float64)
+        return float(bs.error_log_det(y_val, yhat) - truth)
+
+    base = cvasoccer.identify(u, y)
+    longer = cvasoccer.identify(u, y, past_factor=1.5)
+    assert (base.lag, longer.lag) == (6, 9)
+    # The same refit the study makes with an explicit past.
+    assert longer.lag == study.run_case(bs.Case(2, 4, 1000, 2058295043), [1.5], 2000).past_at["1.5"]
+    assert longer.order == base.order == 2
+    assert delta(longer) < delta(base) - 0.005, (delta(longer), delta(base))
+    assert delta(longer) < 0.0564 + 0.01  # within SIPPY's Δ + 0.01 on this record
+    for bad in (0.5, 11.0, float("nan")):
+        with pytest.raises(cvasoccer.InvalidInputError, match="past_factor"):
+            cvasoccer.identify(u, y, past_factor=bad)

@@ -225,6 +225,11 @@ pub struct SearchParams {
     pub past: PastRule,
     /// Largest past length [`PastRule::Arx`] tries (default 20, SIPPY's horizon).
     pub max_past: usize,
+    /// [`PastRule::Arx`] refits with p = f = ⌈`past_factor` · p̂⌉ (p̂ the VARX order of smallest
+    /// AIC), capped as the VARX search is by `max_past` and the data; in [1, 10], default 1.
+    /// A longer past predicts better on short records (1.5: held-out log det 0.03 lower at
+    /// N = 1,000 on `scripts/order_study.py`'s systems) at the cost of a larger refit.
+    pub past_factor: f64,
     /// How the returned model's order is chosen.
     pub order_rule: OrderRule,
     /// The criterion [`OrderRule::Innovation`] minimises (default [`Criterion::Hq`]).
@@ -253,6 +258,7 @@ impl Default for SearchParams {
             drop_tolerance: c.drop_tolerance,
             past: PastRule::default(),
             max_past: DEFAULT_MAX_PAST,
+            past_factor: 1.0,
             order_rule: OrderRule::default(),
             innovation_criterion: Criterion::Hq,
             estimator: c.estimator,
@@ -321,6 +327,12 @@ impl SearchParams {
             return Err(Error::InvalidParameter {
                 name: "past",
                 reason: format!("a fixed past length must be in 1..=100, got {p}"),
+            });
+        }
+        if !(self.past_factor.is_finite() && (1.0..=10.0).contains(&self.past_factor)) {
+            return Err(Error::InvalidParameter {
+                name: "past_factor",
+                reason: format!("must be in [1, 10], got {}", self.past_factor),
             });
         }
         if !(self.lag_tolerance.is_finite() && self.lag_tolerance >= 0.0) {
@@ -607,7 +619,9 @@ pub fn identify_cancellable(
                 None => arx_past(&mut engine, data, m, q, params.max_past, eps)?,
             };
             past_criterion = crit;
-            Some(p)
+            // ⌈factor · p̂⌉ within the search's cap (never below p̂; 1 keeps p̂ exactly).
+            let longer = (params.past_factor * p as f64).ceil() as usize;
+            Some(longer.min(past_cap(data, m, q, params.max_past)).max(p))
         }
     };
     let lf = match refit {
@@ -1222,6 +1236,30 @@ mod tests {
             let delta =
                 log_det(error_covariance(yv.as_ref(), pred[0].as_ref(), 100).as_ref()) - truth;
             assert!((0.0..0.05).contains(&delta), "seed {seed}: Δ log det {delta}");
+        }
+    }
+
+    #[test]
+    fn a_past_factor_lengthens_the_varx_past_within_its_cap() {
+        let mut rng = ChaCha8Rng::seed_from_u64(36);
+        let sys = cvasoccer_testkit::random_stable_system(3, 4, 2, 0.3, 0.3, &mut rng);
+        let (u, y) = cvasoccer_testkit::generate(&sys, 1500, &mut rng);
+        let data = IoData::single(u, y).expect("data");
+        let base = identify(&data, &SearchParams::default()).expect("identify");
+        let p = base.model.lag();
+        let cap = past_cap(&data, 2, 4, DEFAULT_MAX_PAST);
+        assert!(p < cap, "the test needs room above p̂ = {p} (cap {cap})");
+        for (factor, want) in [(1.5, (3 * p).div_ceil(2)), (10.0, cap)] {
+            let params = SearchParams { past_factor: factor, ..SearchParams::default() };
+            let id = identify(&data, &params).expect("identify");
+            assert_eq!(id.model.lag(), want.min(cap), "factor {factor}, p̂ = {p}");
+            // The VARX search itself is the same: its criterion and p̂ are unchanged.
+            assert_eq!(id.past_criterion, base.past_criterion);
+        }
+        for bad in [0.5, f64::NAN, 11.0] {
+            let params = SearchParams { past_factor: bad, ..SearchParams::default() };
+            let err = identify(&data, &params).expect_err("bad factor").to_string();
+            assert!(err.contains("past_factor"), "{err}");
         }
     }
 

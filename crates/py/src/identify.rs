@@ -135,7 +135,7 @@ pub fn io_data(
 
 /// Identifies a state-space model (see `cvasoccer.identify`).
 #[pyfunction]
-#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method, past="arx", max_past=20, order_rule="innovation", innovation_criterion="hq", estimator="kalman", gain="regression", centre="auto"))]
+#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method, past="arx", max_past=20, past_factor=1.0, order_rule="innovation", innovation_criterion="hq", estimator="kalman", gain="regression", centre="auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify_segments(
     py: Python<'_>,
@@ -150,6 +150,7 @@ pub fn identify_segments(
     method: &str,
     past: &str,
     max_past: usize,
+    past_factor: f64,
     order_rule: &str,
     innovation_criterion: &str,
     estimator: &str,
@@ -160,6 +161,7 @@ pub fn identify_segments(
         centre: parse_centre(centre)?,
         past: parse_past(past)?,
         max_past,
+        past_factor,
         order_rule: parse_order_rule(order_rule)?,
         innovation_criterion: parse_criterion(innovation_criterion)?,
         estimator: parse_estimator(estimator)?,
