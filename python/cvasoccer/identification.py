@@ -415,14 +415,17 @@ def identify(
     lag's, where AIC over thousands of windows keeps taking ``max_lag``.
 
     The lag search gives the paper's (l, n) (``search_lag``, ``search_order``). The returned model
-    is then refitted with a longer past: ``past="arx"`` (default) takes p = f = the VARX order
-    that minimises AIC up to ``max_past`` (times ``past_factor``, in [1, 10], within the same cap:
-    a longer past predicts better on short records, 1.5 lowering the held-out one-step log det
-    by about 0.03 at N = 1,000 in ``scripts/order_study.py``, at the cost of a larger refit), an
-    integer fixes p, ``"search"`` keeps the search's own fit. ``order_rule="innovation"`` (default) picks n by ``innovation_criterion`` (default
-    ``"hq"``, Hannan–Quinn: N·ln|R̂| + 2λ·ln ln N; ``"bic"`` the rule before it) on the refitted
-    model's one-step residual, ``"simulation"`` by AIC on the noise-free simulation error (SIPPY's criterion),
-    ``"search"`` keeps the search's n. The gain K comes from
+    is then refitted with a longer past: ``past="arx"`` (default) takes p = the VARX order that
+    minimises AIC up to ``max_past``, an integer fixes p, ``"search"`` keeps the search's own
+    fit; the horizon f = max(p, ⌈max_order/q⌉) unless ``horizon`` fixes it. With ``"arx"``,
+    ``past_factor`` (in [1, 10], default 1) takes ⌈past_factor·p⌉ within the same cap (the
+    longest shorter past that fits, should the segments be too short for its windows): a longer
+    past predicts better on short records, 1.5 lowering the held-out one-step log det by about
+    0.03 at N = 1,000 in ``scripts/order_study.py``, at the cost of a larger refit.
+    ``order_rule="innovation"`` (default) picks n by ``innovation_criterion`` (default ``"hq"``,
+    Hannan–Quinn: N·ln|R̂| + 2λ·ln ln N; ``"bic"`` the rule before it) on the refitted model's
+    one-step residual, ``"simulation"`` by AIC on the noise-free simulation error (SIPPY's
+    criterion), ``"search"`` keeps the search's n. The gain K comes from
     regressing the state residual on the innovation (``gain="regression"``) or from the Riccati
     equation (``"riccati"``). ``missing="split"`` cuts a single (u, y) record at rows holding a
     NaN into segments (see ``Model.gaps``); the default ``"error"`` names the first NaN.

@@ -160,8 +160,10 @@ pub enum LagRule {
 /// documentation, "The model").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum PastRule {
-    /// p = f = the VARX order that minimises AIC over p = 1..=[`SearchParams::max_past`]
-    /// (capped by the data), the CVA literature's long-past rule.
+    /// p = the VARX order that minimises AIC over p = 1..=[`SearchParams::max_past`] (capped by
+    /// the data; times [`SearchParams::past_factor`], 1 by default), the CVA literature's
+    /// long-past rule, and the horizon f = max(p, ⌈n_max/q⌉) unless [`SearchParams::horizon`]
+    /// fixes it.
     #[default]
     #[serde(alias = "arx")]
     Arx,
@@ -225,10 +227,13 @@ pub struct SearchParams {
     pub past: PastRule,
     /// Largest past length [`PastRule::Arx`] tries (default 20, SIPPY's horizon).
     pub max_past: usize,
-    /// [`PastRule::Arx`] refits with p = f = ⌈`past_factor` · p̂⌉ (p̂ the VARX order of smallest
-    /// AIC), capped as the VARX search is by `max_past` and the data; in [1, 10], default 1.
-    /// A longer past predicts better on short records (1.5: held-out log det 0.03 lower at
-    /// N = 1,000 on `scripts/order_study.py`'s systems) at the cost of a larger refit.
+    /// [`PastRule::Arx`] refits with the past p = ⌈`past_factor` · p̂⌉ (p̂ the VARX order of
+    /// smallest AIC; the horizon f = max(p, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes
+    /// it), capped as the VARX search is by `max_past` and the data; in [1, 10], default 1;
+    /// ignored by the other past rules. Should the segments be too short for that past's
+    /// windows, the longest shorter one down to p̂ that fits is taken (then the search's own
+    /// fit). A longer past predicts better on short records (1.5: held-out log det 0.03 lower
+    /// at N = 1,000 on `scripts/order_study.py`'s systems) at the cost of a larger refit.
     pub past_factor: f64,
     /// How the returned model's order is chosen.
     pub order_rule: OrderRule,
@@ -608,9 +613,10 @@ pub fn identify_cancellable(
     };
     // The returned model: the search's fit or a refit with a longer past.
     let mut past_criterion = Vec::new();
+    // The refit's past, and the shortest past to fall back to before the search's own fit.
     let refit = match params.past {
         PastRule::Search => None,
-        PastRule::Fixed(p) => Some(p),
+        PastRule::Fixed(p) => Some((p, p)),
         PastRule::Arx => {
             check()?;
             // The intercept test's search, on the same data, when `Centring::Auto` ran it.
@@ -619,22 +625,35 @@ pub fn identify_cancellable(
                 None => arx_past(&mut engine, data, m, q, params.max_past, eps)?,
             };
             past_criterion = crit;
-            // ⌈factor · p̂⌉ within the search's cap (never below p̂; 1 keeps p̂ exactly).
-            let longer = (params.past_factor * p as f64).ceil() as usize;
-            Some(longer.min(past_cap(data, m, q, params.max_past)).max(p))
+            // ⌈factor · p̂⌉ within the search's cap (never below p̂; 1 keeps p̂ exactly). The
+            // product is shrunk by a few ulps first, so that 1.1 · 50 is 55 and not 56.
+            let scaled = params.past_factor * p as f64 * (1.0 - 4.0 * f64::EPSILON);
+            let longer = (scaled.ceil() as usize).min(past_cap(data, m, q, params.max_past));
+            Some((longer.max(p), p))
         }
     };
     let lf = match refit {
         None => full_search_fit(&engine, lf)?,
-        Some(p) => {
-            let f = params.horizon.unwrap_or_else(|| default_horizon(p, n_max, q));
-            let cap = n_max.min(p * (m + q)).min(f * q);
-            engine.reshape(p, f);
-            match engine.lag_fit(p, f, false, cap, params.method, eps) {
-                Ok(refitted) => refitted,
-                // Segments too short for the longer past: keep the search's own fit.
-                Err(Error::TooFewSamples { .. }) => full_search_fit(&engine, lf)?,
-                Err(e) => return Err(e),
+        Some((longest, shortest)) => {
+            // The longest past from the one asked for down to p̂ whose windows fit the
+            // segments; segments too short for all of them keep the search's own fit.
+            let mut refitted = None;
+            for p in (shortest..=longest).rev() {
+                let f = params.horizon.unwrap_or_else(|| default_horizon(p, n_max, q));
+                let cap = n_max.min(p * (m + q)).min(f * q);
+                engine.reshape(p, f);
+                match engine.lag_fit(p, f, false, cap, params.method, eps) {
+                    Ok(fit) => {
+                        refitted = Some(fit);
+                        break;
+                    }
+                    Err(Error::TooFewSamples { .. }) => {}
+                    Err(e) => return Err(e),
+                }
+            }
+            match refitted {
+                Some(fit) => fit,
+                None => full_search_fit(&engine, lf)?,
             }
         }
     };
@@ -1059,7 +1078,7 @@ fn recursion_fixed<const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cva::Centring;
+    use crate::cva::{Centring, IoSegment};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -1245,22 +1264,64 @@ mod tests {
         let sys = cvasoccer_testkit::random_stable_system(3, 4, 2, 0.3, 0.3, &mut rng);
         let (u, y) = cvasoccer_testkit::generate(&sys, 1500, &mut rng);
         let data = IoData::single(u, y).expect("data");
-        let base = identify(&data, &SearchParams::default()).expect("identify");
-        let p = base.model.lag();
-        let cap = past_cap(&data, 2, 4, DEFAULT_MAX_PAST);
-        assert!(p < cap, "the test needs room above p̂ = {p} (cap {cap})");
-        for (factor, want) in [(1.5, (3 * p).div_ceil(2)), (10.0, cap)] {
-            let params = SearchParams { past_factor: factor, ..SearchParams::default() };
-            let id = identify(&data, &params).expect("identify");
-            assert_eq!(id.model.lag(), want.min(cap), "factor {factor}, p̂ = {p}");
-            // The VARX search itself is the same: its criterion and p̂ are unchanged.
-            assert_eq!(id.past_criterion, base.past_criterion);
+        // A cap of 15, so that 10 p̂ exceeds it.
+        let (max_past, cap) = (15, past_cap(&data, 2, 4, 15));
+        // Both ways to p̂: the centring test's VARX search (`Auto`) and the refit's own.
+        for centre in [Centring::Auto, Centring::Always] {
+            let base =
+                identify(&data, &SearchParams { centre, max_past, ..SearchParams::default() })
+                    .expect("identify");
+            let p = base.model.lag();
+            // p̂ is the VARX criterion's minimum.
+            assert_eq!(first_minimum(&base.past_criterion), Some(p - 1), "{centre:?}");
+            assert!(p < cap && 10 * p > cap, "the test needs p̂ = {p} < cap {cap} < 10 p̂");
+            for (factor, want) in [(1.5, (3 * p).div_ceil(2)), (10.0, cap)] {
+                let params = SearchParams {
+                    past_factor: factor,
+                    centre,
+                    max_past,
+                    ..SearchParams::default()
+                };
+                let id = identify(&data, &params).expect("identify");
+                assert_eq!(id.model.lag(), want.min(cap), "{centre:?}, factor {factor}, p̂ = {p}");
+                // The VARX search itself is the same: its criterion and p̂ are unchanged.
+                assert_eq!(id.past_criterion, base.past_criterion);
+            }
         }
         for bad in [0.5, f64::NAN, 11.0] {
             let params = SearchParams { past_factor: bad, ..SearchParams::default() };
             let err = identify(&data, &params).expect_err("bad factor").to_string();
             assert!(err.contains("past_factor"), "{err}");
         }
+    }
+
+    #[test]
+    fn a_past_too_long_for_short_segments_falls_back_to_the_longest_that_fits() {
+        // 1000 segments of 12 samples: windows of p + f samples, f = max(p, ⌈10 / q⌉), fit the
+        // segments up to p = 6 with q = 2 (6 + 6 = 12), while the VARX search allows more.
+        let mut rng = ChaCha8Rng::seed_from_u64(37);
+        let sys = cvasoccer_testkit::random_stable_system(2, 2, 2, 0.3, 0.3, &mut rng);
+        let (u, y) = cvasoccer_testkit::generate(&sys, 12_000, &mut rng);
+        let segments = (0..1000)
+            .map(|s| IoSegment {
+                u: u.subrows(12 * s, 12).to_owned(),
+                y: y.subrows(12 * s, 12).to_owned(),
+            })
+            .collect();
+        let data = IoData::new(segments).expect("data");
+        let base = identify(&data, &SearchParams::default()).expect("identify");
+        let p = base.model.lag();
+        assert!(p < 6 && past_cap(&data, 2, 2, DEFAULT_MAX_PAST) > 6, "p̂ = {p}");
+        let params = SearchParams { past_factor: 10.0, ..SearchParams::default() };
+        let id = identify(&data, &params).expect("identify");
+        assert_eq!((id.model.lag(), id.model.horizon()), (6, 6));
+        // What a fixed past of 6 gives, to rounding (the engine reaches p = 6 here through the
+        // longer pasts tried first).
+        let fixed = identify(&data, &SearchParams { past: PastRule::Fixed(6), ..params })
+            .expect("identify");
+        let (a, b) = (id.model.log_det_r(), fixed.model.log_det_r());
+        assert!((a - b).abs() < 1e-12 * b.abs(), "{a} vs {b}");
+        assert_eq!(id.model.order(), fixed.model.order());
     }
 
     #[test]
