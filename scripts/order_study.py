@@ -9,10 +9,11 @@ no SIPPY is needed. Two tables:
    `order_criterion` gives N_eff·ln|R̂_n| back (N_eff = N − p − f + 1), so every other penalty
    per parameter c is scored on the same fits: how often each takes the true order, and the
    cases it misses.
-2. **Past length.** The model's past p = f is the VARX order p̂ of smallest AIC. Each multiplier k
-   refits with p = ⌈k·p̂⌉ (capped as the default search caps it) and scores the held-out one-step
-   Δ log det against the true predictor (as `bench_sippy.py` does), per record length, with the
-   time of the identification call relative to the default's on the same cases (one thread).
+2. **Past length.** The model's past p is the VARX order p̂ of smallest AIC. Each multiplier k
+   refits with p = ⌈k·p̂⌉ within the search's cap (`identify(..., past_factor=k)`) and scores the
+   held-out one-step Δ log det against the true predictor (as `bench_sippy.py` does), per record
+   length, with the time of the identification call relative to the default's on the same
+   cases (one thread).
 
 Usage:
 
@@ -45,8 +46,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_sippy as bs  # noqa: E402
 
 import cvasoccer  # noqa: E402
-
-MAX_PAST = 20  # the default `max_past`
 
 
 
@@ -90,14 +89,6 @@ def params(n: int, q: int, m: int) -> int:
     return n * (2 * q + m) + q * m + q * (q + 1) // 2
 
 
-def past_cap(samples: int, m: int, q: int) -> int:
-    """The default search's cap on the past for one record (`order.rs::past_cap`)."""
-    p = MAX_PAST
-    while p > 1 and samples - p < 10 * (p * (m + q) + m + 1):
-        p -= 1
-    return p
-
-
 def timed(fn: Callable[[], cvasoccer.Model]) -> tuple[cvasoccer.Model, float]:
     times = []
     model = fn()
@@ -108,18 +99,26 @@ def timed(fn: Callable[[], cvasoccer.Model]) -> tuple[cvasoccer.Model, float]:
     return model, 1e3 * statistics.median(times)
 
 
-def run_case(case: bs.Case, multipliers: Sequence[float], val_samples: int) -> Result:
+def held_out(
+    case: bs.Case, val_samples: int
+) -> tuple[bs.Array, bs.Array, Callable[[cvasoccer.Model], float]]:
+    """`case`'s identification record (u, y), as `bench_sippy.py` draws it, and the held-out Δ
+    log det of a model: on `val_samples` fresh rows, against the true predictor."""
     rng = np.random.default_rng(case.seed)
-    system = bs.random_system(case.n, case.q, bs.INPUTS, rng)
-    u, y = bs.record(system, case.samples, rng)
-    u_val, y_val = bs.record(system, val_samples, rng)
-    s = system
+    s = bs.random_system(case.n, case.q, bs.INPUTS, rng)
+    u, y = bs.record(s, case.samples, rng)
+    u_val, y_val = bs.record(s, val_samples, rng)
     true = bs.error_log_det(y_val, bs.one_step_predictions(s.a, s.b, s.c, s.d, s.k, u_val, y_val))
 
     def delta(model: cvasoccer.Model) -> float:
         yhat = np.asarray(model.predict(u_val, y_val, steps=1), dtype=np.float64)
         return bs.error_log_det(y_val, yhat) - true
 
+    return u, y, delta
+
+
+def run_case(case: bs.Case, multipliers: Sequence[float], val_samples: int) -> Result:
+    u, y, delta = held_out(case, val_samples)
     model, ms = timed(lambda: cvasoccer.identify(u, y))
     m = model.n_inputs - len(model.dropped_inputs)
     q = model.n_outputs - len(model.dropped_outputs)
@@ -133,10 +132,8 @@ def run_case(case: bs.Case, multipliers: Sequence[float], val_samples: int) -> R
         n_eff, (m, q), model.log_det_r, {"1": delta(model)}, {"1": ms}, {"1": model.order},
         {"1": model.lag},
     )
-    cap = past_cap(case.samples, m, q)
     for k in multipliers:
-        p = min(max(math.ceil(k * model.lag), model.lag), cap)
-        refit, ms_k = timed(functools.partial(cvasoccer.identify, u, y, past=p))
+        refit, ms_k = timed(functools.partial(cvasoccer.identify, u, y, past_factor=k))
         key = f"{k:g}"
         out.delta[key], out.ms[key], out.order_at[key] = delta(refit), ms_k, refit.order
         out.past_at[key] = refit.lag
@@ -219,8 +216,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
     multipliers = [float(k) for k in args.multipliers.split(",") if k]
-    if args.per_seed < 1 or any(not k >= 1.0 for k in multipliers):
-        ap.error("--per-seed must be positive and every multiplier at least 1")
+    if args.per_seed < 1 or any(not 1.0 <= k <= 10.0 for k in multipliers):
+        ap.error("--per-seed must be positive and every multiplier in [1, 10] (past_factor)")
     results = []
     for seed in args.seeds:
         for case in bs.random_cases(args.per_seed, seed):

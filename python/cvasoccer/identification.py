@@ -202,9 +202,10 @@ class Model:
 
     @property
     def order_criterion(self) -> npt.NDArray[np.float64]:
-        """The order rule's criterion for orders n = 1, 2, … (the one-step ``innovation_criterion``,
-        HQ by default, with the default ``order_rule="innovation"``, simulation AIC with ``"simulation"``, empty with ``"search"``;
-        inf for an order not evaluated, past the search's stop, or whose simulation diverged)."""
+        """The order rule's criterion for orders n = 1, 2, … (the one-step
+        ``innovation_criterion``, HQ by default, with the default ``order_rule="innovation"``,
+        simulation AIC with ``"simulation"``, empty with ``"search"``; inf for an order not
+        evaluated, past the search's stop, or whose simulation diverged)."""
         return self._native.order_criterion
 
     # Scalars -------------------------------------------------------------------------------

@@ -17,6 +17,15 @@ import cvasoccer
 SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
 
 
+def past_cap(samples: int, m: int, q: int, max_past: int = 20) -> int:
+    """The search's cap on the past of one record, as order.rs states it: 10 (p (m + q) + m + 1)
+    samples beyond the past."""
+    p = max_past
+    while p > 1 and samples - p < 10 * (p * (m + q) + m + 1):
+        p -= 1
+    return p
+
+
 def load_study() -> ModuleType:
     """The script as a module. It puts scripts/ on sys.path and sets thread-count variables when
     imported: both are restored here, and neither it nor bench_sippy stays in sys.modules."""
@@ -51,71 +60,57 @@ def test_the_recovered_fit_terms_are_the_identifications_own() -> None:
         fit = r.fit[r.order - 1]
         assert math.isclose(fit, r.n_eff * r.log_det_r, rel_tol=1e-6), (case, fit, r.log_det_r)
         # Scored with BIC's price, the same fit terms give Rust's BIC vector, order by order.
-        rng = np.random.default_rng(case.seed)
-        system = bs.random_system(case.n, case.q, bs.INPUTS, rng)
-        u, y = bs.record(system, case.samples, rng)
+        u, y, _ = study.held_out(case, 200)
         bic = np.asarray(cvasoccer.identify(u, y, innovation_criterion="bic").order_criterion)
         m, q = r.kept
         for n, (f, want) in enumerate(zip(r.fit, bic, strict=True), start=1):
             got = f + study.params(n, q, m) * math.log(r.n_eff)
             assert math.isclose(got, want, rel_tol=1e-9), (case, n, got, want)
         # The longer past is the one asked for: ⌈1.5 p̂⌉ within the search's cap.
-        cap = study.past_cap(case.samples, m, q)
+        cap = past_cap(case.samples, m, q)
         assert r.past_at["1.5"] == min(math.ceil(1.5 * r.past), cap) >= r.past, case
 
 
-def test_the_hq_price_is_rusts_below_and_above_e() -> None:
+def test_the_hq_price_and_the_past_cap_are_rusts() -> None:
     study = load_study()
     assert study.hannan_quinn(2.0) == 0.0  # ln ln 2 < 0: no reward for parameters
     assert math.isclose(study.hannan_quinn(1000.0), 2.0 * math.log(math.log(1000.0)))
     # 10 (p (m + q) + m + 1) samples beyond the past: q = 11, m = 2, N = 1000 allows p = 7.
-    assert study.past_cap(1000, 2, 11) == 7
-    assert study.past_cap(20_000, 2, 11) == 20
+    assert past_cap(1000, 2, 11) == 7
+    assert past_cap(20_000, 2, 11) == 20
+    # A factor of 10 asks for more: identify stops at the same cap.
+    for samples in (1000, 20_000):
+        u, y, _ = study.held_out(study.bs.Case(3, 11, samples, 4), 200)
+        assert cvasoccer.identify(u, y, past_factor=10).lag == past_cap(samples, 2, 11), samples
+        if samples == 1000:  # there 10 p̂ is beyond the cap, which binds
+            assert 10 * cvasoccer.identify(u, y).lag > past_cap(samples, 2, 11)
 
 
 def test_hq_finds_the_weak_eighth_mode_bic_misses_and_predicts_better() -> None:
     # bench_sippy.py --random 20 --seed 12, its (n = 8, q = 5, N = 2000) case: BIC, the rule
     # before HQ, took 7 (as SIPPY did), 9 nats short of its penalty for the eighth mode.
     study = load_study()
-    bs = study.bs
-    rng = np.random.default_rng(1639872393)
-    system = bs.random_system(8, 5, bs.INPUTS, rng)
-    u, y = bs.record(system, 2000, rng)
-    u_val, y_val = bs.record(system, 20_000, rng)
-    s = system
-    truth = bs.error_log_det(y_val, bs.one_step_predictions(s.a, s.b, s.c, s.d, s.k, u_val, y_val))
+    u, y, held_out_delta = study.held_out(study.bs.Case(8, 5, 2000, 1639872393), 20_000)
     delta = {}
     for rule in ("hq", "bic"):
         model = cvasoccer.identify(u, y, innovation_criterion=rule)
-        yhat = np.asarray(model.predict(u_val, y_val, steps=1), dtype=np.float64)
-        delta[rule] = (model.order, bs.error_log_det(y_val, yhat) - truth)
+        delta[rule] = (model.order, held_out_delta(model))
     assert cvasoccer.identify(u, y).order == 8
     assert delta["hq"][0] == 8 and delta["bic"][0] == 7, delta
     # The right order predicts held-out data closer to the true predictor (0.065 against 0.095).
     assert delta["hq"][1] < delta["bic"][1] - 0.02, delta
 
 
-def test_a_past_factor_is_the_studys_longer_past_and_predicts_better_on_a_short_record() -> None:
+def test_a_past_factor_is_an_explicit_longer_past_and_predicts_better_on_a_short_record() -> None:
     # bench_sippy.py --random 20 --seed 13, its (n = 2, q = 4, N = 1000) case: the VARX past of 6
     # truncates a predictor whose A - KC has spectral radius 0.93 (Δ 0.069 against SIPPY's 0.056).
     study = load_study()
-    bs = study.bs
-    rng = np.random.default_rng(2058295043)
-    system = bs.random_system(2, 4, bs.INPUTS, rng)
-    u, y = bs.record(system, 1000, rng)
-    u_val, y_val = bs.record(system, 20_000, rng)
-    s = system
-    truth = bs.error_log_det(y_val, bs.one_step_predictions(s.a, s.b, s.c, s.d, s.k, u_val, y_val))
-
-    def delta(model: cvasoccer.Model) -> float:
-        yhat = np.asarray(model.predict(u_val, y_val, steps=1), dtype=np.float64)
-        return float(bs.error_log_det(y_val, yhat) - truth)
-
+    u, y, delta = study.held_out(study.bs.Case(2, 4, 1000, 2058295043), 20_000)
     base = cvasoccer.identify(u, y)
     longer = cvasoccer.identify(u, y, past_factor=1.5)
     assert (base.lag, longer.lag) == (6, 9)
-    # The same refit the study makes with an explicit past.
-    assert longer.lag == study.run_case(bs.Case(2, 4, 1000, 2058295043), [1.5], 2000).past_at["1.5"]
+    # The same refit as an explicit past of 9 (to rounding: the VARX search reshaped first).
+    assert math.isclose(delta(longer), delta(cvasoccer.identify(u, y, past=9)), rel_tol=1e-9)
     assert longer.order == base.order == 2
     assert delta(longer) < delta(base) - 0.005, (delta(longer), delta(base))
     assert delta(longer) < 0.0564 + 0.01  # within SIPPY's Δ + 0.01 on this record

@@ -277,8 +277,8 @@ impl Model {
         self.id.past_criterion.clone().into_pyarray(py)
     }
     /// The order rule's criterion for n = 1, 2, … (`innovation_criterion`, HQ by default, of
-    /// the one-step residual with order_rule = 'innovation', simulation AIC with 'simulation', empty with 'search'; inf for
-    /// an order not evaluated or whose simulation diverged).
+    /// the one-step residual with order_rule = 'innovation', simulation AIC with 'simulation',
+    /// empty with 'search'; inf for an order not evaluated or whose simulation diverged).
     #[getter]
     fn order_criterion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let v: Vec<f64> =
