@@ -610,13 +610,13 @@ impl Engine {
                     let tau = j - i;
                     let h = a + i - l;
                     let e = n + l - b - j;
-                    let gm = &seg.gamma[tau];
-                    let hm = &seg.head[tau][h];
-                    let tm = &seg.tail[tau][e];
+                    let (gm, hm, tm) = (&seg.gamma[tau], &seg.head[tau][h], &seg.tail[tau][e]);
                     for c in 0..d {
+                        let out = &mut g.col_as_slice_mut(j * d + c)[i * d..(i + 1) * d];
+                        let (gc, hc, tc) =
+                            (gm.col_as_slice(c), hm.col_as_slice(c), tm.col_as_slice(c));
                         for r in 0..d {
-                            let v = gm[(r, c)] - hm[(r, c)] - tm[(r, c)];
-                            g[(i * d + r, j * d + c)] += v;
+                            out[r] += gc[r] - hc[r] - tc[r];
                         }
                     }
                 }

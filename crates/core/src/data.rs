@@ -78,6 +78,12 @@ impl IoData {
                 return Err(Error::Empty(format!("segment {s} has no rows")));
             }
             for (what, mat) in [("u", &seg.u), ("y", &seg.y)] {
+                // x·0 is 0 for every finite x and NaN otherwise: one vectorised pass over the
+                // columns finds whether there is anything to report, the row scan below where.
+                let cols = (0..mat.ncols()).map(|c| mat.col_as_slice(c));
+                if !lanes(cols, |x| x * 0.0).is_nan() {
+                    continue;
+                }
                 for row in 0..mat.nrows() {
                     for col in 0..mat.ncols() {
                         let value = mat[(row, col)];
@@ -134,8 +140,8 @@ impl IoData {
                     y_rows: n,
                 });
             }
-            let um = Mat::from_fn(n, m, |i, j| u[i * m + j]);
-            let ym = Mat::from_fn(n, q, |i, j| y[i * q + j]);
+            let um = MatRef::from_row_major_slice(u, n, m).to_owned();
+            let ym = MatRef::from_row_major_slice(y, n, q).to_owned();
             segments.push(IoSegment { u: um, y: ym });
         }
         Self::new(segments)

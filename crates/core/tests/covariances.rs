@@ -95,6 +95,43 @@ fn non_finite_values_are_reported_with_position() {
         err,
         Error::NonFinite { what: "u", segment: 0, row: 4, col: 1, value: f64::INFINITY }
     );
+    // The first in row order is reported, not the first column's: the row scan runs once the
+    // column pass has found something, whether in a column's 8-wide body or its tail.
+    for (nan_at, inf_at) in [((33, 0), (9, 2)), ((9, 0), (34, 1)), ((36, 1), (35, 2))] {
+        let mut y = Mat::<f64>::from_fn(37, 3, |i, j| (i * 3 + j) as f64 - 50.0);
+        y[nan_at] = f64::NAN;
+        y[inf_at] = f64::NEG_INFINITY;
+        match IoData::single(Mat::zeros(37, 1), y).unwrap_err() {
+            Error::NonFinite { what: "y", segment: 0, row, col, value } => {
+                if inf_at.0 < nan_at.0 {
+                    assert_eq!(((row, col), value), (inf_at, f64::NEG_INFINITY));
+                } else {
+                    assert_eq!((row, col), nan_at);
+                    assert!(value.is_nan(), "{value}");
+                }
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn row_major_buffers_are_read_row_by_row() {
+    let (n, m, q) = (11, 2, 3);
+    let u: Vec<f64> = (0..n * m).map(|i| i as f64).collect();
+    let y: Vec<f64> = (0..n * q).map(|i| -(i as f64)).collect();
+    let data = IoData::from_row_major(&u, &y, m, q).unwrap();
+    let seg = &data.segments()[0];
+    for t in 0..n {
+        for j in 0..m {
+            assert_eq!(seg.u[(t, j)], u[t * m + j]);
+        }
+        for j in 0..q {
+            assert_eq!(seg.y[(t, j)], y[t * q + j]);
+        }
+    }
+    let data = IoData::from_row_major(&[], &y, 0, q).unwrap();
+    assert_eq!((data.segments()[0].u.nrows(), data.n_inputs(), data.n_samples()), (n, 0, n));
 }
 
 #[test]

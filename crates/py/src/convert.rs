@@ -3,7 +3,7 @@
 //! Arrays are read through their strides (`as_array`), so C- and Fortran-ordered inputs and
 //! non-contiguous views are all read correctly; the Python layer converts dtypes beforehand.
 
-use faer::Mat;
+use faer::{Mat, MatRef};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -11,7 +11,11 @@ use pyo3::prelude::*;
 /// Copies a 2-D float64 array into a matrix.
 pub fn to_mat(a: &PyReadonlyArray2<'_, f64>) -> Mat<f64> {
     let v = a.as_array();
-    Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[[i, j]])
+    match v.as_slice() {
+        // C order, the usual case: one transposing copy.
+        Some(s) => MatRef::from_row_major_slice(s, v.nrows(), v.ncols()).to_owned(),
+        None => Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[[i, j]]),
+    }
 }
 
 /// Copies a matrix into a new C-ordered float64 array.
