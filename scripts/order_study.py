@@ -10,10 +10,10 @@ no SIPPY is needed. Two tables:
    per parameter c is scored on the same fits: how often each takes the true order, and the
    cases it misses.
 2. **Past length.** The model's past p is the VARX order p̂ of smallest AIC. Each multiplier k
-   refits with p = ⌈k·p̂⌉ within the search's cap (`identify(..., past_factor=k)`) and scores the
-   held-out one-step Δ log det against the true predictor (as `bench_sippy.py` does), per record
-   length, with the time of the identification call relative to the default's on the same
-   cases (one thread).
+   refits with p = ⌈k·p̂⌉ within the search's cap and p̂'s horizon (`identify(...,
+   past_factor=k)`) and scores the held-out one-step Δ log det against the true predictor (as
+   `bench_sippy.py` does), per record length, with the time of the identification call
+   relative to the default's on the same cases (one thread).
 
 Usage:
 

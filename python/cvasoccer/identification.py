@@ -419,10 +419,11 @@ def identify(
     is then refitted with a longer past: ``past="arx"`` (default) takes p = the VARX order that
     minimises AIC up to ``max_past``, an integer fixes p, ``"search"`` keeps the search's own
     fit; the horizon f = max(p, ⌈max_order/q⌉) unless ``horizon`` fixes it. With ``"arx"``,
-    ``past_factor`` (in [1, 10], default 1) takes ⌈past_factor·p⌉ within the same cap (the
-    longest shorter past that fits, should the segments be too short for its windows): a longer
-    past predicts better on short records, 1.5 lowering the held-out one-step log det by about
-    0.03 at N = 1,000 in ``scripts/order_study.py``, at the cost of a larger refit.
+    ``past_factor`` (in [1, 10], default 1) takes the past ⌈past_factor·p⌉ within the same cap
+    (the longest shorter past that fits, should the segments be too short for its windows) and
+    keeps p's horizon: a longer past predicts better on short records, 1.5 lowering the held-out
+    one-step log det by about 0.03 at N = 1,000 in ``scripts/order_study.py``, at the cost of a
+    larger refit (about 1.1× the default's time there).
     ``order_rule="innovation"`` (default) picks n by ``innovation_criterion`` (default ``"hq"``,
     Hannan–Quinn: N·ln|R̂| + 2λ·ln ln N; ``"bic"`` the rule before it) on the refitted model's
     one-step residual, ``"simulation"`` by AIC on the noise-free simulation error (SIPPY's

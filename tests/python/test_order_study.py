@@ -109,11 +109,14 @@ def test_a_past_factor_is_an_explicit_longer_past_and_predicts_better_on_a_short
     base = cvasoccer.identify(u, y)
     longer = cvasoccer.identify(u, y, past_factor=1.5)
     assert (base.lag, longer.lag) == (6, 9)
-    # The same refit as an explicit past of 9 (to rounding: the VARX search reshaped first).
-    assert math.isclose(delta(longer), delta(cvasoccer.identify(u, y, past=9)), rel_tol=1e-9)
+    # The longer past keeps p-hat's horizon: the same refit as an explicit past of 9 with the
+    # horizon of 6 (to rounding: the VARX search reshaped first).
+    assert longer.horizon == base.horizon == 6
+    explicit = cvasoccer.identify(u, y, past=9, horizon=6)
+    assert math.isclose(delta(longer), delta(explicit), rel_tol=1e-9)
     assert longer.order == base.order == 2
     assert delta(longer) < delta(base) - 0.005, (delta(longer), delta(base))
-    assert delta(longer) < 0.0564 + 0.01  # within SIPPY's Δ + 0.01 on this record
+    assert delta(longer) < 0.0564  # below SIPPY's own Δ on this record (0.0548)
     for bad in (0.5, 11.0, float("nan")):
         with pytest.raises(cvasoccer.InvalidInputError, match="past_factor"):
             cvasoccer.identify(u, y, past_factor=bad)

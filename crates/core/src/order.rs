@@ -162,8 +162,8 @@ pub enum LagRule {
 pub enum PastRule {
     /// p = the VARX order that minimises AIC over p = 1..=[`SearchParams::max_past`] (capped by
     /// the data; times [`SearchParams::past_factor`], 1 by default), the CVA literature's
-    /// long-past rule, and the horizon f = max(p, ⌈n_max/q⌉) unless [`SearchParams::horizon`]
-    /// fixes it.
+    /// long-past rule, and the horizon f = max(p̂, ⌈n_max/q⌉) of that VARX order unless
+    /// [`SearchParams::horizon`] fixes it.
     #[default]
     #[serde(alias = "arx")]
     Arx,
@@ -228,12 +228,14 @@ pub struct SearchParams {
     /// Largest past length [`PastRule::Arx`] tries (default 20, SIPPY's horizon).
     pub max_past: usize,
     /// [`PastRule::Arx`] refits with the past p = ⌈`past_factor` · p̂⌉ (p̂ the VARX order of
-    /// smallest AIC; the horizon f = max(p, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes
-    /// it), capped as the VARX search is by `max_past` and the data; in [1, 10], default 1;
+    /// smallest AIC), capped as the VARX search is by `max_past` and the data, and p̂'s horizon
+    /// f = max(p̂, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes it; in [1, 10], default 1;
     /// ignored by the other past rules. Should the segments be too short for that past's
     /// windows, the longest shorter one down to p̂ that fits is taken (then the search's own
     /// fit). A longer past predicts better on short records (1.5: held-out log det 0.03 lower
-    /// at N = 1,000 on `scripts/order_study.py`'s systems) at the cost of a larger refit.
+    /// at N = 1,000 on `scripts/order_study.py`'s systems) at the cost of a larger refit
+    /// (about 1.1× the default's time there; a horizon as long as the past cost 1.3–1.4× for
+    /// the same gain).
     pub past_factor: f64,
     /// How the returned model's order is chosen.
     pub order_rule: OrderRule,
@@ -639,7 +641,9 @@ pub fn identify_cancellable(
             // segments; segments too short for all of them keep the search's own fit.
             let mut refitted = None;
             for p in (shortest..=longest).rev() {
-                let f = params.horizon.unwrap_or_else(|| default_horizon(p, n_max, q));
+                // The horizon stays that of the shortest past (p̂ for `Arx`): the longer past is
+                // the predictor's memory, and the future of p̂ already spans the orders.
+                let f = params.horizon.unwrap_or_else(|| default_horizon(shortest, n_max, q));
                 let cap = n_max.min(p * (m + q)).min(f * q);
                 engine.reshape(p, f);
                 match engine.lag_fit(p, f, false, cap, params.method, eps) {
@@ -1284,6 +1288,8 @@ mod tests {
                 };
                 let id = identify(&data, &params).expect("identify");
                 assert_eq!(id.model.lag(), want.min(cap), "{centre:?}, factor {factor}, p̂ = {p}");
+                // The horizon stays p̂'s.
+                assert_eq!(id.model.horizon(), base.model.horizon(), "{centre:?}, {factor}");
                 // The VARX search itself is the same: its criterion and p̂ are unchanged.
                 assert_eq!(id.past_criterion, base.past_criterion);
             }
@@ -1297,8 +1303,9 @@ mod tests {
 
     #[test]
     fn a_past_too_long_for_short_segments_falls_back_to_the_longest_that_fits() {
-        // 1000 segments of 12 samples: windows of p + f samples, f = max(p, ⌈10 / q⌉), fit the
-        // segments up to p = 6 with q = 2 (6 + 6 = 12), while the VARX search allows more.
+        // 1000 segments of 12 samples: windows of p + f samples, f = max(p̂, ⌈10 / q⌉) = 5 with
+        // q = 2 and p̂ ≤ 5, fit the segments up to p = 7 (7 + 5 = 12), while the VARX search
+        // allows more.
         let mut rng = ChaCha8Rng::seed_from_u64(37);
         let sys = cvasoccer_testkit::random_stable_system(2, 2, 2, 0.3, 0.3, &mut rng);
         let (u, y) = cvasoccer_testkit::generate(&sys, 12_000, &mut rng);
@@ -1311,14 +1318,16 @@ mod tests {
         let data = IoData::new(segments).expect("data");
         let base = identify(&data, &SearchParams::default()).expect("identify");
         let p = base.model.lag();
-        assert!(p < 6 && past_cap(&data, 2, 2, DEFAULT_MAX_PAST) > 6, "p̂ = {p}");
+        assert!(p <= 5 && past_cap(&data, 2, 2, DEFAULT_MAX_PAST) > 7, "p̂ = {p}");
+        assert_eq!(base.model.horizon(), 5);
         let params = SearchParams { past_factor: 10.0, ..SearchParams::default() };
         let id = identify(&data, &params).expect("identify");
-        assert_eq!((id.model.lag(), id.model.horizon()), (6, 6));
-        // What a fixed past of 6 gives, to rounding (the engine reaches p = 6 here through the
-        // longer pasts tried first).
-        let fixed = identify(&data, &SearchParams { past: PastRule::Fixed(6), ..params })
-            .expect("identify");
+        assert_eq!((id.model.lag(), id.model.horizon()), (7, 5));
+        // What a fixed past of 7 with that horizon gives, to rounding (the engine reaches p = 7
+        // here through the longer pasts tried first).
+        let fixed =
+            identify(&data, &SearchParams { past: PastRule::Fixed(7), horizon: Some(5), ..params })
+                .expect("identify");
         let (a, b) = (id.model.log_det_r(), fixed.model.log_det_r());
         assert!((a - b).abs() < 1e-12 * b.abs(), "{a} vs {b}");
         assert_eq!(id.model.order(), fixed.model.order());
