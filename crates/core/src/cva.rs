@@ -396,18 +396,19 @@ pub(crate) struct CommonGram {
     k_max: usize,
 }
 
-/// Cumulative boundary sums, indexed `[τ][count]`.
-type CumulativeSums = Vec<Vec<Mat<f64>>>;
+/// Cumulative boundary sums: per τ, one buffer of d×d column-major blocks, block `count` at
+/// `count·d²`.
+type CumulativeSums = Vec<Vec<f64>>;
 
 /// Lagged products of one segment.
 struct SegProducts {
     n: usize,
     /// Γ(τ) = Σ_{s=0}^{n−1−τ} z(s) z(s+τ)ᵀ, τ = 0..=τ_max.
     gamma: Vec<Mat<f64>>,
-    /// head[τ][c] = Σ_{s<c} z(s) z(s+τ)ᵀ.
-    head: Vec<Vec<Mat<f64>>>,
-    /// tail[τ][c] = Σ over the last c terms of Γ(τ).
-    tail: Vec<Vec<Mat<f64>>>,
+    /// head[τ], block c = Σ_{s<c} z(s) z(s+τ)ᵀ.
+    head: CumulativeSums,
+    /// tail[τ], block c = Σ over the last c terms of Γ(τ).
+    tail: CumulativeSums,
 }
 
 /// Standardised data and lagged products, ready for any (l ≤ l_max, k ≤ k_max). The products do
@@ -523,27 +524,33 @@ impl Engine {
         tau_max: usize,
         c_max: usize,
     ) -> (CumulativeSums, CumulativeSums) {
+        let dd = d * d;
+        // Block c + 1 is block c plus the outer product of sample `at(c)`, entry by entry as
+        // `outer_add` accumulates a matrix.
+        let cumulative = |cm: usize, at: &dyn Fn(usize) -> usize, tau: usize| {
+            let mut sums = vec![0.0; (cm + 1) * dd];
+            for c in 0..cm {
+                let (done, next) = sums.split_at_mut((c + 1) * dd);
+                let next = &mut next[..dd];
+                next.copy_from_slice(&done[c * dd..]);
+                let s = at(c);
+                let a = &z[s * d..(s + 1) * d];
+                let b = &z[(s + tau) * d..(s + tau + 1) * d];
+                for (col, &bj) in next.chunks_exact_mut(d).zip(b) {
+                    for (v, &ai) in col.iter_mut().zip(a) {
+                        *v += ai * bj;
+                    }
+                }
+            }
+            sums
+        };
         let mut head = Vec::with_capacity(tau_max + 1);
         let mut tail = Vec::with_capacity(tau_max + 1);
         for tau in 0..=tau_max {
             let avail = n.saturating_sub(tau);
             let cm = c_max.min(avail);
-            let mut h = Vec::with_capacity(cm + 1);
-            let mut tl = Vec::with_capacity(cm + 1);
-            let mut acc = Mat::<f64>::zeros(d, d);
-            h.push(acc.clone());
-            for s in 0..cm {
-                Self::outer_add(&mut acc, z, d, s, tau);
-                h.push(acc.clone());
-            }
-            let mut acc = Mat::<f64>::zeros(d, d);
-            tl.push(acc.clone());
-            for c in 0..cm {
-                Self::outer_add(&mut acc, z, d, avail - 1 - c, tau);
-                tl.push(acc.clone());
-            }
-            head.push(h);
-            tail.push(tl);
+            head.push(cumulative(cm, &|c| c, tau));
+            tail.push(cumulative(cm, &|c| avail - 1 - c, tau));
         }
         (head, tail)
     }
@@ -610,11 +617,13 @@ impl Engine {
                     let tau = j - i;
                     let h = a + i - l;
                     let e = n + l - b - j;
-                    let (gm, hm, tm) = (&seg.gamma[tau], &seg.head[tau][h], &seg.tail[tau][e]);
+                    let gm = &seg.gamma[tau];
+                    let hm = &seg.head[tau][h * d * d..(h + 1) * d * d];
+                    let tm = &seg.tail[tau][e * d * d..(e + 1) * d * d];
                     for c in 0..d {
                         let out = &mut g.col_as_slice_mut(j * d + c)[i * d..(i + 1) * d];
-                        let (gc, hc, tc) =
-                            (gm.col_as_slice(c), hm.col_as_slice(c), tm.col_as_slice(c));
+                        let gc = gm.col_as_slice(c);
+                        let (hc, tc) = (&hm[c * d..(c + 1) * d], &tm[c * d..(c + 1) * d]);
                         for r in 0..d {
                             out[r] += gc[r] - hc[r] - tc[r];
                         }
