@@ -308,6 +308,13 @@ fn check_lag_horizon(lag: usize, horizon: usize) -> Result<()> {
     Ok(())
 }
 
+/// `col` += `a`·`scale`, entry by entry.
+fn add_scaled(col: &mut [f64], a: &[f64], scale: f64) {
+    for (v, &ai) in col.iter_mut().zip(a) {
+        *v += ai * scale;
+    }
+}
+
 /// All singular values of `w` (descending) and its leading `r_max` left singular vectors.
 ///
 /// The singular vectors come from the symmetric eigendecomposition of the smaller Gram matrix
@@ -506,14 +513,20 @@ impl Engine {
         s
     }
 
+    /// acc += z(s) z(s+τ)ᵀ.
     fn outer_add(acc: &mut Mat<f64>, z: &[f64], d: usize, s: usize, tau: usize) {
-        let a = &z[s * d..(s + 1) * d];
-        let b = &z[(s + tau) * d..(s + tau + 1) * d];
-        for j in 0..d {
-            let bj = b[j];
-            for i in 0..d {
-                acc[(i, j)] += a[i] * bj;
-            }
+        let (a, b) = (&z[s * d..(s + 1) * d], &z[(s + tau) * d..(s + tau + 1) * d]);
+        for (j, &bj) in b.iter().enumerate() {
+            add_scaled(acc.col_as_slice_mut(j), a, bj);
+        }
+    }
+
+    /// `block` (d×d, column-major, contiguous) += z(s) z(s+τ)ᵀ, the same sums as
+    /// [`Engine::outer_add`].
+    fn outer_add_block(block: &mut [f64], z: &[f64], d: usize, s: usize, tau: usize) {
+        let (a, b) = (&z[s * d..(s + 1) * d], &z[(s + tau) * d..(s + tau + 1) * d]);
+        for (col, &bj) in block.chunks_exact_mut(d).zip(b) {
+            add_scaled(col, a, bj);
         }
     }
 
@@ -525,22 +538,14 @@ impl Engine {
         c_max: usize,
     ) -> (CumulativeSums, CumulativeSums) {
         let dd = d * d;
-        // Block c + 1 is block c plus the outer product of sample `at(c)`, entry by entry as
-        // `outer_add` accumulates a matrix.
+        // Block c + 1 is block c plus the outer product of sample `at(c)`.
         let cumulative = |cm: usize, at: &dyn Fn(usize) -> usize, tau: usize| {
             let mut sums = vec![0.0; (cm + 1) * dd];
             for c in 0..cm {
                 let (done, next) = sums.split_at_mut((c + 1) * dd);
                 let next = &mut next[..dd];
                 next.copy_from_slice(&done[c * dd..]);
-                let s = at(c);
-                let a = &z[s * d..(s + 1) * d];
-                let b = &z[(s + tau) * d..(s + tau + 1) * d];
-                for (col, &bj) in next.chunks_exact_mut(d).zip(b) {
-                    for (v, &ai) in col.iter_mut().zip(a) {
-                        *v += ai * bj;
-                    }
-                }
+                Self::outer_add_block(next, z, d, at(c), tau);
             }
             sums
         };

@@ -639,11 +639,11 @@ pub fn identify_cancellable(
         Some((longest, shortest)) => {
             // The longest past from the one asked for down to p̂ whose windows fit the
             // segments; segments too short for all of them keep the search's own fit.
+            // The horizon stays that of the shortest past (p̂ for `Arx`): the longer past is the
+            // predictor's memory, and the future of p̂ already spans the orders.
+            let f = params.horizon.unwrap_or_else(|| default_horizon(shortest, n_max, q));
             let mut refitted = None;
             for p in (shortest..=longest).rev() {
-                // The horizon stays that of the shortest past (p̂ for `Arx`): the longer past is
-                // the predictor's memory, and the future of p̂ already spans the orders.
-                let f = params.horizon.unwrap_or_else(|| default_horizon(shortest, n_max, q));
                 let cap = n_max.min(p * (m + q)).min(f * q);
                 engine.reshape(p, f);
                 match engine.lag_fit(p, f, false, cap, params.method, eps) {
