@@ -9,11 +9,13 @@ no SIPPY is needed. Two tables:
    `order_criterion` gives N_eff·ln|R̂_n| back (N_eff = N − p − f + 1), so every other penalty
    per parameter c is scored on the same fits: how often each takes the true order, and the
    cases it misses.
-2. **Past length.** The model's past p is the VARX order p̂ of smallest AIC. Each multiplier k
-   refits with p = ⌈k·p̂⌉ within the search's cap and p̂'s horizon (`identify(...,
-   past_factor=k)`) and scores the held-out one-step Δ log det against the true predictor (as
-   `bench_sippy.py` does), per record length, with the time of the identification call
-   relative to the default's on the same cases (one thread).
+2. **Past length.** The order is chosen on the refit at the VARX order p̂ of smallest AIC
+   (k = 1, `identify(..., short_record=0)`). Each multiplier k refits the model at that order
+   with p = ⌈k·p̂⌉ within the search's cap and p̂'s horizon (`identify(..., past_factor=k,
+   short_record=0)`), and the default (`identify(u, y)`: k = 1.5 on records of at most
+   `short_record` = 5000 samples, 1 above) is scored too: the held-out one-step Δ log det
+   against the true predictor (as `bench_sippy.py` does), per record length, with the time of
+   the identification call relative to k = 1's on the same cases (one thread).
 
 Usage:
 
@@ -55,6 +57,9 @@ def hannan_quinn(n: float) -> float:
 
 
 DEFAULT_PENALTY = hannan_quinn
+
+#: The past table's key of `identify`'s defaults (the short-record rule on).
+DEFAULT = "default"
 
 PENALTIES: dict[str, Callable[[float], float]] = {
     "Hannan-Quinn (default)": hannan_quinn,
@@ -119,7 +124,8 @@ def held_out(
 
 def run_case(case: bs.Case, multipliers: Sequence[float], val_samples: int) -> Result:
     u, y, delta = held_out(case, val_samples)
-    model, ms = timed(lambda: cvasoccer.identify(u, y))
+    # p̂'s own fit, on which the order is chosen: its N_eff and log|R̂| are the criterion's.
+    model, ms = timed(lambda: cvasoccer.identify(u, y, short_record=0))
     m = model.n_inputs - len(model.dropped_inputs)
     q = model.n_outputs - len(model.dropped_outputs)
     n_eff = case.samples - model.lag - model.horizon + 1
@@ -132,9 +138,11 @@ def run_case(case: bs.Case, multipliers: Sequence[float], val_samples: int) -> R
         n_eff, (m, q), model.log_det_r, {"1": delta(model)}, {"1": ms}, {"1": model.order},
         {"1": model.lag},
     )
-    for k in multipliers:
-        refit, ms_k = timed(functools.partial(cvasoccer.identify, u, y, past_factor=k))
-        key = f"{k:g}"
+    fits = {f"{k:g}": functools.partial(cvasoccer.identify, u, y, past_factor=k, short_record=0)
+            for k in multipliers}
+    fits[DEFAULT] = functools.partial(cvasoccer.identify, u, y)
+    for key, fit in fits.items():
+        refit, ms_k = timed(fit)
         out.delta[key], out.ms[key], out.order_at[key] = delta(refit), ms_k, refit.order
         out.past_at[key] = refit.lag
     return out
@@ -171,8 +179,13 @@ def report(results: Sequence[Result], multipliers: Sequence[float]) -> str:
                 f"- ({r.n}, {r.q}, {r.samples}), p = {r.past}: {at}; price per order HQ"
                 f" {price[0]:.1f}, BIC {price[1]:.1f}; chosen HQ {r.order}, BIC {pick(r, math.log)}"
             )
-    keys = ["1"] + [f"{k:g}" for k in multipliers]
-    lines += ["", "Past length p = ⌈k·p̂⌉ (k = 1: the default), held-out Δ log det:", ""]
+    keys = ["1"] + [f"{k:g}" for k in multipliers] + [DEFAULT]
+    lines += [
+        "",
+        "Past length p = ⌈k·p̂⌉, the order chosen at p̂ (default: k = 1.5 up to N = 5000, 1"
+        " above), held-out Δ log det:",
+        "",
+    ]
     lines.append("| k | right order | mean Δ | vs k = 1 | cases > 0.01 better / worse | time vs k = 1 |")
     lines.append("|---|---|---|---|---|---|")
     base = np.array([r.delta["1"] for r in results])

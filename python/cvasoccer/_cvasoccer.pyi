@@ -43,6 +43,8 @@ def identify_segments(
     past: str = "arx",
     max_past: int = 20,
     past_factor: float = 1.0,
+    short_record: int = 5000,
+    short_past_factor: float = 1.5,
     order_rule: _OrderRule = "innovation",
     innovation_criterion: _Criterion = "hq",
     estimator: _EstimatorKind = "kalman",
@@ -81,6 +83,8 @@ class Model:
     def search_lag(self) -> int: ...
     @property
     def search_order(self) -> int: ...
+    @property
+    def order_past(self) -> int: ...
     @property
     def past_criterion(self) -> npt.NDArray[np.float64]: ...
     @property

@@ -40,6 +40,8 @@ class SearchConfig(TypedDict, total=False):
     past: str
     max_past: int
     past_factor: float
+    short_record: int
+    short_past_factor: float
     order_rule: str
     innovation_criterion: str
     estimator: str

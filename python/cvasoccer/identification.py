@@ -196,6 +196,13 @@ class Model:
         return self._native.search_order
 
     @property
+    def order_past(self) -> int:
+        """The past length of the fit the order was chosen on: the VARX order p̂ with
+        ``past="arx"``, equal to ``lag`` unless a past factor lengthened the model's past (the
+        order is chosen on p̂'s fit, then the model refitted at it with the longer past)."""
+        return self._native.order_past
+
+    @property
     def past_criterion(self) -> npt.NDArray[np.float64]:
         """VARX AIC for past lengths p = 1, 2, … (empty unless ``past="arx"``)."""
         return self._native.past_criterion
@@ -398,6 +405,8 @@ def identify(
     past: Past | int = "arx",
     max_past: int = 20,
     past_factor: float = 1.0,
+    short_record: int = 5000,
+    short_past_factor: float = 1.5,
     order_rule: OrderRule = "innovation",
     innovation_criterion: Criterion = "hq",
     estimator: EstimatorKind = "kalman",
@@ -418,12 +427,15 @@ def identify(
     The lag search gives the paper's (l, n) (``search_lag``, ``search_order``). The returned model
     is then refitted with a longer past: ``past="arx"`` (default) takes p = the VARX order that
     minimises AIC up to ``max_past``, an integer fixes p, ``"search"`` keeps the search's own
-    fit; the horizon f = max(p, ⌈max_order/q⌉) unless ``horizon`` fixes it. With ``"arx"``,
-    ``past_factor`` (in [1, 10], default 1) takes the past ⌈past_factor·p⌉ within the same cap
-    (the longest shorter past that fits, should the segments be too short for its windows) and
-    keeps p's horizon: a longer past predicts better on short records, 1.5 lowering the held-out
-    one-step log det by about 0.03 at N = 1,000 in ``scripts/order_study.py``, at the cost of a
-    larger refit (about 1.1× the default's time there).
+    fit; the horizon f = max(p, ⌈max_order/q⌉) unless ``horizon`` fixes it. With ``"arx"``, the
+    order is chosen on the fit at p (``order_past``), and ``past_factor`` (in [1, 10], default
+    1) refits the model at that order with the past ⌈past_factor·p⌉ within the same cap (the
+    longest shorter past that fits, should the segments be too short for its windows), keeping
+    p's horizon: a longer past is a longer memory for the predictor. Records of at most
+    ``short_record`` samples (default 5000; 0 turns it off) get a factor of at least
+    ``short_past_factor`` (default 1.5): there it lowers the held-out one-step log det by
+    about 0.03 at N = 1,000 and 0.006 at 5,000 in ``scripts/order_study.py``, for about 1.35×
+    the time.
     ``order_rule="innovation"`` (default) picks n by ``innovation_criterion`` (default ``"hq"``,
     Hannan–Quinn: N·ln|R̂| + 2λ·ln ln N; ``"bic"`` the rule before it) on the refitted model's
     one-step residual, ``"simulation"`` by AIC on the noise-free simulation error (SIPPY's
@@ -454,6 +466,8 @@ def identify(
             past=str(past),
             max_past=max_past,
             past_factor=past_factor,
+            short_record=short_record,
+            short_past_factor=short_past_factor,
             order_rule=order_rule,
             innovation_criterion=innovation_criterion,
             estimator=estimator,

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pickle
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 import pytest
@@ -36,10 +38,13 @@ def test_recovers_order_and_poles() -> None:
     np.testing.assert_allclose(poles, [0.6, 0.9], atol=0.03)
     assert model.A.shape == (2, 2) and model.B.shape == (2, 2)
     assert model.C.shape == (3, 2) and model.D.shape == (3, 2) and model.R.shape == (3, 3)
-    # The lag search's pick (the paper's l) is within max_lag; the model's own past is the
-    # refit's (past="arx": the VARX order minimising AIC).
-    assert 1 <= model.search_lag <= 4 and model.horizon >= model.lag
-    assert model.lag == int(np.argmin(model.past_criterion)) + 1
+    # The lag search's pick (the paper's l) is within max_lag; the order is chosen on the refit
+    # at the VARX order p̂ minimising AIC (past="arx"), whose horizon it keeps; on a record of
+    # at most short_record = 5000 samples the model's past is ⌈1.5 p̂⌉.
+    p = int(np.argmin(model.past_criterion)) + 1
+    assert 1 <= model.search_lag <= 4 and model.horizon >= model.order_past == p
+    assert model.lag == math.ceil(1.5 * p)
+    assert cvasoccer.identify(u, y, max_lag=4, short_record=3999).lag == p
     table = model.table
     assert set(table) >= {"lag", "order", "log_det_r", "criterion", "n_eff"}
     assert len(table["lag"]) == len(table["criterion"]) >= 4

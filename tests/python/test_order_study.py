@@ -61,7 +61,9 @@ def test_the_recovered_fit_terms_are_the_identifications_own() -> None:
         assert math.isclose(fit, r.n_eff * r.log_det_r, rel_tol=1e-6), (case, fit, r.log_det_r)
         # Scored with BIC's price, the same fit terms give Rust's BIC vector, order by order.
         u, y, _ = study.held_out(case, 200)
-        bic = np.asarray(cvasoccer.identify(u, y, innovation_criterion="bic").order_criterion)
+        by_bic = cvasoccer.identify(u, y, innovation_criterion="bic")
+        assert by_bic.order_past == r.past, case  # the order is chosen on p̂'s fit by default too
+        bic = np.asarray(by_bic.order_criterion)
         m, q = r.kept
         for n, (f, want) in enumerate(zip(r.fit, bic, strict=True), start=1):
             got = f + study.params(n, q, m) * math.log(r.n_eff)
@@ -106,17 +108,24 @@ def test_a_past_factor_is_an_explicit_longer_past_and_predicts_better_on_a_short
     # truncates a predictor whose A - KC has spectral radius 0.93 (Δ 0.069 against SIPPY's 0.056).
     study = load_study()
     u, y, delta = study.held_out(study.bs.Case(2, 4, 1000, 2058295043), 20_000)
-    base = cvasoccer.identify(u, y)
-    longer = cvasoccer.identify(u, y, past_factor=1.5)
+    base = cvasoccer.identify(u, y, short_record=0)
+    longer = cvasoccer.identify(u, y, past_factor=1.5, short_record=0)
     assert (base.lag, longer.lag) == (6, 9)
-    # The longer past keeps p-hat's horizon: the same refit as an explicit past of 9 with the
-    # horizon of 6 (to rounding: the VARX search reshaped first).
+    # The order is chosen on p-hat's fit, and the longer past keeps its horizon: the same model
+    # as an explicit past of 9 with the horizon of 6 (to rounding: the VARX search reshaped first).
+    assert longer.order_past == base.order_past == 6
     assert longer.horizon == base.horizon == 6
     explicit = cvasoccer.identify(u, y, past=9, horizon=6)
     assert math.isclose(delta(longer), delta(explicit), rel_tol=1e-9)
-    assert longer.order == base.order == 2
+    assert longer.order == base.order == explicit.order == 2
+    # A record this short (N = 1000 <= short_record) gets the factor 1.5 by default, bit for bit.
+    default = cvasoccer.identify(u, y)
+    assert default.lag == 9 and delta(default) == delta(longer)
+    assert np.array_equal(default.K, longer.K)
     assert delta(longer) < delta(base) - 0.005, (delta(longer), delta(base))
     assert delta(longer) < 0.0564  # below SIPPY's own Δ on this record (0.0548)
     for bad in (0.5, 11.0, float("nan")):
         with pytest.raises(cvasoccer.InvalidInputError, match="past_factor"):
             cvasoccer.identify(u, y, past_factor=bad)
+        with pytest.raises(cvasoccer.InvalidInputError, match="short_past_factor"):
+            cvasoccer.identify(u, y, short_past_factor=bad)

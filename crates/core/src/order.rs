@@ -37,15 +37,18 @@
 //! # The model
 //! The lag rule's (l, n) is the paper's answer ([`Identification::search_lag`],
 //! [`Identification::search_order`]; Table 1). The returned model is then, by default, refitted
-//! for prediction: with a past p = f chosen by AIC over VARX models ([`PastRule::Arx`]; the
-//! CVA literature's long past, which a Kalman gain needs to be accurate), and with the order
-//! that minimises HQ on the one-step residual covariance of that fit's output equation
-//! ([`OrderRule::Innovation`], [`SearchParams::innovation_criterion`]; BIC, the rule before it,
-//! misses weakly excited modes HQ finds). SIPPY's criterion, AIC on the noise-free simulation error
-//! ([`OrderRule::Simulation`]), is an option: it cannot see a mode that the inputs excite only
-//! weakly but the noise drives, and AIC is not consistent, so it misses the order both ways on
-//! short records. Without inputs the search's order is kept. If the refit has too few windows
-//! (many short segments) the search's own fit is returned.
+//! for prediction ([`PastRule::Arx`]) with the past p̂, the VARX order of smallest AIC (the CVA
+//! literature's long past, which a Kalman gain needs to be accurate), and the horizon
+//! f = max(p̂, ⌈n_max/q⌉); its order minimises HQ on the one-step residual covariance of that
+//! fit's output equation ([`OrderRule::Innovation`], [`SearchParams::innovation_criterion`];
+//! BIC, the rule before it, misses weakly excited modes HQ finds). On records of at most
+//! [`SearchParams::short_record`] samples, where AIC's VARX order is short of the memory the
+//! predictor needs, the model is refitted at that order with a past 1.5 times as long
+//! ([`SearchParams::short_past_factor`]). SIPPY's criterion, AIC on the noise-free simulation
+//! error ([`OrderRule::Simulation`]), is an option: it cannot see a mode that the inputs excite
+//! only weakly but the noise drives, and AIC is not consistent, so it misses the order both
+//! ways on short records. Without inputs the search's order is kept. If the refit has too few
+//! windows (many short segments) the search's own fit is returned.
 //!
 //! # Horizon
 //! k(l) = max(l, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes it, so the largest order
@@ -227,16 +230,24 @@ pub struct SearchParams {
     pub past: PastRule,
     /// Largest past length [`PastRule::Arx`] tries (default 20, SIPPY's horizon).
     pub max_past: usize,
-    /// [`PastRule::Arx`] refits with the past p = ⌈`past_factor` · p̂⌉ (p̂ the VARX order of
-    /// smallest AIC), capped as the VARX search is by `max_past` and the data, and p̂'s horizon
-    /// f = max(p̂, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes it; in [1, 10], default 1;
-    /// ignored by the other past rules. Should the segments be too short for that past's
-    /// windows, the longest shorter one down to p̂ that fits is taken (then the search's own
-    /// fit). A longer past predicts better on short records (1.5: held-out log det 0.03 lower
-    /// at N = 1,000 on `scripts/order_study.py`'s systems) at the cost of a larger refit
-    /// (about 1.1× the default's time there; a horizon as long as the past cost 1.3–1.4× for
-    /// the same gain).
+    /// [`PastRule::Arx`] chooses the order on the refit at p̂ (the VARX order of smallest AIC)
+    /// and, for a factor above 1, refits the model at that order with the past
+    /// p = ⌈`past_factor` · p̂⌉, capped as the VARX search is by `max_past` and the data, and
+    /// p̂'s horizon f = max(p̂, ⌈n_max/q⌉) unless [`SearchParams::horizon`] fixes it; in
+    /// [1, 10], default 1 (but see [`SearchParams::short_record`]); ignored by the other past
+    /// rules. Should the segments be too short for that past's windows, the longest shorter
+    /// one down to p̂ that fits is taken (then the search's own fit). A longer past is a longer
+    /// memory for the predictor: on `scripts/order_study.py`'s systems 1.5 lowers the held-out
+    /// one-step log det by 0.030 at N = 1,000 and 0.006 at 5,000, for about 1.35× the time.
+    /// The order stays p̂'s fit's: a longer past's own criterion overshoots it.
     pub past_factor: f64,
+    /// Records of at most this many samples (all segments together) are refitted with a past
+    /// factor of at least [`SearchParams::short_past_factor`] under [`PastRule::Arx`]: on short
+    /// records AIC's VARX order is short of the memory the predictor needs. 0 turns it off.
+    pub short_record: usize,
+    /// The least past factor of a short record (see [`SearchParams::short_record`]); in
+    /// [1, 10].
+    pub short_past_factor: f64,
     /// How the returned model's order is chosen.
     pub order_rule: OrderRule,
     /// The criterion [`OrderRule::Innovation`] minimises (default [`Criterion::Hq`]).
@@ -266,6 +277,8 @@ impl Default for SearchParams {
             past: PastRule::default(),
             max_past: DEFAULT_MAX_PAST,
             past_factor: 1.0,
+            short_record: DEFAULT_SHORT_RECORD,
+            short_past_factor: 1.5,
             order_rule: OrderRule::default(),
             innovation_criterion: Criterion::Hq,
             estimator: c.estimator,
@@ -340,6 +353,12 @@ impl SearchParams {
             return Err(Error::InvalidParameter {
                 name: "past_factor",
                 reason: format!("must be in [1, 10], got {}", self.past_factor),
+            });
+        }
+        if !(self.short_past_factor.is_finite() && (1.0..=10.0).contains(&self.short_past_factor)) {
+            return Err(Error::InvalidParameter {
+                name: "short_past_factor",
+                reason: format!("must be in [1, 10], got {}", self.short_past_factor),
             });
         }
         if !(self.lag_tolerance.is_finite() && self.lag_tolerance >= 0.0) {
@@ -418,6 +437,10 @@ pub struct Identification {
     pub search_order: usize,
     /// [`PastRule::Arx`]'s criterion for p = 1, 2, … (empty under the other rules).
     pub past_criterion: Vec<f64>,
+    /// The past length of the fit the order was chosen on: p̂ under [`PastRule::Arx`], the
+    /// model's own past [`StateSpaceModel::lag`] unless a past factor lengthened it (the order
+    /// is chosen on p̂'s fit, the model refitted at that order with the longer past).
+    pub order_past: usize,
     /// The order rule's criterion for n = 1, 2, … ([`OrderRule::Innovation`]'s
     /// [`SearchParams::innovation_criterion`], HQ by default, or
     /// [`OrderRule::Simulation`]'s AIC; empty under [`OrderRule::Search`] and without inputs;
@@ -629,35 +652,50 @@ pub fn identify_cancellable(
             past_criterion = crit;
             // ⌈factor · p̂⌉ within the search's cap (never below p̂; 1 keeps p̂ exactly). The
             // product is shrunk by a few ulps first, so that 1.1 · 50 is 55 and not 56.
-            let scaled = params.past_factor * p as f64 * (1.0 - 4.0 * f64::EPSILON);
+            let factor = if data.n_samples() <= params.short_record {
+                params.past_factor.max(params.short_past_factor)
+            } else {
+                params.past_factor
+            };
+            let scaled = factor * p as f64 * (1.0 - 4.0 * f64::EPSILON);
             let longer = (scaled.ceil() as usize).min(past_cap(data, m, q, params.max_past));
             Some((longer.max(p), p))
         }
     };
-    let lf = match refit {
-        None => full_search_fit(&engine, lf)?,
+    // The order's fit: the search's, or the refit at the shortest past (p̂ for `Arx`); and the
+    // model's fit, when a longer past is asked for: the order is chosen on p̂'s fit, and the
+    // model refitted at that order with the longer past, its memory for prediction (a longer
+    // past's own order criterion overshoots: `scripts/order_study.py`).
+    let (lf, model_fit) = match refit {
+        None => (full_search_fit(&engine, lf)?, None),
         Some((longest, shortest)) => {
-            // The longest past from the one asked for down to p̂ whose windows fit the
-            // segments; segments too short for all of them keep the search's own fit.
-            // The horizon stays that of the shortest past (p̂ for `Arx`): the longer past is the
-            // predictor's memory, and the future of p̂ already spans the orders.
+            // The horizon stays that of the shortest past (p̂ for `Arx`): the future of p̂
+            // already spans the orders.
             let f = params.horizon.unwrap_or_else(|| default_horizon(shortest, n_max, q));
-            let mut refitted = None;
-            for p in (shortest..=longest).rev() {
+            let mut fit_at = |p: usize| -> Result<Option<LagFit>> {
                 let cap = n_max.min(p * (m + q)).min(f * q);
                 engine.reshape(p, f);
                 match engine.lag_fit(p, f, false, cap, params.method, eps) {
-                    Ok(fit) => {
-                        refitted = Some(fit);
-                        break;
-                    }
-                    Err(Error::TooFewSamples { .. }) => {}
-                    Err(e) => return Err(e),
+                    Ok(fit) => Ok(Some(fit)),
+                    Err(Error::TooFewSamples { .. }) => Ok(None),
+                    Err(e) => Err(e),
                 }
-            }
-            match refitted {
-                Some(fit) => fit,
-                None => full_search_fit(&engine, lf)?,
+            };
+            match fit_at(shortest)? {
+                // Segments too short for the shortest past's windows keep the search's own fit.
+                None => (full_search_fit(&engine, lf)?, None),
+                Some(order_fit) => {
+                    // The longest past from the one asked for down to the shortest whose
+                    // windows fit the segments.
+                    let mut longer = None;
+                    for p in (shortest + 1..=longest).rev() {
+                        if let Some(fit) = fit_at(p)? {
+                            longer = Some(fit);
+                            break;
+                        }
+                    }
+                    (order_fit, longer)
+                }
             }
         }
     };
@@ -698,9 +736,10 @@ pub fn identify_cancellable(
     }
     let mut built = None;
     let mut first_error = None;
+    let fit = model_fit.as_ref().unwrap_or(&lf);
     for n in candidates {
-        let of = lf.order_fit(n, eps)?;
-        match engine.model(&lf, &of, params.method, params.estimator, params.gain) {
+        let of = fit.order_fit(n, eps)?;
+        match engine.model(fit, &of, params.method, params.estimator, params.gain) {
             Ok(model) => {
                 built = Some(model);
                 break;
@@ -722,6 +761,7 @@ pub fn identify_cancellable(
         canonical_correlations: canon,
         search_lag,
         search_order,
+        order_past: lf.lag,
         past_criterion,
         order_criterion: order_criterion.iter().map(|v| v.is_finite().then_some(*v)).collect(),
         params: params.clone(),
@@ -741,6 +781,11 @@ fn first_minimum(values: &[f64]) -> Option<usize> {
 
 /// [`PastRule::Arx`]'s choice: the past length and the criterion of its last search.
 type ArxPast = (usize, Vec<f64>);
+
+/// Default of [`SearchParams::short_record`]: at N = 5,000 a past 1.5 times p̂ still lowered
+/// the held-out one-step log det by 0.006 on average, at 10,000 by 0.002
+/// (`scripts/order_study.py`'s tuning systems).
+pub const DEFAULT_SHORT_RECORD: usize = 5000;
 
 /// Default of [`SearchParams::max_past`] (SIPPY's horizon).
 pub const DEFAULT_MAX_PAST: usize = 20;
@@ -1246,12 +1291,22 @@ mod tests {
             let val = IoData::single(uv.clone(), yv.clone()).expect("validation data");
             let id = identify(&data, &SearchParams::default()).expect("identify");
             assert_eq!(id.model.order(), n, "seed {seed}: {:?}", id.order_criterion);
-            // The criterion is HQ on the refitted state's log|R̂|.
-            let (model, q) = (&id.model, 5);
+            // A record this short is refitted with a past 1.5 times p̂'s; the order is chosen
+            // on p̂'s fit, which is the model without the short-record rule.
+            let at_p = SearchParams { short_record: 0, ..SearchParams::default() };
+            let at_p = identify(&data, &at_p).expect("identify");
+            let p = at_p.model.lag();
+            assert_eq!((id.order_past, at_p.order_past), (p, p), "seed {seed}");
+            assert_eq!(id.model.lag(), (3 * p).div_ceil(2), "seed {seed}");
+            assert_eq!(id.model.horizon(), at_p.model.horizon(), "seed {seed}");
+            assert_eq!(id.order_criterion, at_p.order_criterion, "seed {seed}");
+            // The criterion is HQ on the state's log|R̂| of p̂'s fit.
+            let q = 5;
             let lambda = ParamCount::Larimore.count(n, q, 2);
-            let want = Criterion::Hq.value(model.n_eff(), model.log_det_r(), lambda);
+            let want = Criterion::Hq.value(at_p.model.n_eff(), at_p.model.log_det_r(), lambda);
             let got = id.order_criterion[n - 1].expect("evaluated");
             assert!((got - want).abs() < 1e-7 * want.abs(), "seed {seed}: {got} vs {want}");
+            let model = &id.model;
             // One-step prediction on fresh data close to the true Kalman predictor's.
             let truth = kalman_predict(&sys, uv.as_ref(), yv.as_ref());
             let truth = log_det(error_covariance(yv.as_ref(), truth.as_ref(), 100).as_ref());
@@ -1271,10 +1326,11 @@ mod tests {
         // A cap of 15, so that 10 p̂ exceeds it.
         let (max_past, cap) = (15, past_cap(&data, 2, 4, 15));
         // Both ways to p̂: the centring test's VARX search (`Auto`) and the refit's own.
+        // Without the short-record rule, which would lengthen the default's past too.
+        let short_record = 0;
         for centre in [Centring::Auto, Centring::Always] {
-            let base =
-                identify(&data, &SearchParams { centre, max_past, ..SearchParams::default() })
-                    .expect("identify");
+            let base = SearchParams { centre, max_past, short_record, ..SearchParams::default() };
+            let base = identify(&data, &base).expect("identify");
             let p = base.model.lag();
             // p̂ is the VARX criterion's minimum.
             assert_eq!(first_minimum(&base.past_criterion), Some(p - 1), "{centre:?}");
@@ -1284,20 +1340,47 @@ mod tests {
                     past_factor: factor,
                     centre,
                     max_past,
+                    short_record,
                     ..SearchParams::default()
                 };
                 let id = identify(&data, &params).expect("identify");
                 assert_eq!(id.model.lag(), want.min(cap), "{centre:?}, factor {factor}, p̂ = {p}");
                 // The horizon stays p̂'s.
                 assert_eq!(id.model.horizon(), base.model.horizon(), "{centre:?}, {factor}");
-                // The VARX search itself is the same: its criterion and p̂ are unchanged.
+                // The VARX search itself is the same: its criterion and p̂ are unchanged, and
+                // so are the order's fit and the order.
                 assert_eq!(id.past_criterion, base.past_criterion);
+                assert_eq!(id.order_past, p);
+                assert_eq!(id.order_criterion, base.order_criterion);
+                assert_eq!(id.model.order(), base.model.order());
             }
+            // The default on this short record (1,500 samples) is the factor 1.5, bit for bit;
+            // with a factor above it the larger one applies, and a record one sample longer
+            // than `short_record` keeps p̂.
+            let params = |past_factor, short_record| SearchParams {
+                past_factor,
+                short_record,
+                centre,
+                max_past,
+                ..SearchParams::default()
+            };
+            let default = identify(&data, &params(1.0, DEFAULT_SHORT_RECORD)).expect("identify");
+            let factor = identify(&data, &params(1.5, 0)).expect("identify");
+            assert_eq!(default.model.lag(), (3 * p).div_ceil(2));
+            assert_eq!(default.model.log_det_r(), factor.model.log_det_r());
+            assert_eq!(default.model.k().as_ref(), factor.model.k().as_ref());
+            let larger = identify(&data, &params(10.0, 1500)).expect("identify");
+            assert_eq!(larger.model.lag(), cap);
+            let longer = identify(&data, &params(1.0, 1499)).expect("identify");
+            assert_eq!(longer.model.lag(), p);
         }
         for bad in [0.5, f64::NAN, 11.0] {
             let params = SearchParams { past_factor: bad, ..SearchParams::default() };
             let err = identify(&data, &params).expect_err("bad factor").to_string();
             assert!(err.contains("past_factor"), "{err}");
+            let params = SearchParams { short_past_factor: bad, ..SearchParams::default() };
+            let err = identify(&data, &params).expect_err("bad factor").to_string();
+            assert!(err.contains("short_past_factor"), "{err}");
         }
     }
 
@@ -1323,11 +1406,19 @@ mod tests {
         let params = SearchParams { past_factor: 10.0, ..SearchParams::default() };
         let id = identify(&data, &params).expect("identify");
         assert_eq!((id.model.lag(), id.model.horizon()), (7, 5));
-        // What a fixed past of 7 with that horizon gives, to rounding (the engine reaches p = 7
-        // here through the longer pasts tried first).
-        let fixed =
-            identify(&data, &SearchParams { past: PastRule::Fixed(7), horizon: Some(5), ..params })
-                .expect("identify");
+        // The order is p̂'s fit's: the default's criterion and order.
+        assert_eq!((id.order_past, base.order_past), (p, p));
+        assert_eq!(id.order_criterion, base.order_criterion);
+        assert_eq!(id.model.order(), base.model.order());
+        // The model is what a fixed past of 7 with that horizon gives at that order, to
+        // rounding (the engine reaches p = 7 here through the longer pasts tried first).
+        let fixed = SearchParams {
+            past: PastRule::Fixed(7),
+            horizon: Some(5),
+            max_order: Some(base.model.order()),
+            ..params
+        };
+        let fixed = identify(&data, &fixed).expect("identify");
         let (a, b) = (id.model.log_det_r(), fixed.model.log_det_r());
         assert!((a - b).abs() < 1e-12 * b.abs(), "{a} vs {b}");
         assert_eq!(id.model.order(), fixed.model.order());

@@ -686,6 +686,9 @@ impl Default for RunConfig {
                 past: PastRule::Arx,
                 order_rule: OrderRule::Search,
                 centre: Centring::Always,
+                // The learners gained nothing from a longer past (the notebook's p = 20 study):
+                // every record keeps p̂.
+                short_record: 0,
                 ..SearchParams::default()
             },
             learn: LearnConfig::default(),
@@ -719,7 +722,9 @@ impl RunConfig {
     /// as the defaults.
     #[must_use]
     pub fn paper() -> Self {
-        let mut c = Self { search: SearchParams::paper(), ..Self::default() };
+        // No refit, so no short-record rule; written out as the run's own default has it.
+        let search = SearchParams { short_record: 0, ..SearchParams::paper() };
+        let mut c = Self { search, ..Self::default() };
         c.learn.q.sarsa = false;
         c.learn.q.lambda = 0.0;
         c.learn.q.cut_traces = true;

@@ -135,7 +135,7 @@ pub fn io_data(
 
 /// Identifies a state-space model (see `cvasoccer.identify`).
 #[pyfunction]
-#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method, past="arx", max_past=20, past_factor=1.0, order_rule="innovation", innovation_criterion="hq", estimator="kalman", gain="regression", centre="auto"))]
+#[pyo3(signature = (segments, *, max_lag, horizon, max_order, criterion, param_count, lag_rule, lag_tolerance, method, past="arx", max_past=20, past_factor=1.0, short_record=5000, short_past_factor=1.5, order_rule="innovation", innovation_criterion="hq", estimator="kalman", gain="regression", centre="auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify_segments(
     py: Python<'_>,
@@ -151,6 +151,8 @@ pub fn identify_segments(
     past: &str,
     max_past: usize,
     past_factor: f64,
+    short_record: usize,
+    short_past_factor: f64,
     order_rule: &str,
     innovation_criterion: &str,
     estimator: &str,
@@ -162,6 +164,8 @@ pub fn identify_segments(
         past: parse_past(past)?,
         max_past,
         past_factor,
+        short_record,
+        short_past_factor,
         order_rule: parse_order_rule(order_rule)?,
         innovation_criterion: parse_criterion(innovation_criterion)?,
         estimator: parse_estimator(estimator)?,
@@ -270,6 +274,12 @@ impl Model {
     #[getter]
     fn search_order(&self) -> usize {
         self.id.search_order
+    }
+    /// The past length of the fit the order was chosen on (p̂ with past = 'arx'; the model's
+    /// own `lag` unless a past factor lengthened it).
+    #[getter]
+    fn order_past(&self) -> usize {
+        self.id.order_past
     }
     /// The past-length criterion (VARX AIC) for p = 1, 2, … (empty unless past = 'arx').
     #[getter]
