@@ -248,7 +248,9 @@ class Model:
 
     @property
     def aic(self) -> float:
-        """Criterion value of the selected (l, n)."""
+        """The lag search's criterion (``criterion``, AIC by default) at the (l, n) it chose,
+        ``search_lag`` and ``search_order`` (the model's own past and order may be the refit's,
+        which the search never evaluated)."""
         return self._native.aic
 
     @property

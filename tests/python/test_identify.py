@@ -46,6 +46,16 @@ def test_recovers_order_and_poles() -> None:
     assert model.lag == math.ceil(1.5 * p)
     assert cvasoccer.identify(u, y, max_lag=4, short_record=3999).lag == p
     table = model.table
+    # aic is the search's criterion at its own (l, n), here (common sample) the table's minimum,
+    # although the model's past is the refit's, which the search never evaluated.
+    assert model.lag > 4 and math.isfinite(model.aic)
+    assert model.aic == min(table["criterion"])
+    chosen = (table["lag"] == model.search_lag) & (table["order"] == model.search_order)
+    assert model.aic == table["criterion"][chosen][-1]
+    paper = cvasoccer.identify(u, y, max_lag=4, lag_rule="paper")
+    rows = paper.table
+    at = (rows["lag"] == paper.search_lag) & (rows["order"] == paper.search_order)
+    assert math.isfinite(paper.aic) and paper.aic == rows["criterion"][at][-1]
     assert set(table) >= {"lag", "order", "log_det_r", "criterion", "n_eff"}
     assert len(table["lag"]) == len(table["criterion"]) >= 4
     assert np.all(np.diff(model.canonical_correlations) <= 1e-12)

@@ -419,16 +419,17 @@ impl Model {
     fn log_det_r(&self) -> f64 {
         self.model().log_det_r()
     }
-    /// Criterion value (AIC by default) of the selected (l, n).
+    /// The lag search's criterion (AIC by default) at the (l, n) it chose (`search_lag`,
+    /// `search_order`): the model's own past and order may be the refit's, which the search
+    /// never evaluated.
     #[getter]
-    fn aic(&self) -> f64 {
-        let (l, n) = (self.model().lag(), self.model().order());
-        self.id
-            .table
-            .iter()
-            .rev()
-            .find(|r| r.lag == l && r.order == n)
-            .map_or(f64::NAN, |r| r.criterion)
+    fn aic(&self) -> PyResult<f64> {
+        let (l, n) = (self.id.search_lag, self.id.search_order);
+        let row = self.id.table.iter().rev().find(|r| r.lag == l && r.order == n);
+        row.map(|r| r.criterion).ok_or_else(|| {
+            let what = format!("the search table holds no row for (l, n) = ({l}, {n})");
+            core_err(cvasoccer_core::error::Error::Numerical(what))
+        })
     }
     /// Canonical correlations at the selected lag.
     #[getter]
