@@ -198,8 +198,10 @@ class Model:
     @property
     def order_past(self) -> int:
         """The past length of the fit the order was chosen on: the VARX order p̂ with
-        ``past="arx"``, equal to ``lag`` unless a past factor lengthened the model's past (the
-        order is chosen on p̂'s fit, then the model refitted at it with the longer past)."""
+        ``past="arx"`` (the search's lag should p̂'s windows not fit the segments), equal to
+        ``lag`` unless a past factor lengthened the model's past (the order is chosen on p̂'s
+        fit, then the model refitted at it with the longer past). A model saved before this was
+        recorded reads its own ``lag``."""
         return self._native.order_past
 
     @property
@@ -249,8 +251,9 @@ class Model:
     @property
     def aic(self) -> float:
         """The lag search's criterion (``criterion``, AIC by default) at the (l, n) it chose,
-        ``search_lag`` and ``search_order`` (the model's own past and order may be the refit's,
-        which the search never evaluated)."""
+        ``search_lag`` and ``search_order``, whatever the model's own past and order (the
+        refit's, which the search never evaluated, or the order rule's). Raises
+        ``NumericalError`` if the search table lacks that row."""
         return self._native.aic
 
     @property
@@ -434,13 +437,13 @@ def identify(
     1) refits the model at that order with the past ⌈past_factor·p⌉ within the same cap (the
     longest shorter past that fits, should the segments be too short for its windows), keeping
     p's horizon: a longer past is a longer memory for the predictor. Records of at most
-    ``short_record`` samples (default 5000; 0 turns it off) get a factor of at least
-    ``short_past_factor`` (default 1.5): there it lowers the held-out one-step log det by
-    about 0.03 at N = 1,000 and 0.006 at 5,000 in ``scripts/order_study.py``, for about 1.35×
-    the time.
+    ``short_record`` samples (default 5000) get the larger of ``past_factor`` and
+    ``short_past_factor`` (default 1.5), so there ``past_factor=1`` does not keep p: pass
+    ``short_record=0`` for that. The longer past lowers the held-out one-step log det by about
+    0.03 at N = 1,000 and 0.006 at 5,000 in ``scripts/order_study.py``, for 1.1–1.4× the time.
     ``order_rule="innovation"`` (default) picks n by ``innovation_criterion`` (default ``"hq"``,
-    Hannan–Quinn: N·ln|R̂| + 2λ·ln ln N; ``"bic"`` the rule before it) on the refitted model's
-    one-step residual, ``"simulation"`` by AIC on the noise-free simulation error (SIPPY's
+    Hannan–Quinn: N·ln|R̂| + 2λ·ln ln N; ``"bic"`` the rule before it) on the one-step
+    residual of the fit at ``order_past``, ``"simulation"`` by AIC on the noise-free simulation error (SIPPY's
     criterion), ``"search"`` keeps the search's n. The gain K comes from
     regressing the state residual on the innovation (``gain="regression"``) or from the Riccati
     equation (``"riccati"``). ``missing="split"`` cuts a single (u, y) record at rows holding a

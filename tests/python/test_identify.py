@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import pickle
-
+import json
 import math
+import pickle
 
 import numpy as np
 import numpy.typing as npt
@@ -56,6 +56,16 @@ def test_recovers_order_and_poles() -> None:
     rows = paper.table
     at = (rows["lag"] == paper.search_lag) & (rows["order"] == paper.search_order)
     assert math.isfinite(paper.aic) and paper.aic == rows["criterion"][at][-1]
+    # Past rules without a VARX past choose the order on the model's own fit.
+    search = cvasoccer.identify(u, y, max_lag=4, past="search")
+    assert search.order_past == search.lag == search.search_lag
+    fixed = cvasoccer.identify(u, y, max_lag=4, past=7)
+    assert fixed.order_past == fixed.lag == 7
+    # A model saved before order_past was recorded reads its own past there.
+    doc = json.loads(model.to_json())
+    del doc["order_past"]
+    old = cvasoccer.Model.from_json(json.dumps(doc))
+    assert old.order_past == old.lag == model.lag and np.array_equal(old.K, model.K)
     assert set(table) >= {"lag", "order", "log_det_r", "criterion", "n_eff"}
     assert len(table["lag"]) == len(table["criterion"]) >= 4
     assert np.all(np.diff(model.canonical_correlations) <= 1e-12)

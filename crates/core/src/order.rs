@@ -238,12 +238,13 @@ pub struct SearchParams {
     /// rules. Should the segments be too short for that past's windows, the longest shorter
     /// one down to p̂ that fits is taken (then the search's own fit). A longer past is a longer
     /// memory for the predictor: on `scripts/order_study.py`'s systems 1.5 lowers the held-out
-    /// one-step log det by 0.030 at N = 1,000 and 0.006 at 5,000, for about 1.35× the time.
-    /// The order stays p̂'s fit's: a longer past's own criterion overshoots it.
+    /// one-step log det by 0.030 at N = 1,000 and 0.006 at 5,000, for 1.1–1.4× the time of
+    /// the fit at p̂. The order stays p̂'s fit's: a longer past's own criterion overshoots it.
     pub past_factor: f64,
-    /// Records of at most this many samples (all segments together) are refitted with a past
-    /// factor of at least [`SearchParams::short_past_factor`] under [`PastRule::Arx`]: on short
-    /// records AIC's VARX order is short of the memory the predictor needs. 0 turns it off.
+    /// Records of at most this many samples (all segments together) are refitted with the
+    /// larger of [`SearchParams::past_factor`] and [`SearchParams::short_past_factor`] under
+    /// [`PastRule::Arx`]: on short records AIC's VARX order is short of the memory the
+    /// predictor needs. 0 turns it off (then `past_factor` alone applies, and 1 keeps p̂).
     pub short_record: usize,
     /// The least past factor of a short record (see [`SearchParams::short_record`]); in
     /// [1, 10].
@@ -437,9 +438,12 @@ pub struct Identification {
     pub search_order: usize,
     /// [`PastRule::Arx`]'s criterion for p = 1, 2, … (empty under the other rules).
     pub past_criterion: Vec<f64>,
-    /// The past length of the fit the order was chosen on: p̂ under [`PastRule::Arx`], the
-    /// model's own past [`StateSpaceModel::lag`] unless a past factor lengthened it (the order
-    /// is chosen on p̂'s fit, the model refitted at that order with the longer past).
+    /// The past length of the fit the order was chosen on: p̂ under [`PastRule::Arx`] (the
+    /// search's lag when even p̂'s windows do not fit the segments), the model's own past
+    /// [`StateSpaceModel::lag`] unless a past factor lengthened it (the order is chosen on
+    /// p̂'s fit, the model refitted at that order with the longer past). 0 when read from JSON
+    /// written before it was recorded.
+    #[serde(default)]
     pub order_past: usize,
     /// The order rule's criterion for n = 1, 2, … ([`OrderRule::Innovation`]'s
     /// [`SearchParams::innovation_criterion`], HQ by default, or
@@ -650,8 +654,9 @@ pub fn identify_cancellable(
                 None => arx_past(&mut engine, data, m, q, params.max_past, eps)?,
             };
             past_criterion = crit;
-            // ⌈factor · p̂⌉ within the search's cap (never below p̂; 1 keeps p̂ exactly). The
-            // product is shrunk by a few ulps first, so that 1.1 · 50 is 55 and not 56.
+            // ⌈factor · p̂⌉ within the search's cap (never below p̂; a factor of 1, on a record
+            // longer than `short_record`, keeps p̂ exactly). The product is shrunk by a few ulps
+            // first, so that 1.1 · 50 is 55 and not 56.
             let factor = if data.n_samples() <= params.short_record {
                 params.past_factor.max(params.short_past_factor)
             } else {
@@ -673,6 +678,7 @@ pub fn identify_cancellable(
             // already spans the orders.
             let f = params.horizon.unwrap_or_else(|| default_horizon(shortest, n_max, q));
             let mut fit_at = |p: usize| -> Result<Option<LagFit>> {
+                check()?;
                 let cap = n_max.min(p * (m + q)).min(f * q);
                 engine.reshape(p, f);
                 match engine.lag_fit(p, f, false, cap, params.method, eps) {
@@ -686,12 +692,17 @@ pub fn identify_cancellable(
                 None => (full_search_fit(&engine, lf)?, None),
                 Some(order_fit) => {
                     // The longest past from the one asked for down to the shortest whose
-                    // windows fit the segments.
+                    // windows fit the segments and whose fit succeeds (p̂'s own fit, which
+                    // chose the order, stays the model should none).
                     let mut longer = None;
                     for p in (shortest + 1..=longest).rev() {
-                        if let Some(fit) = fit_at(p)? {
-                            longer = Some(fit);
-                            break;
+                        match fit_at(p) {
+                            Ok(Some(fit)) => {
+                                longer = Some(fit);
+                                break;
+                            }
+                            Ok(None) | Err(Error::Numerical(_)) => {}
+                            Err(e) => return Err(e),
                         }
                     }
                     (order_fit, longer)
@@ -700,12 +711,14 @@ pub fn identify_cancellable(
         }
     };
     let mut order_criterion = Vec::new();
+    // The search's order is capped by the fit the model is built from.
+    let model_cap = model_fit.as_ref().unwrap_or(&lf).max_order();
     let order = match params.order_rule {
         // Without inputs every zero-state simulation is zero: nothing to compare.
         OrderRule::Search | OrderRule::Simulation | OrderRule::Innovation if m == 0 => {
-            order.min(lf.max_order())
+            order.min(model_cap)
         }
-        OrderRule::Search => order.min(lf.max_order()),
+        OrderRule::Search => order.min(model_cap),
         OrderRule::Innovation => {
             check()?;
             let log_dets = lf.order_log_dets(lf.max_order(), eps)?;
@@ -736,18 +749,21 @@ pub fn identify_cancellable(
     }
     let mut built = None;
     let mut first_error = None;
-    let fit = model_fit.as_ref().unwrap_or(&lf);
-    for n in candidates {
-        let of = fit.order_fit(n, eps)?;
-        match engine.model(fit, &of, params.method, params.estimator, params.gain) {
-            Ok(model) => {
-                built = Some(model);
-                break;
+    // The model's fit first (the longer past's, if any); should no candidate order have a
+    // stable predictor gain there, p̂'s own fit, which chose the order.
+    'fits: for fit in model_fit.iter().chain(std::iter::once(&lf)) {
+        for &n in candidates.iter().filter(|&&n| n <= fit.max_order()) {
+            let of = fit.order_fit(n, eps)?;
+            match engine.model(fit, &of, params.method, params.estimator, params.gain) {
+                Ok(model) => {
+                    built = Some(model);
+                    break 'fits;
+                }
+                Err(e @ Error::Numerical(_)) => {
+                    first_error.get_or_insert(e);
+                }
+                Err(e) => return Err(e),
             }
-            Err(e @ Error::Numerical(_)) => {
-                first_error.get_or_insert(e);
-            }
-            Err(e) => return Err(e),
         }
     }
     let model = match built {
@@ -1371,6 +1387,10 @@ mod tests {
             assert_eq!(default.model.k().as_ref(), factor.model.k().as_ref());
             let larger = identify(&data, &params(10.0, 1500)).expect("identify");
             assert_eq!(larger.model.lag(), cap);
+            // A factor below the short record's gives way to it.
+            let smaller = identify(&data, &params(1.2, 1500)).expect("identify");
+            assert_eq!(smaller.model.lag(), (3 * p).div_ceil(2));
+            assert_eq!(smaller.model.log_det_r(), default.model.log_det_r());
             let longer = identify(&data, &params(1.0, 1499)).expect("identify");
             assert_eq!(longer.model.lag(), p);
         }

@@ -340,6 +340,7 @@ fn many_short_segments_fall_back_to_the_search_fit() {
     };
     let id = identify(&data, &p).expect("identify");
     assert_eq!(id.model.lag(), id.search_lag, "the search's own fit was kept");
+    assert_eq!(id.order_past, id.search_lag, "and chose the order");
 }
 
 /// Log det of the covariance of y(t) − ŷ(t) at the frames t ≡ 0 (mod `every`) from 99 on, with

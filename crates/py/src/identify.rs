@@ -275,8 +275,9 @@ impl Model {
     fn search_order(&self) -> usize {
         self.id.search_order
     }
-    /// The past length of the fit the order was chosen on (p̂ with past = 'arx'; the model's
-    /// own `lag` unless a past factor lengthened it).
+    /// The past length of the fit the order was chosen on (p̂ with past = 'arx', the search's
+    /// lag should p̂'s windows not fit; the model's own `lag` unless a past factor lengthened
+    /// it).
     #[getter]
     fn order_past(&self) -> usize {
         self.id.order_past
@@ -420,8 +421,8 @@ impl Model {
         self.model().log_det_r()
     }
     /// The lag search's criterion (AIC by default) at the (l, n) it chose (`search_lag`,
-    /// `search_order`): the model's own past and order may be the refit's, which the search
-    /// never evaluated.
+    /// `search_order`), whatever the model's own past and order (the refit's, which the search
+    /// never evaluated, or the order rule's). NumericalError if the table lacks that row.
     #[getter]
     fn aic(&self) -> PyResult<f64> {
         let (l, n) = (self.id.search_lag, self.id.search_order);
@@ -533,8 +534,12 @@ impl Model {
     /// A model from [`Model::to_json`].
     #[staticmethod]
     fn from_json(s: &str) -> PyResult<Model> {
-        let id: Identification = serde_json::from_str(s)
+        let mut id: Identification = serde_json::from_str(s)
             .map_err(|e| value_err(format!("not a serialised model: {e}")))?;
+        // A model saved before `order_past` was recorded chose its order on its own fit.
+        if id.order_past == 0 {
+            id.order_past = id.model.lag();
+        }
         id.model.validate().map_err(|e| value_err(format!("not a consistent model: {e}")))?;
         Ok(Model { id })
     }
